@@ -1,0 +1,9 @@
+//! cellflow: K. Sato's 2D cell membrane model of cells migrating on a substrate.
+//!
+//! Cells are counter-clockwise polygons; adhering cells share the nodes and segments
+//! of their common boundary. Every node is kept in force balance between a potential
+//! (area, perimeter, bending, polarity-dependent surface tension, walls) and a
+//! dissipation function (substrate friction per unit length and internal viscosity).
+
+pub mod physics;
+pub mod solver;

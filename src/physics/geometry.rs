@@ -1,0 +1,93 @@
+//! Lengths, areas, perimeters and centroids of the cell polygons.
+
+use super::mesh::Topology;
+use glam::DVec2;
+
+/// Per-segment length and unit tangent (from the segment's first node to its second).
+#[derive(Clone, Debug, Default)]
+pub struct SegmentGeometry {
+    /// Length of each segment.
+    pub length: Vec<f64>,
+    /// Unit tangent of each segment.
+    pub tangent: Vec<DVec2>,
+    /// Centre of each segment.
+    pub centre: Vec<DVec2>,
+}
+
+impl SegmentGeometry {
+    /// Recomputes the geometry of every segment from node positions.
+    pub fn update(&mut self, topo: &Topology, pos: &[DVec2]) {
+        let n = topo.segments.len();
+        self.length.resize(n, 0.0);
+        self.tangent.resize(n, DVec2::ZERO);
+        self.centre.resize(n, DVec2::ZERO);
+        for (s, &[a, b]) in topo.segments.iter().enumerate() {
+            let (pa, pb) = (pos[a as usize], pos[b as usize]);
+            let d = pb - pa;
+            let l = d.length();
+            self.length[s] = l;
+            self.tangent[s] = d / l;
+            self.centre[s] = 0.5 * (pa + pb);
+        }
+    }
+}
+
+/// Area, perimeter and area centroid of each cell.
+#[derive(Clone, Debug, Default)]
+pub struct CellGeometry {
+    /// Signed area (positive for a CCW ring).
+    pub area: Vec<f64>,
+    /// Perimeter.
+    pub perimeter: Vec<f64>,
+    /// Area centroid, the cell centre of the tension rules.
+    pub centroid: Vec<DVec2>,
+}
+
+impl CellGeometry {
+    /// Recomputes the geometry of every cell; segment lengths must be current.
+    pub fn update(&mut self, topo: &Topology, pos: &[DVec2], segs: &SegmentGeometry) {
+        let n = topo.cell_count();
+        self.area.resize(n, 0.0);
+        self.perimeter.resize(n, 0.0);
+        self.centroid.resize(n, DVec2::ZERO);
+        for c in 0..n {
+            let range = topo.ring_range(c);
+            let ring = &topo.ring_nodes[range.clone()];
+            let (area, centroid) = polygon_area_centroid(ring.iter().map(|&i| pos[i as usize]));
+            self.area[c] = area;
+            self.centroid[c] = centroid;
+            self.perimeter[c] = topo.ring_segments[range]
+                .iter()
+                .map(|&s| segs.length[s as usize])
+                .sum();
+        }
+    }
+}
+
+/// Signed area and area centroid of a closed polygon (shoelace formula).
+///
+/// The centroid is taken about the first vertex, which keeps it accurate for
+/// polygons far from the origin.
+pub fn polygon_area_centroid(points: impl Iterator<Item = DVec2> + Clone) -> (f64, DVec2) {
+    let origin = points.clone().next().unwrap_or(DVec2::ZERO);
+    let mut twice_area = 0.0;
+    let mut moment = DVec2::ZERO;
+    let first = points.clone().next();
+    let mut prev: Option<DVec2> = None;
+    for p in points.chain(first) {
+        let q = p - origin;
+        if let Some(r) = prev {
+            let cross = r.perp_dot(q);
+            twice_area += cross;
+            moment += (r + q) * cross;
+        }
+        prev = Some(q);
+    }
+    let area = 0.5 * twice_area;
+    let centroid = if twice_area.abs() > 0.0 {
+        origin + moment / (3.0 * twice_area)
+    } else {
+        origin
+    };
+    (area, centroid)
+}

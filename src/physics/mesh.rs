@@ -1,0 +1,144 @@
+//! Packed, index-based view of the cell network used by the hot step loop.
+//!
+//! The ECS is the source of truth for topology; this structure is rebuilt from it
+//! only when the topology changes, so the physics kernels never chase entity ids.
+
+
+/// Marker for "no cell" in [`Topology::segment_cells`].
+pub const NO_CELL: u32 = u32::MAX;
+
+/// Index-based topology of the cell network: segments, rings and bending triplets.
+///
+/// Rings are counter-clockwise. `ring_segments[k]` joins `ring_nodes[k]` to the next
+/// node of the same ring; `ring_forward[k]` tells whether that ring traverses the
+/// segment from its first node to its second.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Topology {
+    /// Number of nodes.
+    pub node_count: usize,
+    /// End nodes of each segment, in the order that defines its tangent.
+    pub segments: Vec<[u32; 2]>,
+    /// The cells on each side of a segment: `[0]` traverses it forwards
+    /// (first node to second) in its CCW ring, `[1]` backwards; [`NO_CELL`] if absent.
+    pub segment_cells: Vec<[u32; 2]>,
+    /// Start of each cell's ring in `ring_nodes`/`ring_segments`; length `cells + 1`.
+    pub ring_start: Vec<u32>,
+    /// Node indices of all rings, concatenated.
+    pub ring_nodes: Vec<u32>,
+    /// Segment indices of all rings, concatenated (segment k leaves node k).
+    pub ring_segments: Vec<u32>,
+    /// Whether the ring traverses `ring_segments[k]` from its first to its second node.
+    pub ring_forward: Vec<bool>,
+    /// Bending triplets (i, j, k): consecutive nodes of a ring, each counted once
+    /// even when two rings share it.
+    pub triplets: Vec<[u32; 3]>,
+    /// The one or two cells whose ring contains each triplet ([`NO_CELL`] if one).
+    pub triplet_cells: Vec<[u32; 2]>,
+}
+
+impl Topology {
+    /// Number of cells.
+    pub fn cell_count(&self) -> usize {
+        self.ring_start.len().saturating_sub(1)
+    }
+
+    /// Range of ring entries of cell `c` in `ring_nodes`/`ring_segments`.
+    pub fn ring_range(&self, c: usize) -> std::ops::Range<usize> {
+        self.ring_start[c] as usize..self.ring_start[c + 1] as usize
+    }
+
+    /// Node indices of the ring of cell `c`, counter-clockwise.
+    pub fn ring(&self, c: usize) -> &[u32] {
+        &self.ring_nodes[self.ring_range(c)]
+    }
+
+    /// Whether segment `s` is shared by two cells (an inner boundary).
+    pub fn is_shared(&self, s: usize) -> bool {
+        self.segment_cells[s][0] != NO_CELL && self.segment_cells[s][1] != NO_CELL
+    }
+
+    /// Builds the topology from CCW rings of node indices: segments follow from
+    /// consecutive node pairs, so a pair that appears in two rings (in opposite
+    /// directions) becomes one shared segment.
+    ///
+    /// Returns an error naming the problem if a directed pair appears twice or a
+    /// pair is used by more than two rings.
+    pub fn from_rings(node_count: usize, rings: &[Vec<u32>]) -> Result<Self, String> {
+        use std::collections::HashMap;
+        let mut topo = Topology {
+            node_count,
+            ..Default::default()
+        };
+        let mut by_pair: HashMap<(u32, u32), u32> = HashMap::new();
+        topo.ring_start.push(0);
+        for (c, ring) in rings.iter().enumerate() {
+            if ring.len() < 3 {
+                return Err(format!("cell {c} has {} nodes; a cell needs at least 3", ring.len()));
+            }
+            for (k, &a) in ring.iter().enumerate() {
+                let b = ring[(k + 1) % ring.len()];
+                if a as usize >= node_count || b as usize >= node_count {
+                    return Err(format!("cell {c} refers to node index {} beyond {node_count} nodes", a.max(b)));
+                }
+                if a == b {
+                    return Err(format!("cell {c} repeats node {a} consecutively"));
+                }
+                let key = (a.min(b), a.max(b));
+                let (seg, forward) = match by_pair.get(&key) {
+                    Some(&s) => {
+                        let s_us = s as usize;
+                        let forward = topo.segments[s_us][0] == a;
+                        let side = if forward { 0 } else { 1 };
+                        if topo.segment_cells[s_us][side] != NO_CELL {
+                            return Err(format!(
+                                "segment {a}-{b} is traversed in the same direction by cells {} and {c}; \
+                                 adhering cells must traverse a shared boundary in opposite directions (both CCW)",
+                                topo.segment_cells[s_us][side]
+                            ));
+                        }
+                        topo.segment_cells[s_us][side] = c as u32;
+                        (s, forward)
+                    }
+                    None => {
+                        let s = topo.segments.len() as u32;
+                        topo.segments.push([a, b]);
+                        topo.segment_cells.push([c as u32, NO_CELL]);
+                        by_pair.insert(key, s);
+                        (s, true)
+                    }
+                };
+                topo.ring_nodes.push(a);
+                topo.ring_segments.push(seg);
+                topo.ring_forward.push(forward);
+            }
+            topo.ring_start.push(topo.ring_nodes.len() as u32);
+        }
+        topo.build_triplets();
+        Ok(topo)
+    }
+
+    /// Collects the bending triplets of all rings, merging the two copies of a
+    /// triplet that lies along a shared boundary.
+    fn build_triplets(&mut self) {
+        use std::collections::HashMap;
+        let mut seen: HashMap<(u32, u32, u32), usize> = HashMap::new();
+        self.triplets.clear();
+        self.triplet_cells.clear();
+        for c in 0..self.cell_count() {
+            let ring = self.ring(c).to_vec();
+            let n = ring.len();
+            for k in 0..n {
+                let (i, j, l) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
+                let key = (i.min(l), j, i.max(l));
+                match seen.get(&key) {
+                    Some(&t) => self.triplet_cells[t][1] = c as u32,
+                    None => {
+                        seen.insert(key, self.triplets.len());
+                        self.triplets.push([i, j, l]);
+                        self.triplet_cells.push([c as u32, NO_CELL]);
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,10 @@
+//! Pure math on packed arrays: geometry, potential terms and their gradients,
+//! tension rules and friction-operator blocks. Knows nothing of the ECS or UI.
+
+pub mod friction;
+pub mod geometry;
+pub mod mesh;
+pub mod packed;
+pub mod params;
+pub mod potential;
+pub mod tension;

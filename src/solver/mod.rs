@@ -1,0 +1,4 @@
+//! Solving the force balance M rdot = F: the sparse SPD friction operator and
+//! the time integrators.
+
+pub mod sparse;
