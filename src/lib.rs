@@ -5,5 +5,11 @@
 //! (area, perimeter, bending, polarity-dependent surface tension, walls) and a
 //! dissipation function (substrate friction per unit length and internal viscosity).
 
+pub mod analytic;
+pub mod model;
+pub mod observe;
 pub mod physics;
+pub mod render;
+pub mod scene;
 pub mod solver;
+pub mod systems;

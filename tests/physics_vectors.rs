@@ -23,14 +23,21 @@ fn pairs(v: &Value) -> Vec<DVec2> {
 }
 
 fn load(name: &str) -> (Value, Packed, Walls) {
-    let text = std::fs::read_to_string(vectors_dir().join(name)).expect("shared/vectors is beside the repository");
+    let text = std::fs::read_to_string(vectors_dir().join(name))
+        .expect("shared/vectors is beside the repository");
     let v: Value = serde_json::from_str(&text).unwrap();
     let pos = pairs(&v["nodes"]);
     let rings: Vec<Vec<u32>> = v["cells"]
         .as_array()
         .unwrap()
         .iter()
-        .map(|r| r.as_array().unwrap().iter().map(|i| i.as_u64().unwrap() as u32).collect())
+        .map(|r| {
+            r.as_array()
+                .unwrap()
+                .iter()
+                .map(|i| i.as_u64().unwrap() as u32)
+                .collect()
+        })
         .collect();
     let p = &v["params"];
     let f = |k: &str| p[k].as_f64().unwrap();
@@ -61,7 +68,10 @@ fn load(name: &str) -> (Value, Packed, Walls) {
         },
         _ => InnerTension::SumOfRules,
     };
-    let walls = Walls { d: f("wall_d"), w: f("wall_w") };
+    let walls = Walls {
+        d: f("wall_d"),
+        w: f("wall_w"),
+    };
     let packed = Packed::new(pos, &rings, params, rules, polarity, inner).unwrap();
     (v, packed, walls)
 }
@@ -85,18 +95,29 @@ fn check_file(name: &str) {
     let e = &v["expected"];
     for c in 0..packed.topo.cell_count() {
         assert_close("area", packed.cells.area[c], e["area"][c].as_f64().unwrap());
-        assert_close("perimeter", packed.cells.perimeter[c], e["perimeter"][c].as_f64().unwrap());
+        assert_close(
+            "perimeter",
+            packed.cells.perimeter[c],
+            e["perimeter"][c].as_f64().unwrap(),
+        );
     }
     assert_vectors("centroid", &packed.cells.centroid, &pairs(&e["centroid"]));
     for (k, seg) in e["segments"].as_array().unwrap().iter().enumerate() {
-        let (a, b) = (seg[0].as_u64().unwrap() as u32, seg[1].as_u64().unwrap() as u32);
+        let (a, b) = (
+            seg[0].as_u64().unwrap() as u32,
+            seg[1].as_u64().unwrap() as u32,
+        );
         let s = packed
             .topo
             .segments
             .iter()
             .position(|&[x, y]| (x, y) == (a, b) || (x, y) == (b, a))
             .unwrap_or_else(|| panic!("segment {a}-{b} missing"));
-        assert_close(&format!("gamma {a}-{b}"), packed.gamma[s], e["segment_gamma"][k].as_f64().unwrap());
+        assert_close(
+            &format!("gamma {a}-{b}"),
+            packed.gamma[s],
+            e["segment_gamma"][k].as_f64().unwrap(),
+        );
     }
     // Each term alone.
     let terms: [(&str, fn(&mut Packed, &Walls)); 5] = [
@@ -122,11 +143,23 @@ fn check_file(name: &str) {
     let mut column = vec![DVec2::ZERO; n];
     for k in 0..2 * n {
         unit.iter_mut().for_each(|u| *u = DVec2::ZERO);
-        if k % 2 == 0 { unit[k / 2].x = 1.0 } else { unit[k / 2].y = 1.0 }
+        if k % 2 == 0 {
+            unit[k / 2].x = 1.0
+        } else {
+            unit[k / 2].y = 1.0
+        }
         friction_force(&packed.topo, &packed.blocks, &unit, &mut column);
         for (i, m) in column.iter().enumerate() {
-            assert_close(&format!("M[{},{k}]", 2 * i), -m.x, matrix[2 * i][k].as_f64().unwrap());
-            assert_close(&format!("M[{},{k}]", 2 * i + 1), -m.y, matrix[2 * i + 1][k].as_f64().unwrap());
+            assert_close(
+                &format!("M[{},{k}]", 2 * i),
+                -m.x,
+                matrix[2 * i][k].as_f64().unwrap(),
+            );
+            assert_close(
+                &format!("M[{},{k}]", 2 * i + 1),
+                -m.y,
+                matrix[2 * i + 1][k].as_f64().unwrap(),
+            );
         }
     }
 

@@ -24,7 +24,11 @@ pub fn segment_friction(topo: &Topology, params: &[CellParams], out: &mut Vec<Se
     out.extend(topo.segment_cells.iter().map(|&[c0, c1]| {
         let p0 = &params[c0 as usize];
         if c1 == NO_CELL {
-            SegmentFriction { eta_par: p0.eta_par, eta_perp: p0.eta_perp, mu: p0.mu }
+            SegmentFriction {
+                eta_par: p0.eta_par,
+                eta_perp: p0.eta_perp,
+                mu: p0.mu,
+            }
         } else {
             let p1 = &params[c1 as usize];
             SegmentFriction {
@@ -59,7 +63,11 @@ pub fn segment_blocks(l: f64, t: DVec2, f: &SegmentFriction) -> FrictionBlocks {
 }
 
 /// The blocks of every segment.
-pub fn all_blocks(segs: &SegmentGeometry, friction: &[SegmentFriction], out: &mut Vec<FrictionBlocks>) {
+pub fn all_blocks(
+    segs: &SegmentGeometry,
+    friction: &[SegmentFriction],
+    out: &mut Vec<FrictionBlocks>,
+) {
     out.clear();
     out.extend(
         friction

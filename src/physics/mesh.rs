@@ -3,7 +3,6 @@
 //! The ECS is the source of truth for topology; this structure is rebuilt from it
 //! only when the topology changes, so the physics kernels never chase entity ids.
 
-
 /// Marker for "no cell" in [`Topology::segment_cells`].
 pub const NO_CELL: u32 = u32::MAX;
 
@@ -73,12 +72,18 @@ impl Topology {
         topo.ring_start.push(0);
         for (c, ring) in rings.iter().enumerate() {
             if ring.len() < 3 {
-                return Err(format!("cell {c} has {} nodes; a cell needs at least 3", ring.len()));
+                return Err(format!(
+                    "cell {c} has {} nodes; a cell needs at least 3",
+                    ring.len()
+                ));
             }
             for (k, &a) in ring.iter().enumerate() {
                 let b = ring[(k + 1) % ring.len()];
                 if a as usize >= node_count || b as usize >= node_count {
-                    return Err(format!("cell {c} refers to node index {} beyond {node_count} nodes", a.max(b)));
+                    return Err(format!(
+                        "cell {c} refers to node index {} beyond {node_count} nodes",
+                        a.max(b)
+                    ));
                 }
                 if a == b {
                     return Err(format!("cell {c} repeats node {a} consecutively"));

@@ -3,6 +3,7 @@
 
 pub mod friction;
 pub mod geometry;
+pub mod kinematics;
 pub mod mesh;
 pub mod packed;
 pub mod params;

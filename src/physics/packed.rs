@@ -102,7 +102,11 @@ impl Packed {
 
     /// Number of clusters.
     pub fn cluster_count(&self) -> usize {
-        self.cluster_of.iter().map(|&c| c as usize + 1).max().unwrap_or(0)
+        self.cluster_of
+            .iter()
+            .map(|&c| c as usize + 1)
+            .max()
+            .unwrap_or(0)
     }
 
     /// Updates segment and cell geometry and cluster centres from positions.
@@ -129,15 +133,25 @@ impl Packed {
         for c in 0..self.topo.cell_count() {
             let centre = self.cells.centroid[c];
             let cluster = self.cluster_centre[self.cluster_of[c] as usize];
-            self.phi
-                .push(tension::effective_polarity(&self.rules[c], self.polarity[c], centre, cluster));
+            self.phi.push(tension::effective_polarity(
+                &self.rules[c],
+                self.polarity[c],
+                centre,
+                cluster,
+            ));
         }
         let inputs = TensionInputs {
             rules: &self.rules,
             phi: &self.phi,
             inner: self.inner.unwrap_or(InnerTension::SumOfRules),
         };
-        tension::segment_tensions(&self.topo, &self.segs, &self.cells, &inputs, &mut self.gamma);
+        tension::segment_tensions(
+            &self.topo,
+            &self.segs,
+            &self.cells,
+            &inputs,
+            &mut self.gamma,
+        );
     }
 
     /// Clears the force accumulator.
@@ -148,23 +162,36 @@ impl Packed {
 
     /// Adds the area forces.
     pub fn add_area_forces(&mut self) {
-        self.energy.area = potential::area(&self.topo, &self.pos, &self.cells, &self.params, &mut self.forces);
+        self.energy.area = potential::area(
+            &self.topo,
+            &self.pos,
+            &self.cells,
+            &self.params,
+            &mut self.forces,
+        );
     }
 
     /// Adds the perimeter forces.
     pub fn add_perimeter_forces(&mut self) {
-        self.energy.perimeter =
-            potential::perimeter(&self.topo, &self.cells, &self.segs, &self.params, &mut self.forces);
+        self.energy.perimeter = potential::perimeter(
+            &self.topo,
+            &self.cells,
+            &self.segs,
+            &self.params,
+            &mut self.forces,
+        );
     }
 
     /// Adds the tension forces with the current (frozen) tensions.
     pub fn add_tension_forces(&mut self) {
-        self.energy.tension = potential::tension(&self.topo, &self.segs, &self.gamma, &mut self.forces);
+        self.energy.tension =
+            potential::tension(&self.topo, &self.segs, &self.gamma, &mut self.forces);
     }
 
     /// Adds the bending forces.
     pub fn add_bending_forces(&mut self) {
-        self.energy.bending = potential::bending(&self.topo, &self.pos, &self.params, &mut self.forces);
+        self.energy.bending =
+            potential::bending(&self.topo, &self.pos, &self.params, &mut self.forces);
     }
 
     /// Adds the wall forces.
@@ -208,7 +235,10 @@ pub fn clusters(topo: &Topology) -> Vec<u32> {
     }
     for &[c0, c1] in &topo.segment_cells {
         if c0 != NO_CELL && c1 != NO_CELL {
-            let (r0, r1) = (root(&mut parent, c0 as usize), root(&mut parent, c1 as usize));
+            let (r0, r1) = (
+                root(&mut parent, c0 as usize),
+                root(&mut parent, c1 as usize),
+            );
             parent[r0.max(r1)] = r0.min(r1);
         }
     }

@@ -7,7 +7,13 @@ use super::params::{CellParams, Walls};
 use glam::DVec2;
 
 /// Area term K/2 (A - A0)^2 of every cell.
-pub fn area(topo: &Topology, pos: &[DVec2], cells: &CellGeometry, params: &[CellParams], forces: &mut [DVec2]) -> f64 {
+pub fn area(
+    topo: &Topology,
+    pos: &[DVec2],
+    cells: &CellGeometry,
+    params: &[CellParams],
+    forces: &mut [DVec2],
+) -> f64 {
     let mut energy = 0.0;
     for (c, p) in params.iter().enumerate() {
         if p.k == 0.0 {
@@ -29,7 +35,13 @@ pub fn area(topo: &Topology, pos: &[DVec2], cells: &CellGeometry, params: &[Cell
 }
 
 /// Perimeter term Kp/2 (L - L0)^2 of every cell.
-pub fn perimeter(topo: &Topology, cells: &CellGeometry, segs: &SegmentGeometry, params: &[CellParams], forces: &mut [DVec2]) -> f64 {
+pub fn perimeter(
+    topo: &Topology,
+    cells: &CellGeometry,
+    segs: &SegmentGeometry,
+    params: &[CellParams],
+    forces: &mut [DVec2],
+) -> f64 {
     let mut energy = 0.0;
     for (c, p) in params.iter().enumerate() {
         if p.kp == 0.0 {
@@ -48,7 +60,12 @@ pub fn perimeter(topo: &Topology, cells: &CellGeometry, segs: &SegmentGeometry, 
 }
 
 /// Surface tension term sum gamma l, with gamma held fixed.
-pub fn tension(topo: &Topology, segs: &SegmentGeometry, gamma: &[f64], forces: &mut [DVec2]) -> f64 {
+pub fn tension(
+    topo: &Topology,
+    segs: &SegmentGeometry,
+    gamma: &[f64],
+    forces: &mut [DVec2],
+) -> f64 {
     let mut energy = 0.0;
     for (s, &[a, b]) in topo.segments.iter().enumerate() {
         energy += gamma[s] * segs.length[s];

@@ -24,12 +24,21 @@ pub fn rule_tension(rule: &TensionRule, theta: f64, phi: f64) -> f64 {
 /// Wraps an angle into (-pi, pi].
 pub fn wrap_angle(angle: f64) -> f64 {
     let wrapped = (angle + PI).rem_euclid(2.0 * PI) - PI;
-    if wrapped <= -PI { wrapped + 2.0 * PI } else { wrapped }
+    if wrapped <= -PI {
+        wrapped + 2.0 * PI
+    } else {
+        wrapped
+    }
 }
 
 /// The polarity angle a rule acts with: the cell's own polarity, or for the
 /// rotational rule (Eq. 13) the direction to the cluster centre minus pi/2.
-pub fn effective_polarity(rule: &TensionRule, polarity: f64, cell_centre: DVec2, cluster_centre: DVec2) -> f64 {
+pub fn effective_polarity(
+    rule: &TensionRule,
+    polarity: f64,
+    cell_centre: DVec2,
+    cluster_centre: DVec2,
+) -> f64 {
     match rule {
         TensionRule::Rotational { .. } => {
             let to_cluster = cluster_centre - cell_centre;

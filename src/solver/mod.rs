@@ -1,4 +1,5 @@
 //! Solving the force balance M rdot = F: the sparse SPD friction operator and
 //! the time integrators.
 
+pub mod explicit;
 pub mod sparse;

@@ -6,10 +6,10 @@
 use crate::physics::friction::FrictionBlocks;
 use crate::physics::mesh::Topology;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{
     LltRef, SymbolicCholesky, SymmetricOrdering, factorize_symbolic_cholesky,
 };
-use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
@@ -77,13 +77,22 @@ impl FrictionSolver {
             }
         }
         let find = |row: u32, col: u32| -> u32 {
-            let (start, end) = (col_ptr[col as usize] as usize, col_ptr[col as usize + 1] as usize);
+            let (start, end) = (
+                col_ptr[col as usize] as usize,
+                col_ptr[col as usize + 1] as usize,
+            );
             let k = row_idx[start..end]
                 .binary_search(&row)
                 .expect("entry is in the pattern by construction");
             (start + k) as u32
         };
-        let diag = |i: u32| [find(2 * i, 2 * i), find(2 * i + 1, 2 * i), find(2 * i + 1, 2 * i + 1)];
+        let diag = |i: u32| {
+            [
+                find(2 * i, 2 * i),
+                find(2 * i + 1, 2 * i),
+                find(2 * i + 1, 2 * i + 1),
+            ]
+        };
         let slots = topo
             .segments
             .iter()
@@ -102,8 +111,13 @@ impl FrictionSolver {
             })
             .collect();
         let pattern = SymbolicSparseColMatRef::new_checked(dofs, dofs, &col_ptr, None, &row_idx);
-        let symbolic = factorize_symbolic_cholesky(pattern, Side::Lower, SymmetricOrdering::Amd, Default::default())
-            .map_err(|e| SolveError::Symbolic(format!("{e:?}")))?;
+        let symbolic = factorize_symbolic_cholesky(
+            pattern,
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| SolveError::Symbolic(format!("{e:?}")))?;
         let scratch = MemBuffer::new(StackReq::any_of(&[
             symbolic.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
@@ -146,7 +160,13 @@ impl FrictionSolver {
 
     /// Numerically factorises the assembled matrix.
     pub fn factorize(&mut self) -> Result<(), SolveError> {
-        let pattern = SymbolicSparseColMatRef::new_checked(self.dofs, self.dofs, &self.col_ptr, None, &self.row_idx);
+        let pattern = SymbolicSparseColMatRef::new_checked(
+            self.dofs,
+            self.dofs,
+            &self.col_ptr,
+            None,
+            &self.row_idx,
+        );
         let matrix = SparseColMatRef::new(pattern, &self.values);
         self.symbolic
             .factorize_numeric_llt::<f64>(

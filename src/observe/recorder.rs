@@ -1,0 +1,136 @@
+//! Periodic recording of observables during a run (the `observe` system).
+
+use super::measures::{ClusterMotion, cell_velocities, cluster_motion, turnover_velocities};
+use crate::model::components::Cell;
+use crate::model::resources::Clock;
+use crate::systems::engine::Engine;
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+/// One cell at one sample time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CellSample {
+    /// Simulated time.
+    pub t: f64,
+    /// Stable cell id.
+    pub cell: u32,
+    /// Cluster index at this time.
+    pub cluster: u32,
+    /// Area centroid.
+    pub centroid: DVec2,
+    /// Velocity of the centroid.
+    pub velocity: DVec2,
+    /// Velocity predicted by the surface turnover (Eq. 11).
+    pub turnover: DVec2,
+    /// Area.
+    pub area: f64,
+    /// Perimeter.
+    pub perimeter: f64,
+    /// Number of nodes of the ring.
+    pub nodes: u32,
+    /// Effective polarity angle.
+    pub polarity: f64,
+}
+
+/// One cluster at one sample time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClusterSample {
+    /// Simulated time.
+    pub t: f64,
+    /// Cluster index.
+    pub cluster: u32,
+    /// Centre, velocity, rotation and torque terms.
+    pub motion: ClusterMotion,
+}
+
+/// System-wide quantities at one sample time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SystemSample {
+    /// Simulated time.
+    pub t: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Potential energy U.
+    pub energy: f64,
+    /// Shortest and longest segment.
+    pub segment_length: (f64, f64),
+    /// Number of nodes.
+    pub nodes: usize,
+    /// Number of clusters.
+    pub clusters: usize,
+}
+
+/// Samples recorded so far; a writer may drain them while the run goes on.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct Recorder {
+    /// Time between samples.
+    pub interval: f64,
+    /// Time of the next sample.
+    pub next: f64,
+    /// Cell rows.
+    pub cells: Vec<CellSample>,
+    /// Cluster rows.
+    pub clusters: Vec<ClusterSample>,
+    /// System rows.
+    pub system: Vec<SystemSample>,
+}
+
+/// Run condition: the clock has reached the next sample time.
+pub fn sample_due(recorder: Option<Res<Recorder>>, clock: Res<Clock>) -> bool {
+    recorder.is_some_and(|r| clock.t >= r.next - 1e-6 * clock.dt)
+}
+
+/// Records one sample of every cell, cluster and the system.
+pub fn record(engine: Res<Engine>, clock: Res<Clock>, mut recorder: ResMut<Recorder>, cells: Query<&Cell>) {
+    let mut packed = engine.packed.clone();
+    // Geometry after the step (and any remeshing) for consistent samples.
+    packed.update_geometry();
+    sample_into(&packed, &engine, &clock, &cells, &mut recorder);
+    recorder.next += recorder.interval;
+    while recorder.next <= clock.t {
+        recorder.next += recorder.interval;
+    }
+}
+
+fn sample_into(
+    packed: &crate::physics::packed::Packed,
+    engine: &Engine,
+    clock: &Clock,
+    cells: &Query<&Cell>,
+    recorder: &mut Recorder,
+) {
+    let vel = &engine.velocity;
+    let cell_vel = cell_velocities(packed, vel);
+    let turnover = turnover_velocities(packed, vel);
+    let t = clock.t;
+    for c in 0..packed.topo.cell_count() {
+        let id = cells.get(engine.cell_entities[c]).map_or(c as u32, |cell| cell.id);
+        recorder.cells.push(CellSample {
+            t,
+            cell: id,
+            cluster: packed.cluster_of[c],
+            centroid: packed.cells.centroid[c],
+            velocity: cell_vel[c],
+            turnover: turnover[c],
+            area: packed.cells.area[c],
+            perimeter: packed.cells.perimeter[c],
+            nodes: packed.topo.ring_range(c).len() as u32,
+            polarity: packed.phi.get(c).copied().unwrap_or(packed.polarity[c]),
+        });
+    }
+    for (k, motion) in cluster_motion(packed, vel, &cell_vel).into_iter().enumerate() {
+        recorder.clusters.push(ClusterSample { t, cluster: k as u32, motion });
+    }
+    let lengths = &packed.segs.length;
+    recorder.system.push(SystemSample {
+        t,
+        steps: clock.steps,
+        energy: engine.packed.energy.total(),
+        segment_length: (
+            lengths.iter().copied().fold(f64::INFINITY, f64::min),
+            lengths.iter().copied().fold(0.0, f64::max),
+        ),
+        nodes: packed.pos.len(),
+        clusters: packed.cluster_count(),
+    });
+}

@@ -1,0 +1,427 @@
+//! The data types of the versioned RON scene format (`docs/scene-format.md`).
+//!
+//! These are plain data: deserialising never fails on a bad value, only on bad
+//! syntax, types or field names. Values are checked by [`Scene::validate`].
+
+use serde::{Deserialize, Serialize};
+
+use crate::physics::params::{CellParams, InnerTension, TensionRule, Walls};
+
+/// The scene format version this crate reads and writes.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// A complete simulation setup: parameters, initial geometry, run settings and the
+/// expectations a run is checked against.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scene {
+    /// Format version; must be [`FORMAT_VERSION`]. A file without it reads as 0 and is
+    /// rejected, so that old or foreign files never load silently.
+    #[serde(default)]
+    pub version: u32,
+    /// Short name, used in reports and output file names.
+    pub name: String,
+    /// Free text: what the scene shows.
+    pub description: String,
+    /// Default coefficients of every cell (overridden per cell by [`Scene::cells`]).
+    pub params: CellParams,
+    /// Default tension rule of every cell.
+    pub tension: TensionRule,
+    /// Default polarity angle in radians (0 = +x, CCW positive).
+    pub polarity: f64,
+    /// Tension convention of segments shared by two cells.
+    pub inner_tension: InnerTension,
+    /// Channel walls at y = +-d, if any.
+    pub walls: Option<Walls>,
+    /// Remeshing lengths; `None` switches remeshing off.
+    pub remesh: Option<Remesh>,
+    /// Time stepping.
+    pub integrator: Integrator,
+    /// Run length and sampling.
+    pub run: RunSettings,
+    /// Seed of the random number generator (polarity noise).
+    pub seed: u64,
+    /// The initial nodes and cells.
+    pub geometry: Geometry,
+    /// Per-cell overrides, addressed by cell id.
+    pub cells: Vec<CellOverride>,
+    /// What a run of this scene is expected to show.
+    pub expectations: Vec<Expectation>,
+}
+
+impl Default for Scene {
+    /// A valid neutral scene: one round cell of radius 1 with the paper's default
+    /// polar rule, no walls, no remeshing.
+    fn default() -> Self {
+        Self {
+            version: FORMAT_VERSION,
+            name: String::new(),
+            description: String::new(),
+            params: CellParams::default(),
+            tension: default_tension(),
+            polarity: 0.0,
+            inner_tension: InnerTension::SumOfRules,
+            walls: None,
+            remesh: None,
+            integrator: Integrator::default(),
+            run: RunSettings::default(),
+            seed: 0,
+            geometry: Geometry::default(),
+            cells: Vec::new(),
+            expectations: Vec::new(),
+        }
+    }
+}
+
+/// The default tension rule: `Polar(gamma0: 1, a: 0.1)`.
+pub fn default_tension() -> TensionRule {
+    TensionRule::Polar {
+        gamma0: 1.0,
+        a: 0.1,
+    }
+}
+
+/// Remeshing lengths (MODEL.md section 5): a segment longer than `l_long` is split
+/// at its midpoint, one shorter than `l_short` collapses to its midpoint.
+/// Valid only with `0 < l_short` and `l_long > 2 l_short`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Remesh {
+    /// Split threshold.
+    pub l_long: f64,
+    /// Merge threshold.
+    pub l_short: f64,
+}
+
+/// Time stepping settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Integrator {
+    /// Time step (default 1e-4).
+    pub dt: f64,
+    /// Integration method.
+    pub method: Method,
+}
+
+impl Default for Integrator {
+    /// The paper's explicit Euler with dt = 1e-4.
+    fn default() -> Self {
+        Self {
+            dt: 1e-4,
+            method: Method::Explicit,
+        }
+    }
+}
+
+/// Integration method.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Method {
+    /// Explicit Euler on M dr/dt = F (the paper's method).
+    #[default]
+    Explicit,
+}
+
+/// How long to run and how often to sample.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RunSettings {
+    /// Time at which the run stops, on the same clock as `start_time` (default 10).
+    pub t_end: f64,
+    /// Time between recorded samples (default 0.1).
+    pub sample_interval: f64,
+    /// Time of the initial state (default 0; a saved final state continues from here).
+    pub start_time: f64,
+    /// Start of the window over which steady observables are measured;
+    /// `None` = half way between `start_time` and `t_end`.
+    pub measure_from: Option<f64>,
+}
+
+impl Default for RunSettings {
+    /// t_end 10, samples every 0.1, from t = 0, measured over the second half.
+    fn default() -> Self {
+        Self {
+            t_end: 10.0,
+            sample_interval: 0.1,
+            start_time: 0.0,
+            measure_from: None,
+        }
+    }
+}
+
+impl RunSettings {
+    /// The start of the measuring window, resolving `None` to half way.
+    pub fn measure_start(&self) -> f64 {
+        self.measure_from
+            .unwrap_or(0.5 * (self.start_time + self.t_end))
+    }
+}
+
+/// A point written as `(x, y)`.
+pub type Point = (f64, f64);
+
+fn origin() -> Point {
+    (0.0, 0.0)
+}
+
+/// The initial geometry: a generator or an explicit node/cell table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Geometry {
+    /// A regular n-gon with one vertex on the +x axis through `center`.
+    Polygon {
+        /// Number of vertices (>= 3).
+        n: u32,
+        /// Distance of the vertices from the centre.
+        radius: f64,
+        /// Centre.
+        #[serde(default = "origin")]
+        center: Point,
+    },
+    /// A regular polygon with n = round(2 pi radius / segment_length) vertices.
+    Circle {
+        /// Distance of the vertices from the centre.
+        radius: f64,
+        /// Target segment length.
+        segment_length: f64,
+        /// Centre.
+        #[serde(default = "origin")]
+        center: Point,
+    },
+    /// An ellipse with nodes at (approximately) equal arc length.
+    Ellipse {
+        /// Semi-axis along x before rotation.
+        semi_x: f64,
+        /// Semi-axis along y before rotation.
+        semi_y: f64,
+        /// Target segment length.
+        segment_length: f64,
+        /// Centre.
+        #[serde(default = "origin")]
+        center: Point,
+        /// Rotation of the axes, radians CCW.
+        #[serde(default)]
+        angle: f64,
+    },
+    /// A stadium: a straight part of length `2 half_length` along x capped by two
+    /// semicircles of `radius`.
+    Stadium {
+        /// Half length of the straight part (0 gives a circle).
+        half_length: f64,
+        /// Radius of the caps (half the width).
+        radius: f64,
+        /// Target segment length.
+        segment_length: f64,
+        /// Centre.
+        #[serde(default = "origin")]
+        center: Point,
+    },
+    /// `cells` cells of area `params.a0` tiling a disc of total area `cells * a0`,
+    /// sharing the nodes of their common boundaries.
+    Cluster {
+        /// Number of cells (>= 1).
+        cells: u32,
+        /// Target segment length.
+        segment_length: f64,
+        /// Centre of the disc.
+        #[serde(default = "origin")]
+        center: Point,
+        /// Rotation of the cut lines, radians CCW.
+        #[serde(default)]
+        rotation: f64,
+        /// How the disc is cut.
+        #[serde(default)]
+        layout: Layout,
+    },
+    /// A node table plus cells as CCW lists of node ids.
+    Explicit {
+        /// Nodes as `(id, x, y)`.
+        nodes: Vec<(u32, f64, f64)>,
+        /// Cells as lists of node ids.
+        cells: Vec<ExplicitCell>,
+    },
+}
+
+impl Default for Geometry {
+    /// A round cell of radius 1 with segments of about 0.2.
+    fn default() -> Self {
+        Geometry::Circle {
+            radius: 1.0,
+            segment_length: 0.2,
+            center: origin(),
+        }
+    }
+}
+
+/// How a [`Geometry::Cluster`] disc is cut into cells.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Layout {
+    /// Equal sectors meeting at the centre; the first cut runs along +y (rotated by
+    /// `rotation`), so two cells sit one behind the other in x.
+    #[default]
+    Sectors,
+    /// A central disc of `inner` sectors surrounded by an annulus of the other
+    /// cells, with the annulus cuts offset so that no four-way junction appears.
+    Rings {
+        /// Number of cells in the central disc (1 <= inner <= cells - 2).
+        inner: u32,
+    },
+}
+
+/// One cell of a [`Geometry::Explicit`] table.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExplicitCell {
+    /// Cell id (unique).
+    pub id: u32,
+    /// Node ids, counter-clockwise.
+    pub nodes: Vec<u32>,
+}
+
+/// Per-cell overrides of the scene defaults; `None` keeps the default.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CellOverride {
+    /// Id of the cell to override.
+    pub id: u32,
+    /// Override of [`CellParams::eta_par`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eta_par: Option<f64>,
+    /// Override of [`CellParams::eta_perp`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eta_perp: Option<f64>,
+    /// Override of [`CellParams::mu`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mu: Option<f64>,
+    /// Override of [`CellParams::k`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k: Option<f64>,
+    /// Override of [`CellParams::a0`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub a0: Option<f64>,
+    /// Override of [`CellParams::kp`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kp: Option<f64>,
+    /// Override of [`CellParams::l0`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub l0: Option<f64>,
+    /// Override of [`CellParams::kappa`].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kappa: Option<f64>,
+    /// Override of the tension rule.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tension: Option<TensionRule>,
+    /// Override of the initial polarity angle (radians).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub polarity: Option<f64>,
+}
+
+impl CellOverride {
+    /// Applies the coefficient overrides to `base`.
+    pub fn apply(&self, base: CellParams) -> CellParams {
+        CellParams {
+            eta_par: self.eta_par.unwrap_or(base.eta_par),
+            eta_perp: self.eta_perp.unwrap_or(base.eta_perp),
+            mu: self.mu.unwrap_or(base.mu),
+            k: self.k.unwrap_or(base.k),
+            a0: self.a0.unwrap_or(base.a0),
+            kp: self.kp.unwrap_or(base.kp),
+            l0: self.l0.unwrap_or(base.l0),
+            kappa: self.kappa.unwrap_or(base.kappa),
+        }
+    }
+
+    /// The coefficient overrides as (field name, value) pairs, in declaration order.
+    pub fn coefficient_overrides(&self) -> [(&'static str, Option<f64>); 8] {
+        [
+            ("eta_par", self.eta_par),
+            ("eta_perp", self.eta_perp),
+            ("mu", self.mu),
+            ("k", self.k),
+            ("a0", self.a0),
+            ("kp", self.kp),
+            ("l0", self.l0),
+            ("kappa", self.kappa),
+        ]
+    }
+}
+
+fn neg_inf() -> f64 {
+    f64::NEG_INFINITY
+}
+
+fn pos_inf() -> f64 {
+    f64::INFINITY
+}
+
+fn is_neg_inf(v: &f64) -> bool {
+    *v == f64::NEG_INFINITY
+}
+
+fn is_pos_inf(v: &f64) -> bool {
+    *v == f64::INFINITY
+}
+
+/// A claim a run of the scene should satisfy (evaluated by the runner).
+/// Omitted bounds are open (`min` = -inf, `max` = +inf).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Expectation {
+    /// Steady speed |V| of one cell, or of the whole cluster when `cell` is `None`.
+    Speed {
+        /// Cell id, or `None` for the cluster (all cells).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        cell: Option<u32>,
+        /// Lower bound.
+        #[serde(default = "neg_inf", skip_serializing_if = "is_neg_inf")]
+        min: f64,
+        /// Upper bound.
+        #[serde(default = "pos_inf", skip_serializing_if = "is_pos_inf")]
+        max: f64,
+    },
+    /// Steady x velocity of one cell, or of the cluster when `cell` is `None`.
+    VelocityX {
+        /// Cell id, or `None` for the cluster (all cells).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        cell: Option<u32>,
+        /// Lower bound.
+        #[serde(default = "neg_inf", skip_serializing_if = "is_neg_inf")]
+        min: f64,
+        /// Upper bound.
+        #[serde(default = "pos_inf", skip_serializing_if = "is_pos_inf")]
+        max: f64,
+    },
+    /// Steady angular velocity of the cluster about its centre, CCW positive.
+    AngularVelocity {
+        /// Lower bound.
+        #[serde(default = "neg_inf", skip_serializing_if = "is_neg_inf")]
+        min: f64,
+        /// Upper bound.
+        #[serde(default = "pos_inf", skip_serializing_if = "is_pos_inf")]
+        max: f64,
+    },
+    /// The cells stay one adhering cluster (every cell connected through shared
+    /// segments) for the whole run.
+    StaysAttached,
+    /// The measured quantity agrees with an analytical result within a relative
+    /// tolerance.
+    Analytic {
+        /// Which analytical result.
+        reference: Reference,
+        /// Relative tolerance (> 0).
+        tolerance: f64,
+    },
+    /// Every segment length lies in [l_short, l_long] after each remesh.
+    SegmentLengths,
+}
+
+/// Analytical results of MODEL.md section 6.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Reference {
+    /// r(t) of a shrinking circle with constant tension (Sec. 3.1, Fig. 1C).
+    ShrinkingCircle,
+    /// Speed of a round polar cell (Eq. 5).
+    Eq5,
+    /// Speed of a cell between walls (Eq. 6).
+    Eq6,
+}

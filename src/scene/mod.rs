@@ -1,0 +1,31 @@
+//! The versioned RON scene format: data types, generators of initial geometry,
+//! validation with located errors, `--set` overrides, saving and loading.
+//!
+//! Data flows `RON text --parse--> Scene --build--> BuiltScene` (nodes, CCW rings,
+//! resolved per-cell parameters); the format is documented in
+//! `docs/scene-format.md`.
+//!
+//! Submodules, one job each: [`format`] (the types), [`locate`] (dotted path <->
+//! line:col in the source), [`error`], [`validate`] (scalar checks), [`geometry`]
+//! (generators), [`build`] (rings, overrides), [`set`] (`--set`), [`io`]
+//! (parse/load/save), [`defaults`].
+
+pub mod build;
+pub mod defaults;
+pub mod error;
+pub mod format;
+pub mod geometry;
+pub mod io;
+pub mod locate;
+pub mod set;
+pub mod validate;
+
+pub use build::{BuiltScene, CellSpec, NodeSpec};
+pub use defaults::default_scene;
+pub use error::SceneError;
+pub use format::{
+    CellOverride, Expectation, ExplicitCell, FORMAT_VERSION, Geometry, Integrator, Layout, Method,
+    Point, Reference, Remesh, RunSettings, Scene, default_tension,
+};
+pub use geometry::{Generated, generate, ring_area};
+pub use io::{load, parse, parse_unvalidated, save_atomic};

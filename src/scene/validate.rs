@@ -1,0 +1,225 @@
+//! Checks of the scalar values of a scene (coefficients, run settings, remesh
+//! lengths, overrides, expectations). Geometry is checked by the builder.
+
+use crate::physics::params::{CellParams, InnerTension, TensionRule};
+
+use super::error::SceneError;
+use super::format::{Expectation, FORMAT_VERSION, Scene};
+
+/// What a number must satisfy.
+#[derive(Clone, Copy)]
+enum Rule {
+    Finite,
+    NonNegative,
+    Positive,
+}
+
+fn check(path: &str, v: f64, rule: Rule, example: &str) -> Result<(), SceneError> {
+    let (ok, what) = match rule {
+        Rule::Finite => (v.is_finite(), "a finite number"),
+        Rule::NonNegative => (v.is_finite() && v >= 0.0, "a finite number >= 0"),
+        Rule::Positive => (v.is_finite() && v > 0.0, "a finite number > 0"),
+    };
+    if ok {
+        return Ok(());
+    }
+    let field = path.rsplit('.').next().unwrap_or(path);
+    Err(
+        SceneError::at(path, format!("`{field}` must be {what}, found {v}"))
+            .help(format!("write e.g. `{field}: {example}`")),
+    )
+}
+
+/// Checks every coefficient of `p`, reporting paths under `prefix` (e.g. `params`).
+pub(crate) fn check_params(prefix: &str, p: &CellParams) -> Result<(), SceneError> {
+    let path = |f: &str| format!("{prefix}.{f}");
+    check(&path("eta_par"), p.eta_par, Rule::Positive, "1.0")?;
+    check(&path("eta_perp"), p.eta_perp, Rule::Positive, "1.0")?;
+    check(&path("mu"), p.mu, Rule::NonNegative, "0.0")?;
+    check(&path("k"), p.k, Rule::NonNegative, "100.0")?;
+    check(&path("a0"), p.a0, Rule::Positive, "3.141592653589793")?;
+    check(&path("kp"), p.kp, Rule::NonNegative, "0.0")?;
+    check(&path("l0"), p.l0, Rule::NonNegative, "0.0")?;
+    check(&path("kappa"), p.kappa, Rule::NonNegative, "0.0")
+}
+
+/// Checks the values of a tension rule, reporting paths under `prefix`.
+pub(crate) fn check_tension(prefix: &str, t: &TensionRule) -> Result<(), SceneError> {
+    let path = |f: &str| format!("{prefix}.{f}");
+    match *t {
+        TensionRule::Constant { gamma } => check(&path("gamma"), gamma, Rule::Finite, "1.0"),
+        TensionRule::Polar { gamma0, a } | TensionRule::Rotational { gamma0, a } => {
+            check(&path("gamma0"), gamma0, Rule::Finite, "1.0")?;
+            check(&path("a"), a, Rule::Finite, "0.1")
+        }
+        TensionRule::LinearGradient { front, rear } => {
+            check(&path("front"), front, Rule::Finite, "0.8")?;
+            check(&path("rear"), rear, Rule::Finite, "1.2")
+        }
+        TensionRule::Aligning {
+            gamma0,
+            a,
+            tau,
+            noise,
+        } => {
+            check(&path("gamma0"), gamma0, Rule::Finite, "1.0")?;
+            check(&path("a"), a, Rule::Finite, "0.1")?;
+            check(&path("tau"), tau, Rule::Positive, "1.0")?;
+            check(&path("noise"), noise, Rule::NonNegative, "0.0")
+        }
+    }
+}
+
+/// Checks everything about `scene` except its geometry and the ids it names.
+pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
+    if scene.version != FORMAT_VERSION {
+        let message = if scene.version == 0 {
+            "the scene has no `version` (or version 0)".to_string()
+        } else {
+            format!(
+                "scene format version {} is not supported; this build reads version {FORMAT_VERSION}",
+                scene.version
+            )
+        };
+        return Err(SceneError::at("version", message)
+            .help(format!("write `version: {FORMAT_VERSION},` as the first field")));
+    }
+    check_params("params", &scene.params)?;
+    check_tension("tension", &scene.tension)?;
+    check("polarity", scene.polarity, Rule::Finite, "0.0")?;
+    match scene.inner_tension {
+        InnerTension::SumOfRules => {}
+        InnerTension::Total { gamma_b } | InnerTension::PerSide { gamma_b } => {
+            check("inner_tension.gamma_b", gamma_b, Rule::Finite, "0.5")?;
+        }
+    }
+    if let Some(w) = &scene.walls {
+        check("walls.d", w.d, Rule::Positive, "0.7")?;
+        check("walls.w", w.w, Rule::NonNegative, "1.0")?;
+    }
+    if let Some(r) = &scene.remesh {
+        check("remesh.l_short", r.l_short, Rule::Positive, "0.12")?;
+        check("remesh.l_long", r.l_long, Rule::Positive, "0.31")?;
+        if r.l_short >= r.l_long {
+            return Err(SceneError::at(
+                "remesh.l_short",
+                format!(
+                    "l_short = {} must be smaller than l_long = {}",
+                    r.l_short, r.l_long
+                ),
+            )
+            .help("write e.g. `l_long: 0.31, l_short: 0.12`"));
+        }
+        if r.l_long <= 2.0 * r.l_short {
+            return Err(SceneError::at(
+                "remesh.l_long",
+                format!(
+                    "l_long = {} must be more than 2 l_short = {}: a segment just longer than l_long is split into two halves shorter than l_short, which would be merged straight back",
+                    r.l_long,
+                    2.0 * r.l_short
+                ),
+            )
+            .help(format!(
+                "raise l_long above {} or lower l_short below {}",
+                2.0 * r.l_short,
+                r.l_long / 2.0
+            )));
+        }
+    }
+    check("integrator.dt", scene.integrator.dt, Rule::Positive, "1e-4")?;
+    let run = &scene.run;
+    check("run.start_time", run.start_time, Rule::Finite, "0.0")?;
+    check("run.t_end", run.t_end, Rule::NonNegative, "10.0")?;
+    if run.t_end < run.start_time {
+        return Err(SceneError::at(
+            "run.t_end",
+            format!(
+                "t_end = {} is before start_time = {}; t_end is the time the run stops, on the same clock",
+                run.t_end, run.start_time
+            ),
+        )
+        .help(format!("write a t_end >= {}", run.start_time)));
+    }
+    check(
+        "run.sample_interval",
+        run.sample_interval,
+        Rule::Positive,
+        "0.1",
+    )?;
+    if let Some(m) = run.measure_from {
+        check("run.measure_from", m, Rule::Finite, "5.0")?;
+        if m < run.start_time || m > run.t_end {
+            return Err(SceneError::at(
+                "run.measure_from",
+                format!(
+                    "measure_from = {m} lies outside the run [{}, {}]",
+                    run.start_time, run.t_end
+                ),
+            )
+            .help("write a time between start_time and t_end, or `None` for half way"));
+        }
+    }
+    for (i, o) in scene.cells.iter().enumerate() {
+        for (name, v) in o.coefficient_overrides() {
+            if let Some(v) = v {
+                let mut p = CellParams::default();
+                // Check the one overridden value with the rule of its field.
+                match name {
+                    "eta_par" => p.eta_par = v,
+                    "eta_perp" => p.eta_perp = v,
+                    "mu" => p.mu = v,
+                    "k" => p.k = v,
+                    "a0" => p.a0 = v,
+                    "kp" => p.kp = v,
+                    "l0" => p.l0 = v,
+                    _ => p.kappa = v,
+                }
+                check_params(&format!("cells[{i}]"), &p)?;
+            }
+        }
+        if let Some(t) = &o.tension {
+            check_tension(&format!("cells[{i}].tension"), t)?;
+        }
+        if let Some(phi) = o.polarity {
+            check(&format!("cells[{i}].polarity"), phi, Rule::Finite, "0.0")?;
+        }
+    }
+    for (i, e) in scene.expectations.iter().enumerate() {
+        let path = |f: &str| format!("expectations[{i}].{f}");
+        match *e {
+            Expectation::Speed { min, max, .. }
+            | Expectation::VelocityX { min, max, .. }
+            | Expectation::AngularVelocity { min, max } => {
+                if min.is_nan() {
+                    return Err(SceneError::at(path("min"), "`min` is NaN")
+                        .help("write a number, or leave `min` out for no lower bound"));
+                }
+                if max.is_nan() {
+                    return Err(SceneError::at(path("max"), "`max` is NaN")
+                        .help("write a number, or leave `max` out for no upper bound"));
+                }
+                if min > max {
+                    return Err(SceneError::at(
+                        path("min"),
+                        format!("min = {min} is larger than max = {max}"),
+                    )
+                    .help("swap min and max"));
+                }
+            }
+            Expectation::Analytic { tolerance, .. } => {
+                check(&path("tolerance"), tolerance, Rule::Positive, "0.05")?;
+            }
+            Expectation::SegmentLengths => {
+                if scene.remesh.is_none() {
+                    return Err(SceneError::at(
+                        format!("expectations[{i}]"),
+                        "SegmentLengths needs remeshing, but `remesh` is None",
+                    )
+                    .help("add `remesh: Some((l_long: 0.31, l_short: 0.12)),` or drop this expectation"));
+                }
+            }
+            Expectation::StaysAttached => {}
+        }
+    }
+    Ok(())
+}

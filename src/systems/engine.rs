@@ -1,0 +1,162 @@
+//! The `Engine` resource: the packed arrays, the solver and the index maps
+//! between packed indices and entities. Rebuilt only when the topology changes.
+
+use crate::model::components::{Cell, Mechanics, PackedIndex, Polarity, Position, Tension, Velocity};
+use crate::model::resources::InnerTensionRes;
+use crate::physics::friction;
+use crate::physics::packed::Packed;
+use crate::physics::params::InnerTension;
+use crate::solver::sparse::FrictionSolver;
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+/// Which optional potential terms any cell uses; systems of unused terms do not run.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Terms {
+    /// Some cell has K > 0.
+    pub area: bool,
+    /// Some cell has Kp > 0.
+    pub perimeter: bool,
+    /// Some cell has kappa > 0.
+    pub bending: bool,
+    /// Some cell's polarity follows its velocity.
+    pub aligning: bool,
+}
+
+/// A step that could not be completed; the state is left at the last good step.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("step {step} (t = {t}): {message}")]
+pub struct StepError {
+    /// Index of the failed step.
+    pub step: u64,
+    /// Simulated time at the start of the failed step.
+    pub t: f64,
+    /// What went wrong and what to change.
+    pub message: String,
+}
+
+/// Packed state, solver and index maps.
+#[derive(Resource, Default)]
+pub struct Engine {
+    /// The packed arrays the kernels work on.
+    pub packed: Packed,
+    /// Node velocities of the last step, by packed index.
+    pub velocity: Vec<DVec2>,
+    /// Sparse solver for the current topology.
+    pub solver: Option<FrictionSolver>,
+    /// Node entity of each packed index.
+    pub node_entities: Vec<Entity>,
+    /// Cell entity of each packed cell index (sorted by cell id).
+    pub cell_entities: Vec<Entity>,
+    /// Set by topology edits; the next pack rebuilds the index.
+    pub topology_dirty: bool,
+    /// Set when a step failed; cleared by the caller.
+    pub error: Option<StepError>,
+    /// Reusable right-hand side buffer.
+    pub rhs: Vec<f64>,
+}
+
+/// Rebuilds the packed topology, parameters and solver from the ECS.
+pub fn rebuild(world: &mut World) {
+    let mut cells: Vec<(u32, Entity)> = world.query::<(Entity, &Cell)>().iter(world).map(|(e, c)| (c.id, e)).collect();
+    cells.sort_unstable();
+    let mut node_index = std::collections::HashMap::new();
+    let mut node_entities = Vec::new();
+    let mut rings = Vec::with_capacity(cells.len());
+    let (mut params, mut rules, mut polarity) = (Vec::new(), Vec::new(), Vec::new());
+    for &(_, e) in &cells {
+        let cell = world.get::<Cell>(e).expect("queried cell");
+        let ring = cell
+            .nodes
+            .iter()
+            .map(|n| {
+                *node_index.entry(*n).or_insert_with(|| {
+                    node_entities.push(*n);
+                    node_entities.len() as u32 - 1
+                })
+            })
+            .collect();
+        rings.push(ring);
+        params.push(world.get::<Mechanics>(e).map_or_else(Default::default, |m| m.0));
+        rules.push(world.get::<Tension>(e).expect("cell has a tension rule").0);
+        polarity.push(world.get::<Polarity>(e).map_or(0.0, |p| p.0));
+    }
+    let pos: Vec<DVec2> = node_entities
+        .iter()
+        .map(|&n| world.get::<Position>(n).expect("ring node has a position").0)
+        .collect();
+    for (i, &n) in node_entities.iter().enumerate() {
+        world.entity_mut(n).insert(PackedIndex(i as u32));
+    }
+    let inner = world
+        .get_resource::<InnerTensionRes>()
+        .map_or(InnerTension::SumOfRules, |r| r.0);
+    let packed = Packed::new(pos, &rings, params, rules, polarity, inner)
+        .expect("ECS topology passed the invariants, so the packed index builds");
+    let solver = FrictionSolver::new(&packed.topo).ok();
+    let terms = terms_of(&packed);
+    world.insert_resource(terms);
+    let velocity = node_entities
+        .iter()
+        .map(|&n| world.get::<Velocity>(n).map_or(DVec2::ZERO, |v| v.0))
+        .collect();
+    let mut engine = world.get_resource_or_insert_with(Engine::default);
+    engine.velocity = velocity;
+    engine.packed = packed;
+    engine.solver = solver;
+    engine.node_entities = node_entities;
+    engine.cell_entities = cells.into_iter().map(|(_, e)| e).collect();
+    engine.topology_dirty = false;
+}
+
+/// Which optional terms the packed cells use.
+pub fn terms_of(packed: &Packed) -> Terms {
+    Terms {
+        area: packed.params.iter().any(|p| p.k != 0.0),
+        perimeter: packed.params.iter().any(|p| p.kp != 0.0),
+        bending: packed.params.iter().any(|p| p.kappa != 0.0),
+        aligning: packed
+            .rules
+            .iter()
+            .any(|r| matches!(r, crate::physics::params::TensionRule::Aligning { .. })),
+    }
+}
+
+/// Whether a topology edit has invalidated the packed index.
+pub fn topology_dirty(engine: Option<Res<Engine>>) -> bool {
+    engine.is_none_or(|e| e.topology_dirty)
+}
+
+/// Copies positions, polarity and edited cell data (coefficients, tension rules,
+/// the inner-tension convention) from the ECS into the packed arrays.
+pub fn pack(
+    mut engine: ResMut<Engine>,
+    mut terms: ResMut<Terms>,
+    nodes: Query<(&PackedIndex, &Position)>,
+    cells: Query<(Ref<Mechanics>, Ref<Tension>, &Polarity)>,
+    inner: Option<Res<InnerTensionRes>>,
+) {
+    let engine = &mut *engine;
+    for (i, p) in &nodes {
+        engine.packed.pos[i.0 as usize] = p.0;
+    }
+    let mut params_changed = false;
+    for (c, &e) in engine.cell_entities.iter().enumerate() {
+        let Ok((mech, tension, polarity)) = cells.get(e) else { continue };
+        if mech.is_changed() || tension.is_changed() {
+            engine.packed.params[c] = mech.0;
+            engine.packed.rules[c] = tension.0;
+            params_changed = true;
+        }
+        engine.packed.polarity[c] = polarity.0;
+    }
+    if params_changed {
+        friction::segment_friction(&engine.packed.topo, &engine.packed.params, &mut engine.packed.friction);
+        terms.set_if_neq(terms_of(&engine.packed));
+    }
+    if let Some(inner) = inner
+        && inner.is_changed()
+    {
+        engine.packed.inner = Some(inner.0);
+    }
+}

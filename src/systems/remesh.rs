@@ -1,0 +1,108 @@
+//! Remeshing after each step (Fig. 1B): split segments longer than l_long at
+//! their midpoint, collapse segments shorter than l_short to their midpoint,
+//! repeated until no segment is out of bounds or only refused collapses remain
+//! (docs/model.md lists the rules for the cases the paper leaves open).
+
+use super::engine::{Engine, rebuild};
+use crate::model::components::{Position, Segment};
+use crate::model::edit::{collapse_segment, split_segment};
+use crate::model::resources::Remeshing;
+use bevy_ecs::prelude::*;
+
+/// Counts of remesh events since the simulation started.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RemeshStats {
+    /// Segments split.
+    pub splits: u64,
+    /// Segments collapsed.
+    pub collapses: u64,
+    /// Collapses refused because they would break the topology.
+    pub refused: u64,
+    /// Steps after which some segment was still out of bounds.
+    pub out_of_bounds_steps: u64,
+}
+
+/// Upper bound on split/collapse passes per step; one or two suffice in practice.
+const MAX_PASSES: usize = 8;
+
+/// The remesh system: a cheap scan of the packed lengths, and topology edits on
+/// the ECS only when some segment is out of bounds.
+pub fn remesh(world: &mut World) {
+    let bounds = *world.resource::<Remeshing>();
+    let engine = world.resource::<Engine>();
+    let packed = &engine.packed;
+    let out_of_bounds = packed.topo.segments.iter().any(|&[a, b]| {
+        let l = packed.pos[a as usize].distance(packed.pos[b as usize]);
+        l > bounds.l_long || l < bounds.l_short
+    });
+    if !out_of_bounds {
+        return;
+    }
+    let mut stats = world.get_resource::<RemeshStats>().copied().unwrap_or_default();
+    let mut changed = false;
+    let mut still_out = false;
+    for _ in 0..MAX_PASSES {
+        let (long, mut short) = classify(world, &bounds);
+        still_out = !long.is_empty() || !short.is_empty();
+        let mut edited = false;
+        for seg in long {
+            split_segment(world, seg);
+            stats.splits += 1;
+            edited = true;
+        }
+        short.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for (_, seg) in short {
+            if world.get::<Segment>(seg).is_none() || segment_length(world, seg) >= bounds.l_short {
+                continue;
+            }
+            match collapse_segment(world, seg) {
+                Ok(_) => {
+                    stats.collapses += 1;
+                    edited = true;
+                }
+                Err(_) => stats.refused += 1,
+            }
+        }
+        changed |= edited;
+        if !edited {
+            break;
+        }
+        still_out = false;
+    }
+    if still_out {
+        stats.out_of_bounds_steps += 1;
+    }
+    world.insert_resource(stats);
+    if changed {
+        rebuild(world);
+        #[cfg(debug_assertions)]
+        if let Err(e) = crate::model::invariants::check_topology(world) {
+            panic!("remeshing broke the topology: {e}");
+        }
+    }
+}
+
+fn segment_length(world: &World, seg: Entity) -> f64 {
+    segment_length_of(world, world.get::<Segment>(seg).expect("existing segment"))
+}
+
+/// Segments longer than l_long, and shorter than l_short with their lengths.
+fn classify(world: &mut World, bounds: &Remeshing) -> (Vec<Entity>, Vec<(f64, Entity)>) {
+    let mut long = Vec::new();
+    let mut short = Vec::new();
+    let segments: Vec<(Entity, Segment)> = world.query::<(Entity, &Segment)>().iter(world).map(|(e, s)| (e, *s)).collect();
+    for (e, s) in segments {
+        let l = segment_length_of(world, &s);
+        if l > bounds.l_long {
+            long.push(e);
+        } else if l < bounds.l_short {
+            short.push((l, e));
+        }
+    }
+    (long, short)
+}
+
+fn segment_length_of(world: &World, s: &Segment) -> f64 {
+    let p = |e: Entity| world.get::<Position>(e).expect("segment node").0;
+    p(s.nodes[0]).distance(p(s.nodes[1]))
+}

@@ -1,0 +1,142 @@
+//! `Simulation`: a World holding one scene's cell network and the step schedule
+//! that advances it. The CLI, the tests and the editor all drive this.
+
+use super::engine::{Engine, StepError, rebuild};
+use super::remesh::RemeshStats;
+use super::schedule::step_schedule;
+use crate::model::edit::{CellSpawn, spawn_network};
+use crate::model::invariants::{TopologyError, check_topology};
+use crate::model::resources::{Clock, IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
+use crate::observe::recorder::Recorder;
+use crate::physics::params::{InnerTension, Walls};
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+
+/// Everything needed to start a simulation, resolved from a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setup {
+    /// Nodes as (stable id, position).
+    pub nodes: Vec<(u32, DVec2)>,
+    /// Cells with their rings (indices into `nodes`) and per-cell data.
+    pub cells: Vec<CellSpawn>,
+    /// Tension convention of shared segments.
+    pub inner: InnerTension,
+    /// Walls, if any.
+    pub walls: Option<Walls>,
+    /// Remeshing lengths, if remeshing is on.
+    pub remesh: Option<Remeshing>,
+    /// Time step.
+    pub dt: f64,
+    /// Simulated time at the start.
+    pub t0: f64,
+    /// Seed of the polarity noise.
+    pub seed: u64,
+    /// Time between recorded samples.
+    pub sample_interval: f64,
+}
+
+/// One running simulation.
+pub struct Simulation {
+    world: World,
+    schedule: Schedule,
+}
+
+impl Simulation {
+    /// Spawns the network and resources of `setup`; fails if the topology is invalid.
+    pub fn new(setup: &Setup) -> Result<Self, TopologyError> {
+        let mut world = World::new();
+        world.insert_resource(IdCounter::default());
+        spawn_network(&mut world, &setup.nodes, &setup.cells);
+        check_topology(&mut world)?;
+        world.insert_resource(InnerTensionRes(setup.inner));
+        if let Some(walls) = setup.walls {
+            world.insert_resource(WallsRes(walls));
+        }
+        if let Some(remesh) = setup.remesh {
+            world.insert_resource(remesh);
+        }
+        world.insert_resource(Clock { t: setup.t0, dt: setup.dt, steps: 0 });
+        world.insert_resource(Rng(setup.seed));
+        world.insert_resource(RemeshStats::default());
+        world.insert_resource(Recorder {
+            interval: setup.sample_interval,
+            next: setup.t0 + setup.sample_interval,
+            ..Default::default()
+        });
+        rebuild(&mut world);
+        let mut schedule = step_schedule();
+        schedule.initialize(&mut world).map_err(|e| TopologyError(format!("schedule: {e}")))?;
+        Ok(Self { world, schedule })
+    }
+
+    /// Advances by one step; on failure the state stays at the last good step.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        self.schedule.run(&mut self.world);
+        match self.world.resource_mut::<Engine>().error.take() {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// Steps until the simulated time reaches `t_end`, calling `progress` after
+    /// every step.
+    pub fn run_until(&mut self, t_end: f64, mut progress: impl FnMut(&mut Self)) -> Result<(), StepError> {
+        while self.time() < t_end - 0.5 * self.dt() {
+            self.step()?;
+            progress(self);
+        }
+        Ok(())
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        self.world.resource::<Clock>().t
+    }
+
+    /// Time step.
+    pub fn dt(&self) -> f64 {
+        self.world.resource::<Clock>().dt
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.world.resource::<Clock>().steps
+    }
+
+    /// The packed state, solver and velocities.
+    pub fn engine(&self) -> &Engine {
+        self.world.resource::<Engine>()
+    }
+
+    /// Remesh event counts.
+    pub fn remesh_stats(&self) -> RemeshStats {
+        self.world.get_resource::<RemeshStats>().copied().unwrap_or_default()
+    }
+
+    /// Recorded samples.
+    pub fn recorder(&self) -> &Recorder {
+        self.world.resource::<Recorder>()
+    }
+
+    /// Recorded samples, to drain while running.
+    pub fn recorder_mut(&mut self) -> Mut<'_, Recorder> {
+        self.world.resource_mut::<Recorder>()
+    }
+
+    /// The world, for editing and inspection. Mark topology edits with
+    /// [`Simulation::topology_changed`].
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// Tells the engine that the topology was edited, so the next step rebuilds
+    /// the packed index.
+    pub fn topology_changed(&mut self) {
+        self.world.resource_mut::<Engine>().topology_dirty = true;
+    }
+
+    /// Runs the topology check on the current state.
+    pub fn check_topology(&mut self) -> Result<(), TopologyError> {
+        check_topology(&mut self.world)
+    }
+}
