@@ -91,8 +91,10 @@ pub fn rebuild(world: &mut World) {
     let inner = world
         .get_resource::<InnerTensionRes>()
         .map_or(InnerTension::SumOfRules, |r| r.0);
-    let packed = Packed::new(pos, &rings, params, rules, polarity, inner)
+    let mut packed = Packed::new(pos, &rings, params, rules, polarity, inner)
         .expect("ECS topology passed the invariants, so the packed index builds");
+    // Keep geometry valid between a rebuild and the next step's geometry system.
+    packed.update_geometry();
     let solver = FrictionSolver::new(&packed.topo).ok();
     let terms = terms_of(&packed);
     world.insert_resource(terms);
