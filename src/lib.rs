@@ -9,6 +9,7 @@ pub mod analytic;
 pub mod model;
 pub mod observe;
 pub mod physics;
+pub mod run;
 pub mod render;
 pub mod scene;
 pub mod solver;

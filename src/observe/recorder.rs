@@ -26,6 +26,8 @@ pub struct CellSample {
     pub area: f64,
     /// Perimeter.
     pub perimeter: f64,
+    /// Mean distance of the ring's nodes from the centroid.
+    pub radius: f64,
     /// Number of nodes of the ring.
     pub nodes: u32,
     /// Effective polarity angle.
@@ -114,6 +116,7 @@ fn sample_into(
             turnover: turnover[c],
             area: packed.cells.area[c],
             perimeter: packed.cells.perimeter[c],
+            radius: mean_radius(packed, c),
             nodes: packed.topo.ring_range(c).len() as u32,
             polarity: packed.phi.get(c).copied().unwrap_or(packed.polarity[c]),
         });
@@ -133,4 +136,11 @@ fn sample_into(
         nodes: packed.pos.len(),
         clusters: packed.cluster_count(),
     });
+}
+
+/// Mean distance of cell `c`'s nodes from its centroid.
+fn mean_radius(packed: &crate::physics::packed::Packed, c: usize) -> f64 {
+    let ring = packed.topo.ring(c);
+    let centre = packed.cells.centroid[c];
+    ring.iter().map(|&i| packed.pos[i as usize].distance(centre)).sum::<f64>() / ring.len() as f64
 }

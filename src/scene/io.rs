@@ -7,7 +7,7 @@ use serde::Deserialize;
 
 use super::error::SceneError;
 use super::format::{FORMAT_VERSION, Scene};
-use super::locate::{Pos, SourceMap};
+use super::locate::{Pos, SourceMap, skip_blank};
 
 /// Reads just the version, ignoring everything else, so that a file of another
 /// version is reported as such rather than by its first unknown field.
@@ -28,7 +28,8 @@ pub fn parse(src: &str, file_label: &str) -> Result<Scene, SceneError> {
 /// Parses a scene from RON text without checking its values (syntax, types and
 /// field names are still checked). Useful to load a scene in order to fix it.
 pub fn parse_unvalidated(src: &str, file_label: &str) -> Result<Scene, SceneError> {
-    if let Ok(probe) = ron::from_str::<VersionProbe>(src) {
+    let options = ron_options();
+    if let Ok(probe) = options.from_str::<VersionProbe>(src) {
         if probe.version != FORMAT_VERSION && probe.version != 0 {
             return Err(SceneError::at(
                 "version",
@@ -41,7 +42,15 @@ pub fn parse_unvalidated(src: &str, file_label: &str) -> Result<Scene, SceneErro
             .located_in(src, file_label));
         }
     }
-    ron::from_str::<Scene>(src).map_err(|e| ron_error(&e, src, file_label))
+    options
+        .from_str::<Scene>(src)
+        .map_err(|e| ron_error(&e, src, file_label))
+}
+
+/// Reading options: `implicit_some` is on, so an optional value may be written
+/// bare (`polarity: 0.3`) or wrapped (`polarity: Some(0.3)`).
+fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
 /// Reads, parses and validates the scene file at `path`.
@@ -105,13 +114,24 @@ fn backticked(s: &str) -> Vec<String> {
         .collect()
 }
 
+/// The character at 1-based `pos` of `src`.
+fn char_at(src: &str, pos: Pos) -> Option<char> {
+    src.lines()
+        .nth(pos.line.checked_sub(1)?)?
+        .chars()
+        .nth(pos.col.checked_sub(1)?)
+}
+
 /// Converts a ron error into a located [`SceneError`] with a hint.
 fn ron_error(e: &ron::error::SpannedError, src: &str, file: &str) -> SceneError {
     use ron::error::Error as E;
-    let start = Pos {
-        line: e.span.start.line,
-        col: e.span.start.col,
-    };
+    let start = skip_blank(
+        src,
+        Pos {
+            line: e.span.start.line,
+            col: e.span.start.col,
+        },
+    );
     let map = SourceMap::parse(src);
     let mut path = map.path_at(start);
     let (message, help) = match &e.code {
@@ -165,6 +185,10 @@ fn ron_error(e: &ron::error::SpannedError, src: &str, file: &str) -> SceneError 
             };
             (m.clone(), help)
         }
+        E::ExpectedComma if char_at(src, start) == Some('.') => (
+            "expected a whole number".to_string(),
+            Some("this field takes a whole number: drop the decimal part".to_string()),
+        ),
         E::ExpectedComma => (
             "expected a comma".to_string(),
             Some("separate fields and list elements with `,`".to_string()),
@@ -213,8 +237,8 @@ fn ron_error(e: &ron::error::SpannedError, src: &str, file: &str) -> SceneError 
     };
     SceneError {
         file: file.to_string(),
-        line: e.span.start.line,
-        col: e.span.start.col,
+        line: start.line,
+        col: start.col,
         path,
         message,
         help,

@@ -352,6 +352,52 @@ impl Parser {
     }
 }
 
+/// The position of the first character at or after `pos` that is not whitespace
+/// or inside a comment (ron reports some errors before the whitespace that
+/// precedes the offending token).
+pub fn skip_blank(src: &str, pos: Pos) -> Pos {
+    let chars: Vec<char> = src.chars().collect();
+    // Find the index of pos.
+    let (mut i, mut line, mut col) = (0usize, 1usize, 1usize);
+    while i < chars.len() && (line, col) < (pos.line, pos.col) {
+        if chars[i] == '\n' {
+            line += 1;
+            col = 1;
+        } else {
+            col += 1;
+        }
+        i += 1;
+    }
+    let start = Pos { line, col };
+    loop {
+        let c = chars.get(i).copied();
+        let next = chars.get(i + 1).copied();
+        let skip = match (c, next) {
+            (Some(c), _) if c.is_whitespace() => 1,
+            (Some('/'), Some('/')) => chars[i..].iter().position(|&c| c == '\n').unwrap_or(chars.len() - i),
+            (Some('/'), Some('*')) => match chars[i + 2..].windows(2).position(|w| w == ['*', '/']) {
+                Some(k) => k + 4,
+                None => return start,
+            },
+            _ => break,
+        };
+        for _ in 0..skip {
+            if chars[i] == '\n' {
+                line += 1;
+                col = 1;
+            } else {
+                col += 1;
+            }
+            i += 1;
+        }
+    }
+    if i >= chars.len() {
+        start
+    } else {
+        Pos { line, col }
+    }
+}
+
 /// One step of a dotted path.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum PathStep {
@@ -372,12 +418,10 @@ pub fn split_path(path: &str) -> Option<Vec<PathStep>> {
             Some(k) => (&part[..k], &part[k..]),
             None => (part, ""),
         };
-        if name.is_empty() && steps.is_empty() {
+        if name.is_empty() {
             return None;
         }
-        if !name.is_empty() {
-            steps.push(PathStep::Field(name.to_string()));
-        }
+        steps.push(PathStep::Field(name.to_string()));
         while !rest.is_empty() {
             let close = rest.find(']')?;
             let idx: usize = rest.get(1..close)?.trim().parse().ok()?;

@@ -213,8 +213,16 @@ impl Scene {
             }
         }
         if matches!(cur, Value::Object(_) | Value::Array(_)) {
-            return Err(err(path, format!("`{path}` is a group of values, not a single value"))
-                .help(format!("set one of its keys: {}", keys_of(cur))));
+            let is_ident = value.chars().next().is_some_and(|c| c.is_ascii_uppercase())
+                && value.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+            let group = err(path, format!("`{path}` is a group of values, not a single value"))
+                .help(format!("set one of its keys: {}", keys_of(cur)));
+            if !is_ident {
+                return Err(group);
+            }
+            // A variant without fields, e.g. `inner_tension=SumOfRules`.
+            *cur = Value::String(value.to_string());
+            return self.read_back(root, path).map_err(|_| group);
         }
         *cur = parse_like(cur, value, path)?;
         self.read_back(root, path)

@@ -1,0 +1,184 @@
+//! `cellflow run`: a scene run headless with a progress bar, streaming CSV
+//! output, a summary, the final state as a scene, and optional PNG frames.
+
+use super::output::SeriesWriter;
+use super::setup::{simulation_from_scene, state_as_scene};
+use super::summary::{RunSummary, summarise};
+use crate::render::{RenderOptions, View, fit_view, save_png};
+use crate::scene::{Scene, SceneError, save_atomic};
+use crate::systems::simulation::Simulation;
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// Options of a headless run.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Directory for `timeseries.csv`, `clusters.csv`, `system.csv`,
+    /// `summary.json` and `final.ron`; nothing is written when `None`.
+    pub out: Option<PathBuf>,
+    /// Directory for PNG snapshots, one per sample.
+    pub frames: Option<PathBuf>,
+    /// Show a progress bar (only drawn on a terminal).
+    pub progress: bool,
+}
+
+/// Why a run could not start or finish its output.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The scene does not build.
+    #[error("{0}")]
+    Scene(#[from] SceneError),
+    /// Output could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A frame could not be rendered.
+    #[error("{0}")]
+    Render(#[from] crate::render::RenderError),
+}
+
+/// The outcome of a run: the summary plus what expectations need.
+pub struct RunReport {
+    /// What `summary.json` holds.
+    pub summary: RunSummary,
+    /// The simulation at the end (inspect its recorder and state).
+    pub simulation: Simulation,
+    /// Mean node distance from the centroid of each cell at the start.
+    pub initial_radius: Vec<f64>,
+}
+
+/// Runs `scene` from its start time to its `run.t_end`.
+pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError> {
+    let mut sim = simulation_from_scene(scene)?;
+    let initial_radius = initial_radii(&sim);
+    let io_err = |path: &PathBuf| {
+        let path = path.clone();
+        move |source| RunError::Io { path, source }
+    };
+    let mut writer = match &opts.out {
+        Some(dir) => {
+            std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+            Some(SeriesWriter::create(dir).map_err(io_err(dir))?)
+        }
+        None => None,
+    };
+    if let Some(dir) = &opts.frames {
+        std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    }
+    let (t0, t_end) = (scene.run.start_time, scene.run.t_end);
+    let bar = progress_bar(opts.progress, t_end - t0);
+    let started = Instant::now();
+    let mut last_flush = Instant::now();
+    let mut frames = FrameWriter::new(opts.frames.clone(), scene);
+    let mut error = None;
+    let mut io_error = None;
+    let result = sim.run_until(t_end, |s| {
+        let samples = s.recorder().system.len();
+        if frames.pending(samples) {
+            if let Err(e) = frames.write(s) {
+                io_error.get_or_insert(e);
+            }
+        }
+        if last_flush.elapsed() > Duration::from_millis(500) {
+            bar.set_position(((s.time() - t0) * 1000.0) as u64);
+            if let Some(w) = writer.as_mut()
+                && let Err(e) = w.append(s.recorder())
+            {
+                io_error.get_or_insert(RunError::Io { path: opts.out.clone().unwrap_or_default(), source: e });
+            }
+            last_flush = Instant::now();
+        }
+    });
+    if let Err(e) = result {
+        error = Some(e.to_string());
+    }
+    if let Some(e) = io_error {
+        return Err(e);
+    }
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let (cells, clusters, window) = summarise(sim.recorder(), scene.run.measure_start());
+    let summary = RunSummary {
+        scene: scene.name.clone(),
+        steps: sim.steps(),
+        wall_time_s: wall,
+        final_time: sim.time(),
+        window,
+        cells,
+        clusters,
+        max_clusters: sim.recorder().system.iter().map(|s| s.clusters).max().unwrap_or(0),
+        remesh: sim.remesh_stats().into(),
+        error,
+    };
+    if let (Some(dir), Some(w)) = (&opts.out, writer.as_mut()) {
+        w.append(sim.recorder()).map_err(io_err(dir))?;
+        let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+        let path = dir.join("summary.json");
+        std::fs::write(&path, json + "\n").map_err(io_err(&path))?;
+        save_atomic(&state_as_scene(scene, &mut sim), &dir.join("final.ron"))?;
+    }
+    Ok(RunReport { summary, simulation: sim, initial_radius })
+}
+
+fn initial_radii(sim: &Simulation) -> Vec<f64> {
+    let p = &sim.engine().packed;
+    (0..p.topo.cell_count())
+        .map(|c| {
+            let ring = p.topo.ring(c);
+            let centre = p.cells.centroid[c];
+            ring.iter().map(|&i| p.pos[i as usize].distance(centre)).sum::<f64>() / ring.len() as f64
+        })
+        .collect()
+}
+
+fn progress_bar(show: bool, span: f64) -> ProgressBar {
+    if !show {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new((span * 1000.0).max(1.0) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} t = {msg} [{elapsed_precise} < {eta_precise}]")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// PNG snapshots, one per recorded sample, with the view's size fixed by the
+/// first frame and its centre following the cells.
+struct FrameWriter {
+    dir: Option<PathBuf>,
+    written: usize,
+    half_width: Option<f64>,
+    walls: Option<crate::physics::params::Walls>,
+}
+
+impl FrameWriter {
+    fn new(dir: Option<PathBuf>, scene: &Scene) -> Self {
+        Self { dir, written: 0, half_width: None, walls: scene.walls }
+    }
+
+    fn pending(&self, samples: usize) -> bool {
+        self.dir.is_some() && samples > self.written
+    }
+
+    fn write(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        let Some(dir) = &self.dir else { return Ok(()) };
+        let mut packed = sim.engine().packed.clone();
+        packed.evaluate(self.walls.as_ref());
+        let opts = RenderOptions::default();
+        let aspect = opts.width as f64 / opts.height as f64;
+        let (centre, fitted) = fit_view(&packed, self.walls.as_ref(), 1.0, aspect);
+        let half_width = *self.half_width.get_or_insert(fitted);
+        let opts = RenderOptions { view: View::Fixed { centre, half_width }, ..opts };
+        let path = dir.join(format!("frame_{:05}.png", self.written));
+        save_png(&path, &packed, self.walls.as_ref(), &opts)?;
+        self.written += 1;
+        Ok(())
+    }
+}
