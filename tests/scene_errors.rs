@@ -13,7 +13,10 @@ fn expect(src: &str, line: usize, col: usize, path: &str, hint: &str) -> SceneEr
     let e = parse(src, "t.ron").expect_err("the scene should be rejected");
     let shown = e.to_string();
     let head = format!("t.ron:{line}:{col}: error at `{path}`: ");
-    assert!(shown.starts_with(&head), "expected `{head}...`, got:\n{shown}");
+    assert!(
+        shown.starts_with(&head),
+        "expected `{head}...`, got:\n{shown}"
+    );
     assert!(shown.contains("\n  help: "), "no hint in:\n{shown}");
     assert!(shown.contains(hint), "hint `{hint}` missing in:\n{shown}");
     e
@@ -41,26 +44,51 @@ fn missing_version_points_at_the_scene() {
 #[test]
 fn unknown_field_lists_allowed_names() {
     let l = "    params: (mu: 0.1, muu: 0.2),";
-    let e = check_field(l, "muu", "params.muu", "eta_par, eta_perp, mu, k, a0, kp, l0, kappa");
+    let e = check_field(
+        l,
+        "muu",
+        "params.muu",
+        "eta_par, eta_perp, mu, k, a0, kp, l0, kappa",
+    );
     assert!(e.message.contains("unknown field `muu`"));
     check_field("    wals: None,", "wals", "wals", "walls");
     let l = "    geometry: Circle(radius: 1.0, segment_length: 0.2, centre: (0.0, 0.0)),";
-    check_field(l, "centre", "geometry.centre", "radius, segment_length, center");
+    check_field(
+        l,
+        "centre",
+        "geometry.centre",
+        "radius, segment_length, center",
+    );
 }
 
 #[test]
 fn unknown_variant_lists_variants() {
     let l = "    tension: Polr(gamma0: 1.0, a: 0.1),";
-    check_field(l, "Polr", "tension", "Constant, Polar, Rotational, LinearGradient, Aligning");
+    check_field(
+        l,
+        "Polr",
+        "tension",
+        "Constant, Polar, Rotational, LinearGradient, Aligning",
+    );
 }
 
 #[test]
 fn wrong_type_and_missing_field() {
-    check_field("    params: (mu: \"fast\"),", "\"fast\"", "params.mu", "number");
+    check_field(
+        "    params: (mu: \"fast\"),",
+        "\"fast\"",
+        "params.mu",
+        "number",
+    );
     let l = "    tension: Polar(gamma0: 1.0),";
     let e = check_field(l, ")", "tension", "a: ");
     assert!(e.message.contains("missing field `a`"));
-    check_field("    geometry: Polygon(n: 4.5, radius: 1.0),", ".5", "geometry.n", "whole number");
+    check_field(
+        "    geometry: Polygon(n: 4.5, radius: 1.0),",
+        ".5",
+        "geometry.n",
+        "whole number",
+    );
 }
 
 #[test]
@@ -72,14 +100,29 @@ fn syntax_error_missing_comma() {
 fn negative_and_non_finite_coefficients() {
     check_field("    params: (mu: -0.1),", "mu", "params.mu", "mu: ");
     check_field("    params: (k: NaN),", "k:", "params.k", "k: ");
-    check_field("    params: (eta_par: 0.0),", "eta_par", "params.eta_par", "eta_par: 1.0");
-    check_field("    params: (kappa: inf),", "kappa", "params.kappa", "kappa: ");
+    check_field(
+        "    params: (eta_par: 0.0),",
+        "eta_par",
+        "params.eta_par",
+        "eta_par: 1.0",
+    );
+    check_field(
+        "    params: (kappa: inf),",
+        "kappa",
+        "params.kappa",
+        "kappa: ",
+    );
     check_field("    params: (a0: -3.0),", "a0", "params.a0", "a0: ");
 }
 
 #[test]
 fn tension_values() {
-    check_field("    tension: Constant(gamma: inf),", "gamma", "tension.gamma", "gamma: ");
+    check_field(
+        "    tension: Constant(gamma: inf),",
+        "gamma",
+        "tension.gamma",
+        "gamma: ",
+    );
     let l = "    tension: Aligning(gamma0: 1.0, a: 0.1, tau: 0.0, noise: 0.0),";
     check_field(l, "tau", "tension.tau", "tau: 1.0");
     let l = "    tension: Aligning(gamma0: 1.0, a: 0.1, tau: 1.0, noise: -1.0),";
@@ -91,11 +134,26 @@ fn tension_values() {
 
 #[test]
 fn integrator_and_run_settings() {
-    check_field("    integrator: (dt: 0.0),", "dt", "integrator.dt", "dt: 1e-4");
+    check_field(
+        "    integrator: (dt: 0.0),",
+        "dt",
+        "integrator.dt",
+        "dt: 1e-4",
+    );
     check_field("    run: (t_end: -1.0),", "t_end", "run.t_end", "t_end: ");
-    check_field("    run: (sample_interval: 0.0),", "sample_interval", "run.sample_interval", "0.1");
+    check_field(
+        "    run: (sample_interval: 0.0),",
+        "sample_interval",
+        "run.sample_interval",
+        "0.1",
+    );
     let l = "    run: (t_end: 5.0, measure_from: 6.0),";
-    check_field(l, "measure_from", "run.measure_from", "between start_time and t_end");
+    check_field(
+        l,
+        "measure_from",
+        "run.measure_from",
+        "between start_time and t_end",
+    );
     let l = "    run: (start_time: 10.0, t_end: 5.0),";
     check_field(l, "t_end", "run.t_end", "t_end >= 10");
 }
@@ -111,7 +169,12 @@ fn remesh_lengths() {
     let l = "    remesh: Some((l_long: 0.31, l_short: 0.0)),";
     check_field(l, "l_short", "remesh.l_short", "l_short: ");
     let l = "    remesh: Some((l_long: 0.1, l_short: 0.12)),";
-    check_field(l, "l_short", "remesh.l_short", "l_long: 0.31, l_short: 0.12");
+    check_field(
+        l,
+        "l_short",
+        "remesh.l_short",
+        "l_long: 0.31, l_short: 0.12",
+    );
     let l = "    remesh: Some((l_long: 0.2, l_short: 0.12)),";
     let e = check_field(l, "l_long", "remesh.l_long", "raise l_long above 0.24");
     assert!(e.message.contains("two halves shorter than l_short"), "{e}");
@@ -136,20 +199,35 @@ fn ring_with_too_few_nodes() {
     let cells = format!("            (id: 0, nodes: [0, 1]),\n{OK_SECOND}");
     let src = explicit(&cells).replace(", (3, 0.0, 1.0)", "");
     let e = parse(&src, "t.ron").unwrap_err().to_string();
-    assert!(e.starts_with("t.ron:6:21: error at `geometry.cells[0].nodes`"), "{e}");
+    assert!(
+        e.starts_with("t.ron:6:21: error at `geometry.cells[0].nodes`"),
+        "{e}"
+    );
     assert!(e.contains("at least 3"), "{e}");
 }
 
 #[test]
 fn ring_with_unknown_node() {
     let cells = format!("            (id: 0, nodes: [0, 1, 2, 9]),\n{OK_SECOND}");
-    check_cells(&cells, 0, "9]", "geometry.cells[0].nodes[3]", "add `(9, x, y)` to `nodes`");
+    check_cells(
+        &cells,
+        0,
+        "9]",
+        "geometry.cells[0].nodes[3]",
+        "add `(9, x, y)` to `nodes`",
+    );
 }
 
 #[test]
 fn ring_with_repeated_node() {
     let cells = format!("            (id: 0, nodes: [0, 1, 2, 1, 3]),\n{OK_SECOND}");
-    check_cells(&cells, 0, "1, 3]", "geometry.cells[0].nodes[3]", "list each node once");
+    check_cells(
+        &cells,
+        0,
+        "1, 3]",
+        "geometry.cells[0].nodes[3]",
+        "list each node once",
+    );
 }
 
 #[test]
@@ -167,7 +245,13 @@ fn clockwise_ring_suggests_reversing() {
 #[test]
 fn self_intersecting_ring() {
     let cells = format!("            (id: 0, nodes: [0, 2, 1, 3]),\n{OK_SECOND}");
-    let e = check_cells(&cells, 0, "nodes", "geometry.cells[0].nodes", "counter-clockwise");
+    let e = check_cells(
+        &cells,
+        0,
+        "nodes",
+        "geometry.cells[0].nodes",
+        "counter-clockwise",
+    );
     assert!(e.message.contains("crosses itself"), "{e}");
 }
 
@@ -185,17 +269,29 @@ fn two_cells_traversing_a_pair_the_same_way() {
     parse(src, "t.ron").unwrap();
     let src = "(\n    version: 1,\n    geometry: Explicit(\n        nodes: [(0, 0.0, 0.0), (1, 1.0, 0.0), (2, 1.0, 1.0), (3, 0.0, 1.0), (4, 0.5, 0.5)],\n        cells: [(id: 0, nodes: [0, 1, 2, 3]), (id: 1, nodes: [0, 1, 4])],\n    ),\n)";
     // Cell 1 (0 1 4) is CCW and also runs 0 -> 1, like cell 0.
-    expect(src, 5, 63, "geometry.cells[1].nodes[0]", "opposite directions");
+    expect(
+        src,
+        5,
+        63,
+        "geometry.cells[1].nodes[0]",
+        "opposite directions",
+    );
 }
 
 #[test]
 fn duplicate_ids() {
-    let cells = "            (id: 0, nodes: [0, 1, 2, 3]),\n            (id: 0, nodes: [1, 4, 5, 2]),";
+    let cells =
+        "            (id: 0, nodes: [0, 1, 2, 3]),\n            (id: 0, nodes: [1, 4, 5, 2]),";
     check_cells(cells, 1, "id", "geometry.cells[1].id", "its own id");
-    let src = explicit(&format!("            (id: 0, nodes: [0, 1, 2, 3]),\n{OK_SECOND}"))
-        .replace("(5, 2.0, 1.0)", "(4, 2.0, 1.0)");
+    let src = explicit(&format!(
+        "            (id: 0, nodes: [0, 1, 2, 3]),\n{OK_SECOND}"
+    ))
+    .replace("(5, 2.0, 1.0)", "(4, 2.0, 1.0)");
     let e = parse(&src, "t.ron").unwrap_err().to_string();
-    assert!(e.starts_with("t.ron:4:92: error at `geometry.nodes[5]`"), "{e}");
+    assert!(
+        e.starts_with("t.ron:4:92: error at `geometry.nodes[5]`"),
+        "{e}"
+    );
     assert!(e.contains("help: give every node its own id"), "{e}");
 }
 
@@ -203,7 +299,10 @@ fn duplicate_ids() {
 fn unused_node() {
     let src = explicit("            (id: 0, nodes: [0, 1, 2, 3]),");
     let e = parse(&src, "t.ron").unwrap_err().to_string();
-    assert!(e.starts_with("t.ron:4:77: error at `geometry.nodes[4]`"), "{e}");
+    assert!(
+        e.starts_with("t.ron:4:77: error at `geometry.nodes[4]`"),
+        "{e}"
+    );
     assert!(e.contains("help: remove it"), "{e}");
 }
 
@@ -221,9 +320,19 @@ fn overrides_must_name_existing_cells() {
 
 #[test]
 fn generator_values() {
-    check_field("    geometry: Polygon(n: 2, radius: 1.0),", "n:", "geometry.n", "n: 3");
+    check_field(
+        "    geometry: Polygon(n: 2, radius: 1.0),",
+        "n:",
+        "geometry.n",
+        "n: 3",
+    );
     let l = "    geometry: Circle(radius: 1.0, segment_length: 0.0),";
-    check_field(l, "segment_length", "geometry.segment_length", "segment_length");
+    check_field(
+        l,
+        "segment_length",
+        "geometry.segment_length",
+        "segment_length",
+    );
     let l = "    geometry: Circle(radius: 1.0, segment_length: 5.0),";
     let e = check_field(l, "segment_length", "geometry.segment_length", "below 2.09");
     assert!(e.message.contains("at least 3"));
@@ -246,19 +355,39 @@ fn expectations() {
     let l = "    expectations: [StaysAttached, Speed(min: 2.0, max: 1.0)],";
     check_field(l, "min", "expectations[1].min", "swap");
     let l = "    expectations: [VelocityX(cell: Some(3), min: 0.0)],";
-    check_field(l, "cell:", "expectations[0].cell", "`None` for the whole cluster");
+    check_field(
+        l,
+        "cell:",
+        "expectations[0].cell",
+        "`None` for the whole cluster",
+    );
     let l = "    expectations: [Analytic(reference: Eq5, tolerance: 0.0)],";
-    check_field(l, "tolerance", "expectations[0].tolerance", "tolerance: 0.05");
+    check_field(
+        l,
+        "tolerance",
+        "expectations[0].tolerance",
+        "tolerance: 0.05",
+    );
     let l = "    expectations: [SegmentLengths],";
     check_field(l, "SegmentLengths", "expectations[0]", "remesh: Some(");
     let l = "    expectations: [Analytic(reference: Eq7, tolerance: 0.1)],";
-    check_field(l, "Eq7", "expectations[0].reference", "ShrinkingCircle, Eq5, Eq6");
+    check_field(
+        l,
+        "Eq7",
+        "expectations[0].reference",
+        "ShrinkingCircle, Eq5, Eq6",
+    );
 }
 
 #[test]
 fn load_reports_missing_files() {
-    let e = load(std::path::Path::new("/nonexistent/x.ron")).unwrap_err().to_string();
-    assert!(e.starts_with("/nonexistent/x.ron: error: cannot read"), "{e}");
+    let e = load(std::path::Path::new("/nonexistent/x.ron"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("/nonexistent/x.ron: error: cannot read"),
+        "{e}"
+    );
     assert!(e.contains("help:"));
 }
 
@@ -268,11 +397,17 @@ fn set_rejects_unknown_paths_with_the_keys() {
     let before = s.clone();
     let e = s.set("params.muu", "1").unwrap_err().to_string();
     assert!(e.starts_with("--set: error at `params.muu`"), "{e}");
-    assert!(e.contains("eta_par, eta_perp, mu, k, a0, kp, l0, kappa"), "{e}");
+    assert!(
+        e.contains("eta_par, eta_perp, mu, k, a0, kp, l0, kappa"),
+        "{e}"
+    );
     let e = s.set("tension.b", "1").unwrap_err().to_string();
     assert!(e.contains("gamma0") && e.contains(", a"), "{e}");
     let e = s.set("nope.x", "1").unwrap_err().to_string();
-    assert!(e.contains("keys available in the scene:") && e.contains("integrator"), "{e}");
+    assert!(
+        e.contains("keys available in the scene:") && e.contains("integrator"),
+        "{e}"
+    );
     let e = s.set("params.mu", "fast").unwrap_err().to_string();
     assert!(e.contains("`fast` is not a number"), "{e}");
     let e = s.set("geometry.cells", "2.5").unwrap_err().to_string();

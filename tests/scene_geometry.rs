@@ -58,20 +58,37 @@ fn max_segment(built: &BuiltScene, topo: &Topology) -> f64 {
 #[test]
 fn every_scene_file_parses_builds_and_round_trips() {
     let files = scene_files();
-    assert!(files.len() >= 12, "expected the paper's scenes, found {files:?}");
+    assert!(
+        files.len() >= 12,
+        "expected the paper's scenes, found {files:?}"
+    );
     for f in files {
         let scene = load(&f).unwrap_or_else(|e| panic!("{e}"));
-        let built = scene.build().unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        let built = scene
+            .build()
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
         assert!(!built.cells.is_empty());
         built.topology().unwrap();
         for c in 0..built.cells.len() {
-            assert!(built.cell_area(c) > 0.0, "{}: cell {c} not CCW", f.display());
+            assert!(
+                built.cell_area(c) > 0.0,
+                "{}: cell {c} not CCW",
+                f.display()
+            );
         }
         let again = parse(&scene.to_ron(), "roundtrip").unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(again, scene, "{} does not round-trip", f.display());
-        assert!(!scene.expectations.is_empty(), "{} has no expectations", f.display());
+        assert!(
+            !scene.expectations.is_empty(),
+            "{} has no expectations",
+            f.display()
+        );
         let text = std::fs::read_to_string(&f).unwrap();
-        assert!(text.starts_with("//"), "{} lacks its header comment", f.display());
+        assert!(
+            text.starts_with("//"),
+            "{} lacks its header comment",
+            f.display()
+        );
     }
 }
 
@@ -85,7 +102,10 @@ fn scene_files_carry_the_paper_parameters() {
     let area = b.cell_area(0);
     assert!((area - PI).abs() < 0.02 * PI, "stadium area {area}");
     assert!(b.nodes.iter().all(|n| n.pos.y.abs() <= 0.7 + 1e-12));
-    let va = load(&scenes_dir().join("velocity_alignment.ron")).unwrap().build().unwrap();
+    let va = load(&scenes_dir().join("velocity_alignment.ron"))
+        .unwrap()
+        .build()
+        .unwrap();
     let mut phis: Vec<f64> = va.cells.iter().map(|c| c.polarity).collect();
     phis.dedup();
     assert_eq!(phis.len(), 4, "polarities must be distinct");
@@ -117,7 +137,9 @@ fn clusters_are_ccw_equal_area_shared_and_fine() {
     for sl in [0.2, 0.35] {
         for (n, layout) in cases {
             let scene = cluster(n, sl, layout);
-            let b = scene.build().unwrap_or_else(|e| panic!("{n} {layout:?}: {e}"));
+            let b = scene
+                .build()
+                .unwrap_or_else(|e| panic!("{n} {layout:?}: {e}"));
             assert_eq!(b.cells.len(), n as usize);
             let topo = b.topology().unwrap();
             let total: f64 = (0..b.cells.len()).map(|c| b.cell_area(c)).sum();
@@ -125,21 +147,30 @@ fn clusters_are_ccw_equal_area_shared_and_fine() {
             for c in 0..b.cells.len() {
                 let a = b.cell_area(c);
                 assert!(a > 0.0, "cell {c} not CCW");
-                assert!((a - PI).abs() < 0.03 * PI, "{n} {layout:?}: cell {c} area {a}");
+                assert!(
+                    (a - PI).abs() < 0.03 * PI,
+                    "{n} {layout:?}: cell {c} area {a}"
+                );
             }
             let longest = max_segment(&b, &topo);
             assert!(longest <= 1.5 * sl, "{n} {layout:?}: segment of {longest}");
             let pairs = shared_pairs(&topo);
             if n >= 2 {
                 let connected = (0..n).all(|c| pairs.keys().any(|&(a, b)| a == c || b == c));
-                assert!(connected, "{n} {layout:?}: a cell shares nothing: {pairs:?}");
+                assert!(
+                    connected,
+                    "{n} {layout:?}: a cell shares nothing: {pairs:?}"
+                );
             }
             if let Layout::Sectors = layout {
                 for k in 0..n {
                     let next = (k + 1) % n;
                     if n >= 2 && k != next {
                         let key = (k.min(next), k.max(next));
-                        assert!(pairs.get(&key).copied().unwrap_or(0) > 0, "sectors {key:?} share nothing");
+                        assert!(
+                            pairs.get(&key).copied().unwrap_or(0) > 0,
+                            "sectors {key:?} share nothing"
+                        );
                     }
                 }
             } else {
@@ -181,9 +212,8 @@ fn four_sectors_share_their_radial_lines() {
 fn two_cells_sit_one_behind_the_other_in_x() {
     let b = cluster(2, 0.2, Layout::Sectors).build().unwrap();
     let pos = b.positions();
-    let centroid = |c: &CellSpec| {
-        c.ring.iter().map(|&i| pos[i]).sum::<glam::DVec2>() / c.ring.len() as f64
-    };
+    let centroid =
+        |c: &CellSpec| c.ring.iter().map(|&i| pos[i]).sum::<glam::DVec2>() / c.ring.len() as f64;
     let (c0, c1) = (centroid(&b.cells[0]), centroid(&b.cells[1]));
     assert!((c0.x - c1.x).abs() > 1.0, "{c0} {c1}");
     assert!((c0.y - c1.y).abs() < 1e-9, "{c0} {c1}");
@@ -201,7 +231,11 @@ fn single_cell_generators() {
     let circle = Scene::default().build().unwrap();
     assert_eq!(circle.nodes.len(), 31); // round(2 pi / 0.2)
     let poly = Scene {
-        geometry: Geometry::Polygon { n: 40, radius: 1.0, center: (1.0, 2.0) },
+        geometry: Geometry::Polygon {
+            n: 40,
+            radius: 1.0,
+            center: (1.0, 2.0),
+        },
         ..Scene::default()
     }
     .build()
@@ -224,7 +258,9 @@ fn single_cell_generators() {
     let pos = ell.positions();
     let n = pos.len();
     let lens: Vec<f64> = (0..n).map(|k| pos[k].distance(pos[(k + 1) % n])).collect();
-    let (lo, hi) = lens.iter().fold((f64::MAX, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
+    let (lo, hi) = lens
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(a, b), &l| (a.min(l), b.max(l)));
     assert!(hi / lo < 1.1, "ellipse segments {lo}..{hi}");
     assert!((lens.iter().sum::<f64>() / n as f64 - 0.2).abs() < 0.02);
     assert!(ell.cell_area(0) > 0.0);
@@ -277,9 +313,21 @@ fn set_changes_nested_values() {
     s.set("params.mu", "0.25").unwrap();
     assert_eq!(s.params.mu, 0.25);
     s.set("tension.a", "0.3").unwrap();
-    assert_eq!(s.tension, TensionRule::Polar { gamma0: 1.0, a: 0.3 });
+    assert_eq!(
+        s.tension,
+        TensionRule::Polar {
+            gamma0: 1.0,
+            a: 0.3
+        }
+    );
     s.set("tension.Polar.gamma0", "2").unwrap();
-    assert_eq!(s.tension, TensionRule::Polar { gamma0: 2.0, a: 0.3 });
+    assert_eq!(
+        s.tension,
+        TensionRule::Polar {
+            gamma0: 2.0,
+            a: 0.3
+        }
+    );
     s.set("inner_tension.gamma_b", "1.0").unwrap();
     assert_eq!(s.inner_tension, InnerTension::Total { gamma_b: 1.0 });
     s.set("inner_tension", "SumOfRules").unwrap();
@@ -294,9 +342,22 @@ fn set_changes_nested_values() {
     assert_eq!(s.run.measure_from, Some(3.0));
     s.set("geometry.segment_length", "0.25").unwrap();
     s.set("geometry.cells", "3").unwrap();
-    assert!(matches!(s.geometry, Geometry::Cluster { cells: 3, segment_length: 0.25, .. }));
+    assert!(matches!(
+        s.geometry,
+        Geometry::Cluster {
+            cells: 3,
+            segment_length: 0.25,
+            ..
+        }
+    ));
     s.set("geometry.layout.inner", "1").ok(); // Sectors has no fields: rejected, unchanged
-    assert!(matches!(s.geometry, Geometry::Cluster { layout: Layout::Sectors, .. }));
+    assert!(matches!(
+        s.geometry,
+        Geometry::Cluster {
+            layout: Layout::Sectors,
+            ..
+        }
+    ));
     s.set("walls.d", "0.9").unwrap();
     assert_eq!(s.walls.unwrap().d, 0.9);
     assert_eq!(s.walls.unwrap().w, 1.0);
@@ -323,7 +384,11 @@ fn save_atomic_writes_a_loadable_file() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("saved.ron");
     let mut s = default_scene();
-    s.cells.push(CellOverride { id: 1, polarity: Some(0.5), ..CellOverride::default() });
+    s.cells.push(CellOverride {
+        id: 1,
+        polarity: Some(0.5),
+        ..CellOverride::default()
+    });
     save_atomic(&s, &path).unwrap();
     save_atomic(&s, &path).unwrap(); // replaces an existing file
     assert_eq!(load(&path).unwrap(), s);

@@ -99,10 +99,15 @@ impl Scene {
                 let (positions, rings) = explicit_table(nodes, cells)?;
                 let node_ids: Vec<u32> = nodes.iter().map(|n| n.0).collect();
                 let cell_ids: Vec<u32> = cells.iter().map(|c| c.id).collect();
-                check_rings(&positions, &rings, &|c, k| match k {
-                    Some(k) => format!("geometry.cells[{c}].nodes[{k}]"),
-                    None => format!("geometry.cells[{c}].nodes"),
-                }, &node_ids)?;
+                check_rings(
+                    &positions,
+                    &rings,
+                    &|c, k| match k {
+                        Some(k) => format!("geometry.cells[{c}].nodes[{k}]"),
+                        None => format!("geometry.cells[{c}].nodes"),
+                    },
+                    &node_ids,
+                )?;
                 let specs = positions
                     .iter()
                     .zip(&node_ids)
@@ -155,17 +160,16 @@ impl Scene {
         for (i, e) in self.expectations.iter().enumerate() {
             if let Expectation::Speed { cell: Some(c), .. }
             | Expectation::VelocityX { cell: Some(c), .. } = e
+                && !ids.contains(c)
             {
-                if !ids.contains(c) {
-                    return Err(SceneError::at(
-                        format!("expectations[{i}].cell"),
-                        format!("there is no cell with id {c}"),
-                    )
-                    .help(format!(
-                        "write one of {}, or `None` for the whole cluster",
-                        id_list()
-                    )));
-                }
+                return Err(SceneError::at(
+                    format!("expectations[{i}].cell"),
+                    format!("there is no cell with id {c}"),
+                )
+                .help(format!(
+                    "write one of {}, or `None` for the whole cluster",
+                    id_list()
+                )));
             }
         }
         let cells = ids
@@ -213,8 +217,10 @@ fn explicit_table(
         positions.push(DVec2::new(x, y));
     }
     if cells.is_empty() {
-        return Err(SceneError::at("geometry.cells", "the geometry has no cells")
-            .help("add a cell, e.g. `cells: [(id: 0, nodes: [0, 1, 2])]`"));
+        return Err(
+            SceneError::at("geometry.cells", "the geometry has no cells")
+                .help("add a cell, e.g. `cells: [(id: 0, nodes: [0, 1, 2])]`"),
+        );
     }
     let mut cell_ids: HashMap<u32, usize> = HashMap::new();
     let mut used = vec![false; nodes.len()];
@@ -223,7 +229,10 @@ fn explicit_table(
         if let Some(prev) = cell_ids.insert(cell.id, c) {
             return Err(SceneError::at(
                 format!("geometry.cells[{c}].id"),
-                format!("cell id {} is already used by geometry.cells[{prev}]", cell.id),
+                format!(
+                    "cell id {} is already used by geometry.cells[{prev}]",
+                    cell.id
+                ),
             )
             .help("give every cell its own id"));
         }
@@ -251,7 +260,10 @@ fn explicit_table(
                     let shown: Vec<String> = known.iter().take(20).map(|i| i.to_string()).collect();
                     return Err(SceneError::at(
                         format!("geometry.cells[{c}].nodes[{k}]"),
-                        format!("cell {} refers to node {nid}, which is not in `nodes`", cell.id),
+                        format!(
+                            "cell {} refers to node {nid}, which is not in `nodes`",
+                            cell.id
+                        ),
                     )
                     .help(format!(
                         "add `({nid}, x, y)` to `nodes` or use a known id: {}{}",

@@ -14,8 +14,9 @@ pub fn default_scene() -> Scene {
     Scene {
         version: FORMAT_VERSION,
         name: "default_cluster".to_string(),
-        description: "Four adhering cells (disc quadrants) migrating along +x with the Fig. 4 parameters"
-            .to_string(),
+        description:
+            "Four adhering cells (disc quadrants) migrating along +x with the Fig. 4 parameters"
+                .to_string(),
         params: CellParams {
             k: 100.0,
             ..CellParams::default()

@@ -42,8 +42,10 @@ fn finite(path: &str, v: f64) -> Result<(), SceneError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(SceneError::at(path, format!("must be a finite number, found {v}"))
-            .help("write a plain number such as `0.0`"))
+        Err(
+            SceneError::at(path, format!("must be a finite number, found {v}"))
+                .help("write a plain number such as `0.0`"),
+        )
     }
 }
 
@@ -388,9 +390,7 @@ fn cluster(
             if sl > radius {
                 return Err(SceneError::at(
                     "geometry.segment_length",
-                    format!(
-                        "segment_length {sl} is larger than the cluster radius {radius:.4}"
-                    ),
+                    format!("segment_length {sl} is larger than the cluster radius {radius:.4}"),
                 )
                 .help(format!("use a segment_length below {radius:.4}")));
             }
@@ -409,7 +409,16 @@ fn cluster(
                 let arcs: Vec<usize> = (0..n)
                     .map(|k| {
                         let t0 = angles[k];
-                        g.arc(rim[k], rim[(k + 1) % n], c, radius, t0, t0 + TAU / n as f64, sl, 1)
+                        g.arc(
+                            rim[k],
+                            rim[(k + 1) % n],
+                            c,
+                            radius,
+                            t0,
+                            t0 + TAU / n as f64,
+                            sl,
+                            1,
+                        )
                     })
                     .collect();
                 for k in 0..n {

@@ -21,7 +21,9 @@ struct VersionProbe {
 /// error messages (a path, or e.g. `<memory>`).
 pub fn parse(src: &str, file_label: &str) -> Result<Scene, SceneError> {
     let scene = parse_unvalidated(src, file_label)?;
-    scene.validate().map_err(|e| e.located_in(src, file_label))?;
+    scene
+        .validate()
+        .map_err(|e| e.located_in(src, file_label))?;
     Ok(scene)
 }
 
@@ -29,18 +31,21 @@ pub fn parse(src: &str, file_label: &str) -> Result<Scene, SceneError> {
 /// field names are still checked). Useful to load a scene in order to fix it.
 pub fn parse_unvalidated(src: &str, file_label: &str) -> Result<Scene, SceneError> {
     let options = ron_options();
-    if let Ok(probe) = options.from_str::<VersionProbe>(src) {
-        if probe.version != FORMAT_VERSION && probe.version != 0 {
-            return Err(SceneError::at(
-                "version",
-                format!(
-                    "scene format version {} is not supported; this build reads version {FORMAT_VERSION}",
-                    probe.version
-                ),
-            )
-            .help(format!("write `version: {FORMAT_VERSION},` and check the fields against docs/scene-format.md"))
-            .located_in(src, file_label));
-        }
+    if let Ok(probe) = options.from_str::<VersionProbe>(src)
+        && probe.version != FORMAT_VERSION
+        && probe.version != 0
+    {
+        return Err(SceneError::at(
+            "version",
+            format!(
+                "scene format version {} is not supported; this build reads version {FORMAT_VERSION}",
+                probe.version
+            ),
+        )
+        .help(format!(
+            "write `version: {FORMAT_VERSION},` and check the fields against docs/scene-format.md"
+        ))
+        .located_in(src, file_label));
     }
     options
         .from_str::<Scene>(src)
@@ -93,7 +98,8 @@ pub fn save_atomic(scene: &Scene, path: &Path) -> Result<(), SceneError> {
         .unwrap_or_else(|| "scene.ron".to_string());
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(|e| io_err("create a temporary file", e))?;
+        let mut f =
+            std::fs::File::create(&tmp).map_err(|e| io_err("create a temporary file", e))?;
         f.write_all(scene.to_ron().as_bytes())
             .map_err(|e| io_err("write the scene", e))?;
         f.sync_all().map_err(|e| io_err("flush the scene", e))?;
@@ -147,7 +153,10 @@ fn ron_error(e: &ron::error::SpannedError, src: &str, file: &str) -> SceneError 
             }
             (
                 format!("unknown field `{found}`"),
-                Some(format!("the fields allowed here are: {}", expected.join(", "))),
+                Some(format!(
+                    "the fields allowed here are: {}",
+                    expected.join(", ")
+                )),
             )
         }
         E::NoSuchEnumVariant {
@@ -175,11 +184,17 @@ fn ron_error(e: &ron::error::SpannedError, src: &str, file: &str) -> SceneError 
         E::Message(m) => {
             let names = backticked(m);
             let help = if m.contains("unknown field") && names.len() > 1 {
-                Some(format!("the fields allowed here are: {}", names[1..].join(", ")))
+                Some(format!(
+                    "the fields allowed here are: {}",
+                    names[1..].join(", ")
+                ))
             } else if m.contains("unknown variant") && names.len() > 1 {
                 Some(format!("write one of: {}", names[1..].join(", ")))
             } else if m.contains("missing field") && !names.is_empty() {
-                Some(format!("add `{}: ...` (see docs/scene-format.md)", names[0]))
+                Some(format!(
+                    "add `{}: ...` (see docs/scene-format.md)",
+                    names[0]
+                ))
             } else {
                 None
             };

@@ -80,7 +80,14 @@ fn tokenize(src: &str) -> Vec<(Tok, Pos, Pos)> {
                 adv(&mut i, &mut line, &mut col, n);
             }
             adv(&mut i, &mut line, &mut col, 1);
-            out.push((Tok::Literal, pos, Pos { line, col: col.saturating_sub(1).max(1) }));
+            out.push((
+                Tok::Literal,
+                pos,
+                Pos {
+                    line,
+                    col: col.saturating_sub(1).max(1),
+                },
+            ));
         } else if (c == 'r' || c == 'b') && matches!(next, Some('#') | Some('"')) && {
             // Raw string r"..." / r#"..."# (and byte variants br"...").
             let mut j = i + 1;
@@ -111,7 +118,14 @@ fn tokenize(src: &str) -> Vec<(Tok, Pos, Pos)> {
                 }
                 adv(&mut i, &mut line, &mut col, 1);
             }
-            out.push((Tok::Literal, pos, Pos { line, col: col.saturating_sub(1).max(1) }));
+            out.push((
+                Tok::Literal,
+                pos,
+                Pos {
+                    line,
+                    col: col.saturating_sub(1).max(1),
+                },
+            ));
         } else if c.is_alphabetic() || c == '_' {
             let mut s = String::new();
             if c == 'r' && next == Some('#') {
@@ -122,24 +136,51 @@ fn tokenize(src: &str) -> Vec<(Tok, Pos, Pos)> {
                 adv(&mut i, &mut line, &mut col, 1);
             }
             if s == "inf" || s == "NaN" {
-                out.push((Tok::Literal, pos, Pos { line, col: col.saturating_sub(1).max(1) }));
+                out.push((
+                    Tok::Literal,
+                    pos,
+                    Pos {
+                        line,
+                        col: col.saturating_sub(1).max(1),
+                    },
+                ));
             } else {
-                out.push((Tok::Ident(s), pos, Pos { line, col: col.saturating_sub(1).max(1) }));
+                out.push((
+                    Tok::Ident(s),
+                    pos,
+                    Pos {
+                        line,
+                        col: col.saturating_sub(1).max(1),
+                    },
+                ));
             }
         } else if c.is_ascii_digit() || c == '.' {
             while i < chars.len()
                 && (chars[i].is_alphanumeric()
                     || chars[i] == '.'
                     || chars[i] == '_'
-                    || ((chars[i] == '-' || chars[i] == '+')
-                        && matches!(chars[i - 1], 'e' | 'E')))
+                    || ((chars[i] == '-' || chars[i] == '+') && matches!(chars[i - 1], 'e' | 'E')))
             {
                 adv(&mut i, &mut line, &mut col, 1);
             }
-            out.push((Tok::Literal, pos, Pos { line, col: col.saturating_sub(1).max(1) }));
+            out.push((
+                Tok::Literal,
+                pos,
+                Pos {
+                    line,
+                    col: col.saturating_sub(1).max(1),
+                },
+            ));
         } else {
             adv(&mut i, &mut line, &mut col, 1);
-            out.push((Tok::Punct(c), pos, Pos { line, col: col.saturating_sub(1).max(1) }));
+            out.push((
+                Tok::Punct(c),
+                pos,
+                Pos {
+                    line,
+                    col: col.saturating_sub(1).max(1),
+                },
+            ));
         }
     }
     out
@@ -374,8 +415,12 @@ pub fn skip_blank(src: &str, pos: Pos) -> Pos {
         let next = chars.get(i + 1).copied();
         let skip = match (c, next) {
             (Some(c), _) if c.is_whitespace() => 1,
-            (Some('/'), Some('/')) => chars[i..].iter().position(|&c| c == '\n').unwrap_or(chars.len() - i),
-            (Some('/'), Some('*')) => match chars[i + 2..].windows(2).position(|w| w == ['*', '/']) {
+            (Some('/'), Some('/')) => chars[i..]
+                .iter()
+                .position(|&c| c == '\n')
+                .unwrap_or(chars.len() - i),
+            (Some('/'), Some('*')) => match chars[i + 2..].windows(2).position(|w| w == ['*', '/'])
+            {
                 Some(k) => k + 4,
                 None => return start,
             },
@@ -481,6 +526,10 @@ impl SourceMap {
         'steps: for step in &steps {
             loop {
                 match (&item.kind, step) {
+                    // A variant or struct name written out in the path.
+                    (_, PathStep::Field(name)) if item.tag.as_deref() == Some(name.as_str()) => {
+                        continue 'steps;
+                    }
                     (Kind::Fields(fields), PathStep::Field(name)) => {
                         match fields.iter().find(|f| &f.name == name) {
                             Some(f) => {
@@ -499,10 +548,6 @@ impl SourceMap {
                         }
                         None => break 'steps,
                     },
-                    // A variant or struct name written out in the path.
-                    (_, PathStep::Field(name)) if item.tag.as_deref() == Some(name.as_str()) => {
-                        continue 'steps;
-                    }
                     // `Some(x)`, a newtype: look through the wrapper.
                     (Kind::Elems(elems), PathStep::Field(_)) if elems.len() == 1 => {
                         item = &elems[0];
@@ -527,18 +572,16 @@ impl SourceMap {
         let inside = |it: &Item| it.start <= pos && pos <= it.end;
         loop {
             match &item.kind {
-                Kind::Fields(fields) => {
-                    match fields.iter().rev().find(|f| f.name_pos <= pos) {
-                        Some(f) if f.value.start > pos || inside(&f.value) => {
-                            if !path.is_empty() {
-                                path.push('.');
-                            }
-                            path.push_str(&f.name);
-                            item = &f.value;
+                Kind::Fields(fields) => match fields.iter().rev().find(|f| f.name_pos <= pos) {
+                    Some(f) if f.value.start > pos || inside(&f.value) => {
+                        if !path.is_empty() {
+                            path.push('.');
                         }
-                        _ => break,
+                        path.push_str(&f.name);
+                        item = &f.value;
                     }
-                }
+                    _ => break,
+                },
                 Kind::Elems(elems) => {
                     if elems.len() == 1 && item.tag.is_some() {
                         // Some(x) / newtype: transparent.
@@ -577,8 +620,8 @@ mod tests {
         assert_eq!(p("params.k"), Some((4, 21)));
         assert_eq!(p("tension.a"), Some((5, 31)));
         assert_eq!(p("tension.Polar.a"), Some((5, 31)));
-        assert_eq!(p("walls.d"), Some((6, 17)));
-        assert_eq!(p("geometry.cells[0].nodes[2]"), Some((10, 33)));
+        assert_eq!(p("walls.d"), Some((6, 16)));
+        assert_eq!(p("geometry.cells[0].nodes[2]"), Some((10, 35)));
         assert_eq!(p("geometry.nodes[1]"), Some((9, 28)));
         // Not written: falls back to the enclosing item.
         assert_eq!(p("params.kappa"), Some((4, 3)));
@@ -589,8 +632,15 @@ mod tests {
     fn paths_at_positions() {
         let m = SourceMap::parse(SRC);
         assert_eq!(m.path_at(Pos { line: 4, col: 24 }), "params.k");
-        assert_eq!(m.path_at(Pos { line: 10, col: 33 }), "geometry.cells[0].nodes[2]");
-        assert_eq!(m.path_at(Pos { line: 6, col: 20 }), "walls.d");
+        assert_eq!(
+            m.path_at(Pos { line: 10, col: 21 }),
+            "geometry.cells[0].nodes"
+        );
+        assert_eq!(
+            m.path_at(Pos { line: 10, col: 35 }),
+            "geometry.cells[0].nodes[2]"
+        );
+        assert_eq!(m.path_at(Pos { line: 6, col: 19 }), "walls.d");
     }
 
     #[test]

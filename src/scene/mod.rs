@@ -5,7 +5,7 @@
 //! resolved per-cell parameters); the format is documented in
 //! `docs/scene-format.md`.
 //!
-//! Submodules, one job each: [`format`] (the types), [`locate`] (dotted path <->
+//! Submodules, one job each: [`mod@format`] (the types), [`locate`] (dotted path <->
 //! line:col in the source), [`error`], [`validate`] (scalar checks), [`geometry`]
 //! (generators), [`build`] (rings, overrides), [`set`] (`--set`), [`io`]
 //! (parse/load/save), [`defaults`].

@@ -49,9 +49,12 @@ fn parse_like(old: &Value, text: &str, path: &str) -> Result<Value, SceneError> 
         let v: f64 = t.parse().map_err(|_| {
             err(path, format!("`{t}` is not a number")).help(format!("write e.g. `{path}=0.5`"))
         })?;
-        serde_json::Number::from_f64(v).map(Value::Number).ok_or_else(|| {
-            err(path, format!("`{t}` is not a finite number")).help(format!("write e.g. `{path}=0.5`"))
-        })
+        serde_json::Number::from_f64(v)
+            .map(Value::Number)
+            .ok_or_else(|| {
+                err(path, format!("`{t}` is not a finite number"))
+                    .help(format!("write e.g. `{path}=0.5`"))
+            })
     };
     match old {
         Value::Number(n) if n.is_f64() => number(t),
@@ -60,7 +63,8 @@ fn parse_like(old: &Value, text: &str, path: &str) -> Result<Value, SceneError> 
             .map(|v| Value::Number(v.into()))
             .or_else(|_| t.parse::<i64>().map(|v| Value::Number(v.into())))
             .map_err(|_| {
-                err(path, format!("`{t}` is not a whole number")).help(format!("write e.g. `{path}=4`"))
+                err(path, format!("`{t}` is not a whole number"))
+                    .help(format!("write e.g. `{path}=4`"))
             }),
         Value::Bool(_) => t.parse::<bool>().map(Value::Bool).map_err(|_| {
             err(path, format!("`{t}` is not true or false")).help(format!("write `{path}=true`"))
@@ -101,11 +105,10 @@ impl Scene {
     /// addressed by position. The scene is left unchanged on error. Values are not
     /// validated here: call [`Scene::validate`] after the last `set`.
     pub fn set(&mut self, path: &str, value: &str) -> Result<(), SceneError> {
-        let steps = split_path(path)
-            .filter(|s| !s.is_empty())
-            .ok_or_else(|| {
-                err(path, "not a dotted path").help("write e.g. `params.mu=0.1` or `cells[0].polarity=1.5`")
-            })?;
+        let steps = split_path(path).filter(|s| !s.is_empty()).ok_or_else(|| {
+            err(path, "not a dotted path")
+                .help("write e.g. `params.mu=0.1` or `cells[0].polarity=1.5`")
+        })?;
         let mut root = serde_json::to_value(&*self).map_err(|e| {
             err(path, format!("the scene cannot be edited by path: {e}"))
                 .help("a value is not finite; fix it in the file")
@@ -215,8 +218,11 @@ impl Scene {
         if matches!(cur, Value::Object(_) | Value::Array(_)) {
             let is_ident = value.chars().next().is_some_and(|c| c.is_ascii_uppercase())
                 && value.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
-            let group = err(path, format!("`{path}` is a group of values, not a single value"))
-                .help(format!("set one of its keys: {}", keys_of(cur)));
+            let group = err(
+                path,
+                format!("`{path}` is a group of values, not a single value"),
+            )
+            .help(format!("set one of its keys: {}", keys_of(cur)));
             if !is_ident {
                 return Err(group);
             }
@@ -243,7 +249,8 @@ impl Scene {
                         error = error.help(format!("keys available there: {names}"));
                     }
                 } else {
-                    error = error.help("write a value of the field's type (see docs/scene-format.md)");
+                    error =
+                        error.help("write a value of the field's type (see docs/scene-format.md)");
                 }
                 Err(error)
             }

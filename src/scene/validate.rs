@@ -81,8 +81,9 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
                 scene.version
             )
         };
-        return Err(SceneError::at("version", message)
-            .help(format!("write `version: {FORMAT_VERSION},` as the first field")));
+        return Err(SceneError::at("version", message).help(format!(
+            "write `version: {FORMAT_VERSION},` as the first field"
+        )));
     }
     check_params("params", &scene.params)?;
     check_tension("tension", &scene.tension)?;
