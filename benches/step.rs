@@ -138,7 +138,8 @@ impl PackedCase {
 
     fn load_rhs(&mut self) {
         self.rhs.clear();
-        self.rhs.extend(self.packed.forces.iter().flat_map(|f| [f.x, f.y]));
+        self.rhs
+            .extend(self.packed.forces.iter().flat_map(|f| [f.x, f.y]));
     }
 
     /// One full explicit step on the packed arrays, as the schedule runs it.
@@ -180,7 +181,13 @@ struct EcsCase {
 
 impl EcsCase {
     fn new(scene: &Scene, remesh: bool) -> Self {
-        Self { scene: scene.clone(), remesh, sim: simulation(scene, remesh), steps: 0, failures: 0 }
+        Self {
+            scene: scene.clone(),
+            remesh,
+            sim: simulation(scene, remesh),
+            steps: 0,
+            failures: 0,
+        }
     }
 
     fn step(&mut self) {
@@ -220,11 +227,23 @@ fn benches(c: &mut Criterion) {
         let mut ecs = EcsCase::new(&scene, false);
         g.bench_function("ecs_step", |b| b.iter(|| black_box(&mut ecs).step()));
         let mut ecs_r = EcsCase::new(&scene, true);
-        g.bench_function("ecs_step_remesh", |b| b.iter(|| black_box(&mut ecs_r).step()));
+        g.bench_function("ecs_step_remesh", |b| {
+            b.iter(|| black_box(&mut ecs_r).step())
+        });
         g.finish();
+        println!(
+            "  after criterion: ecs_step {} nodes, ecs_step_remesh {} nodes ({} steps, {:?}); throughput uses the initial {n}",
+            ecs.sim.engine().packed.pos.len(),
+            ecs_r.sim.engine().packed.pos.len(),
+            ecs_r.sim.steps(),
+            ecs_r.sim.remesh_stats()
+        );
         for (name, e) in [("ecs_step", &ecs), ("ecs_step_remesh", &ecs_r)] {
             if e.failures > 0 {
-                println!("WARNING: {cells} cells, {name}: {} of {} steps failed (simulation rebuilt)", e.failures, e.steps);
+                println!(
+                    "WARNING: {cells} cells, {name}: {} of {} steps failed (simulation rebuilt)",
+                    e.failures, e.steps
+                );
             }
         }
     }
@@ -242,43 +261,65 @@ fn time_per_node(nodes: usize, steps: u32, mut f: impl FnMut()) -> f64 {
     t.elapsed().as_nanos() as f64 / (steps as f64 * nodes as f64)
 }
 
-fn median(mut f: impl FnMut() -> f64) -> f64 {
-    let mut v = [f(), f(), f()];
-    v.sort_by(f64::total_cmp);
-    v[1]
+/// Fastest of five runs: the machine is shared (2 cores, concurrent builds), and
+/// interference only ever adds time.
+fn best(mut f: impl FnMut() -> f64) -> f64 {
+    (0..5).map(|_| f()).fold(f64::INFINITY, f64::min)
 }
 
 /// The summary table from a plain `Instant` loop, all sizes in this process.
 fn summary() {
     println!();
-    println!("ns per node-step, manual Instant loop over {MANUAL_STEPS} steps (median of 3 runs)");
+    println!("ns per node-step, manual Instant loop over {MANUAL_STEPS} steps (fastest of 5 runs)");
     println!(
         "{:>5} {:>6} | {:>8} {:>8} {:>9} {:>8} {:>8} | {:>8} {:>9} {:>9} | {:>9} {:>10}",
-        "cells", "nodes", "forces", "assembly", "factorize", "solve", "sum", "packed", "ecs", "ecs+rem",
-        "ecs/packd", "rem/ecs"
+        "cells",
+        "nodes",
+        "forces",
+        "assembly",
+        "factorize",
+        "solve",
+        "sum",
+        "packed",
+        "ecs",
+        "ecs+rem",
+        "ecs/packd",
+        "rem/ecs"
     );
+    let mut remesh_notes = Vec::new();
     for &cells in &SIZES {
         let scene = scene(cells);
         let mut case = PackedCase::new(&scene);
         let n = case.nodes();
-        let forces = median(|| time_per_node(n, MANUAL_STEPS, || case.forces()));
-        let assembly = median(|| time_per_node(n, MANUAL_STEPS, || case.assembly()));
-        let factorize = median(|| time_per_node(n, MANUAL_STEPS, || case.factorize()));
-        let solve = median(|| {
+        let forces = best(|| time_per_node(n, MANUAL_STEPS, || case.forces()));
+        let assembly = best(|| time_per_node(n, MANUAL_STEPS, || case.assembly()));
+        let factorize = best(|| time_per_node(n, MANUAL_STEPS, || case.factorize()));
+        let solve = best(|| {
             time_per_node(n, MANUAL_STEPS, || {
                 case.load_rhs();
                 case.solver.solve_in_place(&mut case.rhs);
             })
         });
         let mut stepper = PackedCase::new(&scene);
-        let packed = median(|| time_per_node(n, MANUAL_STEPS, || stepper.step()));
+        let packed = best(|| time_per_node(n, MANUAL_STEPS, || stepper.step()));
         let mut ecs = EcsCase::new(&scene, false);
-        let ecs_t = median(|| time_per_node(n, MANUAL_STEPS, || ecs.step()));
+        let ecs_t = best(|| time_per_node(n, MANUAL_STEPS, || ecs.step()));
         let mut ecs_r = EcsCase::new(&scene, true);
-        let ecs_rt = median(|| time_per_node(n, MANUAL_STEPS, || ecs_r.step()));
+        let ecs_rt = best(|| time_per_node(n, MANUAL_STEPS, || ecs_r.step()));
+        let r = ecs_r.sim.remesh_stats();
+        remesh_notes.push(format!(
+            "  {cells} cells: {} steps with remeshing, {} splits, {} collapses, {} nodes now",
+            ecs_r.sim.steps(),
+            r.splits,
+            r.collapses,
+            ecs_r.sim.engine().packed.pos.len()
+        ));
         for (name, e) in [("ecs", &ecs), ("ecs+rem", &ecs_r)] {
             if e.failures > 0 {
-                println!("WARNING: {cells} cells, {name}: {} of {} steps failed (simulation rebuilt)", e.failures, e.steps);
+                println!(
+                    "WARNING: {cells} cells, {name}: {} of {} steps failed (simulation rebuilt)",
+                    e.failures, e.steps
+                );
             }
         }
         println!(
@@ -299,6 +340,10 @@ fn summary() {
     }
     println!("packed = parts + Euler update on the packed arrays; ecs = Simulation::step() with");
     println!("remeshing off; ecs+rem = Simulation::step() with the scene's remeshing (0.6/0.08).");
+    println!("remesh events during the ecs+rem loop:");
+    for note in remesh_notes {
+        println!("{note}");
+    }
 }
 
 fn main() {

@@ -51,9 +51,21 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let command = cli.command.unwrap_or(Command::Run { scene: None, set: vec![], t_end: None, out: None, frames: None });
+    let command = cli.command.unwrap_or(Command::Run {
+        scene: None,
+        set: vec![],
+        t_end: None,
+        out: None,
+        frames: None,
+    });
     match command {
-        Command::Run { scene, set, t_end, out, frames } => run(scene, &set, t_end, out, frames),
+        Command::Run {
+            scene,
+            set,
+            t_end,
+            out,
+            frames,
+        } => run(scene, &set, t_end, out, frames),
         Command::Check { scenes, set, t_end } => check(&scenes, &set, t_end),
     }
 }
@@ -66,9 +78,13 @@ fn prepare(path: Option<&PathBuf>, set: &[String], t_end: Option<f64>) -> Result
     };
     for assignment in set {
         let Some((key, value)) = assignment.split_once('=') else {
-            return Err(format!("--set {assignment}: expected PATH=VALUE, e.g. --set params.mu=0.1"));
+            return Err(format!(
+                "--set {assignment}: expected PATH=VALUE, e.g. --set params.mu=0.1"
+            ));
         };
-        scene.set(key.trim(), value.trim()).map_err(|e| format!("--set {assignment}: {e}"))?;
+        scene
+            .set(key.trim(), value.trim())
+            .map_err(|e| format!("--set {assignment}: {e}"))?;
     }
     if let Some(t) = t_end {
         scene.run.t_end = t;
@@ -77,7 +93,13 @@ fn prepare(path: Option<&PathBuf>, set: &[String], t_end: Option<f64>) -> Result
     Ok(scene)
 }
 
-fn run(path: Option<PathBuf>, set: &[String], t_end: Option<f64>, out: Option<PathBuf>, frames: Option<PathBuf>) -> ExitCode {
+fn run(
+    path: Option<PathBuf>,
+    set: &[String],
+    t_end: Option<f64>,
+    out: Option<PathBuf>,
+    frames: Option<PathBuf>,
+) -> ExitCode {
     let scene = match prepare(path.as_ref(), set, t_end) {
         Ok(s) => s,
         Err(e) => {
@@ -85,9 +107,17 @@ fn run(path: Option<PathBuf>, set: &[String], t_end: Option<f64>, out: Option<Pa
             return ExitCode::from(2);
         }
     };
-    let name = if scene.name.is_empty() { "scene".to_string() } else { scene.name.clone() };
+    let name = if scene.name.is_empty() {
+        "scene".to_string()
+    } else {
+        scene.name.clone()
+    };
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
-    let opts = RunOptions { out: Some(out.clone()), frames, progress: std::io::stderr().is_terminal() };
+    let opts = RunOptions {
+        out: Some(out.clone()),
+        frames,
+        progress: std::io::stderr().is_terminal(),
+    };
     match run_scene(&scene, &opts) {
         Ok(report) => {
             let s = &report.summary;
@@ -105,7 +135,10 @@ fn run(path: Option<PathBuf>, set: &[String], t_end: Option<f64>, out: Option<Pa
                 );
             }
             if let Some(err) = &s.error {
-                eprintln!("error: the run stopped early: {err}\n  the last good state is in {}", out.join("final.ron").display());
+                eprintln!(
+                    "error: the run stopped early: {err}\n  the last good state is in {}",
+                    out.join("final.ron").display()
+                );
                 return ExitCode::FAILURE;
             }
             ExitCode::SUCCESS
@@ -129,7 +162,10 @@ fn check(paths: &[PathBuf], set: &[String], t_end: Option<f64>) -> ExitCode {
                 continue;
             }
         };
-        let opts = RunOptions { progress: std::io::stderr().is_terminal(), ..Default::default() };
+        let opts = RunOptions {
+            progress: std::io::stderr().is_terminal(),
+            ..Default::default()
+        };
         match run_scene(&scene, &opts) {
             Ok(report) => {
                 let outcomes = evaluate(&scene, &report);
@@ -137,7 +173,11 @@ fn check(paths: &[PathBuf], set: &[String], t_end: Option<f64>) -> ExitCode {
                     println!("note {label}: no expectations");
                 }
                 for o in outcomes {
-                    println!("{} {label}: {}", if o.passed { "ok  " } else { "FAIL" }, o.detail);
+                    println!(
+                        "{} {label}: {}",
+                        if o.passed { "ok  " } else { "FAIL" },
+                        o.detail
+                    );
                     if o.passed { passed += 1 } else { failed += 1 }
                 }
             }
@@ -148,5 +188,9 @@ fn check(paths: &[PathBuf], set: &[String], t_end: Option<f64>) -> ExitCode {
         }
     }
     println!("{passed} passed, {failed} failed");
-    if failed > 0 { ExitCode::FAILURE } else { ExitCode::SUCCESS }
+    if failed > 0 {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
 }

@@ -10,7 +10,12 @@ use cellflow::scene::{Scene, load};
 use std::path::Path;
 
 fn scene(name: &str) -> Scene {
-    load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)).unwrap()
+    load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(name),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -54,7 +59,8 @@ fn soak(mut s: Scene, steps: u64) {
         sim.step().unwrap_or_else(|e| panic!("{}: {e}", s.name));
         let stats = sim.remesh_stats();
         if stats != last {
-            sim.check_topology().unwrap_or_else(|e| panic!("{} step {step}: {e}", s.name));
+            sim.check_topology()
+                .unwrap_or_else(|e| panic!("{} step {step}: {e}", s.name));
             last = stats;
         }
         let p = &sim.engine().packed;

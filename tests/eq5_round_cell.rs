@@ -12,17 +12,38 @@ use common::{circle, one_cell, steady_velocity};
 
 /// Relative error of the measured speed against Eq. 5.
 fn speed_error(a: f64, mu: f64, mesh_scale: f64) -> f64 {
-    let remesh = Remeshing { l_long: 0.31 * mesh_scale, l_short: 0.12 * mesh_scale };
-    let params = CellParams { k: 100.0, mu, ..Default::default() };
-    let setup = one_cell(circle(1.0, 0.2 * mesh_scale), params, TensionRule::Polar { gamma0: 1.0, a }, remesh, None);
+    let remesh = Remeshing {
+        l_long: 0.31 * mesh_scale,
+        l_short: 0.12 * mesh_scale,
+    };
+    let params = CellParams {
+        k: 100.0,
+        mu,
+        ..Default::default()
+    };
+    let setup = one_cell(
+        circle(1.0, 0.2 * mesh_scale),
+        params,
+        TensionRule::Polar { gamma0: 1.0, a },
+        remesh,
+        None,
+    );
     let mut sim = Simulation::new(&setup).unwrap();
     let v = steady_velocity(&mut sim, 3.0, 15.0);
     // R from the actual area (K = 100 keeps it within ~0.1% of A0).
     let radius = (sim.engine().packed.cells.area[0] / std::f64::consts::PI).sqrt();
     let expected = round_cell_speed(a, radius, 1.0, mu);
-    assert!(v.y.abs() < 1e-3 * expected.max(1e-3) + 1e-4, "drift across x: {}", v.y);
+    assert!(
+        v.y.abs() < 1e-3 * expected.max(1e-3) + 1e-4,
+        "drift across x: {}",
+        v.y
+    );
     let err = v.x / expected - 1.0;
-    println!("a {a} mu {mu} mesh x{mesh_scale}: V {:.5} vs Eq. 5 {expected:.5}: {:+.2}%", v.x, 100.0 * err);
+    println!(
+        "a {a} mu {mu} mesh x{mesh_scale}: V {:.5} vs Eq. 5 {expected:.5}: {:+.2}%",
+        v.x,
+        100.0 * err
+    );
     err
 }
 
@@ -44,7 +65,14 @@ fn eq5_viscosity_at_paper_mesh() {
 
 #[test]
 fn eq5_at_half_mesh() {
-    for (a, mu) in [(0.05, 0.0), (0.1, 0.0), (0.2, 0.0), (0.1, 0.1), (0.1, 0.5), (0.1, 1.0)] {
+    for (a, mu) in [
+        (0.05, 0.0),
+        (0.1, 0.0),
+        (0.2, 0.0),
+        (0.1, 0.1),
+        (0.1, 0.5),
+        (0.1, 1.0),
+    ] {
         let err = speed_error(a, mu, 0.5);
         assert!(err.abs() < 0.02, "a = {a}, mu = {mu}: {:+.2}%", 100.0 * err);
     }

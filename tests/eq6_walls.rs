@@ -13,11 +13,23 @@ use std::f64::consts::PI;
 const A: f64 = 0.2;
 
 fn measured_speed(d: f64, mesh_scale: f64) -> f64 {
-    let remesh = Remeshing { l_long: 0.31 * mesh_scale, l_short: 0.12 * mesh_scale };
-    let params = CellParams { k: 100.0, ..Default::default() };
+    let remesh = Remeshing {
+        l_long: 0.31 * mesh_scale,
+        l_short: 0.12 * mesh_scale,
+    };
+    let params = CellParams {
+        k: 100.0,
+        ..Default::default()
+    };
     let shape = stadium(stadium_half_length(d, PI), d, 0.2 * mesh_scale);
     let walls = Some(Walls { d, w: 1.0 });
-    let setup = one_cell(shape, params, TensionRule::Polar { gamma0: 1.0, a: A }, remesh, walls);
+    let setup = one_cell(
+        shape,
+        params,
+        TensionRule::Polar { gamma0: 1.0, a: A },
+        remesh,
+        walls,
+    );
     let mut sim = Simulation::new(&setup).unwrap();
     steady_velocity(&mut sim, 3.0, 13.0).x
 }
@@ -26,7 +38,10 @@ fn error(d: f64, mesh_scale: f64) -> f64 {
     let v = measured_speed(d, mesh_scale);
     let expected = walls_speed(d, A, 1.0, PI);
     let err = v / expected - 1.0;
-    println!("d {d} mesh x{mesh_scale}: V {v:.4} vs Eq. 6 {expected:.4}: {:+.2}%", 100.0 * err);
+    println!(
+        "d {d} mesh x{mesh_scale}: V {v:.4} vs Eq. 6 {expected:.4}: {:+.2}%",
+        100.0 * err
+    );
     err
 }
 
@@ -38,7 +53,10 @@ fn eq6_at_paper_mesh_and_speed_rises_as_d_falls() {
         assert!(err.abs() < 0.05, "d = {d}: {:+.2}%", 100.0 * err);
         speeds.push(walls_speed(d, A, 1.0, PI) * (1.0 + err));
     }
-    assert!(speeds[0] > speeds[1] && speeds[1] > speeds[2], "speeds {speeds:?}");
+    assert!(
+        speeds[0] > speeds[1] && speeds[1] > speeds[2],
+        "speeds {speeds:?}"
+    );
 }
 
 #[test]

@@ -25,7 +25,10 @@ fn polygon_setup(dt: f64, remesh: Option<Remeshing>) -> Setup {
         cells: vec![CellSpawn {
             id: 0,
             ring: (0..N).collect(),
-            params: CellParams { mu: MU, ..Default::default() },
+            params: CellParams {
+                mu: MU,
+                ..Default::default()
+            },
             tension: TensionRule::Constant { gamma: 1.0 },
             polarity: 0.0,
         }],
@@ -69,14 +72,20 @@ fn follows_the_regular_polygon_ode_with_first_order_convergence() {
     println!("40-gon ODE error: dt 1e-4 {coarse:.3e}, dt 1e-5 {fine:.3e}");
     assert!(coarse < 3e-4, "dt 1e-4: {coarse:e}");
     let ratio = coarse / fine;
-    assert!((7.0..14.0).contains(&ratio), "first order means ~10x: got {ratio}");
+    assert!(
+        (7.0..14.0).contains(&ratio),
+        "first order means ~10x: got {ratio}"
+    );
 }
 
 #[test]
 fn follows_lambert_w_while_r_above_0_3() {
     // l_short below the side length at r = 0.3 (2 * 0.3 * sin(pi / 40) = 0.047),
     // so the polygon stays a 40-gon: see docs/model.md on the 1/N^2 effect.
-    let remesh = Remeshing { l_long: 0.31, l_short: 0.04 };
+    let remesh = Remeshing {
+        l_long: 0.31,
+        l_short: 0.04,
+    };
     let mut sim = Simulation::new(&polygon_setup(1e-4, Some(remesh))).unwrap();
     let mut worst: f64 = 0.0;
     let mut checks = 0;

@@ -268,10 +268,10 @@ fn eval_term(
     if all || term == Term::Bending {
         p.add_bending_forces();
     }
-    if let Some(w) = walls {
-        if all || term == Term::Walls {
-            p.add_wall_forces(w);
-        }
+    if let Some(w) = walls
+        && (all || term == Term::Walls)
+    {
+        p.add_wall_forces(w);
     }
     (p.energy.total(), p.forces.clone())
 }
@@ -383,8 +383,9 @@ fn gauss_solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
         for row in col + 1..n {
             let factor = a[row][col] / a[col][col];
             if factor != 0.0 {
-                for k in col..n {
-                    a[row][k] -= factor * a[col][k];
+                let pivot_row = a[col].clone();
+                for (x, p) in a[row][col..n].iter_mut().zip(&pivot_row[col..n]) {
+                    *x -= factor * p;
                 }
                 b[row] -= factor * b[col];
             }
@@ -492,10 +493,10 @@ fn splitting_a_rigid_segment_keeps_total_friction() {
         let (f_ref, t_ref) = friction_totals(&mut p, &rigid_velocity(&cfg.pos, v0, omega, pivot));
         let segments = p.topo.segments.clone();
         for (s, &[a, b]) in segments.iter().enumerate() {
-            if let Some(want_shared) = shared_only {
-                if p.topo.is_shared(s) != want_shared {
-                    continue;
-                }
+            if let Some(want_shared) = shared_only
+                && p.topo.is_shared(s) != want_shared
+            {
+                continue;
             }
             let split = split_segment(&cfg, a, b);
             let mut q = packed_polar(&split, true);

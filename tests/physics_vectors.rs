@@ -76,6 +76,9 @@ fn load(name: &str) -> (Value, Packed, Walls) {
     (v, packed, walls)
 }
 
+/// Adds one potential term's forces to a packed state.
+type AddTerm = fn(&mut Packed, &Walls);
+
 fn assert_close(what: &str, got: f64, want: f64) {
     let tol = 1e-10 * (1.0 + want.abs());
     assert!((got - want).abs() <= tol, "{what}: got {got}, want {want}");
@@ -120,7 +123,7 @@ fn check_file(name: &str) {
         );
     }
     // Each term alone.
-    let terms: [(&str, fn(&mut Packed, &Walls)); 5] = [
+    let terms: [(&str, AddTerm); 5] = [
         ("area", |p, _| p.add_area_forces()),
         ("perimeter", |p, _| p.add_perimeter_forces()),
         ("tension", |p, _| p.add_tension_forces()),

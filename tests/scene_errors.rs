@@ -433,3 +433,30 @@ fn set_rejects_unknown_paths_with_the_keys() {
     let e = s.validate().unwrap_err();
     assert_eq!(e.path, "params.mu");
 }
+
+#[test]
+fn garbage_is_an_error_not_a_panic() {
+    for src in [
+        String::new(),
+        "(".repeat(10_000),
+        "(version: 1, geometry: Explicit(nodes: [], cells: []))".to_string(),
+        "(version: 1, geometry: Cluster(cells: 4294967295, segment_length: 1e-300))".to_string(),
+        "(version: 1, geometry: Polygon(n: 4294967295, radius: 1.0))".to_string(),
+        "(version: 1, geometry: Circle(radius: 1e300, segment_length: 1e-300))".to_string(),
+        "(version: 1, geometry: Ellipse(semi_x: 1.0, semi_y: inf, segment_length: 0.1))"
+            .to_string(),
+        "(version: 1, geometry: Stadium(half_length: 0.0, radius: 1.0, segment_length: 0.2))"
+            .to_string(),
+        "(version: 1, remesh: Some((l_long: NaN, l_short: 0.1)))".to_string(),
+        "\u{feff}(version: 1)".to_string(),
+    ] {
+        let _ = parse(&src, "g.ron").map(|s| s.build());
+    }
+    // A stadium with no straight part is a valid circle.
+    let s = parse(
+        "(version: 1, geometry: Stadium(half_length: 0.0, radius: 1.0, segment_length: 0.2))",
+        "g.ron",
+    )
+    .unwrap();
+    assert!(s.build().unwrap().cell_area(0) > 3.0);
+}

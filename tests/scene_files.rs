@@ -24,7 +24,8 @@ fn every_scene_loads_and_runs_a_short_time() {
         let scene = load(&path).unwrap_or_else(|e| panic!("{e}"));
         let mut sim = simulation_from_scene(&scene).unwrap();
         for _ in 0..200 {
-            sim.step().unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            sim.step()
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         }
         sim.check_topology().unwrap();
     }
@@ -47,9 +48,16 @@ fn cellflow_check_passes_on_every_scene() {
 #[test]
 fn a_failing_expectation_fails_check_with_exit_code_1() {
     let dir = tempfile::tempdir().unwrap();
-    let src = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fig2a_round_cell.ron")).unwrap();
+    let src = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fig2a_round_cell.ron"),
+    )
+    .unwrap();
     // Demand the wrong direction of migration.
-    let wrong = src.replacen("expectations: [", "expectations: [\n        VelocityX(max: 0.0),", 1);
+    let wrong = src.replacen(
+        "expectations: [",
+        "expectations: [\n        VelocityX(max: 0.0),",
+        1,
+    );
     let path = dir.path().join("wrong.ron");
     std::fs::write(&path, wrong).unwrap();
     let output = Command::new(env!("CARGO_BIN_EXE_cellflow"))
@@ -72,12 +80,19 @@ fn final_state_loads_and_continues_the_run() {
         .status()
         .unwrap();
     assert!(status.success());
-    for file in ["timeseries.csv", "clusters.csv", "system.csv", "summary.json", "final.ron"] {
+    for file in [
+        "timeseries.csv",
+        "clusters.csv",
+        "system.csv",
+        "summary.json",
+        "final.ron",
+    ] {
         assert!(out.join(file).exists(), "{file} missing");
     }
     let header = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     assert!(header.starts_with("t,cell,cluster,cx,cy,vx,vy,area,perimeter,"));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(summary["steps"].as_u64().unwrap() >= 4999);
     let final_scene = load(&out.join("final.ron")).unwrap();
     assert!((final_scene.run.start_time - 0.5).abs() < 1e-9);

@@ -395,3 +395,13 @@ fn save_atomic_writes_a_loadable_file() {
     let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     assert_eq!(leftovers.len(), 1, "temporary file left behind");
 }
+
+#[test]
+fn lenient_syntax_integers_bare_options_and_comments() {
+    let src = "/* block */ (\n    version: 1, // line\n    params: (k: 100),\n    walls: (d: 0.7),\n    run: (measure_from: 4),\n)";
+    let s = parse(src, "lenient").unwrap();
+    assert_eq!(s.params.k, 100.0);
+    assert_eq!(s.walls.unwrap().w, 1.0);
+    assert_eq!(s.run.measure_from, Some(4.0));
+    assert_eq!(parse(&s.to_ron(), "again").unwrap(), s);
+}

@@ -27,16 +27,28 @@ pub struct CellSpawn {
 /// Spawns nodes (stable id, position) and cells; segments follow from
 /// consecutive node pairs, one entity per pair, shared by the two cells that
 /// traverse it in opposite directions. Returns the cell entities in order.
-pub fn spawn_network(world: &mut World, nodes: &[(u32, DVec2)], cells: &[CellSpawn]) -> Vec<Entity> {
+pub fn spawn_network(
+    world: &mut World,
+    nodes: &[(u32, DVec2)],
+    cells: &[CellSpawn],
+) -> Vec<Entity> {
     let node_entities: Vec<Entity> = nodes
         .iter()
-        .map(|&(id, p)| world.spawn((NodeId(id), Position(p), Velocity::default())).id())
+        .map(|&(id, p)| {
+            world
+                .spawn((NodeId(id), Position(p), Velocity::default()))
+                .id()
+        })
         .collect();
     let mut by_pair: HashMap<(usize, usize), Entity> = HashMap::new();
     let mut cell_entities = Vec::with_capacity(cells.len());
     for spec in cells {
         let cell_entity = world
-            .spawn((Mechanics(spec.params), Tension(spec.tension), Polarity(spec.polarity)))
+            .spawn((
+                Mechanics(spec.params),
+                Tension(spec.tension),
+                Polarity(spec.polarity),
+            ))
             .id();
         let n = spec.ring.len();
         let mut ring_segments = Vec::with_capacity(n);
@@ -80,7 +92,9 @@ pub fn spawn_network(world: &mut World, nodes: &[(u32, DVec2)], cells: &[CellSpa
 /// Splits a segment at its midpoint; the new node belongs to every cell of the
 /// segment (both, if it is shared). Returns the new node.
 pub fn split_segment(world: &mut World, seg_entity: Entity) -> Entity {
-    let seg = *world.get::<Segment>(seg_entity).expect("split of a missing segment");
+    let seg = *world
+        .get::<Segment>(seg_entity)
+        .expect("split of a missing segment");
     let [a, b] = seg.nodes;
     let pa = world.get::<Position>(a).expect("segment node").0;
     let pb = world.get::<Position>(b).expect("segment node").0;
@@ -92,16 +106,38 @@ pub fn split_segment(world: &mut World, seg_entity: Entity) -> Entity {
         ids.next_node - 1
     };
     let m = world
-        .spawn((NodeId(id), Position(0.5 * (pa + pb)), Velocity(0.5 * (va + vb))))
+        .spawn((
+            NodeId(id),
+            Position(0.5 * (pa + pb)),
+            Velocity(0.5 * (va + vb)),
+        ))
         .id();
-    let first = world.spawn(Segment { nodes: [a, m], cells: seg.cells }).id();
-    let second = world.spawn(Segment { nodes: [m, b], cells: seg.cells }).id();
+    let first = world
+        .spawn(Segment {
+            nodes: [a, m],
+            cells: seg.cells,
+        })
+        .id();
+    let second = world
+        .spawn(Segment {
+            nodes: [m, b],
+            cells: seg.cells,
+        })
+        .id();
     for (side, cell) in seg.cells.iter().enumerate() {
         let Some(cell) = cell else { continue };
         let mut cell = world.get_mut::<Cell>(*cell).expect("segment's cell");
-        let k = cell.segments.iter().position(|&s| s == seg_entity).expect("cell lists its segment");
+        let k = cell
+            .segments
+            .iter()
+            .position(|&s| s == seg_entity)
+            .expect("cell lists its segment");
         // Forward side walks a -> m -> b, the backward side b -> m -> a.
-        let (here, next) = if side == 0 { (first, second) } else { (second, first) };
+        let (here, next) = if side == 0 {
+            (first, second)
+        } else {
+            (second, first)
+        };
         cell.segments[k] = here;
         cell.segments.insert(k + 1, next);
         cell.nodes.insert(k + 1, m);
@@ -132,7 +168,9 @@ pub enum CollapseRefusal {
 /// Two junctions may merge: the cells that met at either end then meet at one
 /// node (the first half of a T1 transition).
 pub fn collapse_segment(world: &mut World, seg_entity: Entity) -> Result<Entity, CollapseRefusal> {
-    let seg = *world.get::<Segment>(seg_entity).expect("collapse of a missing segment");
+    let seg = *world
+        .get::<Segment>(seg_entity)
+        .expect("collapse of a missing segment");
     let [a, b] = seg.nodes;
     let seg_cells: Vec<Entity> = seg.cells.iter().flatten().copied().collect();
     let mut cells_of_b = Vec::new();
@@ -157,13 +195,27 @@ pub fn collapse_segment(world: &mut World, seg_entity: Entity) -> Result<Entity,
             continue;
         }
         if s.nodes.contains(&a) {
-            neighbours_a.push(if s.nodes[0] == a { s.nodes[1] } else { s.nodes[0] });
+            neighbours_a.push(if s.nodes[0] == a {
+                s.nodes[1]
+            } else {
+                s.nodes[0]
+            });
         }
         if s.nodes.contains(&b) {
-            segments_of_b.push((e, if s.nodes[0] == b { s.nodes[1] } else { s.nodes[0] }));
+            segments_of_b.push((
+                e,
+                if s.nodes[0] == b {
+                    s.nodes[1]
+                } else {
+                    s.nodes[0]
+                },
+            ));
         }
     }
-    if segments_of_b.iter().any(|(_, other)| neighbours_a.contains(other)) {
+    if segments_of_b
+        .iter()
+        .any(|(_, other)| neighbours_a.contains(other))
+    {
         return Err(CollapseRefusal::DuplicatesSegment);
     }
 

@@ -23,9 +23,16 @@ pub fn check_topology(world: &mut World) -> Result<(), TopologyError> {
         node_ids.insert(e, id.0);
         positions.insert(e, p.0);
     }
-    let segments: HashMap<Entity, Segment> =
-        world.query::<(Entity, &Segment)>().iter(world).map(|(e, s)| (e, *s)).collect();
-    let node_name = |e: &Entity| node_ids.get(e).map_or_else(|| format!("{e:?} (not a node)"), |id| format!("node {id}"));
+    let segments: HashMap<Entity, Segment> = world
+        .query::<(Entity, &Segment)>()
+        .iter(world)
+        .map(|(e, s)| (e, *s))
+        .collect();
+    let node_name = |e: &Entity| {
+        node_ids
+            .get(e)
+            .map_or_else(|| format!("{e:?} (not a node)"), |id| format!("node {id}"))
+    };
 
     let mut uses: HashMap<Entity, Vec<(Entity, bool)>> = HashMap::new();
     let mut used_nodes: HashSet<Entity> = HashSet::new();
@@ -33,7 +40,10 @@ pub fn check_topology(world: &mut World) -> Result<(), TopologyError> {
         let id = cell.id;
         let n = cell.nodes.len();
         if n < 3 || cell.segments.len() != n {
-            return fail(format!("cell {id} has {n} nodes and {} segments", cell.segments.len()));
+            return fail(format!(
+                "cell {id} has {n} nodes and {} segments",
+                cell.segments.len()
+            ));
         }
         let distinct: HashSet<_> = cell.nodes.iter().collect();
         if distinct.len() != n {
@@ -42,7 +52,9 @@ pub fn check_topology(world: &mut World) -> Result<(), TopologyError> {
         for (k, seg_entity) in cell.segments.iter().enumerate() {
             let (a, b) = (cell.nodes[k], cell.nodes[(k + 1) % n]);
             let Some(seg) = segments.get(seg_entity) else {
-                return fail(format!("cell {id} refers to a missing segment at ring position {k}"));
+                return fail(format!(
+                    "cell {id} refers to a missing segment at ring position {k}"
+                ));
             };
             let forward = seg.nodes == [a, b];
             if !forward && seg.nodes != [b, a] {
@@ -61,7 +73,9 @@ pub fn check_topology(world: &mut World) -> Result<(), TopologyError> {
                     if forward { "forward" } else { "backward" }
                 ));
             }
-            uses.entry(*seg_entity).or_default().push((cell_entity, forward));
+            uses.entry(*seg_entity)
+                .or_default()
+                .push((cell_entity, forward));
         }
         let mut points = Vec::with_capacity(n);
         for e in &cell.nodes {
@@ -72,8 +86,10 @@ pub fn check_topology(world: &mut World) -> Result<(), TopologyError> {
             used_nodes.insert(*e);
         }
         let (area, _) = polygon_area_centroid(points.iter().copied());
-        if !(area > 0.0) {
-            return fail(format!("cell {id} is not counter-clockwise (signed area {area:e})"));
+        if area.is_nan() || area <= 0.0 {
+            return fail(format!(
+                "cell {id} is not counter-clockwise (signed area {area:e})"
+            ));
         }
     }
     let mut pairs = HashSet::new();
@@ -88,7 +104,11 @@ pub fn check_topology(world: &mut World) -> Result<(), TopologyError> {
                 list.len()
             ));
         }
-        let key = if seg.nodes[0] < seg.nodes[1] { (seg.nodes[0], seg.nodes[1]) } else { (seg.nodes[1], seg.nodes[0]) };
+        let key = if seg.nodes[0] < seg.nodes[1] {
+            (seg.nodes[0], seg.nodes[1])
+        } else {
+            (seg.nodes[1], seg.nodes[0])
+        };
         if !pairs.insert(key) {
             return fail(format!(
                 "two segments join {} and {}",

@@ -87,7 +87,11 @@ pub fn cluster_motion(packed: &Packed, vel: &[DVec2], cell_vel: &[DVec2]) -> Vec
         }
     }
     for (m, (num, den)) in out.iter_mut().zip(moment) {
-        m.omega = if m.cells > 1 && den > 0.0 { num / den } else { 0.0 };
+        m.omega = if m.cells > 1 && den > 0.0 {
+            num / den
+        } else {
+            0.0
+        };
     }
     out
 }

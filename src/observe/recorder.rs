@@ -83,7 +83,12 @@ pub fn sample_due(recorder: Option<Res<Recorder>>, clock: Res<Clock>) -> bool {
 }
 
 /// Records one sample of every cell, cluster and the system.
-pub fn record(engine: Res<Engine>, clock: Res<Clock>, mut recorder: ResMut<Recorder>, cells: Query<&Cell>) {
+pub fn record(
+    engine: Res<Engine>,
+    clock: Res<Clock>,
+    mut recorder: ResMut<Recorder>,
+    cells: Query<&Cell>,
+) {
     let mut packed = engine.packed.clone();
     // Geometry after the step (and any remeshing) for consistent samples.
     packed.update_geometry();
@@ -106,7 +111,9 @@ fn sample_into(
     let turnover = turnover_velocities(packed, vel);
     let t = clock.t;
     for c in 0..packed.topo.cell_count() {
-        let id = cells.get(engine.cell_entities[c]).map_or(c as u32, |cell| cell.id);
+        let id = cells
+            .get(engine.cell_entities[c])
+            .map_or(c as u32, |cell| cell.id);
         recorder.cells.push(CellSample {
             t,
             cell: id,
@@ -121,8 +128,15 @@ fn sample_into(
             polarity: packed.phi.get(c).copied().unwrap_or(packed.polarity[c]),
         });
     }
-    for (k, motion) in cluster_motion(packed, vel, &cell_vel).into_iter().enumerate() {
-        recorder.clusters.push(ClusterSample { t, cluster: k as u32, motion });
+    for (k, motion) in cluster_motion(packed, vel, &cell_vel)
+        .into_iter()
+        .enumerate()
+    {
+        recorder.clusters.push(ClusterSample {
+            t,
+            cluster: k as u32,
+            motion,
+        });
     }
     let lengths = &packed.segs.length;
     recorder.system.push(SystemSample {
@@ -142,5 +156,8 @@ fn sample_into(
 fn mean_radius(packed: &crate::physics::packed::Packed, c: usize) -> f64 {
     let ring = packed.topo.ring(c);
     let centre = packed.cells.centroid[c];
-    ring.iter().map(|&i| packed.pos[i as usize].distance(centre)).sum::<f64>() / ring.len() as f64
+    ring.iter()
+        .map(|&i| packed.pos[i as usize].distance(centre))
+        .sum::<f64>()
+        / ring.len() as f64
 }

@@ -244,14 +244,14 @@ pub fn clusters(topo: &Topology) -> Vec<u32> {
     }
     let mut label = vec![u32::MAX; n];
     let mut next = 0;
-    let mut out = vec![0; n];
-    for c in 0..n {
-        let r = root(&mut parent, c);
-        if label[r] == u32::MAX {
-            label[r] = next;
-            next += 1;
-        }
-        out[c] = label[r];
-    }
-    out
+    (0..n)
+        .map(|c| {
+            let r = root(&mut parent, c);
+            if label[r] == u32::MAX {
+                label[r] = next;
+                next += 1;
+            }
+            label[r]
+        })
+        .collect()
 }

@@ -17,9 +17,16 @@ pub struct Outcome {
 
 /// Evaluates every expectation of `scene` on the report of its run.
 pub fn evaluate(scene: &Scene, report: &RunReport) -> Vec<Outcome> {
-    let mut out: Vec<Outcome> = scene.expectations.iter().map(|e| evaluate_one(scene, report, e)).collect();
+    let mut out: Vec<Outcome> = scene
+        .expectations
+        .iter()
+        .map(|e| evaluate_one(scene, report, e))
+        .collect();
     if let Some(err) = &report.summary.error {
-        out.push(Outcome { passed: false, detail: format!("run finished: stopped early: {err}") });
+        out.push(Outcome {
+            passed: false,
+            detail: format!("run finished: stopped early: {err}"),
+        });
     }
     out
 }
@@ -32,7 +39,11 @@ fn in_range(what: String, value: f64, min: f64, max: f64) -> Outcome {
 }
 
 /// The values an expectation on "a cell, or the whole cluster" refers to.
-fn subjects(report: &RunReport, cell: Option<u32>, of: impl Fn([f64; 2]) -> f64) -> Vec<(String, f64)> {
+fn subjects(
+    report: &RunReport,
+    cell: Option<u32>,
+    of: impl Fn([f64; 2]) -> f64,
+) -> Vec<(String, f64)> {
     let s = &report.summary;
     match cell {
         Some(id) => s
@@ -41,17 +52,28 @@ fn subjects(report: &RunReport, cell: Option<u32>, of: impl Fn([f64; 2]) -> f64)
             .filter(|c| c.id == id)
             .map(|c| (format!("cell {id}"), of(c.velocity)))
             .collect(),
-        None => s.clusters.iter().map(|c| (format!("cluster {}", c.cluster), of(c.velocity))).collect(),
+        None => s
+            .clusters
+            .iter()
+            .map(|c| (format!("cluster {}", c.cluster), of(c.velocity)))
+            .collect(),
     }
 }
 
 fn all_of(name: &str, outcomes: Vec<Outcome>) -> Outcome {
     if outcomes.is_empty() {
-        return Outcome { passed: false, detail: format!("{name}: nothing to measure") };
+        return Outcome {
+            passed: false,
+            detail: format!("{name}: nothing to measure"),
+        };
     }
     Outcome {
         passed: outcomes.iter().all(|o| o.passed),
-        detail: outcomes.iter().map(|o| o.detail.clone()).collect::<Vec<_>>().join("; "),
+        detail: outcomes
+            .iter()
+            .map(|o| o.detail.clone())
+            .collect::<Vec<_>>()
+            .join("; "),
     }
 }
 
@@ -82,7 +104,10 @@ fn evaluate_one(scene: &Scene, report: &RunReport, e: &Expectation) -> Outcome {
         ),
         Expectation::StaysAttached => Outcome {
             passed: s.max_clusters == 1,
-            detail: format!("cells stay attached: at most {} cluster(s) at any sample", s.max_clusters),
+            detail: format!(
+                "cells stay attached: at most {} cluster(s) at any sample",
+                s.max_clusters
+            ),
         },
         Expectation::SegmentLengths => Outcome {
             passed: s.remesh.out_of_bounds_steps == 0,
@@ -91,7 +116,10 @@ fn evaluate_one(scene: &Scene, report: &RunReport, e: &Expectation) -> Outcome {
                 s.remesh.out_of_bounds_steps, s.remesh.refused
             ),
         },
-        Expectation::Analytic { reference, tolerance } => analytic(scene, report, reference, tolerance),
+        Expectation::Analytic {
+            reference,
+            tolerance,
+        } => analytic(scene, report, reference, tolerance),
     }
 }
 
@@ -109,13 +137,21 @@ fn relative(what: &str, measured: f64, expected: f64, tolerance: f64) -> Outcome
 
 fn analytic(scene: &Scene, report: &RunReport, reference: Reference, tolerance: f64) -> Outcome {
     let Some(cell) = report.summary.cells.first() else {
-        return Outcome { passed: false, detail: "analytic reference: no cell".into() };
+        return Outcome {
+            passed: false,
+            detail: "analytic reference: no cell".into(),
+        };
     };
     let p = scene.params;
     let eta = p.eta_par;
-    let not_applicable = |why: &str| Outcome { passed: false, detail: format!("{reference:?}: {why}") };
+    let not_applicable = |why: &str| Outcome {
+        passed: false,
+        detail: format!("{reference:?}: {why}"),
+    };
     if p.eta_par != p.eta_perp {
-        return not_applicable("the analytic results assume isotropic friction (eta_par = eta_perp)");
+        return not_applicable(
+            "the analytic results assume isotropic friction (eta_par = eta_perp)",
+        );
     }
     match reference {
         Reference::Eq5 => {
@@ -123,13 +159,23 @@ fn analytic(scene: &Scene, report: &RunReport, reference: Reference, tolerance: 
                 return not_applicable("Eq. 5 needs the Polar tension rule");
             };
             let radius = (cell.final_area / std::f64::consts::PI).sqrt();
-            relative("Eq. 5 speed", cell.velocity[0], round_cell_speed(a, radius, eta, p.mu), tolerance)
+            relative(
+                "Eq. 5 speed",
+                cell.velocity[0],
+                round_cell_speed(a, radius, eta, p.mu),
+                tolerance,
+            )
         }
         Reference::Eq6 => {
             let (TensionRule::Polar { a, .. }, Some(walls)) = (scene.tension, scene.walls) else {
                 return not_applicable("Eq. 6 needs the Polar tension rule and walls");
             };
-            relative("Eq. 6 speed", cell.velocity[0], walls_speed(walls.d, a, eta, p.a0), tolerance)
+            relative(
+                "Eq. 6 speed",
+                cell.velocity[0],
+                walls_speed(walls.d, a, eta, p.a0),
+                tolerance,
+            )
         }
         Reference::ShrinkingCircle => {
             let TensionRule::Constant { gamma } = scene.tension else {
@@ -137,7 +183,12 @@ fn analytic(scene: &Scene, report: &RunReport, reference: Reference, tolerance: 
             };
             let r0 = report.initial_radius[0];
             let t0 = scene.run.start_time;
-            let rows = report.simulation.recorder().cells.iter().filter(|s| s.cell == cell.id);
+            let rows = report
+                .simulation
+                .recorder()
+                .cells
+                .iter()
+                .filter(|s| s.cell == cell.id);
             let mut worst: (f64, f64) = (0.0, t0);
             let mut count = 0;
             for s in rows {

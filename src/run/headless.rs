@@ -79,17 +79,20 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
     let mut io_error = None;
     let result = sim.run_until(t_end, |s| {
         let samples = s.recorder().system.len();
-        if frames.pending(samples) {
-            if let Err(e) = frames.write(s) {
-                io_error.get_or_insert(e);
-            }
+        if frames.pending(samples)
+            && let Err(e) = frames.write(s)
+        {
+            io_error.get_or_insert(e);
         }
         if last_flush.elapsed() > Duration::from_millis(500) {
             bar.set_position(((s.time() - t0) * 1000.0) as u64);
             if let Some(w) = writer.as_mut()
                 && let Err(e) = w.append(s.recorder())
             {
-                io_error.get_or_insert(RunError::Io { path: opts.out.clone().unwrap_or_default(), source: e });
+                io_error.get_or_insert(RunError::Io {
+                    path: opts.out.clone().unwrap_or_default(),
+                    source: e,
+                });
             }
             last_flush = Instant::now();
         }
@@ -111,7 +114,13 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
         window,
         cells,
         clusters,
-        max_clusters: sim.recorder().system.iter().map(|s| s.clusters).max().unwrap_or(0),
+        max_clusters: sim
+            .recorder()
+            .system
+            .iter()
+            .map(|s| s.clusters)
+            .max()
+            .unwrap_or(0),
         remesh: sim.remesh_stats().into(),
         error,
     };
@@ -122,7 +131,11 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
         std::fs::write(&path, json + "\n").map_err(io_err(&path))?;
         save_atomic(&state_as_scene(scene, &mut sim), &dir.join("final.ron"))?;
     }
-    Ok(RunReport { summary, simulation: sim, initial_radius })
+    Ok(RunReport {
+        summary,
+        simulation: sim,
+        initial_radius,
+    })
 }
 
 fn initial_radii(sim: &Simulation) -> Vec<f64> {
@@ -131,7 +144,10 @@ fn initial_radii(sim: &Simulation) -> Vec<f64> {
         .map(|c| {
             let ring = p.topo.ring(c);
             let centre = p.cells.centroid[c];
-            ring.iter().map(|&i| p.pos[i as usize].distance(centre)).sum::<f64>() / ring.len() as f64
+            ring.iter()
+                .map(|&i| p.pos[i as usize].distance(centre))
+                .sum::<f64>()
+                / ring.len() as f64
         })
         .collect()
 }
@@ -160,7 +176,12 @@ struct FrameWriter {
 
 impl FrameWriter {
     fn new(dir: Option<PathBuf>, scene: &Scene) -> Self {
-        Self { dir, written: 0, half_width: None, walls: scene.walls }
+        Self {
+            dir,
+            written: 0,
+            half_width: None,
+            walls: scene.walls,
+        }
     }
 
     fn pending(&self, samples: usize) -> bool {
@@ -175,7 +196,10 @@ impl FrameWriter {
         let aspect = opts.width as f64 / opts.height as f64;
         let (centre, fitted) = fit_view(&packed, self.walls.as_ref(), 1.0, aspect);
         let half_width = *self.half_width.get_or_insert(fitted);
-        let opts = RenderOptions { view: View::Fixed { centre, half_width }, ..opts };
+        let opts = RenderOptions {
+            view: View::Fixed { centre, half_width },
+            ..opts
+        };
         let path = dir.join(format!("frame_{:05}.png", self.written));
         save_png(&path, &packed, self.walls.as_ref(), &opts)?;
         self.written += 1;

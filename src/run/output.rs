@@ -65,7 +65,16 @@ impl SeriesWriter {
             writeln!(
                 self.clusters,
                 "{},{},{},{},{},{},{},{},{},{}",
-                s.t, s.cluster, m.cells, m.centre.x, m.centre.y, m.velocity.x, m.velocity.y, m.omega, m.n_z, m.zeta
+                s.t,
+                s.cluster,
+                m.cells,
+                m.centre.x,
+                m.centre.y,
+                m.velocity.x,
+                m.velocity.y,
+                m.omega,
+                m.n_z,
+                m.zeta
             )?;
         }
         for s in &rec.system[self.written.2..] {

@@ -25,7 +25,10 @@ pub fn setup_from_scene(scene: &Scene) -> Result<Setup, SceneError> {
             .collect(),
         inner: scene.inner_tension,
         walls: scene.walls,
-        remesh: scene.remesh.map(|r| Remeshing { l_long: r.l_long, l_short: r.l_short }),
+        remesh: scene.remesh.map(|r| Remeshing {
+            l_long: r.l_long,
+            l_short: r.l_short,
+        }),
         dt: scene.integrator.dt,
         t0: scene.run.start_time,
         seed: scene.seed,
@@ -55,8 +58,18 @@ pub fn state_as_scene(scene: &Scene, sim: &mut Simulation) -> Scene {
         .query::<(&Cell, &Polarity)>()
         .iter(world)
         .map(|(c, p)| {
-            let ids = c.nodes.iter().map(|&n| world.get::<NodeId>(n).expect("ring node").0).collect();
-            (ExplicitCell { id: c.id, nodes: ids }, p.0)
+            let ids = c
+                .nodes
+                .iter()
+                .map(|&n| world.get::<NodeId>(n).expect("ring node").0)
+                .collect();
+            (
+                ExplicitCell {
+                    id: c.id,
+                    nodes: ids,
+                },
+                p.0,
+            )
         })
         .collect();
     cells.sort_by_key(|c| c.0.id);
@@ -64,11 +77,18 @@ pub fn state_as_scene(scene: &Scene, sim: &mut Simulation) -> Scene {
     for (cell, polarity) in &cells {
         match out.cells.iter_mut().find(|o| o.id == cell.id) {
             Some(o) => o.polarity = Some(*polarity),
-            None => out.cells.push(CellOverride { id: cell.id, polarity: Some(*polarity), ..Default::default() }),
+            None => out.cells.push(CellOverride {
+                id: cell.id,
+                polarity: Some(*polarity),
+                ..Default::default()
+            }),
         }
     }
     out.cells.sort_by_key(|o| o.id);
-    out.geometry = Geometry::Explicit { nodes, cells: cells.into_iter().map(|c| c.0).collect() };
+    out.geometry = Geometry::Explicit {
+        nodes,
+        cells: cells.into_iter().map(|c| c.0).collect(),
+    };
     out.run.start_time = t;
     out.run.t_end = t + (scene.run.t_end - scene.run.start_time);
     out.run.measure_from = None;

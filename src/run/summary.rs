@@ -57,7 +57,12 @@ pub struct RemeshSummary {
 
 impl From<RemeshStats> for RemeshSummary {
     fn from(s: RemeshStats) -> Self {
-        Self { splits: s.splits, collapses: s.collapses, refused: s.refused, out_of_bounds_steps: s.out_of_bounds_steps }
+        Self {
+            splits: s.splits,
+            collapses: s.collapses,
+            refused: s.refused,
+            out_of_bounds_steps: s.out_of_bounds_steps,
+        }
     }
 }
 
@@ -87,7 +92,10 @@ pub struct RunSummary {
 }
 
 /// Fits the steady observables of the samples in [from, end of run].
-pub fn summarise(recorder: &Recorder, from: f64) -> (Vec<CellSummary>, Vec<ClusterSummary>, [f64; 2]) {
+pub fn summarise(
+    recorder: &Recorder,
+    from: f64,
+) -> (Vec<CellSummary>, Vec<ClusterSummary>, [f64; 2]) {
     let end = recorder.system.last().map_or(from, |s| s.t);
     let from = from.min(end);
     let mut ids: Vec<u32> = recorder.cells.iter().map(|s| s.cell).collect();
@@ -96,7 +104,11 @@ pub fn summarise(recorder: &Recorder, from: f64) -> (Vec<CellSummary>, Vec<Clust
     let cells = ids
         .into_iter()
         .filter_map(|id| {
-            let rows: Vec<_> = recorder.cells.iter().filter(|s| s.cell == id && s.t >= from).collect();
+            let rows: Vec<_> = recorder
+                .cells
+                .iter()
+                .filter(|s| s.cell == id && s.t >= from)
+                .collect();
             let last = *rows.last()?;
             let t: Vec<f64> = rows.iter().map(|s| s.t).collect();
             let fit = |f: &dyn Fn(&&crate::observe::recorder::CellSample) -> f64| {
@@ -118,10 +130,16 @@ pub fn summarise(recorder: &Recorder, from: f64) -> (Vec<CellSummary>, Vec<Clust
     let final_clusters = recorder.system.last().map_or(0, |s| s.clusters);
     let clusters = (0..final_clusters as u32)
         .filter_map(|k| {
-            let rows: Vec<_> = recorder.clusters.iter().filter(|s| s.cluster == k && s.t >= from).collect();
+            let rows: Vec<_> = recorder
+                .clusters
+                .iter()
+                .filter(|s| s.cluster == k && s.t >= from)
+                .collect();
             let last = *rows.last()?;
             let t: Vec<f64> = rows.iter().map(|s| s.t).collect();
-            let series = |f: &dyn Fn(&&crate::observe::recorder::ClusterSample) -> f64| rows.iter().map(f).collect::<Vec<_>>();
+            let series = |f: &dyn Fn(&&crate::observe::recorder::ClusterSample) -> f64| {
+                rows.iter().map(f).collect::<Vec<_>>()
+            };
             let velocity = [
                 slope(&t, &series(&|s| s.motion.centre.x)).unwrap_or(0.0),
                 slope(&t, &series(&|s| s.motion.centre.y)).unwrap_or(0.0),

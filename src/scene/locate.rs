@@ -216,7 +216,11 @@ struct Parser {
     toks: Vec<(Tok, Pos, Pos)>,
     i: usize,
     failed: bool,
+    depth: usize,
 }
+
+/// Deeper nesting than this is not followed (ron refuses it anyway).
+const MAX_DEPTH: usize = 200;
 
 impl Parser {
     fn peek(&self, k: usize) -> Option<&Tok> {
@@ -241,7 +245,23 @@ impl Parser {
     }
 
     fn value(&mut self) -> Item {
+        self.depth += 1;
+        let item = self.value_inner();
+        self.depth -= 1;
+        item
+    }
+
+    fn value_inner(&mut self) -> Item {
         let start = self.pos();
+        if self.depth > MAX_DEPTH {
+            self.failed = true;
+            return Item {
+                tag: None,
+                start,
+                end: Pos::END,
+                kind: Kind::Scalar,
+            };
+        }
         let scalar = |end: Pos| Item {
             tag: None,
             start,
@@ -493,6 +513,7 @@ impl SourceMap {
             toks,
             i: 0,
             failed: false,
+            depth: 0,
         };
         // Skip `#![enable(...)]` attributes.
         while p.is_punct(0, '#') {
@@ -641,6 +662,27 @@ mod tests {
             "geometry.cells[0].nodes[2]"
         );
         assert_eq!(m.path_at(Pos { line: 6, col: 19 }), "walls.d");
+    }
+
+    #[test]
+    fn survives_deep_nesting_and_garbage() {
+        let deep = "(".repeat(100_000);
+        let m = SourceMap::parse(&deep);
+        assert!(m.locate("a.b").is_some());
+        let _ = m.path_at(Pos { line: 1, col: 500 });
+        for src in [
+            "",
+            ")",
+            "(a: [1, 2",
+            "(a: \"unterminated",
+            "/* open",
+            "(a: r#\"x",
+        ] {
+            let m = SourceMap::parse(src);
+            let _ = m.locate("a[1]");
+            let _ = m.path_at(Pos { line: 1, col: 4 });
+            let _ = skip_blank(src, Pos { line: 1, col: 1 });
+        }
     }
 
     #[test]

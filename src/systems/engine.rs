@@ -1,7 +1,9 @@
 //! The `Engine` resource: the packed arrays, the solver and the index maps
 //! between packed indices and entities. Rebuilt only when the topology changes.
 
-use crate::model::components::{Cell, Mechanics, PackedIndex, Polarity, Position, Tension, Velocity};
+use crate::model::components::{
+    Cell, Mechanics, PackedIndex, Polarity, Position, Tension, Velocity,
+};
 use crate::model::resources::InnerTensionRes;
 use crate::physics::friction;
 use crate::physics::packed::Packed;
@@ -58,7 +60,11 @@ pub struct Engine {
 
 /// Rebuilds the packed topology, parameters and solver from the ECS.
 pub fn rebuild(world: &mut World) {
-    let mut cells: Vec<(u32, Entity)> = world.query::<(Entity, &Cell)>().iter(world).map(|(e, c)| (c.id, e)).collect();
+    let mut cells: Vec<(u32, Entity)> = world
+        .query::<(Entity, &Cell)>()
+        .iter(world)
+        .map(|(e, c)| (c.id, e))
+        .collect();
     cells.sort_unstable();
     let mut node_index = std::collections::HashMap::new();
     let mut node_entities = Vec::new();
@@ -77,13 +83,22 @@ pub fn rebuild(world: &mut World) {
             })
             .collect();
         rings.push(ring);
-        params.push(world.get::<Mechanics>(e).map_or_else(Default::default, |m| m.0));
+        params.push(
+            world
+                .get::<Mechanics>(e)
+                .map_or_else(Default::default, |m| m.0),
+        );
         rules.push(world.get::<Tension>(e).expect("cell has a tension rule").0);
         polarity.push(world.get::<Polarity>(e).map_or(0.0, |p| p.0));
     }
     let pos: Vec<DVec2> = node_entities
         .iter()
-        .map(|&n| world.get::<Position>(n).expect("ring node has a position").0)
+        .map(|&n| {
+            world
+                .get::<Position>(n)
+                .expect("ring node has a position")
+                .0
+        })
         .collect();
     for (i, &n) in node_entities.iter().enumerate() {
         world.entity_mut(n).insert(PackedIndex(i as u32));
@@ -144,7 +159,9 @@ pub fn pack(
     }
     let mut params_changed = false;
     for (c, &e) in engine.cell_entities.iter().enumerate() {
-        let Ok((mech, tension, polarity)) = cells.get(e) else { continue };
+        let Ok((mech, tension, polarity)) = cells.get(e) else {
+            continue;
+        };
         if mech.is_changed() || tension.is_changed() {
             engine.packed.params[c] = mech.0;
             engine.packed.rules[c] = tension.0;
@@ -153,7 +170,11 @@ pub fn pack(
         engine.packed.polarity[c] = polarity.0;
     }
     if params_changed {
-        friction::segment_friction(&engine.packed.topo, &engine.packed.params, &mut engine.packed.friction);
+        friction::segment_friction(
+            &engine.packed.topo,
+            &engine.packed.params,
+            &mut engine.packed.friction,
+        );
         terms.set_if_neq(terms_of(&engine.packed));
     }
     if let Some(inner) = inner

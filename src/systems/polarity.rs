@@ -18,12 +18,24 @@ pub fn align_polarity(
 ) {
     let packed = &engine.packed;
     for (c, rule) in packed.rules.iter().enumerate() {
-        let TensionRule::Aligning { tau, noise, .. } = *rule else { continue };
+        let TensionRule::Aligning { tau, noise, .. } = *rule else {
+            continue;
+        };
         let v = centroid_velocity(&packed.topo, &packed.pos, &engine.velocity, c);
-        let Ok(mut polarity) = cells.get_mut(engine.cell_entities[c]) else { continue };
+        let Ok(mut polarity) = cells.get_mut(engine.cell_entities[c]) else {
+            continue;
+        };
         let phi = polarity.0;
-        let drift = if v.length_squared() > 0.0 { -(phi - v.y.atan2(v.x)).sin() / tau } else { 0.0 };
-        let kick = if noise > 0.0 { (2.0 * noise * clock.dt).sqrt() * rng.normal() } else { 0.0 };
+        let drift = if v.length_squared() > 0.0 {
+            -(phi - v.y.atan2(v.x)).sin() / tau
+        } else {
+            0.0
+        };
+        let kick = if noise > 0.0 {
+            (2.0 * noise * clock.dt).sqrt() * rng.normal()
+        } else {
+            0.0
+        };
         polarity.0 = phi + drift * clock.dt + kick;
     }
 }

@@ -38,7 +38,10 @@ pub fn remesh(world: &mut World) {
     if !out_of_bounds {
         return;
     }
-    let mut stats = world.get_resource::<RemeshStats>().copied().unwrap_or_default();
+    let mut stats = world
+        .get_resource::<RemeshStats>()
+        .copied()
+        .unwrap_or_default();
     let mut changed = false;
     let mut still_out = false;
     for _ in 0..MAX_PASSES {
@@ -90,7 +93,11 @@ fn segment_length(world: &World, seg: Entity) -> f64 {
 fn classify(world: &mut World, bounds: &Remeshing) -> (Vec<Entity>, Vec<(f64, Entity)>) {
     let mut long = Vec::new();
     let mut short = Vec::new();
-    let segments: Vec<(Entity, Segment)> = world.query::<(Entity, &Segment)>().iter(world).map(|(e, s)| (e, *s)).collect();
+    let segments: Vec<(Entity, Segment)> = world
+        .query::<(Entity, &Segment)>()
+        .iter(world)
+        .map(|(e, s)| (e, *s))
+        .collect();
     for (e, s) in segments {
         let l = segment_length_of(world, &s);
         if l > bounds.l_long {

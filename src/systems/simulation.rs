@@ -55,7 +55,11 @@ impl Simulation {
         if let Some(remesh) = setup.remesh {
             world.insert_resource(remesh);
         }
-        world.insert_resource(Clock { t: setup.t0, dt: setup.dt, steps: 0 });
+        world.insert_resource(Clock {
+            t: setup.t0,
+            dt: setup.dt,
+            steps: 0,
+        });
         world.insert_resource(Rng(setup.seed));
         world.insert_resource(RemeshStats::default());
         world.insert_resource(Recorder {
@@ -65,7 +69,9 @@ impl Simulation {
         });
         rebuild(&mut world);
         let mut schedule = step_schedule();
-        schedule.initialize(&mut world).map_err(|e| TopologyError(format!("schedule: {e}")))?;
+        schedule
+            .initialize(&mut world)
+            .map_err(|e| TopologyError(format!("schedule: {e}")))?;
         Ok(Self { world, schedule })
     }
 
@@ -80,7 +86,11 @@ impl Simulation {
 
     /// Steps until the simulated time reaches `t_end`, calling `progress` after
     /// every step.
-    pub fn run_until(&mut self, t_end: f64, mut progress: impl FnMut(&mut Self)) -> Result<(), StepError> {
+    pub fn run_until(
+        &mut self,
+        t_end: f64,
+        mut progress: impl FnMut(&mut Self),
+    ) -> Result<(), StepError> {
         while self.time() < t_end - 0.5 * self.dt() {
             self.step()?;
             progress(self);
@@ -110,7 +120,10 @@ impl Simulation {
 
     /// Remesh event counts.
     pub fn remesh_stats(&self) -> RemeshStats {
-        self.world.get_resource::<RemeshStats>().copied().unwrap_or_default()
+        self.world
+            .get_resource::<RemeshStats>()
+            .copied()
+            .unwrap_or_default()
     }
 
     /// Recorded samples.

@@ -58,9 +58,15 @@ pub fn solve_and_integrate(
     mut nodes: Query<(&PackedIndex, &mut Position, &mut Velocity)>,
 ) {
     let engine = &mut *engine;
-    let fail = |message: String| StepError { step: clock.steps, t: clock.t, message };
+    let fail = |message: String| StepError {
+        step: clock.steps,
+        t: clock.t,
+        message,
+    };
     let Some(solver) = engine.solver.as_mut() else {
-        engine.error = Some(fail("the friction operator could not be built for this topology".into()));
+        engine.error = Some(fail(
+            "the friction operator could not be built for this topology".into(),
+        ));
         return;
     };
     if let Err(e) = solver.factorize() {
@@ -68,7 +74,9 @@ pub fn solve_and_integrate(
         return;
     }
     engine.rhs.clear();
-    engine.rhs.extend(engine.packed.forces.iter().flat_map(|f| [f.x, f.y]));
+    engine
+        .rhs
+        .extend(engine.packed.forces.iter().flat_map(|f| [f.x, f.y]));
     solver.solve_in_place(&mut engine.rhs);
     if let Some(bad) = engine.rhs.iter().position(|v| !v.is_finite()) {
         engine.error = Some(fail(format!(

@@ -10,10 +10,26 @@ use glam::DVec2;
 use std::f64::consts::PI;
 
 /// One cell whose ring is `points` (CCW), with the given parameters and rule.
-pub fn one_cell(points: Vec<DVec2>, params: CellParams, tension: TensionRule, remesh: Remeshing, walls: Option<Walls>) -> Setup {
+pub fn one_cell(
+    points: Vec<DVec2>,
+    params: CellParams,
+    tension: TensionRule,
+    remesh: Remeshing,
+    walls: Option<Walls>,
+) -> Setup {
     Setup {
-        nodes: points.iter().enumerate().map(|(i, &p)| (i as u32, p)).collect(),
-        cells: vec![CellSpawn { id: 0, ring: (0..points.len()).collect(), params, tension, polarity: 0.0 }],
+        nodes: points
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| (i as u32, p))
+            .collect(),
+        cells: vec![CellSpawn {
+            id: 0,
+            ring: (0..points.len()).collect(),
+            params,
+            tension,
+            polarity: 0.0,
+        }],
         inner: InnerTension::SumOfRules,
         walls,
         remesh: Some(remesh),
@@ -27,7 +43,9 @@ pub fn one_cell(points: Vec<DVec2>, params: CellParams, tension: TensionRule, re
 /// A circle of radius r discretised at about `segment` length.
 pub fn circle(r: f64, segment: f64) -> Vec<DVec2> {
     let n = ((2.0 * PI * r / segment).round() as usize).max(3);
-    (0..n).map(|k| DVec2::from_angle(2.0 * PI * k as f64 / n as f64) * r).collect()
+    (0..n)
+        .map(|k| DVec2::from_angle(2.0 * PI * k as f64 / n as f64) * r)
+        .collect()
 }
 
 /// A stadium: straight part 2 lx along x, caps of radius d, at about `segment` length.
@@ -60,7 +78,7 @@ pub fn steady_velocity(sim: &mut Simulation, t_from: f64, t_to: f64) -> DVec2 {
     let mut count = 0u64;
     sim.run_until(t_to, |s| {
         count += 1;
-        if count % 100 == 0 {
+        if count.is_multiple_of(100) {
             let c = s.engine().packed.cells.centroid[0];
             t.push(s.time());
             x.push(c.x);
