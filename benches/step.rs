@@ -155,7 +155,7 @@ impl PackedCase {
         }
         explicit::advance(&mut self.packed.pos, &self.velocity, self.dt);
         self.steps += 1;
-        if self.steps % RESET_EVERY == 0 {
+        if self.steps.is_multiple_of(RESET_EVERY) {
             self.packed.pos.copy_from_slice(&self.start);
         }
     }
