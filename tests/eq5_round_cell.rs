@@ -77,3 +77,23 @@ fn eq5_at_half_mesh() {
         assert!(err.abs() < 0.02, "a = {a}, mu = {mu}: {:+.2}%", 100.0 * err);
     }
 }
+
+/// Eq. 11: in the steady state the turnover-weighted position integral of the
+/// surface equals the cell velocity (the round cell, mu = 0).
+#[test]
+fn eq11_turnover_velocity_equals_the_cell_velocity() {
+    use cellflow::run::headless::{RunOptions, run_scene};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fig2a_round_cell.ron");
+    let mut scene = cellflow::scene::load(&path).unwrap();
+    scene.run.t_end = 6.0;
+    scene.run.measure_from = Some(3.0);
+    let report = run_scene(&scene, &RunOptions::default()).unwrap();
+    let cell = &report.summary.cells[0];
+    let (v, turnover) = (cell.velocity[0], cell.turnover_velocity[0]);
+    println!("Eq. 11: turnover {turnover:.5} vs centroid slope {v:.5}");
+    assert!(
+        (turnover / v - 1.0).abs() < 0.01,
+        "turnover {turnover} vs velocity {v}"
+    );
+    assert!(cell.turnover_velocity[1].abs() < 0.01 * v);
+}
