@@ -55,6 +55,8 @@ pub struct Packed {
     pub cells: CellGeometry,
     /// Area centroid of each cluster.
     pub cluster_centre: Vec<DVec2>,
+    /// Total area of each cluster.
+    pub cluster_area: Vec<f64>,
     /// Effective polarity angle of each cell, as the tension rules use it.
     pub phi: Vec<f64>,
     /// Tension of each segment.
@@ -116,14 +118,15 @@ impl Packed {
         let n = self.cluster_count();
         self.cluster_centre.clear();
         self.cluster_centre.resize(n, DVec2::ZERO);
-        let mut mass = vec![0.0; n];
+        self.cluster_area.clear();
+        self.cluster_area.resize(n, 0.0);
         for (c, &k) in self.cluster_of.iter().enumerate() {
             let a = self.cells.area[c];
             self.cluster_centre[k as usize] += a * self.cells.centroid[c];
-            mass[k as usize] += a;
+            self.cluster_area[k as usize] += a;
         }
-        for (centre, m) in self.cluster_centre.iter_mut().zip(mass) {
-            *centre /= m;
+        for (centre, m) in self.cluster_centre.iter_mut().zip(&self.cluster_area) {
+            *centre /= *m;
         }
     }
 
