@@ -152,8 +152,8 @@ fn sample_into(
     });
 }
 
-/// Mean distance of cell `c`'s nodes from its centroid.
-fn mean_radius(packed: &crate::physics::packed::Packed, c: usize) -> f64 {
+/// Mean distance of cell `c`'s nodes from its centroid (geometry must be current).
+pub fn mean_radius(packed: &crate::physics::packed::Packed, c: usize) -> f64 {
     let ring = packed.topo.ring(c);
     let centre = packed.cells.centroid[c];
     ring.iter()

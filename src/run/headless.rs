@@ -4,6 +4,7 @@
 use super::output::SeriesWriter;
 use super::setup::{simulation_from_scene, state_as_scene};
 use super::summary::{RunSummary, summarise};
+use crate::observe::recorder::mean_radius;
 use crate::render::{RenderOptions, View, fit_view, save_png};
 use crate::scene::{Scene, SceneError, save_atomic};
 use crate::systems::simulation::Simulation;
@@ -141,14 +142,7 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
 fn initial_radii(sim: &Simulation) -> Vec<f64> {
     let p = &sim.engine().packed;
     (0..p.topo.cell_count())
-        .map(|c| {
-            let ring = p.topo.ring(c);
-            let centre = p.cells.centroid[c];
-            ring.iter()
-                .map(|&i| p.pos[i as usize].distance(centre))
-                .sum::<f64>()
-                / ring.len() as f64
-        })
+        .map(|c| mean_radius(p, c))
         .collect()
 }
 
