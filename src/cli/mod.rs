@@ -1,0 +1,5 @@
+//! The subcommands of the `cellflow` binary, one module each.
+
+pub mod check;
+pub mod run;
+pub mod scene_args;
