@@ -6,6 +6,7 @@
 //! dissipation function (substrate friction per unit length and internal viscosity).
 
 pub mod analytic;
+pub mod gui;
 pub mod model;
 pub mod observe;
 pub mod physics;

@@ -1,4 +1,4 @@
-//! The `cellflow` command line: headless runs and scene checks.
+//! The `cellflow` command line: the editor (default), headless runs and scene checks.
 
 mod cli;
 
@@ -16,6 +16,12 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Open the editor on a scene (the built-in default scene if omitted); also
+    /// what `cellflow` without arguments does.
+    Gui {
+        /// Scene file (RON).
+        scene: Option<PathBuf>,
+    },
     /// Run a scene headless and write its time series, summary and final state.
     Run {
         /// Scene file (RON); the built-in default scene (a migrating 4-cell cluster) if omitted.
@@ -49,14 +55,9 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let command = cli.command.unwrap_or(Command::Run {
-        scene: None,
-        set: vec![],
-        t_end: None,
-        out: None,
-        frames: None,
-    });
+    let command = cli.command.unwrap_or(Command::Gui { scene: None });
     match command {
+        Command::Gui { scene } => cli::gui::gui(scene),
         Command::Run {
             scene,
             set,

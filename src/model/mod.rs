@@ -3,6 +3,7 @@
 //! resources. The ECS is the source of truth for topology and for editing.
 
 pub mod components;
+pub mod draw;
 pub mod edit;
 pub mod invariants;
 pub mod resources;

@@ -1,0 +1,691 @@
+//! The canvas: draws the state (grid, walls, cells, segments by tension,
+//! overlays, scale and colour bars, the outline being drawn) with the renderer's
+//! colours, and turns pointer input into view changes and tool edits.
+
+use super::document::Document;
+use super::picture::Picture;
+use super::tools::{Tool, ToolState, new_cell_data};
+use super::view::View;
+use crate::model::components::{Cell, NodeId, Polarity, Position};
+use crate::model::draw::{add_cell, delete_cell, prepare_outline, spawn_cluster};
+use crate::render::colour::{self, Rgb};
+use crate::render::grid_spacing;
+use egui::{Color32, Key, Mesh, PointerButton, Pos2, Rect, Sense, Shape, Stroke, Ui, Vec2};
+use glam::DVec2;
+use std::collections::HashSet;
+
+/// Optional layers of the canvas.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Overlays {
+    /// Node dots.
+    pub nodes: bool,
+    /// Node velocity arrows.
+    pub node_velocities: bool,
+    /// Cell velocity arrows.
+    pub cell_velocities: bool,
+    /// Polarity arrows.
+    pub polarity: bool,
+    /// Cluster centre and rotation.
+    pub cluster: bool,
+}
+
+impl Default for Overlays {
+    /// Polarity arrows and the cluster centre on, the rest off.
+    fn default() -> Self {
+        Self {
+            nodes: false,
+            node_velocities: false,
+            cell_velocities: false,
+            polarity: true,
+            cluster: true,
+        }
+    }
+}
+
+fn c32(c: Rgb) -> Color32 {
+    Color32::from_rgb(c[0], c[1], c[2])
+}
+
+/// Everything the canvas works on.
+pub struct Canvas<'a> {
+    /// The document.
+    pub doc: &'a mut Document,
+    /// The view.
+    pub view: &'a mut View,
+    /// Tool state.
+    pub tools: &'a mut ToolState,
+    /// Overlays.
+    pub overlays: &'a Overlays,
+}
+
+impl Canvas<'_> {
+    /// Shows the canvas in the remaining space; returns its rectangle.
+    pub fn show(mut self, ui: &mut Ui, fit: &mut bool) -> Rect {
+        let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
+        let rect = response.rect;
+        let pic = Picture::of(self.doc);
+        if *fit {
+            let packed = &self.doc.sim.engine().packed;
+            self.view.fit(rect, packed, pic.walls.as_ref());
+            *fit = false;
+        }
+        self.input(ui, &response, rect, &pic);
+        let pic = if self.doc.dragging() {
+            Picture::of(self.doc)
+        } else {
+            pic
+        };
+        self.paint(ui, &painter, rect, &pic);
+        rect
+    }
+
+    fn input(&mut self, ui: &Ui, r: &egui::Response, rect: Rect, pic: &Picture) {
+        let (scroll, zoom, space, shift, enter, escape, dt) = ui.input(|i| {
+            (
+                i.smooth_scroll_delta.y,
+                i.zoom_delta(),
+                i.key_down(Key::Space),
+                i.modifiers.shift,
+                i.key_pressed(Key::Enter),
+                i.key_pressed(Key::Escape),
+                i.stable_dt,
+            )
+        });
+        if let Some((_, _, left)) = &mut self.tools.message {
+            *left -= dt.min(0.1);
+            if *left <= 0.0 {
+                self.tools.message = None;
+            }
+        }
+        if r.hovered()
+            && let Some(pos) = r.hover_pos()
+        {
+            let factor = zoom as f64 * (scroll as f64 * 0.002).exp();
+            if factor != 1.0 {
+                self.view.zoom_about(rect, pos, factor);
+            }
+        }
+        let panning = r.dragged_by(PointerButton::Middle)
+            || r.dragged_by(PointerButton::Secondary)
+            || (space && r.dragged_by(PointerButton::Primary));
+        if panning {
+            self.view.pan(rect, r.drag_delta());
+            return;
+        }
+        let view = *self.view;
+        let to_model = |p: Pos2| view.to_model(rect, p);
+        let px = 1.0 / self.view.scale(rect);
+        let pointer = r.interact_pointer_pos().or(r.hover_pos());
+        let origin = ui.input(|i| i.pointer.press_origin());
+        let seg_len = self.doc.segment_length();
+        let at = pointer.unwrap_or(rect.center());
+        match self.tools.tool {
+            Tool::Select => {
+                if r.drag_started_by(PointerButton::Primary)
+                    && let Some(o) = origin
+                {
+                    if self.select_at(pic, to_model(o), 6.0 * px, true, shift) {
+                        self.doc.begin_drag();
+                    } else {
+                        self.tools.box_start = Some(o);
+                    }
+                }
+                if r.dragged_by(PointerButton::Primary) && self.doc.dragging() {
+                    let d = r.drag_delta();
+                    let delta = DVec2::new(d.x as f64 * px, -d.y as f64 * px);
+                    let (cells, nodes) = (self.tools.cells.clone(), self.tools.nodes.clone());
+                    self.doc
+                        .drag(|world| move_selection(world, &cells, &nodes, delta));
+                }
+                if r.drag_stopped() {
+                    if self.doc.dragging() {
+                        if let Err(e) = self.doc.end_drag() {
+                            self.tools.say(format!("move undone: {e}"), at);
+                        }
+                    } else if let (Some(start), Some(end)) = (self.tools.box_start.take(), pointer)
+                    {
+                        let b = Rect::from_two_pos(start, end);
+                        if !shift {
+                            self.tools.clear_selection();
+                        }
+                        for c in &pic.cells {
+                            if b.contains(self.view.to_screen(rect, c.centroid)) {
+                                self.tools.cells.insert(c.id);
+                            }
+                        }
+                    }
+                }
+                if r.clicked_by(PointerButton::Primary)
+                    && let Some(p) = pointer
+                    && !self.select_at(pic, to_model(p), 6.0 * px, false, shift)
+                    && !shift
+                {
+                    self.tools.clear_selection();
+                }
+            }
+            Tool::DrawPolygon => {
+                if r.clicked_by(PointerButton::Primary)
+                    && let Some(p) = pointer
+                {
+                    let close = self.tools.outline.len() >= 3
+                        && self.view.to_screen(rect, self.tools.outline[0]).distance(p) < 10.0;
+                    if close {
+                        self.finish_outline(at, seg_len);
+                    } else {
+                        self.tools.outline.push(to_model(p));
+                    }
+                }
+                if enter && !self.tools.outline.is_empty() {
+                    self.finish_outline(at, seg_len);
+                }
+            }
+            Tool::DrawFreehand => {
+                if r.drag_started_by(PointerButton::Primary)
+                    && let Some(o) = origin
+                {
+                    self.tools.outline = vec![to_model(o)];
+                }
+                if r.dragged_by(PointerButton::Primary)
+                    && let Some(p) = pointer
+                {
+                    let m = to_model(p);
+                    if self
+                        .tools
+                        .outline
+                        .last()
+                        .is_none_or(|q| q.distance(m) > 0.25 * seg_len)
+                    {
+                        self.tools.outline.push(m);
+                    }
+                }
+                if r.drag_stopped() && !self.tools.outline.is_empty() {
+                    self.finish_outline(at, seg_len);
+                }
+            }
+            Tool::Stamp => {
+                if r.clicked_by(PointerButton::Primary)
+                    && let Some(p) = pointer
+                {
+                    self.stamp(to_model(p), at, seg_len);
+                }
+            }
+            Tool::Delete => {
+                if r.clicked_by(PointerButton::Primary)
+                    && let Some(p) = pointer
+                {
+                    match pic.cell_at(to_model(p)).map(|c| c.id) {
+                        Some(id) => {
+                            let result = self.doc.edit_world(|world| {
+                                let e = cell_entity(world, id).ok_or("no such cell")?;
+                                delete_cell(world, e).map_err(|e| e.to_string())
+                            });
+                            if let Err(e) = result {
+                                self.tools.say(e, at);
+                            }
+                            self.tools.cells.remove(&id);
+                        }
+                        None => self.tools.say("click inside a cell to delete it", at),
+                    }
+                }
+            }
+            Tool::Polarity => {
+                if r.drag_started_by(PointerButton::Primary)
+                    && let Some(o) = origin
+                {
+                    self.tools.polarity_cell = pic.cell_at(to_model(o)).map(|c| c.id);
+                    if self.tools.polarity_cell.is_some() {
+                        self.doc.begin_drag();
+                    }
+                }
+                if let (Some(id), Some(p)) = (self.tools.polarity_cell, pointer)
+                    && r.dragged_by(PointerButton::Primary)
+                    && let Some(c) = pic.cells.iter().find(|c| c.id == id)
+                {
+                    let d = to_model(p) - c.centroid;
+                    let angle = d.y.atan2(d.x);
+                    self.doc.drag(|world| {
+                        if let Some(e) = cell_entity(world, id) {
+                            world.entity_mut(e).insert(Polarity(angle));
+                        }
+                    });
+                }
+                if r.drag_stopped() && self.tools.polarity_cell.take().is_some() {
+                    if let Err(e) = self.doc.end_drag() {
+                        self.tools.say(e, at);
+                    }
+                }
+            }
+        }
+        if escape {
+            self.tools.outline.clear();
+        }
+        if ui.input(|i| i.key_pressed(Key::Delete))
+            && !self.tools.cells.is_empty()
+            && !ui.ctx().egui_wants_keyboard_input()
+        {
+            let ids: Vec<u32> = std::mem::take(&mut self.tools.cells).into_iter().collect();
+            let result = self.doc.edit_world(|world| {
+                for id in ids {
+                    let e = cell_entity(world, id).ok_or("no such cell")?;
+                    delete_cell(world, e).map_err(|e| e.to_string())?;
+                }
+                Ok(())
+            });
+            if let Err(e) = result {
+                self.tools.say(e, at);
+            }
+        }
+    }
+
+    /// Selects what is under `p` (node, then segment, then cell); returns
+    /// whether something was hit. `keep` leaves an already selected item's
+    /// selection as it is (start of a drag).
+    fn select_at(&mut self, pic: &Picture, p: DVec2, radius: f64, keep: bool, add: bool) -> bool {
+        let t = &mut *self.tools;
+        if let Some(i) = pic.node_near(p, radius) {
+            let id = pic.node_ids[i];
+            if keep && t.nodes.contains(&id) {
+                return true;
+            }
+            if !add {
+                t.clear_selection();
+            }
+            t.nodes.insert(id);
+            return true;
+        }
+        if let Some([a, b]) = pic.segment_near(p, 0.6 * radius) {
+            let ids = [pic.node_ids[a as usize], pic.node_ids[b as usize]];
+            if keep && ids.iter().all(|i| t.nodes.contains(i)) {
+                return true;
+            }
+            if !add {
+                t.clear_selection();
+            }
+            t.nodes.extend(ids);
+            return true;
+        }
+        if let Some(c) = pic.cell_at(p) {
+            if keep && t.cells.contains(&c.id) {
+                return true;
+            }
+            if !add {
+                t.clear_selection();
+            }
+            t.cells.insert(c.id);
+            return true;
+        }
+        false
+    }
+
+    fn finish_outline(&mut self, at: Pos2, seg_len: f64) {
+        let points = std::mem::take(&mut self.tools.outline);
+        let cell = new_cell_data(&self.doc.scene);
+        let outline = match prepare_outline(&points, seg_len) {
+            Ok(o) => o,
+            Err(e) => {
+                self.tools.say(e.to_string(), at);
+                return;
+            }
+        };
+        let result = self.doc.edit_world(|world| {
+            add_cell(world, &outline, seg_len, cell)
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        });
+        if let Err(e) = result {
+            self.tools.say(e, at);
+        }
+    }
+
+    fn stamp(&mut self, p: DVec2, at: Pos2, seg_len: f64) {
+        let cell = new_cell_data(&self.doc.scene);
+        let result = self
+            .tools
+            .preset
+            .geometry(&self.doc.scene, p, seg_len)
+            .and_then(|(nodes, rings)| {
+                self.doc.edit_world(|world| {
+                    if rings.len() == 1 {
+                        let outline: Vec<DVec2> = rings[0].iter().map(|&i| nodes[i]).collect();
+                        add_cell(world, &outline, seg_len, cell).map(|_| ())
+                    } else {
+                        spawn_cluster(world, &nodes, &rings, cell).map(|_| ())
+                    }
+                    .map_err(|e| e.to_string())
+                })
+            });
+        if let Err(e) = result {
+            self.tools.say(e, at);
+        }
+    }
+
+    fn paint(&self, ui: &Ui, painter: &egui::Painter, rect: Rect, pic: &Picture) {
+        let view = *self.view;
+        let to = |p: DVec2| view.to_screen(rect, p);
+        let scale = view.scale(rect) as f32;
+        painter.rect_filled(rect, 0.0, c32(colour::BACKGROUND));
+        // Grid.
+        let cam = view.camera(rect);
+        let spacing = grid_spacing(2.0 * view.half_width);
+        let (lo, hi) = (cam.min(), cam.max());
+        let grid = Stroke::new(1.0, c32(colour::GRID));
+        let mut x = (lo.x / spacing).floor() * spacing;
+        while x <= hi.x {
+            painter.line_segment([to(DVec2::new(x, lo.y)), to(DVec2::new(x, hi.y))], grid);
+            x += spacing;
+        }
+        let mut y = (lo.y / spacing).floor() * spacing;
+        while y <= hi.y {
+            painter.line_segment([to(DVec2::new(lo.x, y)), to(DVec2::new(hi.x, y))], grid);
+            y += spacing;
+        }
+        // Walls.
+        if let Some(w) = pic.walls {
+            let top = to(DVec2::new(0.0, w.d)).y;
+            let bottom = to(DVec2::new(0.0, -w.d)).y;
+            let wall = c32(colour::WALL);
+            let above = Rect::from_min_max(rect.min, Pos2::new(rect.max.x, top.max(rect.min.y)));
+            let below = Rect::from_min_max(Pos2::new(rect.min.x, bottom.min(rect.max.y)), rect.max);
+            painter.rect_filled(above, 0.0, wall);
+            painter.rect_filled(below, 0.0, wall);
+            let edge = Stroke::new(2.0, c32(colour::WALL_EDGE));
+            painter.hline(rect.x_range(), top, edge);
+            painter.hline(rect.x_range(), bottom, edge);
+        }
+        // Cells.
+        for (c, cell) in pic.cells.iter().enumerate() {
+            let pts: Vec<Pos2> = cell.ring.iter().map(|&i| to(pic.pos[i as usize])).collect();
+            painter.add(Shape::mesh(fill_mesh(&pts, c32(colour::cell_colour(c)))));
+        }
+        // Segments by tension.
+        let width = (0.04 * scale).clamp(1.0, 4.0);
+        for (s, &[a, b]) in pic.segments.iter().enumerate() {
+            let t = pic
+                .gamma
+                .get(s)
+                .map_or(0.5, |&g| colour::tension_t(g, pic.range));
+            painter.line_segment(
+                [to(pic.pos[a as usize]), to(pic.pos[b as usize])],
+                Stroke::new(width, c32(colour::tension_colour(t))),
+            );
+        }
+        let ink = c32(colour::INK);
+        // Selection.
+        let sel = Stroke::new(width + 2.0, Color32::from_rgb(255, 140, 0));
+        for cell in pic
+            .cells
+            .iter()
+            .filter(|c| self.tools.cells.contains(&c.id))
+        {
+            let pts: Vec<Pos2> = cell.ring.iter().map(|&i| to(pic.pos[i as usize])).collect();
+            painter.add(Shape::closed_line(pts, sel));
+        }
+        for (i, id) in pic.node_ids.iter().enumerate() {
+            if self.tools.nodes.contains(id) {
+                painter.circle_filled(to(pic.pos[i]), 5.0, sel.color);
+            }
+        }
+        let o = self.overlays;
+        if o.nodes {
+            let r = (0.05 * scale).clamp(1.5, 4.0);
+            for &p in &pic.pos {
+                painter.circle_filled(to(p), r, ink);
+            }
+        }
+        if o.node_velocities {
+            let k = velocity_scale(&pic.velocity);
+            for (p, v) in pic.pos.iter().zip(&pic.velocity) {
+                let d = to(*p + k * *v) - to(*p);
+                painter.arrow(to(*p), d, Stroke::new(1.0, Color32::from_rgb(0, 120, 0)));
+            }
+        }
+        for cell in &pic.cells {
+            let r = (cell.area.abs() / std::f64::consts::PI).sqrt();
+            if o.polarity {
+                let tip = cell.centroid + 0.6 * r * DVec2::from_angle(cell.phi);
+                painter.arrow(
+                    to(cell.centroid),
+                    to(tip) - to(cell.centroid),
+                    Stroke::new(2.0, ink),
+                );
+            }
+            if o.cell_velocities {
+                let v = cell.velocity;
+                let speed = v.length();
+                if speed > 0.0 {
+                    let tip = cell.centroid + (0.8 * r * (speed / (speed + 0.05))) * v / speed;
+                    let s = Stroke::new(2.0, Color32::from_rgb(0, 150, 0));
+                    painter.arrow(to(cell.centroid), to(tip) - to(cell.centroid), s);
+                }
+            }
+        }
+        if o.cluster {
+            for &(centre, omega) in &pic.clusters {
+                let c = to(centre);
+                painter.circle_stroke(c, 5.0, Stroke::new(2.0, ink));
+                if omega.abs() > 1e-9 {
+                    let rad = 18.0;
+                    let n = 16;
+                    let sweep = (omega.signum() * 1.5 * std::f64::consts::PI) as f32;
+                    let pts: Vec<Pos2> = (0..=n)
+                        .map(|k| {
+                            let a = sweep * k as f32 / n as f32;
+                            c + rad * Vec2::new(a.cos(), -a.sin())
+                        })
+                        .collect();
+                    let end = pts[n];
+                    let prev = pts[n - 1];
+                    painter.add(Shape::line(pts, Stroke::new(2.0, ink)));
+                    painter.arrow(prev, (end - prev) * 2.0, Stroke::new(2.0, ink));
+                }
+            }
+        }
+        // Outline being drawn.
+        if !self.tools.outline.is_empty() {
+            let mut pts: Vec<Pos2> = self.tools.outline.iter().map(|&p| to(p)).collect();
+            if let Some(h) = ui.input(|i| i.pointer.hover_pos()) {
+                pts.push(h);
+            }
+            let s = Stroke::new(2.0, Color32::from_rgb(0, 90, 200));
+            painter.add(Shape::line(pts.clone(), s));
+            for p in &pts[..self.tools.outline.len()] {
+                painter.circle_filled(*p, 3.0, s.color);
+            }
+        }
+        if let (Some(start), Some(now)) =
+            (self.tools.box_start, ui.input(|i| i.pointer.hover_pos()))
+        {
+            painter.rect_stroke(
+                Rect::from_two_pos(start, now),
+                0.0,
+                Stroke::new(1.0, ink),
+                egui::StrokeKind::Inside,
+            );
+        }
+        scale_bar(painter, rect, scale);
+        colour_bar(painter, rect, pic.range);
+        if let Some((text, at, _)) = &self.tools.message {
+            let galley = painter.layout_no_wrap(
+                text.clone(),
+                egui::FontId::proportional(14.0),
+                Color32::from_rgb(160, 0, 0),
+            );
+            let pos = *at + Vec2::new(12.0, 12.0);
+            let bg = Rect::from_min_size(pos, galley.size()).expand(4.0);
+            painter.rect_filled(bg, 3.0, Color32::from_rgb(255, 240, 230));
+            painter.galley(pos, galley, Color32::from_rgb(160, 0, 0));
+        }
+    }
+}
+
+/// Model seconds of velocity drawn per model unit: the fastest node gets an
+/// arrow of 0.5.
+fn velocity_scale(v: &[DVec2]) -> f64 {
+    let max = v.iter().map(|v| v.length()).fold(0.0, f64::max);
+    if max > 0.0 { 0.5 / max } else { 0.0 }
+}
+
+fn scale_bar(painter: &egui::Painter, rect: Rect, scale: f32) {
+    let ink = c32(colour::INK);
+    let start = Pos2::new(rect.min.x + 16.0, rect.max.y - 16.0);
+    let end = start + Vec2::new(scale, 0.0);
+    painter.rect_filled(
+        Rect::from_min_max(start - Vec2::new(6.0, 20.0), end + Vec2::new(6.0, 6.0)),
+        2.0,
+        Color32::from_white_alpha(220),
+    );
+    painter.line_segment([start, end], Stroke::new(2.0, ink));
+    for p in [start, end] {
+        painter.line_segment(
+            [p - Vec2::new(0.0, 4.0), p + Vec2::new(0.0, 4.0)],
+            Stroke::new(2.0, ink),
+        );
+    }
+    painter.text(
+        start + Vec2::new(0.0, -6.0),
+        egui::Align2::LEFT_BOTTOM,
+        "1",
+        egui::FontId::proportional(12.0),
+        ink,
+    );
+}
+
+fn colour_bar(painter: &egui::Painter, rect: Rect, (lo, hi): (f64, f64)) {
+    let ink = c32(colour::INK);
+    let (w, h) = (14.0, (rect.height() * 0.4).min(200.0));
+    let x = rect.max.x - w - 40.0;
+    let top = rect.min.y + 20.0;
+    let n = 32;
+    for k in 0..n {
+        let t = 1.0 - k as f64 / (n - 1) as f64;
+        let y0 = top + h * k as f32 / n as f32;
+        let r = Rect::from_min_size(Pos2::new(x, y0), Vec2::new(w, h / n as f32 + 0.5));
+        painter.rect_filled(r, 0.0, c32(colour::tension_colour(t)));
+    }
+    let frame = Rect::from_min_size(Pos2::new(x, top), Vec2::new(w, h));
+    painter.rect_stroke(frame, 0.0, Stroke::new(1.0, ink), egui::StrokeKind::Outside);
+    let font = egui::FontId::proportional(11.0);
+    painter.text(
+        frame.right_top() + Vec2::new(3.0, 0.0),
+        egui::Align2::LEFT_TOP,
+        format!("{hi:.3}"),
+        font.clone(),
+        ink,
+    );
+    painter.text(
+        frame.right_bottom() + Vec2::new(3.0, 0.0),
+        egui::Align2::LEFT_BOTTOM,
+        format!("{lo:.3}"),
+        font.clone(),
+        ink,
+    );
+    painter.text(
+        frame.center_top() - Vec2::new(0.0, 3.0),
+        egui::Align2::CENTER_BOTTOM,
+        "tension",
+        font,
+        ink,
+    );
+}
+
+/// A filled polygon (any simple polygon) as a triangle mesh, by ear clipping.
+pub fn fill_mesh(pts: &[Pos2], colour: Color32) -> Mesh {
+    let mut mesh = Mesh::default();
+    for &p in pts {
+        mesh.colored_vertex(p, colour);
+    }
+    for [a, b, c] in triangulate(pts) {
+        mesh.add_triangle(a as u32, b as u32, c as u32);
+    }
+    mesh
+}
+
+/// Ear-clipping triangulation of a simple polygon in screen coordinates (either
+/// orientation); a fan if no ear is found (degenerate input).
+pub fn triangulate(pts: &[Pos2]) -> Vec<[usize; 3]> {
+    let n = pts.len();
+    if n < 3 {
+        return Vec::new();
+    }
+    let area: f32 = (0..n)
+        .map(|k| {
+            let (p, q) = (pts[k], pts[(k + 1) % n]);
+            p.x * q.y - q.x * p.y
+        })
+        .sum();
+    let sign = area.signum();
+    let cross = |a: Pos2, b: Pos2, c: Pos2| ((b - a).x * (c - a).y - (b - a).y * (c - a).x) * sign;
+    let mut idx: Vec<usize> = (0..n).collect();
+    let mut out = Vec::with_capacity(n - 2);
+    let mut guard = 0;
+    while idx.len() > 3 && guard < 4 * n * n {
+        guard += 1;
+        let m = idx.len();
+        let mut clipped = false;
+        for k in 0..m {
+            let (ia, ib, ic) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
+            let (a, b, c) = (pts[ia], pts[ib], pts[ic]);
+            if cross(a, b, c) <= 0.0 {
+                continue;
+            }
+            let inside = idx.iter().any(|&j| {
+                j != ia
+                    && j != ib
+                    && j != ic
+                    && cross(a, b, pts[j]) > 0.0
+                    && cross(b, c, pts[j]) > 0.0
+                    && cross(c, a, pts[j]) > 0.0
+            });
+            if !inside {
+                out.push([ia, ib, ic]);
+                idx.remove(k);
+                clipped = true;
+                break;
+            }
+        }
+        if !clipped {
+            break;
+        }
+    }
+    if idx.len() == 3 {
+        out.push([idx[0], idx[1], idx[2]]);
+    } else {
+        for k in 1..idx.len() - 1 {
+            out.push([idx[0], idx[k], idx[k + 1]]);
+        }
+    }
+    out
+}
+
+/// The entity of the cell with stable id `id`.
+pub fn cell_entity(
+    world: &mut bevy_ecs::world::World,
+    id: u32,
+) -> Option<bevy_ecs::entity::Entity> {
+    world
+        .query::<(bevy_ecs::entity::Entity, &Cell)>()
+        .iter(world)
+        .find(|(_, c)| c.id == id)
+        .map(|(e, _)| e)
+}
+
+/// Moves the selected nodes and every node of the selected cells by `delta`.
+fn move_selection(
+    world: &mut bevy_ecs::world::World,
+    cells: &std::collections::BTreeSet<u32>,
+    nodes: &std::collections::BTreeSet<u32>,
+    delta: DVec2,
+) {
+    let mut targets: HashSet<bevy_ecs::entity::Entity> = HashSet::new();
+    for c in world.query::<&Cell>().iter(world) {
+        if cells.contains(&c.id) {
+            targets.extend(c.nodes.iter().copied());
+        }
+    }
+    let mut q = world.query::<(bevy_ecs::entity::Entity, &NodeId, &mut Position)>();
+    for (e, id, mut p) in q.iter_mut(world) {
+        if targets.contains(&e) || nodes.contains(&id.0) {
+            p.0 += delta;
+        }
+    }
+}

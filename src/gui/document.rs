@@ -1,0 +1,335 @@
+//! The edited document: the scene (the last edited state), the simulation
+//! running from it, its file, and the undo history. Every edit goes through
+//! here: parameter edits are validated on a scene copy (`Scene::set` +
+//! `Scene::validate`) and pushed into the ECS; geometric edits change the ECS
+//! and are read back with `state_as_scene`, which is also what Save writes.
+
+use super::history::History;
+use crate::model::components::{Cell, Mechanics, Tension};
+use crate::model::resources::{Clock, InnerTensionRes, Remeshing, WallsRes};
+use crate::observe::recorder::Recorder;
+use crate::run::setup::{simulation_from_scene, state_as_scene};
+use crate::scene::{CellOverride, Scene, SceneError, save_atomic};
+use crate::systems::engine::{Engine, rebuild};
+use crate::systems::simulation::Simulation;
+use bevy_ecs::prelude::*;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// One open scene and its running simulation.
+pub struct Document {
+    /// The last edited state: what Reset goes back to.
+    pub scene: Scene,
+    /// The simulation, running from `scene`.
+    pub sim: Simulation,
+    /// The file the scene was loaded from or saved to.
+    pub path: Option<PathBuf>,
+    /// Whether there are changes not saved to `path`.
+    pub dirty: bool,
+    /// Undo/redo snapshots.
+    pub history: History,
+    /// Path of the last parameter edit, to merge the snapshots of one drag.
+    last_param: Option<String>,
+    /// The state before a drag started.
+    drag_before: Option<Scene>,
+}
+
+impl Document {
+    /// Opens `scene`; fails (with the scene loader's error) if it does not build.
+    pub fn new(scene: Scene, path: Option<PathBuf>) -> Result<Self, SceneError> {
+        scene.validate()?;
+        let sim = simulation_from_scene(&scene)?;
+        let mut doc = Self {
+            scene,
+            sim,
+            path,
+            dirty: false,
+            history: History::default(),
+            last_param: None,
+            drag_before: None,
+        };
+        doc.refresh();
+        Ok(doc)
+    }
+
+    /// Loads the file at `path`; on error nothing changes and the located error
+    /// of the scene loader is returned.
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        let scene = crate::scene::load(path)?;
+        Self::new(scene, Some(path.to_path_buf())).map_err(|e| {
+            if e.file.is_empty() {
+                e.in_file(path.display().to_string())
+            } else {
+                e
+            }
+        })
+    }
+
+    /// The current state (positions, polarity, time) as a scene.
+    pub fn current_state(&mut self) -> Scene {
+        state_as_scene(&self.scene, &mut self.sim)
+    }
+
+    /// Writes the current state to `path` atomically and remembers the path.
+    pub fn save(&mut self, path: &Path) -> Result<(), SceneError> {
+        let state = self.current_state();
+        save_atomic(&state, path)?;
+        self.path = Some(path.to_path_buf());
+        self.dirty = false;
+        Ok(())
+    }
+
+    /// Target segment length of drawn cells: half the remeshing split length,
+    /// or 0.2 without remeshing.
+    pub fn segment_length(&self) -> f64 {
+        self.scene.remesh.map_or(0.2, |r| 0.5 * r.l_long)
+    }
+
+    /// Rebuilds the packed arrays from the ECS and evaluates tensions, so the
+    /// canvas shows an edit at once.
+    pub fn refresh(&mut self) {
+        let world = self.sim.world_mut();
+        rebuild(world);
+        let walls = world.get_resource::<WallsRes>().map(|w| w.0);
+        world
+            .resource_mut::<Engine>()
+            .packed
+            .evaluate(walls.as_ref());
+    }
+
+    fn rebuild_from(&mut self, scene: Scene) -> Result<(), SceneError> {
+        let sim = simulation_from_scene(&scene)?;
+        self.scene = scene;
+        self.sim = sim;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Goes back to the last edited state.
+    pub fn reset(&mut self) {
+        let scene = self.scene.clone();
+        // The scene built before, so it builds again.
+        let _ = self.rebuild_from(scene);
+    }
+
+    /// Sets a scene value by dotted path (as in scene files and `--set`),
+    /// validated as in scene files, and applies it to the running simulation
+    /// from the next step on. On error nothing changes.
+    pub fn set_param(&mut self, path: &str, value: &str) -> Result<(), SceneError> {
+        let mut scene = self.scene.clone();
+        scene.set(path, value)?;
+        self.commit_params(scene, path)
+    }
+
+    /// Replaces scene values directly (toggles such as walls on/off), validated.
+    pub fn edit_scene(
+        &mut self,
+        label: &str,
+        edit: impl FnOnce(&mut Scene),
+    ) -> Result<(), SceneError> {
+        let mut scene = self.scene.clone();
+        edit(&mut scene);
+        self.commit_params(scene, label)
+    }
+
+    /// Sets field `field` (e.g. `mu`, `tension.a`, `polarity`) of cell `id`'s
+    /// override, creating the override (and a copy of the effective tension rule
+    /// when a tension field is set) first.
+    pub fn set_cell_param(&mut self, id: u32, field: &str, value: &str) -> Result<(), SceneError> {
+        let mut scene = self.scene.clone();
+        let index = match scene.cells.iter().position(|o| o.id == id) {
+            Some(i) => i,
+            None => {
+                scene.cells.push(CellOverride {
+                    id,
+                    ..Default::default()
+                });
+                scene.cells.len() - 1
+            }
+        };
+        if field.starts_with("tension") && scene.cells[index].tension.is_none() {
+            scene.cells[index].tension = Some(scene.tension);
+        }
+        let path = format!("cells[{index}].{field}");
+        scene.set(&path, value)?;
+        self.commit_params(scene, &path)
+    }
+
+    fn commit_params(&mut self, scene: Scene, label: &str) -> Result<(), SceneError> {
+        scene.validate()?;
+        if self.last_param.as_deref() != Some(label) {
+            self.history.push(self.scene.clone());
+        }
+        self.last_param = Some(label.to_string());
+        self.scene = scene;
+        self.push_params();
+        self.dirty = true;
+        Ok(())
+    }
+
+    /// Copies the scene's parameters into the ECS: per-cell coefficients and
+    /// tension rules (defaults with overrides), the inner tension, walls,
+    /// remeshing, dt and the sample interval. Unchanged values are not touched,
+    /// so change detection only repacks what changed.
+    fn push_params(&mut self) {
+        let scene = &self.scene;
+        let world = self.sim.world_mut();
+        let mut cells = world.query::<(&Cell, &mut Mechanics, &mut Tension)>();
+        for (cell, mut mech, mut tension) in cells.iter_mut(world) {
+            let o = scene.cells.iter().find(|o| o.id == cell.id);
+            let params = o.map_or(scene.params, |o| o.apply(scene.params));
+            let rule = o.and_then(|o| o.tension).unwrap_or(scene.tension);
+            mech.set_if_neq(Mechanics(params));
+            tension.set_if_neq(Tension(rule));
+        }
+        if let Some(mut inner) = world.get_resource_mut::<InnerTensionRes>() {
+            inner.set_if_neq(InnerTensionRes(scene.inner_tension));
+        }
+        match scene.walls {
+            Some(w) => world.insert_resource(WallsRes(w)),
+            None => {
+                world.remove_resource::<WallsRes>();
+            }
+        }
+        match scene.remesh {
+            Some(r) => world.insert_resource(Remeshing {
+                l_long: r.l_long,
+                l_short: r.l_short,
+            }),
+            None => {
+                world.remove_resource::<Remeshing>();
+            }
+        }
+        world.resource_mut::<Clock>().dt = scene.integrator.dt;
+        world.resource_mut::<Recorder>().interval = scene.run.sample_interval;
+    }
+
+    /// Applies a geometric edit to the ECS. On success the state before the edit
+    /// goes to the undo history and the state after it becomes the last edited
+    /// state; on failure (the edit's error, a broken topology, or a state that
+    /// does not validate as a scene) the state before is restored.
+    pub fn edit_world(
+        &mut self,
+        edit: impl FnOnce(&mut World) -> Result<(), String>,
+    ) -> Result<(), String> {
+        let before = self.current_state();
+        let result = edit(self.sim.world_mut()).and_then(|()| {
+            self.sim.topology_changed();
+            self.sim.check_topology().map_err(|e| e.to_string())?;
+            let after = self.current_state();
+            after.validate().map_err(|e| e.to_string())?;
+            Ok(after)
+        });
+        match result {
+            Ok(after) => {
+                self.history.push(before);
+                self.last_param = None;
+                self.scene = after;
+                self.dirty = true;
+                self.refresh();
+                Ok(())
+            }
+            Err(e) => {
+                let _ = self.rebuild_from(before);
+                Err(e)
+            }
+        }
+    }
+
+    /// Starts a drag: remembers the state to go back to.
+    pub fn begin_drag(&mut self) {
+        self.drag_before = Some(self.current_state());
+    }
+
+    /// Whether a drag is in progress.
+    pub fn dragging(&self) -> bool {
+        self.drag_before.is_some()
+    }
+
+    /// Applies one drag movement to the ECS (no history entry yet).
+    pub fn drag(&mut self, edit: impl FnOnce(&mut World)) {
+        edit(self.sim.world_mut());
+        self.refresh();
+    }
+
+    /// Ends a drag: commits it like [`Document::edit_world`], or restores the
+    /// state before it if the result is invalid.
+    pub fn end_drag(&mut self) -> Result<(), String> {
+        let Some(before) = self.drag_before.take() else {
+            return Ok(());
+        };
+        let result = self
+            .sim
+            .check_topology()
+            .map_err(|e| e.to_string())
+            .and_then(|()| {
+                let after = self.current_state();
+                after.validate().map_err(|e| e.to_string())?;
+                Ok(after)
+            });
+        match result {
+            Ok(after) => {
+                self.history.push(before);
+                self.last_param = None;
+                self.scene = after;
+                self.dirty = true;
+                Ok(())
+            }
+            Err(e) => {
+                let _ = self.rebuild_from(before);
+                Err(e)
+            }
+        }
+    }
+
+    fn restore(&mut self, target: Scene) {
+        let same_state = target.geometry == self.scene.geometry
+            && target.run.start_time == self.scene.run.start_time;
+        if same_state {
+            self.scene = target;
+            self.push_params();
+        } else {
+            let _ = self.rebuild_from(target);
+        }
+        self.last_param = None;
+        self.dirty = true;
+    }
+
+    /// Undoes the last edit; false if there is none.
+    pub fn undo(&mut self) -> bool {
+        let current = self.scene.clone();
+        match self.history.undo(current) {
+            Some(s) => {
+                self.restore(s);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Redoes the last undone edit; false if there is none.
+    pub fn redo(&mut self) -> bool {
+        let current = self.scene.clone();
+        match self.history.redo(current) {
+            Some(s) => {
+                self.restore(s);
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Steps until `sim_time` more simulated time has passed or `budget` wall
+    /// time is used up, whichever comes first; returns the steps taken. A step
+    /// error is returned as text (the state stays at the last good step).
+    pub fn advance(&mut self, sim_time: f64, budget: Duration) -> Result<usize, String> {
+        let start = Instant::now();
+        let target = self.sim.time() + sim_time;
+        let mut steps = 0;
+        while self.sim.time() < target - 0.5 * self.sim.dt() && start.elapsed() < budget {
+            self.sim.step().map_err(|e| e.to_string())?;
+            steps += 1;
+        }
+        Ok(steps)
+    }
+}

@@ -1,0 +1,151 @@
+//! What the canvas shows, read once per frame from the engine's packed arrays
+//! (positions, rings, segment tensions, velocities) plus stable ids for hit tests.
+
+use super::document::Document;
+use crate::model::components::{Cell, NodeId};
+use crate::observe::measures::{cell_velocities, cluster_motion};
+use crate::physics::params::Walls;
+use crate::render::RenderOptions;
+use crate::systems::engine::Engine;
+use glam::DVec2;
+
+/// One cell as drawn.
+#[derive(Clone, Debug)]
+pub struct CellPicture {
+    /// Stable id.
+    pub id: u32,
+    /// Packed node indices, CCW.
+    pub ring: Vec<u32>,
+    /// Area centroid.
+    pub centroid: DVec2,
+    /// Area.
+    pub area: f64,
+    /// Effective polarity angle.
+    pub phi: f64,
+    /// Centroid velocity.
+    pub velocity: DVec2,
+}
+
+/// A frame's worth of geometry.
+#[derive(Clone, Debug, Default)]
+pub struct Picture {
+    /// Node positions by packed index.
+    pub pos: Vec<DVec2>,
+    /// Stable node id by packed index.
+    pub node_ids: Vec<u32>,
+    /// Node velocities by packed index.
+    pub velocity: Vec<DVec2>,
+    /// Cells in packed order.
+    pub cells: Vec<CellPicture>,
+    /// Segments as packed node index pairs.
+    pub segments: Vec<[u32; 2]>,
+    /// Segment tensions (may be empty before the first evaluation).
+    pub gamma: Vec<f64>,
+    /// Tension range of the colour map.
+    pub range: (f64, f64),
+    /// Cluster centres and angular velocities.
+    pub clusters: Vec<(DVec2, f64)>,
+    /// Walls, if any.
+    pub walls: Option<Walls>,
+}
+
+impl Picture {
+    /// Reads the document's current state.
+    pub fn of(doc: &mut Document) -> Self {
+        let walls = doc.scene.walls;
+        let world = doc.sim.world_mut();
+        let engine = world.resource::<Engine>();
+        let packed = &engine.packed;
+        let node_ids = engine
+            .node_entities
+            .iter()
+            .map(|&e| world.get::<NodeId>(e).map_or(u32::MAX, |n| n.0))
+            .collect();
+        let vel = if engine.velocity.len() == packed.pos.len() {
+            engine.velocity.clone()
+        } else {
+            vec![DVec2::ZERO; packed.pos.len()]
+        };
+        let geometry_ok = packed.cells.centroid.len() == packed.topo.cell_count();
+        let cell_vel = if geometry_ok {
+            cell_velocities(packed, &vel)
+        } else {
+            vec![DVec2::ZERO; packed.topo.cell_count()]
+        };
+        let clusters = if geometry_ok && !packed.cluster_centre.is_empty() {
+            cluster_motion(packed, &vel, &cell_vel)
+                .into_iter()
+                .map(|m| (m.centre, m.omega))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let cells = (0..packed.topo.cell_count())
+            .map(|c| {
+                let ring = packed.topo.ring(c).to_vec();
+                let (area, centroid) = crate::physics::geometry::polygon_area_centroid(
+                    ring.iter().map(|&i| packed.pos[i as usize]),
+                );
+                CellPicture {
+                    id: engine
+                        .cell_entities
+                        .get(c)
+                        .and_then(|&e| world.get::<Cell>(e))
+                        .map_or(c as u32, |cell| cell.id),
+                    ring,
+                    centroid,
+                    area,
+                    phi: packed.phi.get(c).copied().unwrap_or(packed.polarity[c]),
+                    velocity: cell_vel[c],
+                }
+            })
+            .collect();
+        Self {
+            pos: packed.pos.clone(),
+            node_ids,
+            velocity: vel,
+            cells,
+            segments: packed.topo.segments.clone(),
+            gamma: packed.gamma.clone(),
+            range: RenderOptions::default().tension_range_for(packed),
+            clusters,
+            walls,
+        }
+    }
+
+    /// Packed index of the node within `radius` (model units) of `p`, nearest first.
+    pub fn node_near(&self, p: DVec2, radius: f64) -> Option<usize> {
+        self.pos
+            .iter()
+            .enumerate()
+            .map(|(i, q)| (i, q.distance(p)))
+            .filter(|(_, d)| *d <= radius)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i)
+    }
+
+    /// The segment within `radius` of `p`, nearest first.
+    pub fn segment_near(&self, p: DVec2, radius: f64) -> Option<[u32; 2]> {
+        self.segments
+            .iter()
+            .map(|&[a, b]| {
+                let d = crate::model::draw::distance_to_segment(
+                    p,
+                    self.pos[a as usize],
+                    self.pos[b as usize],
+                );
+                ([a, b], d)
+            })
+            .filter(|(_, d)| *d <= radius)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(s, _)| s)
+    }
+
+    /// The cell containing `p`.
+    pub fn cell_at(&self, p: DVec2) -> Option<&CellPicture> {
+        self.cells.iter().find(|c| {
+            let poly: Vec<DVec2> = c.ring.iter().map(|&i| self.pos[i as usize]).collect();
+            crate::model::draw::point_in_polygon(p, &poly)
+        })
+    }
+}
