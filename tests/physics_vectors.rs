@@ -190,3 +190,40 @@ fn two_cells_sum_of_sides() {
 fn two_cells_inner_total() {
     check_file("two_cells_inner_total.json");
 }
+
+/// The structured LDL^T operator gives the same velocities as faer's sparse
+/// Cholesky, coupled (anisotropic friction, mu > 0) and decoupled (isotropic, mu = 0).
+#[test]
+fn ldl_operator_matches_faer() {
+    use cellflow::solver::operator::{FrictionOperator, Layout};
+    for name in ["one_cell_all_terms.json", "two_cells_sum_of_sides.json"] {
+        for isotropic in [false, true] {
+            let (_, mut packed, walls) = load(name);
+            if isotropic {
+                for p in &mut packed.params {
+                    p.eta_perp = p.eta_par;
+                    p.mu = 0.0;
+                }
+                packed.topology_changed();
+            }
+            packed.evaluate(Some(&walls));
+            packed.update_friction_blocks();
+            let layout = Layout::for_friction(&packed.friction);
+            assert_eq!(layout == Layout::Decoupled, isotropic);
+            let mut op = FrictionOperator::new(&packed.topo, layout);
+            op.assemble(&packed.blocks);
+            op.factorize().unwrap();
+            let mut v = vec![DVec2::ZERO; packed.pos.len()];
+            op.solve(&packed.forces, &mut v);
+            let mut solver = FrictionSolver::new(&packed.topo).unwrap();
+            solver.assemble(&packed.blocks);
+            solver.factorize().unwrap();
+            let mut rhs: Vec<f64> = packed.forces.iter().flat_map(|f| [f.x, f.y]).collect();
+            solver.solve_in_place(&mut rhs);
+            for (i, vi) in v.iter().enumerate() {
+                assert_close("vx", vi.x, rhs[2 * i]);
+                assert_close("vy", vi.y, rhs[2 * i + 1]);
+            }
+        }
+    }
+}

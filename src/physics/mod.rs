@@ -8,4 +8,5 @@ pub mod mesh;
 pub mod packed;
 pub mod params;
 pub mod potential;
+pub mod stiffness;
 pub mod tension;

@@ -59,6 +59,8 @@ pub struct Packed {
     pub cluster_area: Vec<f64>,
     /// Effective polarity angle of each cell, as the tension rules use it.
     pub phi: Vec<f64>,
+    /// Unit vector of each cell's effective polarity.
+    pub polarity_dir: Vec<DVec2>,
     /// Tension of each segment.
     pub gamma: Vec<f64>,
     /// Total force on each node.
@@ -133,19 +135,18 @@ impl Packed {
     /// Evaluates the tension rules into `gamma`; geometry must be current.
     pub fn update_tensions(&mut self) {
         self.phi.clear();
+        self.polarity_dir.clear();
         for c in 0..self.topo.cell_count() {
             let centre = self.cells.centroid[c];
             let cluster = self.cluster_centre[self.cluster_of[c] as usize];
-            self.phi.push(tension::effective_polarity(
-                &self.rules[c],
-                self.polarity[c],
-                centre,
-                cluster,
-            ));
+            let phi =
+                tension::effective_polarity(&self.rules[c], self.polarity[c], centre, cluster);
+            self.phi.push(phi);
+            self.polarity_dir.push(DVec2::from_angle(phi));
         }
         let inputs = TensionInputs {
             rules: &self.rules,
-            phi: &self.phi,
+            polarity_dir: &self.polarity_dir,
             inner: self.inner.unwrap_or(InnerTension::SumOfRules),
         };
         tension::segment_tensions(

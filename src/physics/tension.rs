@@ -7,27 +7,19 @@ use super::params::{InnerTension, TensionRule};
 use glam::DVec2;
 use std::f64::consts::PI;
 
-/// What a cell's tension rule gives a segment whose centre sits at angle `theta`
-/// (from the cell centre, radians) when the cell's effective polarity is `phi`.
-pub fn rule_tension(rule: &TensionRule, theta: f64, phi: f64) -> f64 {
+/// What a cell's tension rule gives a segment whose centre lies in direction
+/// `cos_rel` = cos(theta - phi) from the cell centre, relative to the cell's
+/// effective polarity phi. (Working with the cosine avoids an atan2 per segment.)
+pub fn rule_tension(rule: &TensionRule, cos_rel: f64) -> f64 {
     match *rule {
         TensionRule::Constant { gamma } => gamma,
         TensionRule::Polar { gamma0, a }
         | TensionRule::Rotational { gamma0, a }
-        | TensionRule::Aligning { gamma0, a, .. } => gamma0 - a * (theta - phi).cos(),
+        | TensionRule::Aligning { gamma0, a, .. } => gamma0 - a * cos_rel,
         TensionRule::LinearGradient { front, rear } => {
-            front + (rear - front) * wrap_angle(theta - phi).abs() / PI
+            // |wrap(theta - phi)| = acos(cos(theta - phi)).
+            front + (rear - front) * cos_rel.clamp(-1.0, 1.0).acos() / PI
         }
-    }
-}
-
-/// Wraps an angle into (-pi, pi].
-pub fn wrap_angle(angle: f64) -> f64 {
-    let wrapped = (angle + PI).rem_euclid(2.0 * PI) - PI;
-    if wrapped <= -PI {
-        wrapped + 2.0 * PI
-    } else {
-        wrapped
     }
 }
 
@@ -52,8 +44,8 @@ pub fn effective_polarity(
 pub struct TensionInputs<'a> {
     /// Tension rule of each cell.
     pub rules: &'a [TensionRule],
-    /// Effective polarity angle of each cell (see [`effective_polarity`]).
-    pub phi: &'a [f64],
+    /// Unit vector of each cell's effective polarity (see [`effective_polarity`]).
+    pub polarity_dir: &'a [DVec2],
     /// Convention for segments shared by two cells.
     pub inner: InnerTension,
 }
@@ -72,7 +64,8 @@ pub fn segment_tensions(
     let side_value = |c: u32, s: usize| {
         let c = c as usize;
         let d = segs.centre[s] - cells.centroid[c];
-        rule_tension(&inputs.rules[c], d.y.atan2(d.x), inputs.phi[c])
+        let cos_rel = d.dot(inputs.polarity_dir[c]) / d.length();
+        rule_tension(&inputs.rules[c], cos_rel)
     };
     for (s, g) in gamma.iter_mut().enumerate() {
         let [c0, c1] = topo.segment_cells[s];

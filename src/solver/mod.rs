@@ -2,4 +2,8 @@
 //! the time integrators.
 
 pub mod explicit;
+pub mod implicit;
+pub mod ldl;
+pub mod operator;
+pub mod pattern;
 pub mod sparse;

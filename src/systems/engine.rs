@@ -8,7 +8,7 @@ use crate::model::resources::InnerTensionRes;
 use crate::physics::friction;
 use crate::physics::packed::Packed;
 use crate::physics::params::InnerTension;
-use crate::solver::sparse::FrictionSolver;
+use crate::solver::operator::{FrictionOperator, Layout};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
@@ -44,8 +44,8 @@ pub struct Engine {
     pub packed: Packed,
     /// Node velocities of the last step, by packed index.
     pub velocity: Vec<DVec2>,
-    /// Sparse solver for the current topology.
-    pub solver: Option<FrictionSolver>,
+    /// Sparse friction operator and its factorisation for the current topology.
+    pub solver: Option<FrictionOperator>,
     /// Node entity of each packed index.
     pub node_entities: Vec<Entity>,
     /// Cell entity of each packed cell index (sorted by cell id).
@@ -54,8 +54,6 @@ pub struct Engine {
     pub topology_dirty: bool,
     /// Set when a step failed; cleared by the caller.
     pub error: Option<StepError>,
-    /// Reusable right-hand side buffer.
-    pub rhs: Vec<f64>,
 }
 
 /// Rebuilds the packed topology, parameters and solver from the ECS.
@@ -110,7 +108,10 @@ pub fn rebuild(world: &mut World) {
         .expect("ECS topology passed the invariants, so the packed index builds");
     // Keep geometry valid between a rebuild and the next step's geometry system.
     packed.update_geometry();
-    let solver = FrictionSolver::new(&packed.topo).ok();
+    let solver = Some(FrictionOperator::new(
+        &packed.topo,
+        Layout::for_friction(&packed.friction),
+    ));
     let terms = terms_of(&packed);
     world.insert_resource(terms);
     let velocity = node_entities
@@ -176,6 +177,10 @@ pub fn pack(
             &mut engine.packed.friction,
         );
         terms.set_if_neq(terms_of(&engine.packed));
+        let layout = Layout::for_friction(&engine.packed.friction);
+        if engine.solver.as_ref().is_none_or(|s| s.layout() != layout) {
+            engine.solver = Some(FrictionOperator::new(&engine.packed.topo, layout));
+        }
     }
     if let Some(inner) = inner
         && inner.is_changed()

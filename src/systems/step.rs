@@ -70,25 +70,20 @@ pub fn solve_and_integrate(
         return;
     };
     if let Err(e) = solver.factorize() {
-        engine.error = Some(fail(format!("{e}; reduce dt or check the geometry")));
-        return;
-    }
-    engine.rhs.clear();
-    engine
-        .rhs
-        .extend(engine.packed.forces.iter().flat_map(|f| [f.x, f.y]));
-    solver.solve_in_place(&mut engine.rhs);
-    if let Some(bad) = engine.rhs.iter().position(|v| !v.is_finite()) {
         engine.error = Some(fail(format!(
-            "non-finite velocity at node index {}: the explicit step diverged; reduce dt (now {})",
-            bad / 2,
-            clock.dt
+            "the friction operator is not positive definite ({e}): degenerate or \
+             non-finite geometry; reduce dt"
         )));
         return;
     }
-    for (v, c) in engine.velocity.iter_mut().zip(engine.rhs.chunks_exact(2)) {
-        v.x = c[0];
-        v.y = c[1];
+    solver.solve(&engine.packed.forces, &mut engine.velocity);
+    if let Some(bad) = engine.velocity.iter().position(|v| !v.is_finite()) {
+        engine.error = Some(fail(format!(
+            "non-finite velocity at node index {bad}: the explicit step diverged; \
+             reduce dt (now {})",
+            clock.dt
+        )));
+        return;
     }
     explicit::advance(&mut engine.packed.pos, &engine.velocity, clock.dt);
     for (i, mut p, mut v) in &mut nodes {

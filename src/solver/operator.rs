@@ -1,0 +1,187 @@
+//! The friction operator M assembled into a sparse LDL^T solver. When friction
+//! is isotropic and mu = 0 on every segment, M = A (x) I2: the x and y
+//! components decouple and one scalar matrix of the node graph is factorised
+//! and solved twice, a quarter of the work of the coupled 2n system.
+
+use super::ldl::{Ldl, ZeroPivot, amd_order};
+use super::pattern::SymPattern;
+use crate::physics::friction::{FrictionBlocks, SegmentFriction};
+use crate::physics::mesh::Topology;
+use glam::DVec2;
+
+/// How the unknowns are laid out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layout {
+    /// M = A (x) I2: one scalar unknown per node, solved for x and y separately.
+    Decoupled,
+    /// Two unknowns per node (x, y interleaved).
+    Coupled,
+}
+
+impl Layout {
+    /// The layout the friction coefficients allow: decoupled when every segment
+    /// is isotropic and has no internal viscosity.
+    pub fn for_friction(friction: &[SegmentFriction]) -> Self {
+        if friction
+            .iter()
+            .all(|f| f.eta_par == f.eta_perp && f.mu == 0.0)
+        {
+            Self::Decoupled
+        } else {
+            Self::Coupled
+        }
+    }
+
+    /// Unknowns per node.
+    pub fn dofs_per_node(self) -> usize {
+        match self {
+            Self::Decoupled => 1,
+            Self::Coupled => 2,
+        }
+    }
+}
+
+/// The value slots one segment's blocks are added to.
+#[derive(Clone, Copy, Debug, Default)]
+struct Slots {
+    /// Decoupled: [aa, bb, ab, ba] in the first four. Coupled: the 2x2 blocks
+    /// aa, bb, ab, ba, each as (xx, yx, xy, yy).
+    idx: [u32; 16],
+}
+
+/// Sparse friction operator and its factorisation for one topology and layout.
+#[derive(Clone, Debug)]
+pub struct FrictionOperator {
+    layout: Layout,
+    values: Vec<f64>,
+    slots: Vec<Slots>,
+    ldl: Ldl,
+    component: Vec<f64>,
+}
+
+impl FrictionOperator {
+    /// Builds the pattern, the fill-reducing order and the symbolic factorisation.
+    pub fn new(topo: &Topology, layout: Layout) -> Self {
+        let nodes = topo.node_count;
+        let per = layout.dofs_per_node() as u32;
+        let pairs = topo.segments.iter().flat_map(|&[a, b]| {
+            (0..per).flat_map(move |p| {
+                (0..per).flat_map(move |q| {
+                    [
+                        (per * a + p, per * b + q),
+                        (per * a + p, per * a + q),
+                        (per * b + p, per * b + q),
+                    ]
+                })
+            })
+        });
+        let pattern = SymPattern::from_pairs(per as usize * nodes, pairs);
+        let block = |r: u32, c: u32| -> [u32; 4] {
+            match layout {
+                Layout::Decoupled => [pattern.slot(r, c), 0, 0, 0],
+                Layout::Coupled => [
+                    pattern.slot(2 * r, 2 * c),
+                    pattern.slot(2 * r + 1, 2 * c),
+                    pattern.slot(2 * r, 2 * c + 1),
+                    pattern.slot(2 * r + 1, 2 * c + 1),
+                ],
+            }
+        };
+        let slots = topo
+            .segments
+            .iter()
+            .map(|&[a, b]| {
+                let mut idx = [0u32; 16];
+                for (k, (r, c)) in [(a, a), (b, b), (a, b), (b, a)].into_iter().enumerate() {
+                    let s = block(r, c);
+                    match layout {
+                        Layout::Decoupled => idx[k] = s[0],
+                        Layout::Coupled => idx[4 * k..4 * k + 4].copy_from_slice(&s),
+                    }
+                }
+                Slots { idx }
+            })
+            .collect();
+        let perm = amd_order(&pattern.col_ptr, &pattern.row_idx);
+        let ldl = Ldl::new(pattern.col_ptr.clone(), pattern.row_idx.clone(), perm);
+        Self {
+            layout,
+            values: vec![0.0; pattern.row_idx.len()],
+            slots,
+            ldl,
+            component: vec![0.0; per as usize * nodes],
+        }
+    }
+
+    /// The layout of this operator.
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+
+    /// Non-zeros of the factor, for benchmarks.
+    pub fn factor_nnz(&self) -> usize {
+        self.ldl.factor_nnz()
+    }
+
+    /// Writes the segments' friction blocks into the matrix values.
+    pub fn assemble(&mut self, blocks: &[FrictionBlocks]) {
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+        for (s, b) in self.slots.iter().zip(blocks) {
+            match self.layout {
+                Layout::Decoupled => {
+                    // Blocks are multiples of the identity: take their xx entry.
+                    self.values[s.idx[0] as usize] += b.diag.x_axis.x;
+                    self.values[s.idx[1] as usize] += b.diag.x_axis.x;
+                    self.values[s.idx[2] as usize] += b.off.x_axis.x;
+                    self.values[s.idx[3] as usize] += b.off.x_axis.x;
+                }
+                Layout::Coupled => {
+                    for (k, m) in [b.diag, b.diag, b.off, b.off].into_iter().enumerate() {
+                        let i = &s.idx[4 * k..4 * k + 4];
+                        self.values[i[0] as usize] += m.x_axis.x;
+                        self.values[i[1] as usize] += m.x_axis.y;
+                        self.values[i[2] as usize] += m.y_axis.x;
+                        self.values[i[3] as usize] += m.y_axis.y;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Numerically factorises the assembled matrix; fails unless it is positive definite.
+    pub fn factorize(&mut self) -> Result<(), ZeroPivot> {
+        self.ldl.factorize(&self.values)?;
+        if self.ldl.is_positive_definite() {
+            Ok(())
+        } else {
+            Err(ZeroPivot(usize::MAX))
+        }
+    }
+
+    /// Solves M v = f for the node velocities.
+    pub fn solve(&mut self, forces: &[DVec2], velocity: &mut [DVec2]) {
+        match self.layout {
+            Layout::Decoupled => {
+                for axis in 0..2 {
+                    for (c, f) in self.component.iter_mut().zip(forces) {
+                        *c = f[axis];
+                    }
+                    self.ldl.solve_in_place(&mut self.component);
+                    for (v, c) in velocity.iter_mut().zip(&self.component) {
+                        v[axis] = *c;
+                    }
+                }
+            }
+            Layout::Coupled => {
+                for (c, f) in self.component.chunks_exact_mut(2).zip(forces) {
+                    c[0] = f.x;
+                    c[1] = f.y;
+                }
+                self.ldl.solve_in_place(&mut self.component);
+                for (v, c) in velocity.iter_mut().zip(self.component.chunks_exact(2)) {
+                    *v = DVec2::new(c[0], c[1]);
+                }
+            }
+        }
+    }
+}
