@@ -14,4 +14,5 @@ pub mod render;
 pub mod run;
 pub mod scene;
 pub mod solver;
+pub mod sweep;
 pub mod systems;

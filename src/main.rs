@@ -50,6 +50,27 @@ enum Command {
         /// End time (overrides run.t_end).
         #[arg(long)]
         t_end: Option<f64>,
+        /// Sweep specs (`*.sweep.ron`): run their quick variant.
+        #[arg(long)]
+        quick: bool,
+    },
+    /// Run a parameter sweep (`sweep SPEC`) or join shard tables (`sweep merge DIR...`).
+    Sweep {
+        /// A sweep spec (RON, docs/sweep-format.md), or `merge` followed by directories.
+        #[arg(required = true)]
+        args: Vec<PathBuf>,
+        /// Output directory [default: out/sweeps/<name>]; for merge, the merged table.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run one slice i/n of the runs (0 <= i < n), e.g. for a Slurm array job.
+        #[arg(long, default_value = "0/1")]
+        shard: cellflow::sweep::Shard,
+        /// Worker threads [default: one per core].
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Use the spec's quick variant.
+        #[arg(long)]
+        quick: bool,
     },
 }
 
@@ -65,6 +86,26 @@ fn main() -> ExitCode {
             out,
             frames,
         } => cli::run::run(scene, &set, t_end, out, frames),
-        Command::Check { scenes, set, t_end } => cli::check::check(&scenes, &set, t_end),
+        Command::Check {
+            scenes,
+            set,
+            t_end,
+            quick,
+        } => cli::check::check(&scenes, &set, t_end, quick),
+        Command::Sweep {
+            args,
+            out,
+            shard,
+            jobs,
+            quick,
+        } => cli::sweep::sweep(
+            &args,
+            &cli::sweep::SweepArgs {
+                out,
+                shard,
+                jobs,
+                quick,
+            },
+        ),
     }
 }

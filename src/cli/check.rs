@@ -7,11 +7,18 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// Checks every scene's expectations; prints `N passed, N failed`.
-pub fn check(paths: &[PathBuf], set: &[String], t_end: Option<f64>) -> ExitCode {
+/// Checks every scene's expectations (and every sweep spec's, for files named
+/// `*.sweep.ron`); prints `N passed, N failed`.
+pub fn check(paths: &[PathBuf], set: &[String], t_end: Option<f64>, quick: bool) -> ExitCode {
     let (mut passed, mut failed) = (0, 0);
     for path in paths {
         let label = path.display().to_string();
+        if label.ends_with(".sweep.ron") {
+            let (p, f) = super::sweep::check_spec(path, quick);
+            passed += p;
+            failed += f;
+            continue;
+        }
         let scene = match prepare(Some(path), set, t_end) {
             Ok(s) => s,
             Err(e) => {

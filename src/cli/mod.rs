@@ -4,3 +4,4 @@ pub mod check;
 pub mod gui;
 pub mod run;
 pub mod scene_args;
+pub mod sweep;
