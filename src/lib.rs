@@ -14,5 +14,7 @@ pub mod render;
 pub mod run;
 pub mod scene;
 pub mod solver;
+pub mod vtk;
+pub mod figures;
 pub mod sweep;
 pub mod systems;

@@ -38,6 +38,9 @@ enum Command {
         /// Also write a PNG snapshot per sample into this directory.
         #[arg(long)]
         frames: Option<PathBuf>,
+        /// Also write ParaView files (one .vtp per sample and states.pvd) into this directory.
+        #[arg(long)]
+        vtk: Option<PathBuf>,
     },
     /// Run scenes headless and check their expectations; exit code 1 if any fails.
     Check {
@@ -53,6 +56,24 @@ enum Command {
         /// Sweep specs (`*.sweep.ron`): run their quick variant.
         #[arg(long)]
         quick: bool,
+    },
+    /// Regenerate the paper's figures (CSV, SVG, PNG, GIF) and a summary of the numbers.
+    Reproduce {
+        /// Quick mode (default): fewer points and shorter runs, a few minutes on 2 cores.
+        #[arg(long, conflicts_with = "full")]
+        quick: bool,
+        /// Full mode: the sweeps as written in sweeps/.
+        #[arg(long)]
+        full: bool,
+        /// Output directory [default: out/reproduce-quick or out/reproduce-full].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Only these figures (repeatable): 1C 2B 2C Eq11 2D 3B S2 4B 4C layouts 5C+S1 5D+5E alignment movies.
+        #[arg(long)]
+        only: Vec<String>,
+        /// Worker threads [default: one per core].
+        #[arg(long)]
+        jobs: Option<usize>,
     },
     /// Run a parameter sweep (`sweep SPEC`) or join shard tables (`sweep merge DIR...`).
     Sweep {
@@ -85,13 +106,21 @@ fn main() -> ExitCode {
             t_end,
             out,
             frames,
-        } => cli::run::run(scene, &set, t_end, out, frames),
+            vtk,
+        } => cli::run::run(scene, &set, t_end, out, frames, vtk),
         Command::Check {
             scenes,
             set,
             t_end,
             quick,
         } => cli::check::check(&scenes, &set, t_end, quick),
+        Command::Reproduce {
+            quick: _,
+            full,
+            out,
+            only,
+            jobs,
+        } => cli::reproduce::run(full, out, &only, jobs),
         Command::Sweep {
             args,
             out,

@@ -2,6 +2,7 @@
 
 pub mod check;
 pub mod gui;
+pub mod reproduce;
 pub mod run;
 pub mod scene_args;
 pub mod sweep;

@@ -13,6 +13,7 @@ pub fn run(
     t_end: Option<f64>,
     out: Option<PathBuf>,
     frames: Option<PathBuf>,
+    vtk: Option<PathBuf>,
 ) -> ExitCode {
     let scene = match prepare(path.as_ref(), set, t_end) {
         Ok(s) => s,
@@ -30,6 +31,7 @@ pub fn run(
     let opts = RunOptions {
         out: Some(out.clone()),
         frames,
+        vtk,
         progress: std::io::stderr().is_terminal(),
     };
     match run_scene(&scene, &opts) {

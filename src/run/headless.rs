@@ -22,6 +22,8 @@ pub struct RunOptions {
     pub frames: Option<PathBuf>,
     /// Show a progress bar (only drawn on a terminal).
     pub progress: bool,
+    /// Directory for ParaView output: one `.vtp` per sample and `states.pvd`.
+    pub vtk: Option<PathBuf>,
 }
 
 /// Why a run could not start or finish its output.
@@ -76,6 +78,10 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
     let started = Instant::now();
     let mut last_flush = Instant::now();
     let mut frames = FrameWriter::new(opts.frames.clone(), scene);
+    let mut vtk = match &opts.vtk {
+        Some(dir) => Some(crate::vtk::VtkWriter::create(dir).map_err(io_err(dir))?),
+        None => None,
+    };
     let mut error = None;
     let mut io_error = None;
     let result = sim.run_until(t_end, |s| {
@@ -84,6 +90,15 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
             && let Err(e) = frames.write(s)
         {
             io_error.get_or_insert(e);
+        }
+        if let (Some(v), Some(dir)) = (vtk.as_mut(), &opts.vtk)
+            && samples > v.written()
+            && let Err(e) = write_vtk(v, s, scene)
+        {
+            io_error.get_or_insert(RunError::Io {
+                path: dir.clone(),
+                source: e,
+            });
         }
         if last_flush.elapsed() > Duration::from_millis(500) {
             bar.set_position(((s.time() - t0) * 1000.0) as u64);
@@ -137,6 +152,23 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
         simulation: sim,
         initial_radius,
     })
+}
+
+/// One ParaView sample of the current state (cell ids from the last recorded sample).
+fn write_vtk(
+    v: &mut crate::vtk::VtkWriter,
+    sim: &Simulation,
+    scene: &Scene,
+) -> std::io::Result<()> {
+    let mut packed = sim.engine().packed.clone();
+    packed.evaluate(scene.walls.as_ref());
+    let cells = packed.topo.cell_count();
+    let rec = &sim.recorder().cells;
+    let ids: Vec<u32> = rec[rec.len().saturating_sub(cells)..]
+        .iter()
+        .map(|c| c.cell)
+        .collect();
+    v.write(sim.time(), &packed, &sim.engine().velocity, &ids)
 }
 
 fn initial_radii(sim: &Simulation) -> Vec<f64> {

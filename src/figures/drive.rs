@@ -1,0 +1,46 @@
+//! Driving the engine for figures that need more than a run's summary: a
+//! callback at every recorded sample, and the state (with node velocities) at
+//! the end of a finished run.
+
+use crate::physics::packed::Packed;
+use crate::run::setup::simulation_from_scene;
+use crate::scene::{Scene, load};
+use crate::systems::simulation::Simulation;
+use glam::DVec2;
+use std::path::Path;
+
+/// Runs `scene` to its `run.t_end`, calling `on_sample` after every step that
+/// recorded a sample. Returns the simulation at the end.
+pub fn drive(scene: &Scene, mut on_sample: impl FnMut(&Simulation)) -> Result<Simulation, String> {
+    let mut sim = simulation_from_scene(scene).map_err(|e| e.to_string())?;
+    let mut seen = 0;
+    sim.run_until(scene.run.t_end, |s| {
+        let n = s.recorder().system.len();
+        if n > seen {
+            seen = n;
+            on_sample(s);
+        }
+    })
+    .map_err(|e| e.to_string())?;
+    Ok(sim)
+}
+
+/// The packed state of `sim` with current geometry, tensions and forces.
+pub fn packed_now(sim: &Simulation, scene: &Scene) -> Packed {
+    let mut p = sim.engine().packed.clone();
+    p.evaluate(scene.walls.as_ref());
+    p
+}
+
+/// A stored state (a run's `final.ron`) one step on: its packed state and the
+/// node velocities of that step. Remeshing is off for that step, so the
+/// velocities belong to the nodes of the returned state.
+pub fn state_with_velocity(path: &Path) -> Result<(Scene, Packed, Vec<DVec2>), String> {
+    let mut scene = load(path).map_err(|e| e.to_string())?;
+    scene.run.t_end = scene.run.start_time + scene.integrator.dt;
+    scene.remesh = None;
+    let sim = drive(&scene, |_| {})?;
+    let packed = packed_now(&sim, &scene);
+    let vel = sim.engine().velocity.clone();
+    Ok((scene, packed, vel))
+}

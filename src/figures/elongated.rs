@@ -1,0 +1,96 @@
+//! Fig. 2D: the elongated cell turns its long axis from y to x and ends faster:
+//! trajectory, long-axis angle and speed over time (and its movie).
+
+use super::context::{Context, Finding, write_csv};
+use super::drive::{drive, packed_now};
+use super::movies::MovieWriter;
+use super::plot::{Chart, Kind, Series};
+use super::shape::long_axis_angle;
+use crate::scene::load;
+use glam::DVec2;
+
+/// Fig. 2D.
+pub fn fig2d(ctx: &Context) -> Result<Finding, String> {
+    let scene = load(&ctx.scene_path("fig2d_elongated_cell.ron")).map_err(|e| e.to_string())?;
+    let out = ctx.dir("fig2d")?;
+    let mut rows: Vec<Vec<f64>> = vec![];
+    let mut movie = MovieWriter::new(&scene, 1.0);
+    let mut movie_err = None;
+    drive(&scene, |sim| {
+        let rec = sim.recorder();
+        let Some(c) = rec.cells.last() else { return };
+        let p = &sim.engine().packed;
+        let ring: Vec<DVec2> = p.topo.ring(0).iter().map(|&i| p.pos[i as usize]).collect();
+        let axis = long_axis_angle(&ring).to_degrees();
+        rows.push(vec![
+            c.t,
+            c.centroid.x,
+            c.centroid.y,
+            c.velocity.x,
+            c.velocity.y,
+            c.velocity.length(),
+            axis,
+        ]);
+        if let Err(e) = movie.offer(c.t, &packed_now(sim, &scene)) {
+            movie_err.get_or_insert(e);
+        }
+    })?;
+    if let Some(e) = movie_err {
+        return Err(e);
+    }
+    movie.save(&out.join("fig2d_movie.gif"))?;
+    write_csv(
+        &out.join("fig2d.csv"),
+        &["t", "cx", "cy", "vx", "vy", "speed", "long_axis_deg"],
+        &rows,
+    )?;
+    let col = |k: usize| rows.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();
+    Chart {
+        equal_aspect: true,
+        ..Chart::new("Fig. 2D: trajectory of the centroid", "x", "y")
+    }
+    .with(Series::new(
+        "centroid",
+        rows.iter().map(|r| (r[1], r[2])).collect(),
+        Kind::Line,
+        2,
+    ))
+    .save(&out.join("fig2d_trajectory"))?;
+    Chart::new(
+        "Fig. 2D: long-axis angle (0 = along x, +-90 = along y)",
+        "t",
+        "long axis angle (degrees)",
+    )
+    .with(Series::new("", col(6), Kind::Line, 1))
+    .save(&out.join("fig2d_axis"))?;
+    Chart {
+        y_from_zero: true,
+        ..Chart::new("Fig. 2D: speed of the centroid", "t", "|V|")
+    }
+    .with(Series::new("", col(5), Kind::Line, 0))
+    .save(&out.join("fig2d_speed"))?;
+    let mean_over = |t0: f64, t1: f64, k: usize| {
+        let v: Vec<f64> = rows
+            .iter()
+            .filter(|r| r[0] >= t0 && r[0] <= t1)
+            .map(|r| r[k])
+            .collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    let at = |t: f64, k: usize| {
+        rows.iter()
+            .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
+            .map_or(f64::NAN, |r| r[k])
+    };
+    let end = rows.last().map_or(0.0, |r| r[0]);
+    Ok(Finding {
+        figure: "Fig. 2D: elongated cell".into(),
+        claim: "Started with its long axis along y, the cell moves along x, tilts (around t = 25), ends with its long axis along x and moves faster than before.".into(),
+        lines: vec![
+            format!("- long-axis angle: {:.1} deg at t = 0, {:.1} at t = 8, {:.1} at t = 25, {:.1} at t = {end:.0}", at(0.0, 6), at(8.0, 6), at(25.0, 6), at(end, 6)),
+            format!("- speed: {:.4} (mean over t 4-8), {:.4} (mean over the last 10 time units)", mean_over(4.0, 8.0, 5), mean_over(end - 10.0, end, 5)),
+            format!("- largest |vy| {:.4}; final position ({:.2}, {:.2})", rows.iter().map(|r| r[4].abs()).fold(0.0, f64::max), at(end, 1), at(end, 2)),
+        ],
+        files: vec!["fig2d/fig2d.csv".into(), "fig2d/fig2d_{trajectory,axis,speed}.{svg,png}".into(), "fig2d/fig2d_movie.gif".into()],
+    })
+}

@@ -1,0 +1,238 @@
+//! Line, dashed, marker and arrow charts written as SVG and PNG with plotters.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+/// Registers the shipped DejaVu Sans as plotters' "sans-serif" (once).
+pub fn register_font() {
+    REGISTER.call_once(|| {
+        // The bytes are a valid TTF shipped with the crate.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// Solid line.
+    Line,
+    /// Dashed line.
+    Dashed,
+    /// Filled circles, no line.
+    Markers,
+    /// Filled circles joined by a thin line.
+    LineMarkers,
+}
+
+/// One labelled series.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend label (empty: not in the legend).
+    pub label: String,
+    /// The points.
+    pub points: Vec<(f64, f64)>,
+    /// How to draw it.
+    pub kind: Kind,
+    /// Colour index into the palette.
+    pub colour: usize,
+}
+
+impl Series {
+    /// A series of `kind` in palette colour `colour`.
+    pub fn new(
+        label: impl Into<String>,
+        points: Vec<(f64, f64)>,
+        kind: Kind,
+        colour: usize,
+    ) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            kind,
+            colour,
+        }
+    }
+}
+
+/// A chart: axes labels, series, extra polylines (arrows, outlines).
+#[derive(Clone, Debug, Default)]
+pub struct Chart {
+    /// Title.
+    pub title: String,
+    /// x axis label.
+    pub x_label: String,
+    /// y axis label.
+    pub y_label: String,
+    /// The series.
+    pub series: Vec<Series>,
+    /// Unlabelled polylines (colour index, points), e.g. arrows and outlines.
+    pub paths: Vec<(usize, Vec<(f64, f64)>)>,
+    /// Same scale on both axes.
+    pub equal_aspect: bool,
+    /// Include y = 0 in the range.
+    pub y_from_zero: bool,
+}
+
+/// The palette: black, red, blue, green, orange, purple, brown, grey.
+pub fn colour(k: usize) -> RGBColor {
+    const P: [RGBColor; 8] = [
+        RGBColor(0, 0, 0),
+        RGBColor(214, 39, 40),
+        RGBColor(31, 119, 180),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(127, 127, 127),
+    ];
+    P[k % P.len()]
+}
+
+const SIZE: (u32, u32) = (800, 560);
+
+impl Chart {
+    /// A chart with a title and axis labels.
+    pub fn new(title: &str, x_label: &str, y_label: &str) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            ..Default::default()
+        }
+    }
+
+    /// Adds a series.
+    pub fn with(mut self, s: Series) -> Self {
+        self.series.push(s);
+        self
+    }
+
+    /// Writes `stem.svg` and `stem.png`.
+    pub fn save(&self, stem: &Path) -> Result<(), String> {
+        register_font();
+        let svg = stem.with_extension("svg");
+        let png = stem.with_extension("png");
+        self.draw(SVGBackend::new(&svg, SIZE).into_drawing_area())?;
+        self.draw(BitMapBackend::new(&png, SIZE).into_drawing_area())
+    }
+
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let pts = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .chain(self.paths.iter().flat_map(|p| p.1.iter()))
+            .filter(|p| p.0.is_finite() && p.1.is_finite());
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for &(x, y) in pts {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        if x0 > x1 {
+            return ((0.0, 1.0), (0.0, 1.0));
+        }
+        if self.y_from_zero {
+            y0 = y0.min(0.0);
+            y1 = y1.max(0.0);
+        }
+        let pad = |a: f64, b: f64| {
+            let d = if b > a {
+                0.05 * (b - a)
+            } else {
+                0.5 * a.abs().max(1e-3)
+            };
+            (a - d, b + d)
+        };
+        let (mut xr, mut yr) = (pad(x0, x1), pad(y0, y1));
+        if self.equal_aspect {
+            // Plot area is about 700 x 470 px.
+            let ratio = 470.0 / 700.0;
+            let (w, h) = (xr.1 - xr.0, yr.1 - yr.0);
+            if h / w < ratio {
+                let c = 0.5 * (yr.0 + yr.1);
+                yr = (c - 0.5 * w * ratio, c + 0.5 * w * ratio);
+            } else {
+                let c = 0.5 * (xr.0 + xr.1);
+                xr = (c - 0.5 * h / ratio, c + 0.5 * h / ratio);
+            }
+        }
+        (xr, yr)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| format!("plot {}: {e:?}", self.title);
+        root.fill(&WHITE).map_err(e)?;
+        let ((x0, x1), (y0, y1)) = self.ranges();
+        let mut chart = ChartBuilder::on(&root)
+            .caption(&self.title, ("sans-serif", 20))
+            .margin(14)
+            .x_label_area_size(42)
+            .y_label_area_size(64)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(e)?;
+        for (k, pts) in &self.paths {
+            let c = colour(*k);
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    pts.clone(),
+                    c.stroke_width(1),
+                )))
+                .map_err(e)?;
+        }
+        let mut legend = false;
+        for s in &self.series {
+            let c = colour(s.colour);
+            let pts = s.points.clone();
+            let anno = match s.kind {
+                Kind::Line => chart.draw_series(LineSeries::new(pts, c.stroke_width(2))),
+                Kind::Dashed => {
+                    chart.draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
+                }
+                Kind::Markers => {
+                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))
+                }
+                Kind::LineMarkers => {
+                    chart
+                        .draw_series(LineSeries::new(pts.clone(), c.stroke_width(1)))
+                        .map_err(e)?;
+                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))
+                }
+            }
+            .map_err(e)?;
+            if !s.label.is_empty() {
+                legend = true;
+                anno.label(&s.label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+                });
+            }
+        }
+        if legend {
+            chart
+                .configure_series_labels()
+                .label_font(("sans-serif", 14))
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()
+                .map_err(e)?;
+        }
+        root.present().map_err(e)
+    }
+}
