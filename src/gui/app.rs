@@ -74,6 +74,8 @@ pub struct EditorApp {
     pub fps: Fps,
     /// Steps taken in the last frame.
     pub last_steps: usize,
+    /// Show the frame rate (off in snapshot tests, where it varies).
+    pub show_fps: bool,
     allow_close: bool,
 }
 
@@ -98,6 +100,7 @@ impl EditorApp {
             canvas_rect: Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1.0, 1.0)),
             fps: Fps::default(),
             last_steps: 0,
+            show_fps: true,
             allow_close: false,
         }
     }
@@ -361,13 +364,14 @@ impl EditorApp {
             }
         });
         ui.horizontal(|ui| {
-            ui.label("speed");
+            let name = ui.label("speed");
             ui.add(
                 egui::DragValue::new(&mut self.speed)
                     .range(0.001..=100.0)
                     .speed(0.05)
                     .suffix(" t/s"),
-            );
+            )
+            .labelled_by(name.id);
         });
         ui.label(format!(
             "t = {:.4}   steps {}",

@@ -249,10 +249,11 @@ impl Canvas<'_> {
                         }
                     });
                 }
-                if r.drag_stopped() && self.tools.polarity_cell.take().is_some() {
-                    if let Err(e) = self.doc.end_drag() {
-                        self.tools.say(e, at);
-                    }
+                if r.drag_stopped()
+                    && self.tools.polarity_cell.take().is_some()
+                    && let Err(e) = self.doc.end_drag()
+                {
+                    self.tools.say(e, at);
                 }
             }
         }

@@ -23,8 +23,9 @@ fn number(ui: &mut Ui, label: &str, value: f64, speed: f64) -> Option<f64> {
     let mut v = value;
     let changed = ui
         .horizontal(|ui| {
-            ui.label(label);
+            let name = ui.label(label);
             ui.add(DragValue::new(&mut v).speed(speed).max_decimals(6))
+                .labelled_by(name.id)
                 .changed()
         })
         .inner;
@@ -90,7 +91,7 @@ fn rule_ui(
     rule: &TensionRule,
 ) -> (Option<TensionRule>, Option<(String, f64)>) {
     let mut kind = None;
-    egui::ComboBox::from_id_salt(id)
+    egui::ComboBox::new(id, "tension rule")
         .selected_text(rule_name(rule))
         .show_ui(ui, |ui| {
             for choice in rule_choices(rule) {
@@ -142,7 +143,6 @@ impl Inspector {
                 self.report(r);
             }
         }
-        ui.label("tension rule");
         let (kind, field) = rule_ui(ui, "scene_rule", &s.tension);
         if let Some(rule) = kind {
             let r = doc.edit_scene("tension", |s| s.tension = rule);
@@ -255,7 +255,6 @@ impl Inspector {
                 }
             }
         }
-        ui.label("tension rule");
         let (kind, field) = rule_ui(ui, "cell_rule", &rule);
         if let Some(rule) = kind {
             for &id in selected {

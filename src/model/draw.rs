@@ -243,7 +243,7 @@ fn roll_back(world: &mut World, s: Spawned) {
 
 /// Adds a cell with the CCW outline `outline` (see [`prepare_outline`]). Free
 /// boundary nodes of existing cells that lie inside the outline or within
-/// `seg_len` of it snap: the longest run of them along one free boundary becomes
+/// half of `seg_len` of it snap: the longest run of them along one free boundary becomes
 /// a segment chain shared by the new cell and its neighbours, and the rest of the
 /// new ring follows the outline outside them, resampled to `seg_len`. Returns
 /// the new cell entity.
@@ -253,7 +253,8 @@ pub fn add_cell(
     seg_len: f64,
     cell: DrawnCell,
 ) -> Result<Entity, DrawRefusal> {
-    let snap = seg_len;
+    // Nodes within half a segment of the outline snap; farther ones keep clear.
+    let snap = 0.5 * seg_len;
     let polys = cell_polygons(world);
     let pos: HashMap<Entity, DVec2> = world
         .query::<(Entity, &Position)>()
