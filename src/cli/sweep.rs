@@ -101,7 +101,8 @@ fn run(
         out.join(shard.table_name()).display()
     );
     Ok(if shard == Shard::ALL {
-        evaluate(&spec.expectations, &table, &swept)
+        let grid: Vec<String> = spec.grid.iter().map(|a| a.path.clone()).collect();
+        evaluate(&spec.expectations, &table, &grid)
     } else {
         vec![]
     })

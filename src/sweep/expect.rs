@@ -30,11 +30,12 @@ fn pos_inf() -> f64 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum SweepExpectation {
-    /// Along swept column `x` (rows grouped by the case and every other swept
-    /// column), column `y` moves in direction `trend` from each value of x to the
+    /// Along swept column `x`, column `y` moves in direction `trend` from each value of x to the
     /// next, by more than `-tolerance` (absolute).
     Monotonic {
-        /// Swept column (a dotted path of the grid or of the cases).
+        /// Swept column: a path of the grid (rows are then grouped by case and
+        /// the other grid paths) or a path the cases set (rows are grouped by
+        /// the grid paths, across cases).
         x: String,
         /// Result column.
         y: Metric,
@@ -65,15 +66,15 @@ pub enum SweepExpectation {
     AllFinished,
 }
 
-/// Evaluates every expectation on `table` (`swept`: the swept columns).
+/// Evaluates every expectation on `table` (`grid`: the paths of the grid axes).
 pub fn evaluate(
     expectations: &[SweepExpectation],
     table: &Table,
-    swept: &[String],
+    grid: &[String],
 ) -> Vec<Outcome> {
     expectations
         .iter()
-        .map(|e| evaluate_one(e, table, swept))
+        .map(|e| evaluate_one(e, table, grid))
         .collect()
 }
 
@@ -91,7 +92,7 @@ fn fail(detail: String) -> Outcome {
     }
 }
 
-fn evaluate_one(e: &SweepExpectation, table: &Table, swept: &[String]) -> Outcome {
+fn evaluate_one(e: &SweepExpectation, table: &Table, grid: &[String]) -> Outcome {
     match e {
         SweepExpectation::Monotonic {
             x,
@@ -103,11 +104,15 @@ fn evaluate_one(e: &SweepExpectation, table: &Table, swept: &[String]) -> Outcom
             if table.column(x).is_none() || table.column(y).is_none() {
                 return fail(format!("monotonic: no column `{x}` or `{y}` in the table"));
             }
-            // Group by case and every other swept column.
+            let along_grid = grid.contains(x);
             let mut groups: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
             for r in rows_of(table, case) {
-                let mut key = table.text(r, "case").unwrap_or("").to_string();
-                for p in swept.iter().filter(|p| *p != x) {
+                let mut key = if along_grid {
+                    table.text(r, "case").unwrap_or("").to_string()
+                } else {
+                    String::new()
+                };
+                for p in grid.iter().filter(|p| *p != x) {
                     key += &format!(" {p}={}", table.text(r, p).unwrap_or(""));
                 }
                 let (Some(xv), Some(yv)) = (table.number(r, x), table.number(r, y)) else {
