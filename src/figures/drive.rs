@@ -39,6 +39,7 @@ pub fn state_with_velocity(path: &Path) -> Result<(Scene, Packed, Vec<DVec2>), S
     let mut scene = load(path).map_err(|e| e.to_string())?;
     scene.run.t_end = scene.run.start_time + scene.integrator.dt;
     scene.remesh = None;
+    scene.expectations.clear();
     let sim = drive(&scene, |_| {})?;
     let packed = packed_now(&sim, &scene);
     let vel = sim.engine().velocity.clone();
