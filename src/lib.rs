@@ -6,6 +6,7 @@
 //! dissipation function (substrate friction per unit length and internal viscosity).
 
 pub mod analytic;
+pub mod figures;
 pub mod gui;
 pub mod model;
 pub mod observe;
@@ -14,7 +15,6 @@ pub mod render;
 pub mod run;
 pub mod scene;
 pub mod solver;
-pub mod vtk;
-pub mod figures;
 pub mod sweep;
 pub mod systems;
+pub mod vtk;

@@ -6,6 +6,7 @@ use cellflow::analytic::{regular_polygon_radius, shrinking_circle_radius};
 use cellflow::model::edit::CellSpawn;
 use cellflow::model::resources::Remeshing;
 use cellflow::physics::params::{CellParams, InnerTension, TensionRule};
+use cellflow::solver::Method;
 use cellflow::systems::simulation::{Setup, Simulation};
 use glam::DVec2;
 use std::f64::consts::PI;
@@ -36,6 +37,8 @@ fn polygon_setup(dt: f64, remesh: Option<Remeshing>) -> Setup {
         walls: None,
         remesh,
         dt,
+        method: Method::Explicit,
+        tolerance: None,
         t0: 0.0,
         seed: 0,
         sample_interval: 0.01,

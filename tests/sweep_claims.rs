@@ -8,7 +8,9 @@ use std::process::Command;
 
 fn check(spec: &str) {
     let tmp = tempfile::tempdir().unwrap();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("sweeps").join(spec);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("sweeps")
+        .join(spec);
     let output = Command::new(env!("CARGO_BIN_EXE_cellflow"))
         .current_dir(tmp.path())
         .args(["check", "--quick"])

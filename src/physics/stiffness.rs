@@ -91,3 +91,62 @@ pub fn perimeter_gradient(packed: &Packed, c: usize, out: &mut Vec<DVec2>) {
         out[(k + 1) % n] += t;
     }
 }
+
+/// Reusable buffers for [`stiffness_matvec`].
+#[derive(Clone, Debug, Default)]
+pub struct StiffnessWork {
+    line: Vec<f64>,
+    grad: Vec<DVec2>,
+}
+
+/// out = H+ x, the PSD stiffness applied to node displacements `x` (tensions,
+/// geometry and parameters of `packed` must be current).
+pub fn stiffness_matvec(packed: &Packed, x: &[DVec2], out: &mut [DVec2], work: &mut StiffnessWork) {
+    out.iter_mut().for_each(|o| *o = DVec2::ZERO);
+    let topo = &packed.topo;
+    segment_line_stiffness(packed, &mut work.line);
+    for (s, &[a, b]) in topo.segments.iter().enumerate() {
+        let (a, b) = (a as usize, b as usize);
+        let f = work.line[s] * (normal_projector(packed.segs.tangent[s]) * (x[a] - x[b]));
+        out[a] += f;
+        out[b] -= f;
+    }
+    for t in 0..topo.triplets.len() {
+        let kappa = triplet_kappa(topo, packed, t);
+        if kappa == 0.0 {
+            continue;
+        }
+        let idx = topo.triplets[t].map(|i| i as usize);
+        let blocks = bending_blocks(
+            packed.pos[idx[0]],
+            packed.pos[idx[1]],
+            packed.pos[idx[2]],
+            kappa,
+        );
+        for a in 0..3 {
+            for b in 0..3 {
+                out[idx[a]] += blocks[a][b] * x[idx[b]];
+            }
+        }
+    }
+    for (c, p) in packed.params.iter().enumerate() {
+        for (k, gradient) in [
+            (p.k, area_gradient as fn(&Packed, usize, &mut Vec<DVec2>)),
+            (p.kp, perimeter_gradient),
+        ] {
+            if k == 0.0 {
+                continue;
+            }
+            gradient(packed, c, &mut work.grad);
+            let ring = topo.ring(c);
+            let gx: f64 = ring
+                .iter()
+                .zip(&work.grad)
+                .map(|(&n, g)| g.dot(x[n as usize]))
+                .sum();
+            for (&n, g) in ring.iter().zip(&work.grad) {
+                out[n as usize] += k * gx * *g;
+            }
+        }
+    }
+}

@@ -30,6 +30,8 @@ pub fn setup_from_scene(scene: &Scene) -> Result<Setup, SceneError> {
             l_short: r.l_short,
         }),
         dt: scene.integrator.dt,
+        method: scene.integrator.method,
+        tolerance: scene.integrator.tolerance,
         t0: scene.run.start_time,
         seed: scene.seed,
         sample_interval: scene.run.sample_interval,

@@ -97,10 +97,14 @@ pub struct Remesh {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Integrator {
-    /// Time step (default 1e-4).
+    /// Time step (default 1e-4); with `tolerance`, the first step of the controller.
     pub dt: f64,
     /// Integration method.
     pub method: Method,
+    /// Adaptive stepping by step doubling: the largest allowed local error per
+    /// step, in length units (None = fixed dt).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
 }
 
 impl Default for Integrator {
@@ -109,17 +113,12 @@ impl Default for Integrator {
         Self {
             dt: 1e-4,
             method: Method::Explicit,
+            tolerance: None,
         }
     }
 }
 
-/// Integration method.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Method {
-    /// Explicit Euler on M dr/dt = F (the paper's method).
-    #[default]
-    Explicit,
-}
+pub use crate::solver::Method;
 
 /// How long to run and how often to sample.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -23,9 +23,4 @@ pub fn velocities(
     Ok(())
 }
 
-/// Moves every node by dt times its velocity.
-pub fn advance(pos: &mut [DVec2], velocity: &[DVec2], dt: f64) {
-    for (p, v) in pos.iter_mut().zip(velocity) {
-        *p += dt * *v;
-    }
-}
+pub use super::stepper::advance;

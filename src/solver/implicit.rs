@@ -3,8 +3,10 @@
 //! k g g^T are not assembled as dense per-cell blocks; each becomes one extra
 //! unknown s = k g^T dr of a bordered, quasi-definite system
 //!
-//!     [ M + dt H_sparse   dt G     ] [dr]   [dt F]
-//!     [ dt G^T           -dt / k   ] [s ] = [ 0  ]
+//! ```text
+//! [ M + dt H_sparse   dt G     ] [dr]   [dt F]
+//! [ dt G^T           -dt / k   ] [s ] = [ 0  ]
+//! ```
 //!
 //! which the LDL^T factorisation handles without pivoting.
 

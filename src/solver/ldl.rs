@@ -111,10 +111,11 @@ impl Ldl {
             self.flag[k] = k as u32;
             self.l_nz[k] = 0;
             let kk = self.perm[k] as usize;
-            for p in self.col_ptr[kk] as usize..self.col_ptr[kk + 1] as usize {
-                let mut i = self.pinv[self.row_idx[p] as usize] as usize;
+            let column = self.col_ptr[kk] as usize..self.col_ptr[kk + 1] as usize;
+            for (&row, &value) in self.row_idx[column.clone()].iter().zip(&values[column]) {
+                let mut i = self.pinv[row as usize] as usize;
                 if i <= k {
-                    self.y[i] += values[p];
+                    self.y[i] += value;
                     let mut len = 0;
                     while self.flag[i] != k as u32 {
                         self.pattern[len] = i as u32;
@@ -171,8 +172,8 @@ impl Ldl {
                 x[self.l_idx[p] as usize] -= self.l_val[p] * xj;
             }
         }
-        for j in 0..n {
-            x[j] /= self.d[j];
+        for (xj, d) in x.iter_mut().zip(&self.d) {
+            *xj /= d;
         }
         for j in (0..n).rev() {
             let mut xj = x[j];

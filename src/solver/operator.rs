@@ -113,6 +113,11 @@ impl FrictionOperator {
         }
     }
 
+    /// Number of nodes the operator was built for.
+    pub fn nodes(&self) -> usize {
+        self.component.len() / self.layout.dofs_per_node()
+    }
+
     /// The layout of this operator.
     pub fn layout(&self) -> Layout {
         self.layout

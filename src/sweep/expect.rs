@@ -67,11 +67,7 @@ pub enum SweepExpectation {
 }
 
 /// Evaluates every expectation on `table` (`grid`: the paths of the grid axes).
-pub fn evaluate(
-    expectations: &[SweepExpectation],
-    table: &Table,
-    grid: &[String],
-) -> Vec<Outcome> {
+pub fn evaluate(expectations: &[SweepExpectation], table: &Table, grid: &[String]) -> Vec<Outcome> {
     expectations
         .iter()
         .map(|e| evaluate_one(e, table, grid))

@@ -8,7 +8,7 @@ use crate::model::resources::InnerTensionRes;
 use crate::physics::friction;
 use crate::physics::packed::Packed;
 use crate::physics::params::InnerTension;
-use crate::solver::operator::{FrictionOperator, Layout};
+use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
@@ -44,14 +44,16 @@ pub struct Engine {
     pub packed: Packed,
     /// Node velocities of the last step, by packed index.
     pub velocity: Vec<DVec2>,
-    /// Sparse friction operator and its factorisation for the current topology.
-    pub solver: Option<FrictionOperator>,
+    /// The time integrator and its operators for the current topology.
+    pub stepper: Stepper,
     /// Node entity of each packed index.
     pub node_entities: Vec<Entity>,
     /// Cell entity of each packed cell index (sorted by cell id).
     pub cell_entities: Vec<Entity>,
     /// Set by topology edits; the next pack rebuilds the index.
     pub topology_dirty: bool,
+    /// Incremented at every rebuild of the packed index.
+    pub topology_generation: u64,
     /// Set when a step failed; cleared by the caller.
     pub error: Option<StepError>,
 }
@@ -108,10 +110,7 @@ pub fn rebuild(world: &mut World) {
         .expect("ECS topology passed the invariants, so the packed index builds");
     // Keep geometry valid between a rebuild and the next step's geometry system.
     packed.update_geometry();
-    let solver = Some(FrictionOperator::new(
-        &packed.topo,
-        Layout::for_friction(&packed.friction),
-    ));
+
     let terms = terms_of(&packed);
     world.insert_resource(terms);
     let velocity = node_entities
@@ -121,7 +120,8 @@ pub fn rebuild(world: &mut World) {
     let mut engine = world.get_resource_or_insert_with(Engine::default);
     engine.velocity = velocity;
     engine.packed = packed;
-    engine.solver = solver;
+    engine.stepper.invalidate();
+    engine.topology_generation += 1;
     engine.node_entities = node_entities;
     engine.cell_entities = cells.into_iter().map(|(_, e)| e).collect();
     engine.topology_dirty = false;
@@ -177,10 +177,7 @@ pub fn pack(
             &mut engine.packed.friction,
         );
         terms.set_if_neq(terms_of(&engine.packed));
-        let layout = Layout::for_friction(&engine.packed.friction);
-        if engine.solver.as_ref().is_none_or(|s| s.layout() != layout) {
-            engine.solver = Some(FrictionOperator::new(&engine.packed.topo, layout));
-        }
+        engine.stepper.invalidate();
     }
     if let Some(inner) = inner
         && inner.is_changed()

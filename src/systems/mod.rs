@@ -3,6 +3,7 @@
 //! from the ECS to the physics kernels and the solver.
 
 pub mod engine;
+pub mod guard;
 pub mod polarity;
 pub mod remesh;
 pub mod schedule;

@@ -3,6 +3,7 @@
 //! run conditions.
 
 use super::engine::{pack, rebuild, topology_dirty};
+use super::guard::guard;
 use super::polarity::align_polarity;
 use super::remesh::remesh;
 use super::step::*;
@@ -36,6 +37,7 @@ pub fn step_schedule() -> Schedule {
             wall_forces.run_if(resource_exists::<WallsRes>),
             assemble,
             solve_and_integrate,
+            guard.run_if(step_ok),
             align_polarity.run_if(uses_alignment.and_then(step_ok)),
             remesh.run_if(resource_exists::<Remeshing>.and_then(step_ok)),
             record.run_if(sample_due.and_then(step_ok)),

@@ -2,6 +2,7 @@
 //! that advances it. The CLI, the tests and the editor all drive this.
 
 use super::engine::{Engine, StepError, rebuild};
+use super::guard::Guard;
 use super::remesh::RemeshStats;
 use super::schedule::step_schedule;
 use crate::model::edit::{CellSpawn, spawn_network};
@@ -9,6 +10,8 @@ use crate::model::invariants::{TopologyError, check_topology};
 use crate::model::resources::{Clock, IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
 use crate::observe::recorder::Recorder;
 use crate::physics::params::{InnerTension, Walls};
+use crate::solver::Method;
+use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
@@ -25,8 +28,12 @@ pub struct Setup {
     pub walls: Option<Walls>,
     /// Remeshing lengths, if remeshing is on.
     pub remesh: Option<Remeshing>,
-    /// Time step.
+    /// Time step (the first step when adaptive).
     pub dt: f64,
+    /// Integration method.
+    pub method: Method,
+    /// Adaptive tolerance per step in length units (None = fixed dt).
+    pub tolerance: Option<f64>,
     /// Simulated time at the start.
     pub t0: f64,
     /// Seed of the polarity noise.
@@ -62,12 +69,14 @@ impl Simulation {
         });
         world.insert_resource(Rng(setup.seed));
         world.insert_resource(RemeshStats::default());
+        world.insert_resource(Guard::default());
         world.insert_resource(Recorder {
             interval: setup.sample_interval,
             next: setup.t0 + setup.sample_interval,
             ..Default::default()
         });
         rebuild(&mut world);
+        world.resource_mut::<Engine>().stepper = Stepper::new(setup.method, setup.tolerance);
         let mut schedule = step_schedule();
         schedule
             .initialize(&mut world)

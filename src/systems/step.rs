@@ -3,7 +3,9 @@
 use super::engine::{Engine, StepError, Terms};
 use crate::model::components::{PackedIndex, Position, Velocity};
 use crate::model::resources::{Clock, WallsRes};
-use crate::solver::explicit;
+use crate::physics::packed::Packed;
+use crate::physics::params::Walls;
+use crate::solver::Method;
 use bevy_ecs::prelude::*;
 
 /// Segment and cell geometry, cluster centres, and a cleared force accumulator.
@@ -41,56 +43,74 @@ pub fn wall_forces(mut engine: ResMut<Engine>, walls: Res<WallsRes>) {
     engine.packed.add_wall_forces(&walls.0);
 }
 
-/// Friction blocks of every segment, written into the sparse operator.
+/// Friction blocks of every segment (the integrator assembles them into its operator).
 pub fn assemble(mut engine: ResMut<Engine>) {
-    let engine = &mut *engine;
     engine.packed.update_friction_blocks();
-    if let Some(solver) = engine.solver.as_mut() {
-        solver.assemble(&engine.packed.blocks);
-    }
 }
 
-/// Solves M rdot = F and takes the explicit Euler step; a failed or non-finite
-/// solve leaves the state at the last good step and records a [`StepError`].
+/// Geometry, tensions, the used force terms and friction blocks in one call: the
+/// re-evaluation an adaptive step needs at its midpoint, gated by the same
+/// [`Terms`] as the systems above.
+pub fn evaluate_used(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) {
+    packed.update_geometry();
+    packed.clear_forces();
+    packed.energy = Default::default();
+    packed.update_tensions();
+    packed.add_tension_forces();
+    if terms.area {
+        packed.add_area_forces();
+    }
+    if terms.perimeter {
+        packed.add_perimeter_forces();
+    }
+    if terms.bending {
+        packed.add_bending_forces();
+    }
+    if let Some(w) = walls {
+        packed.add_wall_forces(w);
+    }
+    packed.update_friction_blocks();
+}
+
+/// Solves the force balance and takes one step with the scene's integrator; a
+/// failed step leaves the state at the last good step and records a [`StepError`].
 pub fn solve_and_integrate(
     mut engine: ResMut<Engine>,
     mut clock: ResMut<Clock>,
+    terms: Res<Terms>,
+    walls: Option<Res<WallsRes>>,
     mut nodes: Query<(&PackedIndex, &mut Position, &mut Velocity)>,
 ) {
     let engine = &mut *engine;
-    let fail = |message: String| StepError {
-        step: clock.steps,
-        t: clock.t,
-        message,
+    let walls = walls.map(|w| w.0);
+    let result = engine
+        .stepper
+        .step(&mut engine.packed, clock.dt, &mut engine.velocity, |p| {
+            evaluate_used(p, &terms, walls.as_ref())
+        });
+    let (taken, next) = match result {
+        Ok(dts) => dts,
+        Err(e) => {
+            let advice = match engine.stepper.method {
+                Method::Explicit => {
+                    "reduce dt or use the implicit integrator (integrator.method: Implicit)"
+                }
+                Method::Implicit => "reduce dt or check the geometry",
+            };
+            engine.error = Some(StepError {
+                step: clock.steps,
+                t: clock.t,
+                message: format!("{e}; {advice} (dt = {})", clock.dt),
+            });
+            return;
+        }
     };
-    let Some(solver) = engine.solver.as_mut() else {
-        engine.error = Some(fail(
-            "the friction operator could not be built for this topology".into(),
-        ));
-        return;
-    };
-    if let Err(e) = solver.factorize() {
-        engine.error = Some(fail(format!(
-            "the friction operator is not positive definite ({e}): degenerate or \
-             non-finite geometry; reduce dt"
-        )));
-        return;
-    }
-    solver.solve(&engine.packed.forces, &mut engine.velocity);
-    if let Some(bad) = engine.velocity.iter().position(|v| !v.is_finite()) {
-        engine.error = Some(fail(format!(
-            "non-finite velocity at node index {bad}: the explicit step diverged; \
-             reduce dt (now {})",
-            clock.dt
-        )));
-        return;
-    }
-    explicit::advance(&mut engine.packed.pos, &engine.velocity, clock.dt);
     for (i, mut p, mut v) in &mut nodes {
         p.0 = engine.packed.pos[i.0 as usize];
         v.0 = engine.velocity[i.0 as usize];
     }
-    clock.t += clock.dt;
+    clock.t += taken;
+    clock.dt = next;
     clock.steps += 1;
 }
 

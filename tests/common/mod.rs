@@ -5,6 +5,7 @@ use cellflow::model::edit::CellSpawn;
 use cellflow::model::resources::Remeshing;
 use cellflow::observe::summary::slope;
 use cellflow::physics::params::{CellParams, InnerTension, TensionRule, Walls};
+use cellflow::solver::Method;
 use cellflow::systems::simulation::{Setup, Simulation};
 use glam::DVec2;
 use std::f64::consts::PI;
@@ -34,6 +35,8 @@ pub fn one_cell(
         walls,
         remesh: Some(remesh),
         dt: 1e-4,
+        method: Method::Explicit,
+        tolerance: None,
         t0: 0.0,
         seed: 0,
         sample_interval: 0.05,
