@@ -135,81 +135,151 @@ fn relative(what: &str, measured: f64, expected: f64, tolerance: f64) -> Outcome
     }
 }
 
-fn analytic(scene: &Scene, report: &RunReport, reference: Reference, tolerance: f64) -> Outcome {
-    let Some(cell) = report.summary.cells.first() else {
-        return Outcome {
-            passed: false,
-            detail: "analytic reference: no cell".into(),
+/// A run's measured value against an analytical result (MODEL.md section 6).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Measured {
+    /// A steady speed: the least-squares slope of the first cell's centroid x
+    /// over the measuring window, and the analytical speed.
+    Speed {
+        /// Simulated steady vx.
+        measured: f64,
+        /// Analytical speed.
+        expected: f64,
+    },
+    /// r(t): the worst relative error of the mean node radius over the samples
+    /// while the exact radius exceeds 0.3 r0.
+    Radius {
+        /// Signed worst relative error.
+        worst: f64,
+        /// Time of the worst sample.
+        at: f64,
+        /// Samples compared.
+        samples: usize,
+    },
+}
+
+impl Measured {
+    /// The signed relative error (NaN for a radius comparison without samples).
+    pub fn error(&self) -> f64 {
+        match *self {
+            Measured::Speed { measured, expected } => measured / expected - 1.0,
+            Measured::Radius { samples: 0, .. } => f64::NAN,
+            Measured::Radius { worst, .. } => worst,
+        }
+    }
+}
+
+/// Worst relative error of the first cell's sampled mean node radius against
+/// `exact(t - start_time)` while the exact radius exceeds 0.3 r0.
+pub fn radius_error(scene: &Scene, report: &RunReport, exact: impl Fn(f64) -> f64) -> Measured {
+    let t0 = scene.run.start_time;
+    let (Some(cell), Some(&r0)) = (report.summary.cells.first(), report.initial_radius.first())
+    else {
+        return Measured::Radius {
+            worst: f64::NAN,
+            at: t0,
+            samples: 0,
         };
+    };
+    let mut worst: (f64, f64) = (0.0, t0);
+    let mut samples = 0;
+    for s in report
+        .simulation
+        .recorder()
+        .cells
+        .iter()
+        .filter(|s| s.cell == cell.id)
+    {
+        let exact = exact(s.t - t0);
+        if exact > 0.3 * r0 {
+            let err = s.radius / exact - 1.0;
+            samples += 1;
+            if err.abs() > worst.0.abs() {
+                worst = (err, s.t);
+            }
+        }
+    }
+    Measured::Radius {
+        worst: worst.0,
+        at: worst.1,
+        samples,
+    }
+}
+
+/// The measured value of `reference` on a run of `scene` and its analytical
+/// value; `Err` says why the reference does not apply to the scene.
+pub fn measure(
+    scene: &Scene,
+    report: &RunReport,
+    reference: Reference,
+) -> Result<Measured, String> {
+    let Some(cell) = report.summary.cells.first() else {
+        return Err("no cell".into());
     };
     let p = scene.params;
     let eta = p.eta_par;
-    let not_applicable = |why: &str| Outcome {
-        passed: false,
-        detail: format!("{reference:?}: {why}"),
-    };
     if p.eta_par != p.eta_perp {
-        return not_applicable(
-            "the analytic results assume isotropic friction (eta_par = eta_perp)",
-        );
+        return Err("the analytic results assume isotropic friction (eta_par = eta_perp)".into());
     }
     match reference {
         Reference::Eq5 => {
             let TensionRule::Polar { a, .. } = scene.tension else {
-                return not_applicable("Eq. 5 needs the Polar tension rule");
+                return Err("Eq. 5 needs the Polar tension rule".into());
             };
             let radius = (cell.final_area / std::f64::consts::PI).sqrt();
-            relative(
-                "Eq. 5 speed",
-                cell.velocity[0],
-                round_cell_speed(a, radius, eta, p.mu),
-                tolerance,
-            )
+            Ok(Measured::Speed {
+                measured: cell.velocity[0],
+                expected: round_cell_speed(a, radius, eta, p.mu),
+            })
         }
         Reference::Eq6 => {
             let (TensionRule::Polar { a, .. }, Some(walls)) = (scene.tension, scene.walls) else {
-                return not_applicable("Eq. 6 needs the Polar tension rule and walls");
+                return Err("Eq. 6 needs the Polar tension rule and walls".into());
             };
-            relative(
-                "Eq. 6 speed",
-                cell.velocity[0],
-                walls_speed(walls.d, a, eta, p.a0),
-                tolerance,
-            )
+            Ok(Measured::Speed {
+                measured: cell.velocity[0],
+                expected: walls_speed(walls.d, a, eta, p.a0),
+            })
         }
         Reference::ShrinkingCircle => {
             let TensionRule::Constant { gamma } = scene.tension else {
-                return not_applicable("the shrinking circle needs the Constant tension rule");
+                return Err("the shrinking circle needs the Constant tension rule".into());
             };
             let r0 = report.initial_radius[0];
-            let t0 = scene.run.start_time;
-            let rows = report
-                .simulation
-                .recorder()
-                .cells
-                .iter()
-                .filter(|s| s.cell == cell.id);
-            let mut worst: (f64, f64) = (0.0, t0);
-            let mut count = 0;
-            for s in rows {
-                let exact = shrinking_circle_radius(s.t - t0, r0, gamma, eta, p.mu);
-                if exact > 0.3 * r0 {
-                    let err = s.radius / exact - 1.0;
-                    count += 1;
-                    if err.abs() > worst.0.abs() {
-                        worst = (err, s.t);
-                    }
-                }
-            }
-            Outcome {
-                passed: count > 0 && worst.0.abs() <= tolerance,
-                detail: format!(
-                    "r(t) against Lambert W while r > 0.3 r0: worst error {:+.2}% at t = {:.3} over {count} samples (tolerance {:.2}%)",
-                    100.0 * worst.0,
-                    worst.1,
-                    100.0 * tolerance
-                ),
-            }
+            Ok(radius_error(scene, report, |t| {
+                shrinking_circle_radius(t, r0, gamma, eta, p.mu)
+            }))
         }
+    }
+}
+
+fn analytic(scene: &Scene, report: &RunReport, reference: Reference, tolerance: f64) -> Outcome {
+    let measured = match measure(scene, report, reference) {
+        Ok(m) => m,
+        Err(why) => {
+            return Outcome {
+                passed: false,
+                detail: format!("{reference:?}: {why}"),
+            };
+        }
+    };
+    match (reference, measured) {
+        (_, Measured::Speed { measured, expected }) => {
+            let what = if reference == Reference::Eq5 {
+                "Eq. 5 speed"
+            } else {
+                "Eq. 6 speed"
+            };
+            relative(what, measured, expected, tolerance)
+        }
+        (_, Measured::Radius { worst, at, samples }) => Outcome {
+            passed: samples > 0 && worst.abs() <= tolerance,
+            detail: format!(
+                "r(t) against Lambert W while r > 0.3 r0: worst error {:+.2}% at t = {:.3} over {samples} samples (tolerance {:.2}%)",
+                100.0 * worst,
+                at,
+                100.0 * tolerance
+            ),
+        },
     }
 }
