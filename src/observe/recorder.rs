@@ -84,15 +84,15 @@ pub fn sample_due(recorder: Option<Res<Recorder>>, clock: Res<Clock>) -> bool {
 
 /// Records one sample of every cell, cluster and the system.
 pub fn record(
-    engine: Res<Engine>,
+    mut engine: ResMut<Engine>,
     clock: Res<Clock>,
     mut recorder: ResMut<Recorder>,
     cells: Query<&Cell>,
 ) {
-    let mut packed = engine.packed.clone();
-    // Geometry after the step (and any remeshing) for consistent samples.
-    packed.update_geometry();
-    sample_into(&packed, &engine, &clock, &cells, &mut recorder);
+    // Geometry after the step (and any remeshing) for consistent samples; the
+    // next step's geometry system recomputes the same from the same positions.
+    engine.packed.update_geometry();
+    sample_into(&engine.packed, &engine, &clock, &cells, &mut recorder);
     recorder.next += recorder.interval;
     while recorder.next <= clock.t {
         recorder.next += recorder.interval;

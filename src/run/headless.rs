@@ -7,6 +7,7 @@ use super::summary::{RunSummary, summarise};
 use crate::observe::recorder::mean_radius;
 use crate::render::{RenderOptions, View, fit_view, save_png};
 use crate::scene::{Scene, SceneError, save_atomic};
+use crate::solver::Method;
 use crate::systems::simulation::Simulation;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -59,6 +60,30 @@ pub struct RunReport {
 pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError> {
     let mut sim = simulation_from_scene(scene)?;
     let initial_radius = initial_radii(&sim);
+    let explicit_limit = sim.explicit_limit();
+    let dt = scene.integrator.dt;
+    if scene.integrator.method == Method::Explicit
+        && scene.integrator.tolerance.is_none()
+        && dt
+            > explicit_limit
+                .worst_case
+                .min(explicit_limit.power_iteration)
+    {
+        eprintln!(
+            "warning: dt = {dt:e} exceeds the explicit stability limit estimate {:.2e} \
+             (power iteration {:.2e}; closed forms: tension {:.2e}, bending {:.2e}, area {:.2e}, \
+             at l_short {:.2e}); the run may diverge or oscillate: lower dt or set \
+             integrator.method: Implicit",
+            explicit_limit
+                .worst_case
+                .min(explicit_limit.power_iteration),
+            explicit_limit.power_iteration,
+            explicit_limit.tension,
+            explicit_limit.bending,
+            explicit_limit.area,
+            explicit_limit.worst_case
+        );
+    }
     let io_err = |path: &PathBuf| {
         let path = path.clone();
         move |source| RunError::Io { path, source }
@@ -139,6 +164,7 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
             .unwrap_or(0),
         remesh: sim.remesh_stats().into(),
         error,
+        explicit_limit,
     };
     if let (Some(dir), Some(w)) = (&opts.out, writer.as_mut()) {
         w.append(sim.recorder()).map_err(io_err(dir))?;

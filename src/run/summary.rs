@@ -3,6 +3,7 @@
 
 use crate::observe::recorder::Recorder;
 use crate::observe::summary::{mean, slope};
+use crate::solver::stability::ExplicitLimit;
 use crate::systems::remesh::RemeshStats;
 use serde::Serialize;
 
@@ -89,6 +90,8 @@ pub struct RunSummary {
     pub remesh: RemeshSummary,
     /// The error that stopped the run early, if any.
     pub error: Option<String>,
+    /// The explicit Euler stability limit estimated at the start.
+    pub explicit_limit: ExplicitLimit,
 }
 
 /// Fits the steady observables of the samples in [from, end of run].

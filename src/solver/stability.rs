@@ -18,6 +18,9 @@ pub struct ExplicitLimit {
     pub bending: f64,
     /// Area: 2 / (K_max L_max / eta) (infinite without an area term).
     pub area: f64,
+    /// The tension and bending closed forms with the shortest segment the
+    /// remesher allows (l_short): the limit segments may shrink to later.
+    pub worst_case: f64,
 }
 
 impl ExplicitLimit {
@@ -28,8 +31,9 @@ impl ExplicitLimit {
 }
 
 /// Power iteration on M^-1 H+ for the current state (friction blocks, tensions
-/// and geometry of `packed` must be current), plus the closed forms.
-pub fn explicit_limit(packed: &Packed, iterations: usize) -> ExplicitLimit {
+/// and geometry of `packed` must be current), plus the closed forms, also at
+/// `l_short` when remeshing lets segments shrink to it.
+pub fn explicit_limit(packed: &Packed, iterations: usize, l_short: Option<f64>) -> ExplicitLimit {
     let n = packed.pos.len();
     let mut op = FrictionOperator::new(&packed.topo, Layout::for_friction(&packed.friction));
     op.assemble(&packed.blocks);
@@ -86,10 +90,16 @@ pub fn explicit_limit(packed: &Packed, iterations: usize) -> ExplicitLimit {
             f64::INFINITY
         }
     };
+    let tension = |l: f64| limit(12.0 * gamma_max / (eta * l * l));
+    let bending = |l: f64| limit(48.0 * kappa_max / (eta * l.powi(4)));
+    let shortest = l_short.map_or(l_min, |s| s.min(l_min));
     ExplicitLimit {
         power_iteration: limit(lambda),
-        tension: limit(12.0 * gamma_max / (eta * l_min * l_min)),
-        bending: limit(48.0 * kappa_max / (eta * l_min.powi(4))),
+        tension: tension(l_min),
+        bending: bending(l_min),
         area: limit(area_rate / eta),
+        worst_case: tension(shortest)
+            .min(bending(shortest))
+            .min(limit(area_rate / eta)),
     }
 }

@@ -1,16 +1,18 @@
 //! `Simulation`: a World holding one scene's cell network and the step schedule
 //! that advances it. The CLI, the tests and the editor all drive this.
 
-use super::engine::{Engine, StepError, rebuild};
+use super::engine::{Engine, StepError, Terms, rebuild};
 use super::guard::Guard;
 use super::remesh::RemeshStats;
 use super::schedule::step_schedule;
+use super::step::evaluate_used;
 use crate::model::edit::{CellSpawn, spawn_network};
 use crate::model::invariants::{TopologyError, check_topology};
 use crate::model::resources::{Clock, IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
 use crate::observe::recorder::Recorder;
 use crate::physics::params::{InnerTension, Walls};
 use crate::solver::Method;
+use crate::solver::stability::{ExplicitLimit, explicit_limit};
 use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -160,5 +162,16 @@ impl Simulation {
     /// Runs the topology check on the current state.
     pub fn check_topology(&mut self) -> Result<(), TopologyError> {
         check_topology(&mut self.world)
+    }
+
+    /// Estimates the explicit Euler stability limit of the current state (power
+    /// iteration on M^-1 H+ and the closed forms per term).
+    pub fn explicit_limit(&self) -> ExplicitLimit {
+        let mut packed = self.engine().packed.clone();
+        let terms = *self.world.resource::<Terms>();
+        let walls = self.world.get_resource::<WallsRes>().map(|w| w.0);
+        evaluate_used(&mut packed, &terms, walls.as_ref());
+        let l_short = self.world.get_resource::<Remeshing>().map(|r| r.l_short);
+        explicit_limit(&packed, 60, l_short)
     }
 }

@@ -1,0 +1,126 @@
+//! Stability where methods fail: explicit Euler just above its limit is
+//! detected and stopped (blow-up, or the bounded zig-zag bending produces),
+//! the run-time limit estimate agrees with the closed forms and with what
+//! actually fails, and the implicit method at that dt stays stable and accurate.
+
+use cellflow::run::setup::simulation_from_scene;
+use cellflow::scene::{Scene, load};
+use cellflow::solver::Method;
+use cellflow::systems::simulation::Simulation;
+use std::path::Path;
+
+fn scene(name: &str) -> Scene {
+    load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(name),
+    )
+    .unwrap()
+}
+
+fn with(mut s: Scene, method: Method, dt: f64) -> Simulation {
+    s.integrator.method = method;
+    s.integrator.dt = dt;
+    simulation_from_scene(&s).unwrap()
+}
+
+/// Runs to `t_end`; Err carries the guard's message.
+fn run(sim: &mut Simulation, t_end: f64) -> Result<f64, String> {
+    let x0 = sim.engine().packed.cells.centroid[0].x;
+    sim.run_until(t_end, |_| {}).map_err(|e| e.to_string())?;
+    Ok((sim.engine().packed.cells.centroid[0].x - x0) / t_end)
+}
+
+#[test]
+fn limit_estimate_agrees_with_closed_forms_and_with_failure() {
+    let base = scene("fig2a_round_cell.ron");
+    let limit = with(base.clone(), Method::Explicit, 1e-4).explicit_limit();
+    println!("{limit:?}");
+    // At the start the area term binds (K L / eta), as power iteration finds;
+    // once segments shrink towards l_short the tension term (12 gamma / (eta l^2))
+    // takes over: the worst case the run can reach.
+    let ratio = limit.power_iteration / limit.closed_form();
+    assert!(
+        (0.7..1.5).contains(&ratio),
+        "power {} vs closed forms {}",
+        limit.power_iteration,
+        limit.closed_form()
+    );
+    assert!(limit.worst_case < limit.power_iteration);
+    let below = run(
+        &mut with(base.clone(), Method::Explicit, 0.8 * limit.worst_case),
+        10.0,
+    );
+    assert!(
+        below.is_ok(),
+        "0.8 x the worst-case limit should run: {below:?}"
+    );
+    let above = run(
+        &mut with(base, Method::Explicit, 1.3 * limit.power_iteration),
+        2.0,
+    );
+    let message = above.expect_err("1.3 x limit must be detected");
+    assert!(message.contains("stability limit"), "{message}");
+    assert!(
+        message.contains("Implicit"),
+        "the message says what to change: {message}"
+    );
+}
+
+#[test]
+fn implicit_at_the_failing_dt_is_stable_and_accurate() {
+    let base = scene("fig2a_round_cell.ron");
+    let dt_limit = with(base.clone(), Method::Explicit, 1e-4)
+        .explicit_limit()
+        .power_iteration;
+    let reference = run(&mut with(base.clone(), Method::Explicit, 1e-4), 6.0).unwrap();
+    let implicit = run(&mut with(base, Method::Implicit, 1.3 * dt_limit), 6.0).unwrap();
+    println!(
+        "reference {reference:.5}, implicit at {:.2e}: {implicit:.5}",
+        1.3 * dt_limit
+    );
+    assert!((implicit / reference - 1.0).abs() < 0.01);
+}
+
+#[test]
+fn bending_zig_zag_is_detected_and_implicit_handles_it() {
+    // The elongated cell has kappa = 0.1 and short segments: its explicit
+    // limit comes from bending, far below the tension limit.
+    let base = scene("fig2d_elongated_cell.ron");
+    let limit = with(base.clone(), Method::Explicit, 1e-4).explicit_limit();
+    println!("{limit:?}");
+    assert!(limit.bending < limit.tension, "bending binds: {limit:?}");
+    let dt = 1.5 * limit.power_iteration;
+    let explicit = run(&mut with(base.clone(), Method::Explicit, dt), 1.0);
+    let message = explicit.expect_err("explicit above the bending limit must be detected");
+    assert!(
+        message.contains("stability limit") || message.contains("inside out"),
+        "{message}"
+    );
+    let reference = run(&mut with(base.clone(), Method::Explicit, 1e-4), 3.0).unwrap();
+    let implicit = run(&mut with(base, Method::Implicit, dt), 3.0).unwrap();
+    println!("reference {reference:.5}, implicit at {dt:.2e}: {implicit:.5}");
+    assert!(
+        (implicit / reference - 1.0).abs() < 0.05,
+        "implicit {implicit} vs {reference}"
+    );
+}
+
+#[test]
+fn adaptive_stepping_meets_its_tolerance_and_takes_larger_steps() {
+    let mut s = scene("fig2a_round_cell.ron");
+    s.integrator.method = Method::Implicit;
+    s.integrator.tolerance = Some(1e-5);
+    s.integrator.dt = 1e-3;
+    let mut adaptive = simulation_from_scene(&s).unwrap();
+    let v = run(&mut adaptive, 6.0).unwrap();
+    let reference = run(
+        &mut with(scene("fig2a_round_cell.ron"), Method::Explicit, 1e-4),
+        6.0,
+    )
+    .unwrap();
+    let steps = adaptive.steps();
+    println!("adaptive: {steps} steps, speed {v:.5} vs {reference:.5}");
+    assert!(steps < 60_000 / 10, "adaptive took {steps} steps");
+    assert!((v / reference - 1.0).abs() < 0.01);
+}
