@@ -184,7 +184,7 @@ fn clusters_are_ccw_equal_area_shared_and_fine() {
                 // (Only the centre of 4+ central sectors may have more.)
                 let inner = match layout {
                     Layout::Rings { inner } => inner as usize,
-                    Layout::Sectors => 0,
+                    Layout::Sectors | Layout::Voronoi { .. } => 0,
                 };
                 let big = around.iter().filter(|&&k| k > 3).count();
                 let allowed = usize::from(inner > 3);

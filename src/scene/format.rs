@@ -265,6 +265,15 @@ pub enum Layout {
         /// Number of cells in the central disc (1 <= inner <= cells - 2).
         inner: u32,
     },
+    /// Voronoi regions of `cells` seed points drawn uniformly in the disc from
+    /// `seed`, Lloyd-relaxed `relax` times (with power weights that even out the
+    /// areas), clipped to the disc; only three-way junctions.
+    Voronoi {
+        /// Seed of the (platform-independent) random seed points.
+        seed: u64,
+        /// Number of Lloyd relaxation steps (0 = the raw Voronoi diagram).
+        relax: u32,
+    },
 }
 
 /// One cell of a [`Geometry::Explicit`] table.

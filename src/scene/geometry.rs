@@ -5,12 +5,14 @@
 //! discretised once; every cell ring is the concatenation of its edges' node
 //! sequences, so adjacent cells share exactly the same nodes.
 
+use std::collections::HashMap;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use glam::DVec2;
 
 use super::error::SceneError;
 use super::format::{Geometry, Layout, Point};
+use super::voronoi;
 
 /// Nodes and CCW rings (indices into `nodes`) made by a generator; node and cell
 /// ids are the indices.
@@ -559,6 +561,66 @@ fn cluster(
                     i = prev;
                 }
                 rings.push(g.ring(&parts));
+            }
+        }
+        Layout::Voronoi { seed, relax } => {
+            if n > 1000 {
+                return Err(SceneError::at(
+                    "geometry.cells",
+                    format!("{n} cells is more than the Voronoi layout supports (1000)"),
+                )
+                .help("use fewer cells, or an Explicit geometry"));
+            }
+            let cell_r = (a0 / PI).sqrt();
+            if sl > cell_r {
+                return Err(SceneError::at(
+                    "geometry.segment_length",
+                    format!(
+                        "segment_length {sl} is larger than the radius of one cell's area ({cell_r:.4})"
+                    ),
+                )
+                .help(format!("use a segment_length below {cell_r:.4}")));
+            }
+            let t = voronoi::tiling(n, radius, seed, relax, rotation, sl)
+                .map_err(|e| SceneError::at("geometry.layout", e))?;
+            let verts: Vec<usize> = t.vertices.iter().map(|&v| g.vertex(c + v)).collect();
+            let mut cuts: HashMap<(usize, usize), usize> = HashMap::new();
+            for corners in &t.cells {
+                let m = corners.len();
+                let mut parts = Vec::with_capacity(m);
+                for k in 0..m {
+                    let (u, side) = corners[k];
+                    let v = corners[(k + 1) % m].0;
+                    match side {
+                        voronoi::Side::Cut => {
+                            let key = (u.min(v), u.max(v));
+                            let e = *cuts
+                                .entry(key)
+                                .or_insert_with(|| g.line(verts[key.0], verts[key.1], sl));
+                            parts.push((e, u == key.0));
+                        }
+                        voronoi::Side::Arc => {
+                            let t0 = t.vertices[u].to_angle();
+                            let mut t1 = t.vertices[v].to_angle();
+                            if t1 <= t0 + 1e-12 {
+                                t1 += TAU;
+                            }
+                            parts.push((g.arc(verts[u], verts[v], c, radius, t0, t1, sl, 2), true));
+                        }
+                    }
+                }
+                let ring = g.ring(&parts);
+                if ring.len() < 3 {
+                    return Err(SceneError::at(
+                        "geometry.segment_length",
+                        format!(
+                            "a Voronoi cell gets only {} nodes at segment_length {sl}",
+                            ring.len()
+                        ),
+                    )
+                    .help("use a smaller segment_length"));
+                }
+                rings.push(ring);
             }
         }
     }

@@ -19,6 +19,7 @@ pub mod io;
 pub mod locate;
 pub mod set;
 pub mod validate;
+pub mod voronoi;
 
 pub use build::{BuiltScene, CellSpec, NodeSpec};
 pub use defaults::default_scene;
