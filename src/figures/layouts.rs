@@ -6,9 +6,10 @@ use super::plot::{Chart, Kind, Series};
 use crate::scene::{Geometry, Layout, load};
 use crate::sweep::{Job, RunnerOptions, Shard, run_jobs};
 
-/// The layouts compared: (label, N, layout, rotation).
-fn layout_list() -> Vec<(String, u32, Layout, f64)> {
-    vec![
+/// The layouts compared: (label, N, layout, rotation); `seeds` Voronoi
+/// tilings (30 Lloyd steps) per N = 4 and 10.
+fn layout_list(seeds: u64) -> Vec<(String, u32, Layout, f64)> {
+    let mut list = vec![
         (
             "N2 sectors cut across x".to_string(),
             2,
@@ -51,7 +52,18 @@ fn layout_list() -> Vec<(String, u32, Layout, f64)> {
             Layout::Rings { inner: 2 },
             0.0,
         ),
-    ]
+    ];
+    for n in [4, 10] {
+        for seed in 0..seeds {
+            list.push((
+                format!("N{n} Voronoi seed {seed}"),
+                n,
+                Layout::Voronoi { seed, relax: 30 },
+                0.0,
+            ));
+        }
+    }
+    list
 }
 
 /// The layout study.
@@ -67,7 +79,7 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, String> {
     } else {
         20.0
     };
-    let all = layout_list();
+    let all = layout_list(if ctx.mode == super::Mode::Quick { 4 } else { 8 });
     let mut jobs = vec![];
     for (k, (label, n, layout, rotation)) in all.iter().enumerate() {
         for &g in gammas {
@@ -132,6 +144,50 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, String> {
             ));
         }
         chart = chart.with(Series::new(label.clone(), pts, Kind::LineMarkers, k + 1));
+    }
+    // How much the speed depends on the layout: spread over all layouts of one N.
+    lines.push(String::new());
+    lines.push(
+        "| N | gamma_b | layouts | slowest | fastest | (max - min) / mean | Voronoi seeds: mean +- sd |"
+            .into(),
+    );
+    lines.push("|---|---|---|---|---|---|---|".into());
+    for n in [2.0, 4.0, 10.0] {
+        for &g in gammas {
+            let sel: Vec<&Vec<f64>> = rows
+                .iter()
+                .filter(|r| r[1] == n && (r[2] - g).abs() < 1e-12 && r[3].is_finite())
+                .collect();
+            if sel.is_empty() {
+                continue;
+            }
+            let v: Vec<f64> = sel.iter().map(|r| r[3]).collect();
+            let (lo, hi) = v
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let vor: Vec<f64> = sel
+                .iter()
+                .filter(|r| matches!(all[r[0] as usize].2, Layout::Voronoi { .. }))
+                .map(|r| r[3])
+                .collect();
+            let vor_text = if vor.len() >= 2 {
+                let m = vor.iter().sum::<f64>() / vor.len() as f64;
+                let sd = (vor.iter().map(|x| (x - m).powi(2)).sum::<f64>()
+                    / (vor.len() - 1) as f64)
+                    .sqrt();
+                format!("{m:.4} +- {sd:.4} ({} seeds)", vor.len())
+            } else {
+                "-".into()
+            };
+            lines.push(format!(
+                "| {n} | {g} | {} | {lo:.4} | {hi:.4} | {:.0} % | {vor_text} |",
+                v.len(),
+                100.0 * (hi - lo) / mean
+            ));
+        }
     }
     write_csv(
         &out.join("layouts.csv"),
