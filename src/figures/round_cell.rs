@@ -2,7 +2,6 @@
 //! Eq. 5) and the Eq. 11 / Eq. 12.1 turnover checks.
 
 use super::context::{Context, Finding, pct, write_csv};
-use super::drive::state_with_velocity;
 use super::plot::{Chart, Kind, Series};
 use crate::analytic::round_cell_speed;
 use crate::physics::kinematics::length_rates;
@@ -114,7 +113,7 @@ pub fn fig2c(ctx: &Context) -> Result<Finding, String> {
 /// Eq. 11 (turnover integral against the measured velocity, from the Fig. 2B
 /// sweep) and J along the surface against Eq. 12.1 (a = 0.1, mu = 0).
 pub fn eq11(ctx: &Context) -> Result<Finding, String> {
-    let (_, table, dir) = ctx.sweep("fig2b_speed_vs_a.sweep.ron")?;
+    let (_, table, _) = ctx.sweep("fig2b_speed_vs_a.sweep.ron")?;
     let out = ctx.dir("eq11")?;
     let mut lines = vec![
         "| a | V measured (centroid slope) | V from Eq. 11 (turnover integral) | difference |"
@@ -131,27 +130,84 @@ pub fn eq11(ctx: &Context) -> Result<Finding, String> {
         pts.push((v, t));
         lines.push(format!("| {a} | {v:.5} | {t:.5} | {:+.2} % |", pct(t, v)));
     }
-    let r = (0..table.rows.len())
-        .find(|&r| table.number(r, "tension.a") == Some(0.1))
-        .ok_or("the Fig. 2B sweep has no a = 0.1 run")?;
-    let (_, packed, vel) = state_with_velocity(&dir.join(format!("runs/{r:05}/final.ron")))?;
+    // J = rho0 (dl/dt)/l per outer segment, averaged over the steady state
+    // (t 8..t_end) in bins of the angle of the segment centre about the cell
+    // centroid, measured from +x (the direction of motion); samples taken within
+    // 0.01 of a remesh event (new nodes start with zero velocity) are skipped.
+    let mut scene =
+        crate::scene::load(&ctx.scene_path("fig2a_round_cell.ron")).map_err(|e| e.to_string())?;
+    scene.expectations.clear();
+    scene.set("tension.a", "0.1").map_err(|e| e.to_string())?;
+    let t_end = if ctx.mode == super::Mode::Quick {
+        60.0
+    } else {
+        200.0
+    };
+    let t_from = 8.0;
+    scene.run.t_end = t_end;
+    const BINS: usize = 36;
+    let mut sum = [0.0f64; BINS];
+    let mut weight = [0.0f64; BINS];
+    let (mut samples, mut skipped) = (0usize, 0usize);
+    let mut area = 0.0;
+    let mut sim = crate::run::setup::simulation_from_scene(&scene).map_err(|e| e.to_string())?;
+    let mut generation = sim.engine().topology_generation;
+    let mut last_remesh = f64::NEG_INFINITY;
+    let mut next_sample = t_from;
     let mut rates = vec![];
-    length_rates(&packed.topo, &packed.segs, &vel, &mut rates);
-    let centre = packed.cells.centroid[0];
-    let big_r = (packed.cells.area[0] / std::f64::consts::PI).sqrt();
+    sim.run_until(t_end, |sim| {
+        let e = sim.engine();
+        let t = sim.time();
+        if e.topology_generation != generation {
+            generation = e.topology_generation;
+            last_remesh = t;
+        }
+        if t + 1e-9 < next_sample {
+            return;
+        }
+        next_sample += 0.05;
+        if t - last_remesh < 0.01 || e.velocity.len() != e.packed.pos.len() {
+            skipped += 1;
+            return;
+        }
+        samples += 1;
+        let p = &e.packed;
+        length_rates(&p.topo, &p.segs, &e.velocity, &mut rates);
+        let centre = p.cells.centroid[0];
+        area += p.cells.area[0];
+        for (s, &rate) in rates.iter().enumerate() {
+            if p.topo.segment_cells[s][1] != NO_CELL && p.topo.segment_cells[s][0] != NO_CELL {
+                continue;
+            }
+            let d = p.segs.centre[s] - centre;
+            let theta = d.y.atan2(d.x);
+            let l = p.segs.length[s];
+            let b = (((theta + std::f64::consts::PI) / std::f64::consts::TAU * BINS as f64)
+                as usize)
+                .min(BINS - 1);
+            // Length-weighted mean of (dl/dt)/l: sum of dl/dt over sum of l.
+            sum[b] += rate;
+            weight[b] += l;
+        }
+    })
+    .map_err(|e| e.to_string())?;
+    let big_r = (area / samples.max(1) as f64 / std::f64::consts::PI).sqrt();
     let amp = 2.0 * 0.1 / (big_r * big_r);
     let mut rows = vec![];
     let mut sim = vec![];
     let (mut num, mut den) = (0.0, 0.0);
-    for (s, &rate) in rates.iter().enumerate() {
-        if packed.topo.segment_cells[s][1] != NO_CELL && packed.topo.segment_cells[s][0] != NO_CELL
-        {
+    for b in 0..BINS {
+        if weight[b] <= 0.0 {
             continue;
         }
-        let d = packed.segs.centre[s] - centre;
-        let theta = d.y.atan2(d.x);
-        let j = rate / packed.segs.length[s];
-        let model = amp * theta.cos();
+        let (lo, hi) = (
+            -std::f64::consts::PI + std::f64::consts::TAU * b as f64 / BINS as f64,
+            -std::f64::consts::PI + std::f64::consts::TAU * (b + 1) as f64 / BINS as f64,
+        );
+        let theta = 0.5 * (lo + hi);
+        let j = sum[b] / weight[b];
+        // Eq. 12.1 averaged over the bin.
+        let model = amp * (hi.sin() - lo.sin()) / (hi - lo);
         rows.push(vec![theta, j, model]);
         sim.push((theta, j));
         num += (j - model).powi(2);
@@ -174,7 +230,7 @@ pub fn eq11(ctx: &Context) -> Result<Finding, String> {
         "J / rho0 = (dl/dt) / l",
     )
     .with(Series::new(
-        "simulation (per segment)",
+        "simulation (time average, 36 bins)",
         sim,
         Kind::Markers,
         0,
@@ -208,7 +264,7 @@ pub fn eq11(ctx: &Context) -> Result<Finding, String> {
     .save(&out.join("eq11_velocity"))?;
     lines.push(String::new());
     lines.push(format!(
-        "J along the surface (a 0.1, R = {big_r:.4}, {} outer segments): relative rms deviation from Eq. 12.1 = {:.1} % (amplitude 2a/(eta R^2) = {amp:.4}).",
+        "J along the surface (a 0.1, mu 0, R = {big_r:.4}, explicit dt 1e-4): time average over t = {t_from}..{t_end} ({samples} samples every 0.05, {skipped} skipped within 0.01 of a remesh) in {} angle bins: relative rms deviation from Eq. 12.1 = {:.1} % (amplitude 2a/(eta R^2) = {amp:.4}).",
         rows.len(),
         100.0 * (num / den).sqrt()
     ));
