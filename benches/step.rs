@@ -1,74 +1,136 @@
-//! Cost of one explicit step, per node, for clusters of 1, 4, 10 and 100 cells.
+//! Cost of one explicit step, per node, for 1, 16, 100 and 1000 cells.
 //!
 //! Parts, each timed on its own on the packed arrays (no ECS):
-//! - `forces`: geometry + tensions + every force term the scene uses,
-//! - `assembly`: friction blocks + `FrictionSolver::assemble`,
-//! - `factorize`: numeric sparse Cholesky (symbolic factorisation reused),
-//! - `solve`: `solve_in_place` with the current factor,
+//! - `forces`: geometry + tensions + the force terms the scene uses,
+//! - `assembly`: friction blocks + assembling the structured LDL^T operator,
+//! - `factorize`, `solve`: the structured LDL^T solver (x and y decoupled for
+//!   isotropic friction with mu = 0, as in these scenes),
+//! - `faer`: factorisation + solve with faer's sparse Cholesky on the coupled
+//!   2n system, the reference solver, as the baseline of the solver ratio;
 //!
 //! and whole steps:
-//! - `packed_step`: the same parts plus the Euler update, run directly on a
-//!   `Packed` + `FrictionSolver` (what the schedule does, without the ECS),
-//! - `ecs_step`: `Simulation::step()` with remeshing off (same work as
-//!   `packed_step`, plus pack/unpack through the ECS and schedule overhead),
-//! - `ecs_step_remesh`: `Simulation::step()` with the scene's remeshing on.
+//! - `packed`: the parts plus the Euler update on the packed arrays,
+//! - `ecs`: `Simulation::step()` with remeshing off (the same work plus the ECS
+//!   pack/unpack and schedule), so `ecs / packed` is the measured ECS overhead,
+//! - `ecs+rem`: `Simulation::step()` with the scene's remeshing,
+//! - `+bend+walls`: the force phase of the same cells with bending and walls
+//!   switched on, to show what a scene that does not use them does not pay.
 //!
-//! Criterion reports per-node rates (`Throughput::Elements(node_count)`); a
-//! final table from a manual `Instant` loop prints ns per node-step and the
-//! ratio ecs_step / packed_step, measured in the same process.
+//! Multi-cell cases are brick-wall tissues (rows of cells offset by half a cell,
+//! so junctions are three-way) with the Fig. 4 parameters.
 //!
-//! Run: `cargo bench --bench step`
+//! Run: `cargo bench --bench step` (the summary table alone: `-- --summary`).
 
+use cellflow::model::components::{PackedIndex, Position};
 use cellflow::physics::packed::{Energy, Packed};
 use cellflow::physics::params::Walls;
 use cellflow::run::setup::{setup_from_scene, simulation_from_scene};
-use cellflow::scene::{Geometry, Layout, Scene, default_scene};
+use cellflow::scene::{ExplicitCell, Geometry, Scene, default_scene};
 use cellflow::solver::explicit;
+use cellflow::solver::operator::{FrictionOperator, Layout};
 use cellflow::solver::sparse::FrictionSolver;
 use cellflow::systems::engine::{Terms, terms_of};
 use cellflow::systems::simulation::Simulation;
 use criterion::{Criterion, Throughput};
 use glam::DVec2;
+use std::collections::HashMap;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-/// Steps after which the packed step restores its initial positions, so that a
-/// long criterion run never drifts far from the benchmarked shape.
-const RESET_EVERY: u64 = 2000;
-/// Steps of the manual timing loop of the summary table.
-const MANUAL_STEPS: u32 = 2000;
+/// Steps after which the packed step restores its initial positions.
+const RESET_EVERY: u64 = 400;
 
-/// The benchmarked scenes: the Fig. 4 parameters (mu 0, polar rule, K 100,
-/// remesh 0.6/0.08, gamma_b 0.5 total) with a cluster geometry.
+const SIZES: [u32; 4] = [1, 16, 100, 1000];
+
+/// A brick-wall tissue of `rows` x `cols` cells of area pi, edges discretised
+/// once at about `seg` so neighbours share nodes.
+fn brick_tissue(rows: usize, cols: usize, seg: f64) -> Geometry {
+    let h = 1.4;
+    let w = std::f64::consts::PI / h;
+    let mut ids: HashMap<(i64, i64), u32> = HashMap::new();
+    let mut nodes = Vec::new();
+    let mut node = |x: f64, y: f64| -> u32 {
+        let key = ((x * 1e6).round() as i64, (y * 1e6).round() as i64);
+        *ids.entry(key).or_insert_with(|| {
+            nodes.push((nodes.len() as u32, x, y));
+            nodes.len() as u32 - 1
+        })
+    };
+    let offset = |r: usize| if r % 2 == 1 { 0.5 * w } else { 0.0 };
+    // Breakpoints of line `r` inside [x0, x1]: the vertical boundaries of the
+    // rows below and above it.
+    let breaks = |line: usize, x0: f64, x1: f64| -> Vec<f64> {
+        let mut xs = vec![x0, x1];
+        for row in [line.wrapping_sub(1), line] {
+            if row < rows {
+                for c in 0..=cols {
+                    let x = offset(row) + c as f64 * w;
+                    if x > x0 + 1e-9 && x < x1 - 1e-9 {
+                        xs.push(x);
+                    }
+                }
+            }
+        }
+        xs.sort_by(f64::total_cmp);
+        xs
+    };
+    let subdivide = |a: f64, b: f64| -> Vec<f64> {
+        let k = ((b - a).abs() / seg).ceil().max(1.0) as usize;
+        (0..k).map(|i| a + (b - a) * i as f64 / k as f64).collect()
+    };
+    let mut cells = Vec::new();
+    for r in 0..rows {
+        for c in 0..cols {
+            let (x0, x1) = (offset(r) + c as f64 * w, offset(r) + (c + 1) as f64 * w);
+            let (y0, y1) = (r as f64 * h, (r + 1) as f64 * h);
+            let mut ring = Vec::new();
+            let bottom = breaks(r, x0, x1);
+            for pair in bottom.windows(2) {
+                ring.extend(subdivide(pair[0], pair[1]).into_iter().map(|x| node(x, y0)));
+            }
+            ring.extend(subdivide(y0, y1).into_iter().map(|y| node(x1, y)));
+            let top = breaks(r + 1, x0, x1);
+            for pair in top.windows(2).rev() {
+                ring.extend(subdivide(pair[1], pair[0]).into_iter().map(|x| node(x, y1)));
+            }
+            ring.extend(subdivide(y1, y0).into_iter().map(|y| node(x0, y)));
+            cells.push(ExplicitCell {
+                id: cells.len() as u32,
+                nodes: ring,
+            });
+        }
+    }
+    Geometry::Explicit { nodes, cells }
+}
+
+/// The Fig. 4 parameters (mu 0, polar rule, K 100, remesh 0.6/0.08, gamma_b 0.5
+/// total) on one round cell or a brick tissue.
 fn scene(cells: u32) -> Scene {
     let mut s = default_scene();
-    let layout = match cells {
-        1 | 4 => Layout::Sectors,
-        10 => Layout::Rings { inner: 3 },
-        // A central disc of 30 sectors inside an annulus of 70 cells: the
-        // generator accepts it (cells up to 10^4); the annulus cells are
-        // elongated (about 4.5 x 0.7), which does not matter for the cost.
-        _ => Layout::Rings { inner: 30 },
-    };
-    s.name = format!("bench_cluster_n{cells}");
-    s.geometry = Geometry::Cluster {
-        cells,
-        segment_length: 0.2,
-        center: (0.0, 0.0),
-        rotation: 0.0,
-        layout,
+    s.name = format!("bench_{cells}cells");
+    s.expectations.clear();
+    s.geometry = match cells {
+        1 => Geometry::Circle {
+            radius: 1.0,
+            segment_length: 0.2,
+            center: (0.0, 0.0),
+        },
+        16 => brick_tissue(4, 4, 0.2),
+        100 => brick_tissue(10, 10, 0.2),
+        _ => brick_tissue(25, 40, 0.2),
     };
     s
 }
 
-/// Packed arrays and solver of one scene, stepped without the ECS.
+/// Packed arrays and solvers of one scene, stepped without the ECS.
 struct PackedCase {
     packed: Packed,
-    solver: FrictionSolver,
+    op: FrictionOperator,
+    faer: FrictionSolver,
+    rhs: Vec<f64>,
     terms: Terms,
     walls: Option<Walls>,
     dt: f64,
-    rhs: Vec<f64>,
     velocity: Vec<DVec2>,
     start: Vec<DVec2>,
     steps: u64,
@@ -79,25 +141,26 @@ impl PackedCase {
         let setup = setup_from_scene(scene).expect("scene builds");
         let sim = Simulation::new(&setup).expect("valid topology");
         let packed = sim.engine().packed.clone();
-        let solver = FrictionSolver::new(&packed.topo).expect("symbolic factorisation");
+        let op = FrictionOperator::new(&packed.topo, Layout::for_friction(&packed.friction));
+        let faer = FrictionSolver::new(&packed.topo).expect("symbolic factorisation");
         let n = packed.pos.len();
         let mut case = Self {
             terms: terms_of(&packed),
             start: packed.pos.clone(),
             packed,
-            solver,
+            op,
+            faer,
+            rhs: vec![0.0; 2 * n],
             walls: setup.walls,
             dt: setup.dt,
-            rhs: Vec::with_capacity(2 * n),
             velocity: vec![DVec2::ZERO; n],
             steps: 0,
         };
-        // Leave every workspace filled, so each part can be timed on its own.
         case.forces();
         case.assembly();
         case.factorize();
-        case.load_rhs();
-        case.solver.solve_in_place(&mut case.rhs);
+        case.solve();
+        case.faer();
         case
     }
 
@@ -129,17 +192,26 @@ impl PackedCase {
 
     fn assembly(&mut self) {
         self.packed.update_friction_blocks();
-        self.solver.assemble(&self.packed.blocks);
+        self.op.assemble(&self.packed.blocks);
     }
 
     fn factorize(&mut self) {
-        self.solver.factorize().expect("friction operator is SPD");
+        self.op.factorize().expect("friction operator is SPD");
     }
 
-    fn load_rhs(&mut self) {
-        self.rhs.clear();
-        self.rhs
-            .extend(self.packed.forces.iter().flat_map(|f| [f.x, f.y]));
+    fn solve(&mut self) {
+        self.op.solve(&self.packed.forces, &mut self.velocity);
+    }
+
+    /// The reference: faer's sparse Cholesky on the coupled system.
+    fn faer(&mut self) {
+        self.faer.assemble(&self.packed.blocks);
+        self.faer.factorize().expect("SPD");
+        for (r, f) in self.rhs.chunks_exact_mut(2).zip(&self.packed.forces) {
+            r[0] = f.x;
+            r[1] = f.y;
+        }
+        self.faer.solve_in_place(&mut self.rhs);
     }
 
     /// One full explicit step on the packed arrays, as the schedule runs it.
@@ -147,12 +219,7 @@ impl PackedCase {
         self.forces();
         self.assembly();
         self.factorize();
-        self.load_rhs();
-        self.solver.solve_in_place(&mut self.rhs);
-        for (v, c) in self.velocity.iter_mut().zip(self.rhs.chunks_exact(2)) {
-            v.x = c[0];
-            v.y = c[1];
-        }
+        self.solve();
         explicit::advance(&mut self.packed.pos, &self.velocity, self.dt);
         self.steps += 1;
         if self.steps.is_multiple_of(RESET_EVERY) {
@@ -169,22 +236,28 @@ fn simulation(scene: &Scene, remesh: bool) -> Simulation {
     simulation_from_scene(&s).expect("scene builds")
 }
 
-/// Steps an ECS simulation, rebuilding it if a step ever fails (a failed step
-/// would otherwise be timed as a cheap no-op).
+/// Steps an ECS simulation. Without remeshing, positions go back to the start
+/// every `RESET_EVERY` steps (as in the packed case), so segments never shrink
+/// towards the stability limit; a failed step rebuilds the simulation (and is
+/// reported, since it would otherwise be timed as a cheap no-op).
 struct EcsCase {
     scene: Scene,
     remesh: bool,
     sim: Simulation,
+    start: Vec<DVec2>,
     steps: u64,
     failures: u64,
 }
 
 impl EcsCase {
     fn new(scene: &Scene, remesh: bool) -> Self {
+        let sim = simulation(scene, remesh);
+        let start = sim.engine().packed.pos.clone();
         Self {
             scene: scene.clone(),
             remesh,
-            sim: simulation(scene, remesh),
+            sim,
+            start,
             steps: 0,
             failures: 0,
         }
@@ -192,14 +265,22 @@ impl EcsCase {
 
     fn step(&mut self) {
         self.steps += 1;
-        if self.sim.step().is_err() {
+        if !self.remesh && self.steps.is_multiple_of(RESET_EVERY) {
+            let world = self.sim.world_mut();
+            let mut nodes = world.query::<(&PackedIndex, &mut Position)>();
+            for (i, mut p) in nodes.iter_mut(world) {
+                p.0 = self.start[i.0 as usize];
+            }
+        }
+        if let Err(e) = self.sim.step() {
+            if self.failures == 0 {
+                eprintln!("{}: step failed: {e}", self.scene.name);
+            }
             self.failures += 1;
             self.sim = simulation(&self.scene, self.remesh);
         }
     }
 }
-
-const SIZES: [u32; 4] = [1, 4, 10, 100];
 
 fn benches(c: &mut Criterion) {
     for &cells in &SIZES {
@@ -208,49 +289,26 @@ fn benches(c: &mut Criterion) {
         let n = case.nodes() as u64;
         let mut g = c.benchmark_group(format!("step/{cells}cells_{n}nodes"));
         g.throughput(Throughput::Elements(n));
-        if cells == 100 {
-            g.sample_size(10);
-        }
+        g.sample_size(10);
         g.bench_function("forces", |b| b.iter(|| black_box(&mut case).forces()));
         g.bench_function("assembly", |b| b.iter(|| black_box(&mut case).assembly()));
         g.bench_function("factorize", |b| b.iter(|| black_box(&mut case).factorize()));
-        // Solve from the same right-hand side each time (refilling it is part of the
-        // measured cost, as in the step: one copy of 2n doubles).
-        g.bench_function("solve", |b| {
-            b.iter(|| {
-                case.load_rhs();
-                case.solver.solve_in_place(black_box(&mut case.rhs));
-            })
-        });
-        let mut stepper = PackedCase::new(&scene);
-        g.bench_function("packed_step", |b| b.iter(|| black_box(&mut stepper).step()));
+        g.bench_function("solve", |b| b.iter(|| black_box(&mut case).solve()));
+        g.bench_function("faer_reference", |b| b.iter(|| black_box(&mut case).faer()));
         let mut ecs = EcsCase::new(&scene, false);
         g.bench_function("ecs_step", |b| b.iter(|| black_box(&mut ecs).step()));
-        let mut ecs_r = EcsCase::new(&scene, true);
-        g.bench_function("ecs_step_remesh", |b| {
-            b.iter(|| black_box(&mut ecs_r).step())
-        });
         g.finish();
-        println!(
-            "  after criterion: ecs_step {} nodes, ecs_step_remesh {} nodes ({} steps, {:?}); throughput uses the initial {n}",
-            ecs.sim.engine().packed.pos.len(),
-            ecs_r.sim.engine().packed.pos.len(),
-            ecs_r.sim.steps(),
-            ecs_r.sim.remesh_stats()
-        );
-        for (name, e) in [("ecs_step", &ecs), ("ecs_step_remesh", &ecs_r)] {
-            if e.failures > 0 {
-                println!(
-                    "WARNING: {cells} cells, {name}: {} of {} steps failed (simulation rebuilt)",
-                    e.failures, e.steps
-                );
-            }
-        }
     }
 }
 
-/// ns per node-step of `f` run `steps` times after a short warm-up.
-fn time_per_node(nodes: usize, steps: u32, mut f: impl FnMut()) -> f64 {
+/// Steps of the manual timing loop for `nodes` nodes (about 2e6 node-steps).
+fn steps_for(nodes: usize) -> u32 {
+    (2_000_000 / nodes).clamp(200, 20_000) as u32
+}
+
+/// ns per node-step of `f`, after a short warm-up.
+fn time_per_node(nodes: usize, mut f: impl FnMut()) -> f64 {
+    let steps = steps_for(nodes);
     for _ in 0..steps / 10 {
         f();
     }
@@ -261,98 +319,99 @@ fn time_per_node(nodes: usize, steps: u32, mut f: impl FnMut()) -> f64 {
     t.elapsed().as_nanos() as f64 / (steps as f64 * nodes as f64)
 }
 
-/// Fastest of five runs: the machine is shared (2 cores, concurrent builds), and
-/// interference only ever adds time.
+/// Fastest of five runs: interference on a shared machine only adds time.
 fn best(mut f: impl FnMut() -> f64) -> f64 {
     (0..5).map(|_| f()).fold(f64::INFINITY, f64::min)
 }
 
-/// The summary table from a plain `Instant` loop, all sizes in this process.
+/// The summary table from plain `Instant` loops, all sizes in this process.
 fn summary() {
-    println!();
-    println!("ns per node-step, manual Instant loop over {MANUAL_STEPS} steps (fastest of 5 runs)");
+    println!("\nns per node-step (fastest of 5 runs of about 2e6 node-steps each)");
     println!(
-        "{:>5} {:>6} | {:>8} {:>8} {:>9} {:>8} {:>8} | {:>8} {:>9} {:>9} | {:>9} {:>10}",
+        "{:>5} {:>6} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>8} | {:>6} {:>6} {:>7} | {:>7} {:>7} | {:>11}",
         "cells",
         "nodes",
         "forces",
-        "assembly",
-        "factorize",
+        "assem",
+        "factor",
         "solve",
-        "sum",
+        "faer",
+        "faer/ldl",
         "packed",
         "ecs",
         "ecs+rem",
-        "ecs/packd",
-        "rem/ecs"
+        "ecs/pkd",
+        "rem/ecs",
+        "+bend+walls"
     );
-    let mut remesh_notes = Vec::new();
     for &cells in &SIZES {
         let scene = scene(cells);
         let mut case = PackedCase::new(&scene);
         let n = case.nodes();
-        let forces = best(|| time_per_node(n, MANUAL_STEPS, || case.forces()));
-        let assembly = best(|| time_per_node(n, MANUAL_STEPS, || case.assembly()));
-        let factorize = best(|| time_per_node(n, MANUAL_STEPS, || case.factorize()));
-        let solve = best(|| {
-            time_per_node(n, MANUAL_STEPS, || {
-                case.load_rhs();
-                case.solver.solve_in_place(&mut case.rhs);
-            })
-        });
+        let forces = best(|| time_per_node(n, || case.forces()));
+        let assembly = best(|| time_per_node(n, || case.assembly()));
+        let factorize = best(|| time_per_node(n, || case.factorize()));
+        let solve = best(|| time_per_node(n, || case.solve()));
+        let faer = best(|| time_per_node(n, || case.faer()));
         let mut stepper = PackedCase::new(&scene);
-        let packed = best(|| time_per_node(n, MANUAL_STEPS, || stepper.step()));
+        let packed = best(|| time_per_node(n, || stepper.step()));
         let mut ecs = EcsCase::new(&scene, false);
-        let ecs_t = best(|| time_per_node(n, MANUAL_STEPS, || ecs.step()));
+        let ecs_t = best(|| time_per_node(n, || ecs.step()));
         let mut ecs_r = EcsCase::new(&scene, true);
-        let ecs_rt = best(|| time_per_node(n, MANUAL_STEPS, || ecs_r.step()));
-        let r = ecs_r.sim.remesh_stats();
-        remesh_notes.push(format!(
-            "  {cells} cells: {} steps with remeshing, {} splits, {} collapses, {} nodes now",
-            ecs_r.sim.steps(),
-            r.splits,
-            r.collapses,
-            ecs_r.sim.engine().packed.pos.len()
-        ));
+        let ecs_rt = best(|| time_per_node(n, || ecs_r.step()));
+        let mut heavy_scene = scene.clone();
+        heavy_scene.params.kappa = 0.1;
+        heavy_scene.walls = Some(Walls { d: 100.0, w: 1.0 });
+        let mut heavy = PackedCase::new(&heavy_scene);
+        let heavy_forces = best(|| time_per_node(n, || heavy.forces()));
         for (name, e) in [("ecs", &ecs), ("ecs+rem", &ecs_r)] {
             if e.failures > 0 {
                 println!(
-                    "WARNING: {cells} cells, {name}: {} of {} steps failed (simulation rebuilt)",
-                    e.failures, e.steps
+                    "WARNING: {cells} cells, {name}: {} failed steps (rebuilt)",
+                    e.failures
                 );
             }
         }
         println!(
-            "{:>5} {:>6} | {:>8.1} {:>8.1} {:>9.1} {:>8.1} {:>8.1} | {:>8.1} {:>9.1} {:>9.1} | {:>9.2} {:>10.2}",
+            "{:>5} {:>6} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>8.2} | {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} | {:>11.1}",
             cells,
             n,
             forces,
             assembly,
             factorize,
             solve,
-            forces + assembly + factorize + solve,
+            faer,
+            faer / (factorize + solve),
             packed,
             ecs_t,
             ecs_rt,
             ecs_t / packed,
-            ecs_rt / ecs_t
+            ecs_rt / ecs_t,
+            heavy_forces
         );
     }
-    println!("packed = parts + Euler update on the packed arrays; ecs = Simulation::step() with");
-    println!("remeshing off; ecs+rem = Simulation::step() with the scene's remeshing (0.6/0.08).");
-    println!("remesh events during the ecs+rem loop:");
-    for note in remesh_notes {
-        println!("{note}");
-    }
+    println!(
+        "faer = faer's sparse Cholesky factorisation + solve of the coupled system (the reference);"
+    );
+    println!("faer/ldl = faer / (factor + solve); packed = a whole step on packed arrays; ecs =");
+    println!(
+        "Simulation::step() without remeshing; ecs+rem = with the scene's remeshing (0.6/0.08);"
+    );
+    println!(
+        "+bend+walls = the forces column with kappa 0.1 and walls on (what the scene does not pay)."
+    );
 }
 
 fn main() {
-    let mut c = Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .sample_size(20)
-        .configure_from_args();
-    benches(&mut c);
-    c.final_summary();
+    let summary_only = std::env::args().any(|a| a == "--summary");
+    if !summary_only {
+        let mut c = Criterion::default()
+            .warm_up_time(Duration::from_millis(300))
+            .measurement_time(Duration::from_secs(1))
+            .sample_size(10)
+            .configure_from_args();
+        benches(&mut c);
+        c.final_summary();
+    }
     summary();
 }

@@ -20,6 +20,10 @@ pub struct Velocity(pub DVec2);
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PackedIndex(pub u32);
 
+/// Index of a cell in the packed arrays, valid while the topology is unchanged.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PackedCell(pub u32);
+
 /// A segment between two nodes; one entity even when two cells share it.
 ///
 /// `cells[0]` traverses the segment from `nodes[0]` to `nodes[1]` in its CCW

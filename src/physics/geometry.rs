@@ -91,3 +91,17 @@ pub fn polygon_area_centroid(points: impl Iterator<Item = DVec2> + Clone) -> (f6
     };
     (area, centroid)
 }
+
+/// Signed area of the ring of node indices `ring` (positive when CCW).
+pub fn signed_area(ring: &[u32], pos: &[DVec2]) -> f64 {
+    let origin = pos[ring[0] as usize];
+    let mut twice = 0.0;
+    for pair in ring[1..].windows(2) {
+        let (a, b) = (
+            pos[pair[0] as usize] - origin,
+            pos[pair[1] as usize] - origin,
+        );
+        twice += a.perp_dot(b);
+    }
+    0.5 * twice
+}

@@ -16,24 +16,27 @@ pub struct ZeroPivot(pub usize);
 /// Symbolic and numeric LDL^T factors of one sparsity pattern.
 ///
 /// The pattern is the full symmetric matrix in compressed columns (both
-/// triangles, sorted rows); numeric values are passed aligned with it.
+/// triangles, sorted rows); numeric values are passed aligned with it. The
+/// symbolic phase records the whole elimination schedule (which entries of A
+/// feed each row, the row patterns of L and where each entry of L is stored),
+/// so the numeric phase is straight loops over precomputed indices.
 #[derive(Clone, Debug)]
 pub struct Ldl {
     n: usize,
-    col_ptr: Vec<u32>,
-    row_idx: Vec<u32>,
     perm: Vec<u32>,
-    pinv: Vec<u32>,
-    parent: Vec<u32>,
+    /// Per permuted row k: the entries (i <= k, index into the values of A).
+    a_start: Vec<u32>,
+    a_entries: Vec<(u32, u32)>,
+    /// Per row k: the columns i < k of L's row k, in elimination order, and the
+    /// slot of L[k, i] in `l_val`.
+    row_start: Vec<u32>,
+    row_entries: Vec<(u32, u32)>,
     l_ptr: Vec<u32>,
-    l_nz: Vec<u32>,
     l_idx: Vec<u32>,
     l_val: Vec<f64>,
     d: Vec<f64>,
     y: Vec<f64>,
-    pattern: Vec<u32>,
-    flag: Vec<u32>,
-    work: Vec<f64>,
+    work: Vec<[f64; 2]>,
 }
 
 const NONE: u32 = u32::MAX;
@@ -47,47 +50,83 @@ impl Ldl {
         for (k, &p) in perm.iter().enumerate() {
             pinv[p as usize] = k as u32;
         }
+        // Entries of A feeding each permuted row, and the elimination tree.
+        let mut a_start = vec![0u32];
+        let mut a_entries = Vec::new();
         let mut parent = vec![NONE; n];
         let mut l_nz = vec![0u32; n];
         let mut flag = vec![NONE; n];
         for k in 0..n {
             flag[k] = k as u32;
             let kk = perm[k] as usize;
-            for &row in &row_idx[col_ptr[kk] as usize..col_ptr[kk + 1] as usize] {
-                let mut i = pinv[row as usize] as usize;
-                if i < k {
-                    while flag[i] != k as u32 {
-                        if parent[i] == NONE {
-                            parent[i] = k as u32;
-                        }
-                        l_nz[i] += 1;
-                        flag[i] = k as u32;
-                        i = parent[i] as usize;
+            for p in col_ptr[kk] as usize..col_ptr[kk + 1] as usize {
+                let mut i = pinv[row_idx[p] as usize] as usize;
+                if i <= k {
+                    a_entries.push((i as u32, p as u32));
+                }
+                while i < k && flag[i] != k as u32 {
+                    if parent[i] == NONE {
+                        parent[i] = k as u32;
                     }
+                    l_nz[i] += 1;
+                    flag[i] = k as u32;
+                    i = parent[i] as usize;
                 }
             }
+            a_start.push(a_entries.len() as u32);
         }
         let mut l_ptr = vec![0u32; n + 1];
         for k in 0..n {
             l_ptr[k + 1] = l_ptr[k] + l_nz[k];
         }
-        let nnz = l_ptr[n] as usize;
+        // Row patterns in the order the up-looking algorithm eliminates them
+        // (a topological order of the elimination tree), with their slots in L.
+        let mut row_start = vec![0u32];
+        let mut row_entries = Vec::new();
+        let mut l_idx = vec![0u32; l_ptr[n] as usize];
+        let mut filled = vec![0u32; n];
+        let mut stack = vec![0u32; n];
+        flag.iter_mut().for_each(|f| *f = NONE);
+        for k in 0..n {
+            let mut top = n;
+            flag[k] = k as u32;
+            for &(i, _) in &a_entries[a_start[k] as usize..a_start[k + 1] as usize] {
+                let mut i = i as usize;
+                let mut len = 0;
+                while flag[i] != k as u32 {
+                    stack[len] = i as u32;
+                    len += 1;
+                    flag[i] = k as u32;
+                    i = parent[i] as usize;
+                }
+                while len > 0 {
+                    top -= 1;
+                    len -= 1;
+                    stack[top] = stack[len];
+                }
+            }
+            for &i in &stack[top..n] {
+                let slot = l_ptr[i as usize] + filled[i as usize];
+                filled[i as usize] += 1;
+                l_idx[slot as usize] = k as u32;
+                row_entries.push((i, slot));
+            }
+            row_start.push(row_entries.len() as u32);
+        }
+        let nnz = l_idx.len();
         Self {
             n,
-            col_ptr,
-            row_idx,
             perm,
-            pinv,
-            parent,
+            a_start,
+            a_entries,
+            row_start,
+            row_entries,
             l_ptr,
-            l_nz,
-            l_idx: vec![0; nnz],
+            l_idx,
             l_val: vec![0.0; nnz],
             d: vec![0.0; n],
             y: vec![0.0; n],
-            pattern: vec![0; n],
-            flag,
-            work: vec![0.0; n],
+            work: vec![[0.0; 2]; n],
         }
     }
 
@@ -104,52 +143,29 @@ impl Ldl {
     /// Numeric factorisation of the matrix whose values are `values` (aligned
     /// with the pattern given to [`Ldl::new`]).
     pub fn factorize(&mut self, values: &[f64]) -> Result<(), ZeroPivot> {
-        let n = self.n;
-        for k in 0..n {
-            self.y[k] = 0.0;
-            let mut top = n;
-            self.flag[k] = k as u32;
-            self.l_nz[k] = 0;
-            let kk = self.perm[k] as usize;
-            let column = self.col_ptr[kk] as usize..self.col_ptr[kk + 1] as usize;
-            for (&row, &value) in self.row_idx[column.clone()].iter().zip(&values[column]) {
-                let mut i = self.pinv[row as usize] as usize;
-                if i <= k {
-                    self.y[i] += value;
-                    let mut len = 0;
-                    while self.flag[i] != k as u32 {
-                        self.pattern[len] = i as u32;
-                        len += 1;
-                        self.flag[i] = k as u32;
-                        i = self.parent[i] as usize;
-                    }
-                    while len > 0 {
-                        top -= 1;
-                        len -= 1;
-                        self.pattern[top] = self.pattern[len];
-                    }
-                }
+        for k in 0..self.n {
+            for &(i, p) in &self.a_entries[self.a_start[k] as usize..self.a_start[k + 1] as usize] {
+                self.y[i as usize] += values[p as usize];
             }
-            self.d[k] = self.y[k];
+            let mut d = self.y[k];
             self.y[k] = 0.0;
-            for &i in &self.pattern[top..n] {
+            for &(i, slot) in
+                &self.row_entries[self.row_start[k] as usize..self.row_start[k + 1] as usize]
+            {
                 let i = i as usize;
                 let yi = self.y[i];
                 self.y[i] = 0.0;
-                let start = self.l_ptr[i] as usize;
-                let end = start + self.l_nz[i] as usize;
-                for p in start..end {
+                for p in self.l_ptr[i] as usize..slot as usize {
                     self.y[self.l_idx[p] as usize] -= self.l_val[p] * yi;
                 }
                 let l_ki = yi / self.d[i];
-                self.d[k] -= l_ki * yi;
-                self.l_idx[end] = k as u32;
-                self.l_val[end] = l_ki;
-                self.l_nz[i] += 1;
+                d -= l_ki * yi;
+                self.l_val[slot as usize] = l_ki;
             }
-            if self.d[k] == 0.0 || !self.d[k].is_finite() {
+            if d == 0.0 || !d.is_finite() {
                 return Err(ZeroPivot(k));
             }
+            self.d[k] = d;
         }
         Ok(())
     }
@@ -159,8 +175,9 @@ impl Ldl {
         self.d.iter().all(|&d| d > 0.0)
     }
 
-    /// Solves A x = b in place with the current factors.
-    pub fn solve_in_place(&mut self, b: &mut [f64]) {
+    /// Solves A x = b for two right-hand sides at once (one pass over the
+    /// factors), in place: `b[i]` holds entry i of both.
+    pub fn solve2_in_place(&mut self, b: &mut [[f64; 2]]) {
         let n = self.n;
         for k in 0..n {
             self.work[k] = b[self.perm[k] as usize];
@@ -169,21 +186,54 @@ impl Ldl {
         for j in 0..n {
             let xj = x[j];
             for p in self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize {
-                x[self.l_idx[p] as usize] -= self.l_val[p] * xj;
+                let (i, l) = (self.l_idx[p] as usize, self.l_val[p]);
+                x[i][0] -= l * xj[0];
+                x[i][1] -= l * xj[1];
             }
         }
         for (xj, d) in x.iter_mut().zip(&self.d) {
-            *xj /= d;
+            xj[0] /= d;
+            xj[1] /= d;
         }
         for j in (0..n).rev() {
             let mut xj = x[j];
             for p in self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize {
-                xj -= self.l_val[p] * x[self.l_idx[p] as usize];
+                let (i, l) = (self.l_idx[p] as usize, self.l_val[p]);
+                xj[0] -= l * x[i][0];
+                xj[1] -= l * x[i][1];
             }
             x[j] = xj;
         }
         for k in 0..n {
             b[self.perm[k] as usize] = self.work[k];
+        }
+    }
+
+    /// Solves A x = b in place with the current factors.
+    pub fn solve_in_place(&mut self, b: &mut [f64]) {
+        let n = self.n;
+        for k in 0..n {
+            self.work[k] = [b[self.perm[k] as usize], 0.0];
+        }
+        let x = &mut self.work;
+        for j in 0..n {
+            let xj = x[j][0];
+            for p in self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize {
+                x[self.l_idx[p] as usize][0] -= self.l_val[p] * xj;
+            }
+        }
+        for (xj, d) in x.iter_mut().zip(&self.d) {
+            xj[0] /= d;
+        }
+        for j in (0..n).rev() {
+            let mut xj = x[j][0];
+            for p in self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize {
+                xj -= self.l_val[p] * x[self.l_idx[p] as usize][0];
+            }
+            x[j][0] = xj;
+        }
+        for k in 0..n {
+            b[self.perm[k] as usize] = self.work[k][0];
         }
     }
 }

@@ -57,6 +57,7 @@ pub struct FrictionOperator {
     slots: Vec<Slots>,
     ldl: Ldl,
     component: Vec<f64>,
+    pairs: Vec<[f64; 2]>,
 }
 
 impl FrictionOperator {
@@ -110,6 +111,7 @@ impl FrictionOperator {
             slots,
             ldl,
             component: vec![0.0; per as usize * nodes],
+            pairs: vec![[0.0; 2]; nodes],
         }
     }
 
@@ -167,14 +169,12 @@ impl FrictionOperator {
     pub fn solve(&mut self, forces: &[DVec2], velocity: &mut [DVec2]) {
         match self.layout {
             Layout::Decoupled => {
-                for axis in 0..2 {
-                    for (c, f) in self.component.iter_mut().zip(forces) {
-                        *c = f[axis];
-                    }
-                    self.ldl.solve_in_place(&mut self.component);
-                    for (v, c) in velocity.iter_mut().zip(&self.component) {
-                        v[axis] = *c;
-                    }
+                for (c, f) in self.pairs.iter_mut().zip(forces) {
+                    *c = [f.x, f.y];
+                }
+                self.ldl.solve2_in_place(&mut self.pairs);
+                for (v, c) in velocity.iter_mut().zip(&self.pairs) {
+                    *v = DVec2::new(c[0], c[1]);
                 }
             }
             Layout::Coupled => {

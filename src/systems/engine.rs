@@ -2,7 +2,7 @@
 //! between packed indices and entities. Rebuilt only when the topology changes.
 
 use crate::model::components::{
-    Cell, Mechanics, PackedIndex, Polarity, Position, Tension, Velocity,
+    Cell, Mechanics, PackedCell, PackedIndex, Polarity, Position, Tension, Velocity,
 };
 use crate::model::resources::InnerTensionRes;
 use crate::physics::friction;
@@ -54,6 +54,8 @@ pub struct Engine {
     pub topology_dirty: bool,
     /// Incremented at every rebuild of the packed index.
     pub topology_generation: u64,
+    /// Whether the ECS positions and velocities lag the packed ones (see [`sync_to_ecs`]).
+    pub ecs_stale: bool,
     /// Set when a step failed; cleared by the caller.
     pub error: Option<StepError>,
 }
@@ -113,6 +115,9 @@ pub fn rebuild(world: &mut World) {
 
     let terms = terms_of(&packed);
     world.insert_resource(terms);
+    for (c, &(_, e)) in cells.iter().enumerate() {
+        world.entity_mut(e).insert(PackedCell(c as u32));
+    }
     let velocity = node_entities
         .iter()
         .map(|&n| world.get::<Velocity>(n).map_or(DVec2::ZERO, |v| v.0))
@@ -145,13 +150,18 @@ pub fn topology_dirty(engine: Option<Res<Engine>>) -> bool {
     engine.is_none_or(|e| e.topology_dirty)
 }
 
-/// Copies positions, polarity and edited cell data (coefficients, tension rules,
-/// the inner-tension convention) from the ECS into the packed arrays.
+/// Copies what was edited in the ECS since the last step (positions,
+/// polarity, coefficients, tension rules, the inner-tension convention) into the
+/// packed arrays. The engine's own write-backs bypass change detection, so
+/// only outside edits are copied.
 pub fn pack(
     mut engine: ResMut<Engine>,
     mut terms: ResMut<Terms>,
-    nodes: Query<(&PackedIndex, &Position)>,
-    cells: Query<(Ref<Mechanics>, Ref<Tension>, &Polarity)>,
+    nodes: Query<(&PackedIndex, &Position), Changed<Position>>,
+    cells: Query<
+        (&PackedCell, Ref<Mechanics>, Ref<Tension>, &Polarity),
+        Or<(Changed<Mechanics>, Changed<Tension>, Changed<Polarity>)>,
+    >,
     inner: Option<Res<InnerTensionRes>>,
 ) {
     let engine = &mut *engine;
@@ -159,10 +169,8 @@ pub fn pack(
         engine.packed.pos[i.0 as usize] = p.0;
     }
     let mut params_changed = false;
-    for (c, &e) in engine.cell_entities.iter().enumerate() {
-        let Ok((mech, tension, polarity)) = cells.get(e) else {
-            continue;
-        };
+    for (c, mech, tension, polarity) in &cells {
+        let c = c.0 as usize;
         if mech.is_changed() || tension.is_changed() {
             engine.packed.params[c] = mech.0;
             engine.packed.rules[c] = tension.0;
@@ -184,4 +192,21 @@ pub fn pack(
     {
         engine.packed.inner = Some(inner.0);
     }
+}
+
+/// Writes the packed positions and velocities back into the ECS if they are
+/// behind (the step loop leaves them in the packed arrays; readers of the world
+/// sync first). Bypasses change detection, so `pack` does not copy them back.
+pub fn sync_to_ecs(world: &mut World) {
+    if !world.get_resource::<Engine>().is_some_and(|e| e.ecs_stale) {
+        return;
+    }
+    let mut nodes = world.query::<(&PackedIndex, &mut Position, &mut Velocity)>();
+    world.resource_scope(|world, mut engine: Mut<Engine>| {
+        for (i, mut p, mut v) in nodes.iter_mut(world) {
+            p.bypass_change_detection().0 = engine.packed.pos[i.0 as usize];
+            v.bypass_change_detection().0 = engine.velocity[i.0 as usize];
+        }
+        engine.ecs_stale = false;
+    });
 }

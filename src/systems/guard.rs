@@ -6,9 +6,9 @@
 //! cell and what to change.
 
 use super::engine::{Engine, StepError};
-use crate::model::components::{Cell, PackedIndex, Position};
+use crate::model::components::Cell;
 use crate::model::resources::{Clock, WallsRes};
-use crate::physics::geometry::polygon_area_centroid;
+use crate::physics::geometry::signed_area;
 use crate::physics::params::TensionRule;
 use crate::solver::Method;
 use bevy_ecs::prelude::*;
@@ -34,7 +34,6 @@ pub fn guard(
     clock: Res<Clock>,
     walls: Option<Res<WallsRes>>,
     cells: Query<&Cell>,
-    mut nodes: Query<(&PackedIndex, &mut Position)>,
 ) {
     let engine = &mut *engine;
     let guard = &mut *guard;
@@ -66,8 +65,7 @@ pub fn guard(
     };
     let mut failure = None;
     for c in 0..packed.topo.cell_count() {
-        let (area, _) =
-            polygon_area_centroid(packed.topo.ring(c).iter().map(|&i| packed.pos[i as usize]));
+        let area = signed_area(packed.topo.ring(c), &packed.pos);
         if area.is_nan() || area <= 0.0 {
             failure = Some(format!(
                 "cell {} turned inside out (area {area:.3e}); {change}",
@@ -145,9 +143,7 @@ pub fn guard(
     guard.previous_velocity.copy_from_slice(&engine.velocity);
     if let Some(message) = failure {
         engine.packed.pos.copy_from_slice(&guard.checkpoint);
-        for (i, mut p) in &mut nodes {
-            p.0 = engine.packed.pos[i.0 as usize];
-        }
+        engine.ecs_stale = true;
         engine.error = Some(StepError {
             step,
             t: clock.t,

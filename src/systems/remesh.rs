@@ -3,7 +3,7 @@
 //! repeated until no segment is out of bounds or only refused collapses remain
 //! (docs/model.md lists the rules for the cases the paper leaves open).
 
-use super::engine::{Engine, rebuild};
+use super::engine::{Engine, rebuild, sync_to_ecs};
 use crate::model::components::{Position, Segment};
 use crate::model::edit::{collapse_segment, split_segment};
 use crate::model::resources::Remeshing;
@@ -38,6 +38,7 @@ pub fn remesh(world: &mut World) {
     if !out_of_bounds {
         return;
     }
+    sync_to_ecs(world);
     let mut stats = world
         .get_resource::<RemeshStats>()
         .copied()

@@ -1,7 +1,7 @@
 //! `Simulation`: a World holding one scene's cell network and the step schedule
 //! that advances it. The CLI, the tests and the editor all drive this.
 
-use super::engine::{Engine, StepError, Terms, rebuild};
+use super::engine::{Engine, StepError, Terms, rebuild, sync_to_ecs};
 use super::guard::Guard;
 use super::remesh::RemeshStats;
 use super::schedule::step_schedule;
@@ -150,6 +150,7 @@ impl Simulation {
     /// The world, for editing and inspection. Mark topology edits with
     /// [`Simulation::topology_changed`].
     pub fn world_mut(&mut self) -> &mut World {
+        sync_to_ecs(&mut self.world);
         &mut self.world
     }
 
@@ -161,7 +162,7 @@ impl Simulation {
 
     /// Runs the topology check on the current state.
     pub fn check_topology(&mut self) -> Result<(), TopologyError> {
-        check_topology(&mut self.world)
+        check_topology(self.world_mut())
     }
 
     /// Estimates the explicit Euler stability limit of the current state (power

@@ -1,7 +1,6 @@
 //! The systems of one explicit step, in schedule order.
 
 use super::engine::{Engine, StepError, Terms};
-use crate::model::components::{PackedIndex, Position, Velocity};
 use crate::model::resources::{Clock, WallsRes};
 use crate::physics::packed::Packed;
 use crate::physics::params::Walls;
@@ -79,7 +78,6 @@ pub fn solve_and_integrate(
     mut clock: ResMut<Clock>,
     terms: Res<Terms>,
     walls: Option<Res<WallsRes>>,
-    mut nodes: Query<(&PackedIndex, &mut Position, &mut Velocity)>,
 ) {
     let engine = &mut *engine;
     let walls = walls.map(|w| w.0);
@@ -105,10 +103,7 @@ pub fn solve_and_integrate(
             return;
         }
     };
-    for (i, mut p, mut v) in &mut nodes {
-        p.0 = engine.packed.pos[i.0 as usize];
-        v.0 = engine.velocity[i.0 as usize];
-    }
+    engine.ecs_stale = true;
     clock.t += taken;
     clock.dt = next;
     clock.steps += 1;
