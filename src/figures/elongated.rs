@@ -9,12 +9,50 @@ use super::shape::long_axis_angle;
 use crate::scene::load;
 use glam::DVec2;
 
+/// Length of the Fig. 2D runs: the symmetric start turns late (the turn grows
+/// out of round-off), so the run goes on well past the paper's t = 60.
+const T_END: f64 = 150.0;
+
+/// First time after which the long axis stays within 10 degrees of x.
+fn settled(rows: &[Vec<f64>]) -> Option<f64> {
+    let last_off = rows.iter().rposition(|r| r[6].abs() >= 10.0)?;
+    rows.get(last_off + 1).map(|r| r[0])
+}
+
+/// The tilted start: the same ellipse with its long axis `tilt_deg` off y.
+fn tilted_rows(scene: &crate::scene::Scene, tilt_deg: f64) -> Result<Vec<Vec<f64>>, String> {
+    let mut s = scene.clone();
+    if let crate::scene::Geometry::Ellipse { angle, .. } = &mut s.geometry {
+        *angle += tilt_deg.to_radians();
+    }
+    let mut rows = vec![];
+    drive(&s, |sim| {
+        let Some(c) = sim.recorder().cells.last() else {
+            return;
+        };
+        let p = &sim.engine().packed;
+        let ring: Vec<DVec2> = p.topo.ring(0).iter().map(|&i| p.pos[i as usize]).collect();
+        let axis = long_axis_angle(&ring).to_degrees();
+        rows.push(vec![
+            c.t,
+            c.centroid.x,
+            c.centroid.y,
+            c.velocity.x,
+            c.velocity.y,
+            c.velocity.length(),
+            axis,
+        ]);
+    })?;
+    Ok(rows)
+}
+
 /// Fig. 2D.
 pub fn fig2d(ctx: &Context) -> Result<Finding, String> {
-    let scene = load(&ctx.scene_path("fig2d_elongated_cell.ron")).map_err(|e| e.to_string())?;
+    let mut scene = load(&ctx.scene_path("fig2d_elongated_cell.ron")).map_err(|e| e.to_string())?;
+    scene.run.t_end = T_END;
     let out = ctx.dir("fig2d")?;
     let mut rows: Vec<Vec<f64>> = vec![];
-    let mut movie = MovieWriter::new(&scene, 1.0);
+    let mut movie = MovieWriter::new(&scene, 2.5);
     let mut movie_err = None;
     drive(&scene, |sim| {
         let rec = sim.recorder();
@@ -56,12 +94,31 @@ pub fn fig2d(ctx: &Context) -> Result<Finding, String> {
         2,
     ))
     .save(&out.join("fig2d_trajectory"))?;
+    let tilted = tilted_rows(&scene, 2.0)?;
+    write_csv(
+        &out.join("fig2d_tilt2.csv"),
+        &["t", "cx", "cy", "vx", "vy", "speed", "long_axis_deg"],
+        &tilted,
+    )?;
+    // The axis angle folded to [0, 90]: the symmetric start may turn either way.
+    let fold = |rs: &[Vec<f64>]| rs.iter().map(|r| (r[0], r[6].abs())).collect::<Vec<_>>();
     Chart::new(
-        "Fig. 2D: long-axis angle (0 = along x, +-90 = along y)",
+        "Fig. 2D: |long-axis angle| (0 = along x, 90 = along y)",
         "t",
-        "long axis angle (degrees)",
+        "|long axis angle| (degrees)",
     )
-    .with(Series::new("", col(6), Kind::Line, 1))
+    .with(Series::new(
+        "started along y (as the paper)",
+        fold(&rows),
+        Kind::Line,
+        1,
+    ))
+    .with(Series::new(
+        "started 2 degrees off y",
+        fold(&tilted),
+        Kind::Dashed,
+        2,
+    ))
     .save(&out.join("fig2d_axis"))?;
     Chart {
         y_from_zero: true,
@@ -83,14 +140,23 @@ pub fn fig2d(ctx: &Context) -> Result<Finding, String> {
             .map_or(f64::NAN, |r| r[k])
     };
     let end = rows.last().map_or(0.0, |r| r[0]);
+    let when = |r: Option<f64>| r.map_or("not within t_end".to_string(), |t| format!("t = {t:.1}"));
+    let at_tilt = |t: f64| {
+        tilted
+            .iter()
+            .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
+            .map_or(f64::NAN, |r| r[6])
+    };
     Ok(Finding {
         figure: "Fig. 2D: elongated cell".into(),
         claim: "Started with its long axis along y, the cell moves along x, tilts (around t = 25), ends with its long axis along x and moves faster than before.".into(),
         lines: vec![
-            format!("- long-axis angle: {:.1} deg at t = 0, {:.1} at t = 8, {:.1} at t = 25, {:.1} at t = {end:.0}", at(0.0, 6), at(8.0, 6), at(25.0, 6), at(end, 6)),
+            format!("- run: explicit Euler dt 1e-4 (the paper's), t = 0..{end:.0}, ellipse 1.8 x 1/1.8 along y"),
+            format!("- long-axis angle: {:.1} deg at t = 0, {:.1} at t = 8, {:.1} at t = 25, {:.1} at t = 60, {:.1} at t = 100, {:.1} at t = {end:.0}; within 10 deg of x from {}", at(0.0, 6), at(8.0, 6), at(25.0, 6), at(60.0, 6), at(100.0, 6), at(end, 6), when(settled(&rows))),
+            format!("- started 2 deg off y: {:.1} deg at t = 25, {:.1} at t = 60; within 10 deg of x from {}", at_tilt(25.0), at_tilt(60.0), when(settled(&tilted))),
             format!("- speed: {:.4} (mean over t 4-8), {:.4} (mean over the last 10 time units)", mean_over(4.0, 8.0, 5), mean_over(end - 10.0, end, 5)),
             format!("- largest |vy| {:.4}; final position ({:.2}, {:.2})", rows.iter().map(|r| r[4].abs()).fold(0.0, f64::max), at(end, 1), at(end, 2)),
         ],
-        files: vec!["fig2d/fig2d.csv".into(), "fig2d/fig2d_{trajectory,axis,speed}.{svg,png}".into(), "fig2d/fig2d_movie.gif".into()],
+        files: vec!["fig2d/fig2d.csv".into(), "fig2d/fig2d_tilt2.csv".into(), "fig2d/fig2d_{trajectory,axis,speed}.{svg,png}".into(), "fig2d/fig2d_movie.gif".into()],
     })
 }
