@@ -6,6 +6,7 @@
 //! dissipation function (substrate friction per unit length and internal viscosity).
 
 pub mod analytic;
+pub mod bench;
 pub mod figures;
 pub mod gui;
 pub mod model;

@@ -75,6 +75,11 @@ enum Command {
         #[arg(long)]
         jobs: Option<usize>,
     },
+    /// Benchmarks: `bench accuracy` charts error against wall time for every integrator.
+    Bench {
+        #[command(subcommand)]
+        which: cli::bench::Bench,
+    },
     /// Run a parameter sweep (`sweep SPEC`) or join shard tables (`sweep merge DIR...`).
     Sweep {
         /// A sweep spec (RON, docs/sweep-format.md), or `merge` followed by directories.
@@ -121,6 +126,7 @@ fn main() -> ExitCode {
             only,
             jobs,
         } => cli::reproduce::run(full, out, &only, jobs),
+        Command::Bench { which } => cli::bench::bench(which),
         Command::Sweep {
             args,
             out,

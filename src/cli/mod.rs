@@ -1,5 +1,6 @@
 //! The subcommands of the `cellflow` binary, one module each.
 
+pub mod bench;
 pub mod check;
 pub mod gui;
 pub mod reproduce;

@@ -33,6 +33,7 @@ pub fn run(
         frames,
         vtk,
         progress: std::io::stderr().is_terminal(),
+        ..Default::default()
     };
     match run_scene(&scene, &opts) {
         Ok(report) => {

@@ -25,6 +25,14 @@ pub struct RunOptions {
     pub progress: bool,
     /// Directory for ParaView output: one `.vtp` per sample and `states.pvd`.
     pub vtk: Option<PathBuf>,
+    /// Stop the run with an error once the mesh has more nodes than this
+    /// (checked once per sample interval): remeshing that keeps splitting the
+    /// segments of a growing, diverging cell would otherwise run until memory
+    /// runs out. `None`: no limit.
+    pub max_nodes: Option<usize>,
+    /// Stop the run with an error starting "step budget" once it has taken more
+    /// steps than this (checked once per sample interval). `None`: no limit.
+    pub max_steps: Option<u64>,
 }
 
 /// Why a run could not start or finish its output.
@@ -109,37 +117,66 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
     };
     let mut error = None;
     let mut io_error = None;
-    let result = sim.run_until(t_end, |s| {
-        let samples = s.recorder().system.len();
-        if frames.pending(samples)
-            && let Err(e) = frames.write(s)
-        {
-            io_error.get_or_insert(e);
-        }
-        if let (Some(v), Some(dir)) = (vtk.as_mut(), &opts.vtk)
-            && samples > v.written()
-            && let Err(e) = write_vtk(v, s, scene)
-        {
-            io_error.get_or_insert(RunError::Io {
-                path: dir.clone(),
-                source: e,
-            });
-        }
-        if last_flush.elapsed() > Duration::from_millis(500) {
-            bar.set_position(((s.time() - t0) * 1000.0) as u64);
-            if let Some(w) = writer.as_mut()
-                && let Err(e) = w.append(s.recorder())
+    let mut result = Ok(());
+    let mut runaway = None;
+    while result.is_ok() && runaway.is_none() && sim.time() < t_end - 0.5 * sim.dt() {
+        let until = match opts.max_nodes.or(opts.max_steps.map(|_| 0)) {
+            // At least one step per chunk: run_until steps while t < until - dt / 2.
+            Some(_) => (sim.time() + scene.run.sample_interval.max(sim.dt())).min(t_end),
+            None => t_end,
+        };
+        result = sim.run_until(until, |s| {
+            let samples = s.recorder().system.len();
+            if frames.pending(samples)
+                && let Err(e) = frames.write(s)
+            {
+                io_error.get_or_insert(e);
+            }
+            if let (Some(v), Some(dir)) = (vtk.as_mut(), &opts.vtk)
+                && samples > v.written()
+                && let Err(e) = write_vtk(v, s, scene)
             {
                 io_error.get_or_insert(RunError::Io {
-                    path: opts.out.clone().unwrap_or_default(),
+                    path: dir.clone(),
                     source: e,
                 });
             }
-            last_flush = Instant::now();
+            if last_flush.elapsed() > Duration::from_millis(500) {
+                bar.set_position(((s.time() - t0) * 1000.0) as u64);
+                if let Some(w) = writer.as_mut()
+                    && let Err(e) = w.append(s.recorder())
+                {
+                    io_error.get_or_insert(RunError::Io {
+                        path: opts.out.clone().unwrap_or_default(),
+                        source: e,
+                    });
+                }
+                last_flush = Instant::now();
+            }
+        });
+        let nodes = sim.engine().packed.pos.len();
+        if let Some(max) = opts.max_nodes
+            && nodes > max
+        {
+            runaway = Some(format!(
+                "t = {:.4}: the mesh grew to {nodes} nodes (limit {max}): the cells are growing without bound; reduce dt",
+                sim.time()
+            ));
         }
-    });
+        if let Some(max) = opts.max_steps
+            && sim.steps() > max
+        {
+            runaway = Some(format!(
+                "step budget of {max} steps exhausted at t = {:.4}",
+                sim.time()
+            ));
+        }
+    }
     if let Err(e) = result {
         error = Some(e.to_string());
+    }
+    if runaway.is_some() {
+        error = runaway;
     }
     if let Some(e) = io_error {
         return Err(e);

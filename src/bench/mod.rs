@@ -1,0 +1,3 @@
+//! Benchmarks run from the command line (`cellflow bench ...`).
+
+pub mod accuracy;
