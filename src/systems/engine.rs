@@ -150,6 +150,17 @@ pub fn topology_dirty(engine: Option<Res<Engine>>) -> bool {
     engine.is_none_or(|e| e.topology_dirty)
 }
 
+/// The cell data `pack` copies when it changed.
+type EditedCell = (
+    &'static PackedCell,
+    Ref<'static, Mechanics>,
+    Ref<'static, Tension>,
+    &'static Polarity,
+);
+
+/// Cells whose coefficients, tension rule or polarity changed.
+type EditedCellFilter = Or<(Changed<Mechanics>, Changed<Tension>, Changed<Polarity>)>;
+
 /// Copies what was edited in the ECS since the last step (positions,
 /// polarity, coefficients, tension rules, the inner-tension convention) into the
 /// packed arrays. The engine's own write-backs bypass change detection, so
@@ -158,10 +169,7 @@ pub fn pack(
     mut engine: ResMut<Engine>,
     mut terms: ResMut<Terms>,
     nodes: Query<(&PackedIndex, &Position), Changed<Position>>,
-    cells: Query<
-        (&PackedCell, Ref<Mechanics>, Ref<Tension>, &Polarity),
-        Or<(Changed<Mechanics>, Changed<Tension>, Changed<Polarity>)>,
-    >,
+    cells: Query<EditedCell, EditedCellFilter>,
     inner: Option<Res<InnerTensionRes>>,
 ) {
     let engine = &mut *engine;
