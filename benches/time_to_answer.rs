@@ -1,0 +1,143 @@
+//! Time to answer: the wall time until a run's steady speed is within 1 % of
+//! the converged value, for the Eq. 5 cell and the N = 4 cluster, with each
+//! integrator setting against the paper's explicit Euler at dt = 1e-4.
+//!
+//! The speed estimate at time t is the least-squares slope of the centre over
+//! [t/2, t] (the first half is discarded as transient; the window grows, which
+//! averages out the jitter of remesh events). The converged value is that
+//! estimate at the end of a long explicit run at dt = 1e-4 on the same mesh, so
+//! only the time-stepping error counts. A setting "answers" at the first sample
+//! time from which its estimate stays within 1 % of the converged value.
+//!
+//! Run: `cargo bench --bench time_to_answer`
+
+use cellflow::observe::summary::slope;
+use cellflow::run::setup::simulation_from_scene;
+use cellflow::scene::{Scene, load};
+use cellflow::solver::Method;
+use std::path::Path;
+use std::time::Instant;
+
+/// Simulated time of every run.
+const T_END: f64 = 24.0;
+
+fn scene(name: &str) -> Scene {
+    load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(name),
+    )
+    .expect("scene loads")
+}
+
+/// Runs to `t_end` and returns (sample times, centre x, wall seconds at each sample).
+fn trace(
+    mut s: Scene,
+    method: Method,
+    dt: f64,
+    tolerance: Option<f64>,
+    t_end: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    s.integrator.method = method;
+    s.integrator.dt = dt;
+    s.integrator.tolerance = tolerance;
+    s.run.t_end = t_end;
+    s.run.sample_interval = 1e9;
+    let mut sim = simulation_from_scene(&s).expect("builds");
+    let start = Instant::now();
+    let (mut t, mut x, mut wall) = (Vec::new(), Vec::new(), Vec::new());
+    let mut next = 0.0;
+    sim.run_until(t_end, |s| {
+        if s.time() >= next {
+            let p = &s.engine().packed;
+            let area: f64 = p.cells.area.iter().sum();
+            let cx: f64 = p
+                .cells
+                .area
+                .iter()
+                .zip(&p.cells.centroid)
+                .map(|(a, c)| a * c.x)
+                .sum::<f64>()
+                / area;
+            t.push(s.time());
+            x.push(cx);
+            wall.push(start.elapsed().as_secs_f64());
+            next += 0.02;
+        }
+    })
+    .expect("run completes");
+    (t, x, wall)
+}
+
+/// Speed over [t_k / 2, t_k].
+fn speed_at(t: &[f64], x: &[f64], k: usize) -> Option<f64> {
+    let from = t.partition_point(|&ti| ti < 0.5 * t[k]);
+    (k > from + 2)
+        .then(|| slope(&t[from..=k], &x[from..=k]))
+        .flatten()
+}
+
+/// Wall time at the first sample from which the windowed speed stays within
+/// 1 % of `converged`; None if it never settles.
+fn time_to_answer(t: &[f64], x: &[f64], wall: &[f64], converged: f64) -> Option<(f64, f64)> {
+    let ok: Vec<bool> = (0..t.len())
+        .map(|k| speed_at(t, x, k).is_some_and(|v| (v / converged - 1.0).abs() <= 0.01))
+        .collect();
+    let last_bad = ok.iter().rposition(|&b| !b).map_or(0, |k| k + 1);
+    (last_bad < t.len()).then(|| (wall[last_bad], t[last_bad]))
+}
+
+fn main() {
+    println!("Time to a steady speed within 1 % of the converged value (estimate over [t/2, t])");
+    println!(
+        "{:<22} {:<24} {:>10} {:>10} {:>9}",
+        "scene", "setting", "sim time", "wall [s]", "vs paper"
+    );
+    for name in ["fig2a_round_cell.ron", "fig4_cluster_n4.ron"] {
+        let t_end = T_END;
+        let base = scene(name);
+        let (t, x, _) = trace(base.clone(), Method::Explicit, 1e-4, None, t_end);
+        let converged = speed_at(&t, &x, t.len() - 1).expect("reference speed");
+        let settings: [(&str, Method, f64, Option<f64>); 6] = [
+            ("explicit dt 1e-4 (paper)", Method::Explicit, 1e-4, None),
+            ("explicit dt 1e-3", Method::Explicit, 1e-3, None),
+            ("implicit dt 5e-3", Method::Implicit, 5e-3, None),
+            ("implicit dt 1e-2", Method::Implicit, 1e-2, None),
+            ("implicit dt 2e-2", Method::Implicit, 2e-2, None),
+            ("implicit adaptive 1e-4", Method::Implicit, 1e-3, Some(1e-4)),
+        ];
+        let mut paper = None;
+        for (label, method, dt, tol) in settings {
+            // Best of three: the machine may be shared.
+            let best = (0..3)
+                .filter_map(|_| {
+                    let (t, x, wall) = trace(base.clone(), method, dt, tol, t_end);
+                    time_to_answer(&t, &x, &wall, converged)
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            match best {
+                Some((wall, sim_t)) => {
+                    let paper_wall = *paper.get_or_insert(wall);
+                    println!(
+                        "{:<22} {:<24} {:>10.2} {:>10.4} {:>8.1}x",
+                        name.trim_end_matches(".ron"),
+                        label,
+                        sim_t,
+                        wall,
+                        paper_wall / wall
+                    );
+                }
+                None => println!(
+                    "{:<22} {:<24} {:>10} (never within 1 %)",
+                    name.trim_end_matches(".ron"),
+                    label,
+                    "-"
+                ),
+            }
+        }
+        println!(
+            "  converged speed {converged:.5} (explicit dt 1e-4 over [{}, {t_end}])",
+            t_end / 2.0
+        );
+    }
+}
