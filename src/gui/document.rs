@@ -200,7 +200,7 @@ impl Document {
                 world.remove_resource::<Remeshing>();
             }
         }
-        world.resource_mut::<Clock>().dt = scene.integrator.dt;
+        world.resource_mut::<Clock>().dt = scene.integrator.resolve(scene).dt;
         world.resource_mut::<Recorder>().interval = scene.run.sample_interval;
     }
 

@@ -26,12 +26,12 @@ pub struct RunOptions {
     /// Directory for ParaView output: one `.vtp` per sample and `states.pvd`.
     pub vtk: Option<PathBuf>,
     /// Stop the run with an error once the mesh has more nodes than this
-    /// (checked once per sample interval): remeshing that keeps splitting the
+    /// (checked after every step): remeshing that keeps splitting the
     /// segments of a growing, diverging cell would otherwise run until memory
     /// runs out. `None`: no limit.
     pub max_nodes: Option<usize>,
     /// Stop the run with an error starting "step budget" once it has taken more
-    /// steps than this (checked once per sample interval). `None`: no limit.
+    /// steps than this. `None`: no limit.
     pub max_steps: Option<u64>,
 }
 
@@ -120,10 +120,13 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
     let mut result = Ok(());
     let mut runaway = None;
     while result.is_ok() && runaway.is_none() && sim.time() < t_end - 0.5 * sim.dt() {
-        let until = match opts.max_nodes.or(opts.max_steps.map(|_| 0)) {
-            // At least one step per chunk: run_until steps while t < until - dt / 2.
-            Some(_) => (sim.time() + scene.run.sample_interval.max(sim.dt())).min(t_end),
-            None => t_end,
+        // With a limit, one step per call so that the limits are checked
+        // every step (remeshing can double the nodes every step); run_until
+        // steps while t < until - dt / 2.
+        let until = if opts.max_nodes.is_some() || opts.max_steps.is_some() {
+            (sim.time() + sim.dt()).min(t_end)
+        } else {
+            t_end
         };
         result = sim.run_until(until, |s| {
             let samples = s.recorder().system.len();

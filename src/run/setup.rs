@@ -10,6 +10,7 @@ use crate::systems::simulation::{Setup, Simulation};
 /// Resolves a scene into the initial state of a simulation.
 pub fn setup_from_scene(scene: &Scene) -> Result<Setup, SceneError> {
     let built = scene.build()?;
+    let integrator = scene.integrator.resolve(scene);
     Ok(Setup {
         nodes: built.nodes.iter().map(|n| (n.id, n.pos)).collect(),
         cells: built
@@ -29,9 +30,9 @@ pub fn setup_from_scene(scene: &Scene) -> Result<Setup, SceneError> {
             l_long: r.l_long,
             l_short: r.l_short,
         }),
-        dt: scene.integrator.dt,
-        method: scene.integrator.method,
-        tolerance: scene.integrator.tolerance,
+        dt: integrator.dt,
+        method: integrator.method,
+        tolerance: integrator.tolerance,
         t0: scene.run.start_time,
         seed: scene.seed,
         sample_interval: scene.run.sample_interval,

@@ -105,6 +105,12 @@ pub struct Integrator {
     /// step, in length units (None = fixed dt).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub tolerance: Option<f64>,
+    /// An accuracy target instead of a dt: the relative error the time
+    /// stepping may add to the scene's observables, in (0, 1). It replaces
+    /// `dt`, `method` and `tolerance` by the cheapest measured setting
+    /// ([`Integrator::resolve`], docs/performance.md).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<f64>,
 }
 
 impl Default for Integrator {
@@ -114,6 +120,7 @@ impl Default for Integrator {
             dt: 1e-4,
             method: Method::Explicit,
             tolerance: None,
+            accuracy: None,
         }
     }
 }

@@ -10,6 +10,7 @@
 //! (generators), [`build`] (rings, overrides), [`set`] (`--set`), [`io`]
 //! (parse/load/save), [`defaults`].
 
+pub mod accuracy;
 pub mod build;
 pub mod defaults;
 pub mod error;

@@ -131,6 +131,9 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
     if let Some(tol) = scene.integrator.tolerance {
         check("integrator.tolerance", tol, Rule::Positive, "1e-4")?;
     }
+    if let Some(acc) = scene.integrator.accuracy {
+        super::accuracy::validate(&scene.integrator, acc)?;
+    }
     let run = &scene.run;
     check("run.start_time", run.start_time, Rule::Finite, "0.0")?;
     check("run.t_end", run.t_end, Rule::NonNegative, "10.0")?;
