@@ -549,16 +549,29 @@ fn judged(r: &Row, judge: Judge) -> f64 {
 /// setting of the same method and mesh (smaller dt or tolerance) also finished
 /// within the target, so that a lucky cancellation at one coarse step is not
 /// recommended. The reference run itself is not a candidate for
-/// [`Judge::Reference`].
+/// [`Judge::Reference`]. With `robust`, the same method and step must also
+/// have finished (not diverged) on every other mesh measured, since a scene's
+/// own mesh may be finer than the one judged.
 pub fn recommend<'a>(
     rows: &'a [Row],
     scene: &str,
     target: f64,
     judge: Judge,
     mesh: Option<Mesh>,
+    robust: bool,
 ) -> Option<&'a Row> {
     let within = |r: &Row| r.ok() && judged(r, judge).abs() <= target;
+    let finishes_everywhere = |r: &Row| {
+        rows.iter()
+            .filter(|o| {
+                o.scene == r.scene
+                    && o.setting.scheme == r.setting.scheme
+                    && o.setting.step == r.setting.step
+            })
+            .all(Row::ok)
+    };
     rows.iter()
+        .filter(|r| !robust || finishes_everywhere(r))
         .filter(|r| r.scene == scene && mesh.is_none_or(|m| r.setting.mesh == m))
         .filter(|r| {
             !(judge == Judge::Reference
@@ -635,14 +648,16 @@ pub fn markdown(rows: &[Row]) -> String {
     for scene in scene_names(rows) {
         let cells: Vec<String> = TARGETS
             .iter()
-            .map(|&t| match recommend(rows, scene, t, Judge::Exact, None) {
-                Some(r) => describe(r, Judge::Exact),
-                None => "not reached".into(),
-            })
+            .map(
+                |&t| match recommend(rows, scene, t, Judge::Exact, None, false) {
+                    Some(r) => describe(r, Judge::Exact),
+                    None => "not reached".into(),
+                },
+            )
             .collect();
         let _ = writeln!(out, "| {scene} | {} |", cells.join(" | "));
     }
-    out += "\n**Time-stepping error only** (paper's mesh; Eq. 5 / Eq. 6 against the explicit dt = 1e-4 run, Fig. 1C against the 40-gon ODE):\n\n";
+    out += "\n**Time-stepping error only** (paper's mesh; Eq. 5 / Eq. 6 against the explicit dt = 1e-4 run, Fig. 1C against the 40-gon ODE; the setting must also finish on the half mesh; what `integrator: (accuracy: ...)` resolves to):\n\n";
     out += "| scene | 10 % | 1 % | 0.1 % |\n|---|---|---|---|\n";
     for (scene, judge) in [
         ("fig1c_ngon", Judge::Exact),
@@ -655,7 +670,7 @@ pub fn markdown(rows: &[Row]) -> String {
         let cells: Vec<String> = TARGETS
             .iter()
             .map(
-                |&t| match recommend(rows, scene, t, judge, Some(Mesh::Paper)) {
+                |&t| match recommend(rows, scene, t, judge, Some(Mesh::Paper), true) {
                     Some(r) => describe(r, judge),
                     None => "not reached".into(),
                 },
