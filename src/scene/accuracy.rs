@@ -66,16 +66,34 @@ const RECOMMENDED: [Entry; 9] = [
     (
         SceneKind::ConstantTension,
         0.001,
-        Method::Explicit,
-        1e-4,
+        Method::Implicit,
+        3e-4,
         None,
     ),
-    (SceneKind::Migrating, 0.1, Method::Implicit, 3e-2, None),
-    (SceneKind::Migrating, 0.01, Method::Explicit, 1e-3, None),
-    (SceneKind::Migrating, 0.001, Method::Explicit, 1e-3, None),
+    (
+        SceneKind::Migrating,
+        0.1,
+        Method::Implicit,
+        1e-4,
+        Some(1e-3),
+    ),
+    (
+        SceneKind::Migrating,
+        0.01,
+        Method::Explicit,
+        1e-4,
+        Some(1e-3),
+    ),
+    (
+        SceneKind::Migrating,
+        0.001,
+        Method::Implicit,
+        1e-4,
+        Some(1e-5),
+    ),
     (SceneKind::Walls, 0.1, Method::Implicit, 3e-3, None),
-    (SceneKind::Walls, 0.01, Method::Explicit, 1e-3, None),
-    (SceneKind::Walls, 0.001, Method::Explicit, 1e-3, None),
+    (SceneKind::Walls, 0.01, Method::Implicit, 3e-3, None),
+    (SceneKind::Walls, 0.001, Method::Implicit, 1e-3, None),
 ];
 
 /// Checks an accuracy target: in (0, 1), and not combined with `method:
