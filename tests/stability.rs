@@ -124,3 +124,20 @@ fn adaptive_stepping_meets_its_tolerance_and_takes_larger_steps() {
     assert!(steps < 60_000 / 10, "adaptive took {steps} steps");
     assert!((v / reference - 1.0).abs() < 0.01);
 }
+
+#[test]
+fn implicit_with_walls_stays_bounded_at_large_dt() {
+    // The wall potential is piecewise linear; without its smoothed stiffness in
+    // the implicit operator a large step throws nodes across the wall and the
+    // mesh grows without bound.
+    let base = scene("fig3a_walls.ron");
+    let reference = run(&mut with(base.clone(), Method::Explicit, 1e-4), 4.0).unwrap();
+    for dt in [1e-2, 3e-2] {
+        let mut sim = with(base.clone(), Method::Implicit, dt);
+        let v = run(&mut sim, 4.0).unwrap();
+        let nodes = sim.engine().packed.pos.len();
+        println!("walls, implicit dt {dt}: speed {v:.4} vs {reference:.4}, {nodes} nodes");
+        assert!(nodes < 200, "the mesh stays bounded: {nodes} nodes");
+        assert!((v / reference - 1.0).abs() < 0.15);
+    }
+}

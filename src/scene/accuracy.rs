@@ -91,9 +91,12 @@ const RECOMMENDED: [Entry; 9] = [
         1e-4,
         Some(1e-5),
     ),
-    (SceneKind::Walls, 0.1, Method::Implicit, 3e-3, None),
-    (SceneKind::Walls, 0.01, Method::Implicit, 3e-3, None),
-    (SceneKind::Walls, 0.001, Method::Implicit, 1e-3, None),
+    // Re-measured after the implicit operator gained the wall stiffness that
+    // keeps it stable at large dt (Eq. 6 vs explicit dt 1e-4: -4.2 % at 1e-2,
+    // -0.25 % at 1e-3, -0.04 % at 3e-4).
+    (SceneKind::Walls, 0.1, Method::Implicit, 1e-2, None),
+    (SceneKind::Walls, 0.01, Method::Implicit, 1e-3, None),
+    (SceneKind::Walls, 0.001, Method::Implicit, 3e-4, None),
 ];
 
 /// Checks an accuracy target: in (0, 1), and not combined with `method:

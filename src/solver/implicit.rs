@@ -13,6 +13,7 @@
 use super::ldl::{Ldl, ZeroPivot, amd_order};
 use super::pattern::SymPattern;
 use crate::physics::packed::Packed;
+use crate::physics::params::Walls;
 use crate::physics::stiffness::{
     area_gradient, bending_blocks, normal_projector, perimeter_gradient, segment_line_stiffness,
     triplet_kappa,
@@ -59,6 +60,8 @@ pub struct ImplicitOperator {
     nodes: usize,
     values: Vec<f64>,
     segment_slots: Vec<[[u32; 4]; 4]>,
+    /// Slot of each node's (y, y) diagonal entry, for the wall stiffness.
+    node_yy: Vec<u32>,
     triplets: Vec<(usize, [[[u32; 4]; 3]; 3])>,
     borders: Vec<Border>,
     ldl: Ldl,
@@ -112,6 +115,9 @@ impl ImplicitOperator {
         }
         let dim = 2 * nodes + border_specs.len();
         let pattern = SymPattern::from_pairs(dim, pairs);
+        let node_yy = (0..nodes as u32)
+            .map(|i| pattern.slot(2 * i + 1, 2 * i + 1))
+            .collect();
         let segment_slots = topo
             .segments
             .iter()
@@ -168,6 +174,7 @@ impl ImplicitOperator {
             nodes,
             values: vec![0.0; pattern.row_idx.len()],
             segment_slots,
+            node_yy,
             triplets,
             borders,
             ldl,
@@ -195,8 +202,33 @@ impl ImplicitOperator {
 
     /// Assembles M + dt H+ from the packed state (friction blocks, tensions and
     /// geometry must be current) and factorises it.
-    pub fn factorize(&mut self, packed: &Packed, dt: f64) -> Result<(), ZeroPivot> {
+    ///
+    /// The wall potential is piecewise linear, so its Hessian vanishes and a
+    /// large step would throw nodes far across a wall and back. Nodes within
+    /// delta (a quarter of the shortest segment) of a wall get the stiffness
+    /// w / delta of the wall smoothed over that width, which bounds their
+    /// excursion beyond the wall by about delta.
+    pub fn factorize(
+        &mut self,
+        packed: &Packed,
+        dt: f64,
+        walls: Option<&Walls>,
+    ) -> Result<(), ZeroPivot> {
         self.values.iter_mut().for_each(|v| *v = 0.0);
+        if let Some(w) = walls {
+            let delta = 0.25
+                * packed
+                    .segs
+                    .length
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min);
+            for (p, &slot) in packed.pos.iter().zip(&self.node_yy) {
+                if p.y.abs() > w.d - delta {
+                    self.values[slot as usize] += dt * w.w / delta;
+                }
+            }
+        }
         segment_line_stiffness(packed, &mut self.line);
         for (s, slots) in self.segment_slots.iter().enumerate() {
             let b = &packed.blocks[s];

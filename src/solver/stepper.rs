@@ -6,6 +6,7 @@ use super::Method;
 use super::implicit::ImplicitOperator;
 use super::operator::{FrictionOperator, Layout};
 use crate::physics::packed::Packed;
+use crate::physics::params::Walls;
 use glam::DVec2;
 
 /// Why a step failed.
@@ -35,6 +36,8 @@ pub struct Stepper {
     full: Vec<DVec2>,
     /// Steps rejected by the adaptive controller so far.
     pub rejected: u64,
+    /// The scene's walls, which the implicit operator stiffens against.
+    pub walls: Option<Walls>,
 }
 
 /// Smallest step the adaptive controller tries before giving up.
@@ -83,7 +86,7 @@ impl Stepper {
                     Some(op) if op.fits(packed) => op,
                     slot => slot.insert(ImplicitOperator::new(packed)),
                 };
-                op.factorize(packed, dt)
+                op.factorize(packed, dt, self.walls.as_ref())
                     .map_err(|_| StepFailure::Factorisation("implicit"))?;
                 op.solve(&packed.forces, dt, out);
             }

@@ -81,6 +81,7 @@ pub fn solve_and_integrate(
 ) {
     let engine = &mut *engine;
     let walls = walls.map(|w| w.0);
+    engine.stepper.walls = walls;
     let result = engine
         .stepper
         .step(&mut engine.packed, clock.dt, &mut engine.velocity, |p| {
