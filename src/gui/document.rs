@@ -200,8 +200,11 @@ impl Document {
                 world.remove_resource::<Remeshing>();
             }
         }
-        world.resource_mut::<Clock>().dt = scene.integrator.resolve(scene).dt;
+        let integrator = scene.integrator.resolve(scene);
+        world.resource_mut::<Clock>().dt = integrator.dt;
         world.resource_mut::<Recorder>().interval = scene.run.sample_interval;
+        self.sim
+            .set_integrator(integrator.method, integrator.tolerance);
     }
 
     /// Applies a geometric edit to the ECS. On success the state before the edit

@@ -8,6 +8,7 @@ use super::document::Document;
 use crate::model::components::Polarity;
 use crate::physics::params::{InnerTension, TensionRule, Walls};
 use crate::scene::{Remesh, SceneError};
+use crate::solver::Method;
 use egui::{DragValue, Ui};
 use std::collections::BTreeSet;
 
@@ -210,7 +211,29 @@ impl Inspector {
                 }
             }
         }
-        ui.label(format!("integrator: {:?}", s.integrator.method));
+        let mut method = s.integrator.method;
+        ui.horizontal(|ui| {
+            ui.label("integrator");
+            ui.radio_value(&mut method, Method::Explicit, "explicit");
+            ui.radio_value(&mut method, Method::Implicit, "implicit");
+        });
+        if method != s.integrator.method {
+            let r = doc.edit_scene("integrator.method", |s| s.integrator.method = method);
+            self.report(r);
+        }
+        let mut adaptive = s.integrator.tolerance.is_some();
+        if ui.checkbox(&mut adaptive, "adaptive").changed() {
+            let r = doc.edit_scene("integrator.tolerance", |s| {
+                s.integrator.tolerance = adaptive.then_some(1e-4)
+            });
+            self.report(r);
+        }
+        if let Some(tol) = s.integrator.tolerance
+            && let Some(v) = number(ui, "tolerance", tol, 1e-5)
+        {
+            let r = doc.set_param("integrator.tolerance", &v.to_string());
+            self.report(r);
+        }
         if let Some(v) = number(ui, "dt", s.integrator.dt, 1e-5) {
             let r = doc.set_param("integrator.dt", &v.to_string());
             self.report(r);

@@ -175,4 +175,12 @@ impl Simulation {
         let l_short = self.world.get_resource::<Remeshing>().map(|r| r.l_short);
         explicit_limit(&packed, 60, l_short)
     }
+
+    /// Switches the integrator for the next steps (live edits in the editor).
+    pub fn set_integrator(&mut self, method: Method, tolerance: Option<f64>) {
+        let mut engine = self.world.resource_mut::<Engine>();
+        if engine.stepper.method != method || engine.stepper.tolerance != tolerance {
+            engine.stepper = Stepper::new(method, tolerance);
+        }
+    }
 }
