@@ -63,7 +63,8 @@ fn steps_allocate_nothing_in_steady_state() {
         ("fig4_cluster_n4.ron", Method::Explicit, None),
         ("fig4_cluster_n4.ron", Method::Implicit, None),
         ("fig2a_round_cell.ron", Method::Explicit, Some(1e-4)),
-        ("fig2d_elongated_cell.ron", Method::Implicit, Some(1e-3)),
+        ("fig2d_elongated_cell.ron", Method::Explicit, None),
+        ("fig2a_round_cell.ron", Method::Implicit, Some(1e-4)),
         ("fig3a_walls.ron", Method::Explicit, None),
     ] {
         let (allocs, steps) = allocations_per_step(scene, method, tolerance);

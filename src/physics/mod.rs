@@ -1,6 +1,7 @@
 //! Pure math on packed arrays: geometry, potential terms and their gradients,
 //! tension rules and friction-operator blocks. Knows nothing of the ECS or UI.
 
+pub mod crossing;
 pub mod friction;
 pub mod geometry;
 pub mod kinematics;

@@ -1,5 +1,5 @@
 //! Divergence detection after each step: non-finite values (caught by the
-//! integrator), inverted cells, the step-to-step velocity reversal of an
+//! integrator), inverted cells, crossing segments (every few steps), the step-to-step velocity reversal of an
 //! explicit step beyond its stability limit (blow-up or the bounded zig-zag of
 //! bending; nodes chattering across a wall's kink are exempt), and energy rising where the dynamics must lower it. On detection
 //! the run stops at the last good state with a message naming the step, the
@@ -8,6 +8,7 @@
 use super::engine::{Engine, StepError};
 use crate::model::components::Cell;
 use crate::model::resources::{Clock, WallsRes};
+use crate::physics::crossing::CrossingFinder;
 use crate::physics::geometry::signed_area;
 use crate::physics::params::TensionRule;
 use crate::solver::Method;
@@ -25,7 +26,11 @@ pub struct Guard {
     reversals: Vec<u8>,
     previous_energy: Option<f64>,
     checkpoint: Vec<DVec2>,
+    crossings: CrossingFinder,
 }
+
+/// Steps between two searches for crossing segments (an O(n log n) grid search).
+const CROSSING_CHECK_EVERY: u64 = 20;
 
 /// The divergence checks; see the module documentation.
 pub fn guard(
@@ -120,6 +125,27 @@ pub fn guard(
                 packed.pos[i].x,
                 packed.pos[i].y
             ));
+        }
+        if failure.is_none() && clock.steps.is_multiple_of(CROSSING_CHECK_EVERY) {
+            let bin = packed
+                .segs
+                .length
+                .iter()
+                .copied()
+                .fold(0.0, f64::max)
+                .max(1e-9);
+            if let Some((a, b)) = guard
+                .crossings
+                .first_crossing(&packed.topo, &packed.pos, bin)
+            {
+                let [ca, _] = packed.topo.segment_cells[a as usize];
+                let [cb, _] = packed.topo.segment_cells[b as usize];
+                failure = Some(format!(
+                    "segments of cells {} and {} cross (a cell folded over itself or two cells overlap); {change}",
+                    cell_id(ca as usize),
+                    cell_id(cb as usize)
+                ));
+            }
         }
         let energy = packed.energy.total();
         let must_fall = packed
