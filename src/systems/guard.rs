@@ -1,5 +1,5 @@
 //! Divergence detection after each step: non-finite values (caught by the
-//! integrator), inverted cells, crossing segments (every few steps), the step-to-step velocity reversal of an
+//! integrator), inverted cells, crossing segments (every 100 steps), the step-to-step velocity reversal of an
 //! explicit step beyond its stability limit (blow-up or the bounded zig-zag of
 //! bending; nodes chattering across a wall's kink are exempt), and energy rising where the dynamics must lower it. On detection
 //! the run stops at the last good state with a message naming the step, the
@@ -30,7 +30,7 @@ pub struct Guard {
 }
 
 /// Steps between two searches for crossing segments (an O(n log n) grid search).
-const CROSSING_CHECK_EVERY: u64 = 20;
+const CROSSING_CHECK_EVERY: u64 = 100;
 
 /// The divergence checks; see the module documentation.
 pub fn guard(
