@@ -12,6 +12,7 @@ pub mod gui;
 pub mod model;
 pub mod observe;
 pub mod physics;
+pub mod random;
 pub mod render;
 pub mod run;
 pub mod scene;

@@ -9,6 +9,7 @@
 //! shared with one neighbour, or an arc of the rim). The geometry module
 //! discretises each cut once, so adjacent cells share nodes.
 
+use crate::random::SplitMix64;
 use std::collections::HashMap;
 use std::f64::consts::TAU;
 
@@ -34,21 +35,6 @@ pub struct Tiling {
     pub cells: Vec<Vec<(usize, Side)>>,
     /// The final seeds.
     pub seeds: Vec<DVec2>,
-}
-
-/// SplitMix64: a small, fixed generator so that a seed gives the same layout on
-/// every platform and version.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64
-    }
 }
 
 /// A convex polygon whose edge k (from vertex k to k+1) carries a label: the
@@ -284,11 +270,11 @@ pub fn tiling(
     rotation: f64,
     min_cut: f64,
 ) -> Result<Tiling, String> {
-    let mut rng = SplitMix(seed ^ 0x5EED_CE11_F10E);
+    let mut rng = SplitMix64(seed ^ 0x5EED_CE11_F10E);
     let mut seeds: Vec<DVec2> = (0..n)
         .map(|_| {
-            let r = radius * rng.next().sqrt();
-            let a = TAU * rng.next();
+            let r = radius * rng.uniform().sqrt();
+            let a = TAU * rng.uniform();
             r * DVec2::from_angle(a + rotation)
         })
         .collect();
@@ -331,7 +317,7 @@ pub fn tiling(
         // Degenerate: nudge the seeds a little and try again.
         let eps = 1e-6 * radius * f64::from(attempt + 1);
         for s in &mut seeds {
-            *s += eps * DVec2::new(rng.next() - 0.5, rng.next() - 0.5);
+            *s += eps * DVec2::new(rng.uniform() - 0.5, rng.uniform() - 0.5);
         }
     }
     let mut t = tiling.ok_or_else(|| {

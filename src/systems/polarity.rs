@@ -32,7 +32,7 @@ pub fn align_polarity(
             0.0
         };
         let kick = if noise > 0.0 {
-            (2.0 * noise * clock.dt).sqrt() * rng.normal()
+            (2.0 * noise * clock.dt).sqrt() * rng.0.normal()
         } else {
             0.0
         };

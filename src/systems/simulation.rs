@@ -11,6 +11,7 @@ use crate::model::invariants::{TopologyError, check_topology};
 use crate::model::resources::{Clock, IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
 use crate::observe::recorder::Recorder;
 use crate::physics::params::{InnerTension, Walls};
+use crate::random::SplitMix64;
 use crate::solver::Method;
 use crate::solver::stability::{ExplicitLimit, explicit_limit};
 use crate::solver::stepper::Stepper;
@@ -69,7 +70,7 @@ impl Simulation {
             dt: setup.dt,
             steps: 0,
         });
-        world.insert_resource(Rng(setup.seed));
+        world.insert_resource(Rng(SplitMix64(setup.seed)));
         world.insert_resource(RemeshStats::default());
         world.insert_resource(Guard::default());
         world.insert_resource(Recorder {
