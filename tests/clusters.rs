@@ -3,20 +3,13 @@
 //! the topology valid with every segment within [l_short, l_long] after each
 //! remesh, including the degenerate inner-boundary collapse of MODEL.md section 4.
 
+mod common;
+
 use cellflow::physics::params::InnerTension;
 use cellflow::run::headless::{RunOptions, run_scene};
 use cellflow::run::setup::simulation_from_scene;
-use cellflow::scene::{Scene, load};
-use std::path::Path;
-
-fn scene(name: &str) -> Scene {
-    load(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenes")
-            .join(name),
-    )
-    .unwrap()
-}
+use cellflow::scene::Scene;
+use common::scene;
 
 #[test]
 fn two_and_four_cell_clusters_stay_attached_and_move_to_plus_x() {

@@ -3,20 +3,13 @@
 //! the run-time limit estimate agrees with the closed forms and with what
 //! actually fails, and the implicit method at that dt stays stable and accurate.
 
+mod common;
+
 use cellflow::run::setup::simulation_from_scene;
-use cellflow::scene::{Scene, load};
+use cellflow::scene::Scene;
 use cellflow::solver::Method;
 use cellflow::systems::simulation::Simulation;
-use std::path::Path;
-
-fn scene(name: &str) -> Scene {
-    load(
-        &Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("scenes")
-            .join(name),
-    )
-    .unwrap()
-}
+use common::scene;
 
 fn with(mut s: Scene, method: Method, dt: f64) -> Simulation {
     s.integrator.method = method;

@@ -91,3 +91,13 @@ pub fn steady_velocity(sim: &mut Simulation, t_from: f64, t_to: f64) -> DVec2 {
     .expect("run completes");
     DVec2::new(slope(&t, &x).unwrap(), slope(&t, &y).unwrap())
 }
+
+/// A scene file of `scenes/`, loaded.
+pub fn scene(name: &str) -> cellflow::scene::Scene {
+    cellflow::scene::load(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(name),
+    )
+    .unwrap()
+}
