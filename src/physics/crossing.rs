@@ -20,6 +20,12 @@ fn cross(p: DVec2, q: DVec2, r: DVec2, s: DVec2) -> bool {
 }
 
 impl CrossingFinder {
+    /// Reserves the buffers for `topo` (call when the topology changes, so the
+    /// searches themselves do not allocate).
+    pub fn reserve_for(&mut self, topo: &Topology) {
+        self.bins.reserve(4 * topo.segments.len());
+    }
+
     /// The first pair of segments (indices into `topo.segments`) that cross, if
     /// any; segments sharing a node are never a crossing. `bin` should be about
     /// the longest segment length.
@@ -30,9 +36,8 @@ impl CrossingFinder {
         bin: f64,
     ) -> Option<(u32, u32)> {
         self.bins.clear();
-        // A segment no longer than `bin` touches at most 2 x 2 bins: reserving
-        // that keeps later calls free of allocation.
-        self.bins.reserve(4 * topo.segments.len());
+        // A segment no longer than `bin` touches at most 2 x 2 bins.
+        self.reserve_for(topo);
         let key = |ix: i64, iy: i64| ((ix as u64) << 32) ^ (iy as u64 & 0xffff_ffff);
         for (s, &[a, b]) in topo.segments.iter().enumerate() {
             let (p, q) = (pos[a as usize], pos[b as usize]);

@@ -53,6 +53,7 @@ pub fn guard(
         guard.previous_energy = None;
         guard.checkpoint.clear();
         guard.checkpoint.extend_from_slice(&packed.pos);
+        guard.crossings.reserve_for(&packed.topo);
         return;
     }
     let step = clock.steps.saturating_sub(1);
