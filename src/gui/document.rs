@@ -216,8 +216,17 @@ impl Document {
         edit: impl FnOnce(&mut World) -> Result<(), String>,
     ) -> Result<(), String> {
         let before = self.current_state();
-        let result = edit(self.sim.world_mut()).and_then(|()| {
-            self.sim.topology_changed();
+        let edited = edit(self.sim.world_mut()).map(|()| self.sim.topology_changed());
+        self.commit_checked(before, edited)?;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Commits the current ECS state after a geometric edit when `edited` is Ok,
+    /// the topology is valid and the state validates as a scene (the state
+    /// `before` goes to the undo history); otherwise restores `before`.
+    fn commit_checked(&mut self, before: Scene, edited: Result<(), String>) -> Result<(), String> {
+        let result = edited.and_then(|()| {
             self.sim.check_topology().map_err(|e| e.to_string())?;
             let after = self.current_state();
             after.validate().map_err(|e| e.to_string())?;
@@ -229,7 +238,6 @@ impl Document {
                 self.last_param = None;
                 self.scene = after;
                 self.dirty = true;
-                self.refresh();
                 Ok(())
             }
             Err(e) => {
@@ -261,28 +269,7 @@ impl Document {
         let Some(before) = self.drag_before.take() else {
             return Ok(());
         };
-        let result = self
-            .sim
-            .check_topology()
-            .map_err(|e| e.to_string())
-            .and_then(|()| {
-                let after = self.current_state();
-                after.validate().map_err(|e| e.to_string())?;
-                Ok(after)
-            });
-        match result {
-            Ok(after) => {
-                self.history.push(before);
-                self.last_param = None;
-                self.scene = after;
-                self.dirty = true;
-                Ok(())
-            }
-            Err(e) => {
-                let _ = self.rebuild_from(before);
-                Err(e)
-            }
-        }
+        self.commit_checked(before, Ok(()))
     }
 
     fn restore(&mut self, target: Scene) {
