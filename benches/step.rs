@@ -9,7 +9,8 @@
 //!   2n system, the reference solver, as the baseline of the solver ratio;
 //!
 //! and whole steps:
-//! - `packed`: the parts plus the Euler update on the packed arrays,
+//! - `packed`: the step as the schedule runs it (the used terms, the integrator
+//!   and the divergence checks) on the packed arrays, without the ECS,
 //! - `ecs`: `Simulation::step()` with remeshing off (the same work plus the ECS
 //!   pack/unpack and schedule), so `ecs / packed` is the measured ECS overhead,
 //! - `ecs+rem`: `Simulation::step()` with the scene's remeshing,
@@ -26,10 +27,10 @@ use cellflow::physics::packed::{Energy, Packed};
 use cellflow::physics::params::Walls;
 use cellflow::run::setup::{setup_from_scene, simulation_from_scene};
 use cellflow::scene::{ExplicitCell, Geometry, Scene, default_scene};
-use cellflow::solver::explicit;
 use cellflow::solver::operator::{FrictionOperator, Layout};
 use cellflow::solver::sparse::FrictionSolver;
-use cellflow::systems::engine::{Terms, terms_of};
+use cellflow::solver::stepper::Stepper;
+use cellflow::systems::engine::{Engine, Terms, terms_of};
 use cellflow::systems::simulation::Simulation;
 use criterion::{Criterion, Throughput};
 use glam::DVec2;
@@ -122,7 +123,7 @@ fn scene(cells: u32) -> Scene {
     s
 }
 
-/// Packed arrays and solvers of one scene, stepped without the ECS.
+/// Packed arrays and solvers of one scene, for timing the parts of a step.
 struct PackedCase {
     packed: Packed,
     op: FrictionOperator,
@@ -130,10 +131,7 @@ struct PackedCase {
     rhs: Vec<f64>,
     terms: Terms,
     walls: Option<Walls>,
-    dt: f64,
     velocity: Vec<DVec2>,
-    start: Vec<DVec2>,
-    steps: u64,
 }
 
 impl PackedCase {
@@ -146,15 +144,12 @@ impl PackedCase {
         let n = packed.pos.len();
         let mut case = Self {
             terms: terms_of(&packed),
-            start: packed.pos.clone(),
             packed,
             op,
             faer,
             rhs: vec![0.0; 2 * n],
             walls: setup.walls,
-            dt: setup.dt,
             velocity: vec![DVec2::ZERO; n],
-            steps: 0,
         };
         case.forces();
         case.assembly();
@@ -213,17 +208,55 @@ impl PackedCase {
         }
         self.faer.solve_in_place(&mut self.rhs);
     }
+}
 
-    /// One full explicit step on the packed arrays, as the schedule runs it.
+/// The whole step on the packed arrays without the ECS: the engine the
+/// schedule's `advance` system drives (used terms, integrator, divergence
+/// checks), called directly.
+struct PackedStep {
+    engine: Engine,
+    terms: Terms,
+    walls: Option<Walls>,
+    dt: f64,
+    start: Vec<DVec2>,
+    steps: u64,
+}
+
+impl PackedStep {
+    fn new(scene: &Scene) -> Self {
+        let setup = setup_from_scene(scene).expect("scene builds");
+        let packed = Simulation::new(&setup)
+            .expect("valid topology")
+            .engine()
+            .packed
+            .clone();
+        Self {
+            terms: terms_of(&packed),
+            start: packed.pos.clone(),
+            engine: Engine {
+                velocity: vec![DVec2::ZERO; packed.pos.len()],
+                packed,
+                stepper: Stepper::new(setup.method, setup.tolerance),
+                ..Default::default()
+            },
+            walls: setup.walls,
+            dt: setup.dt,
+            steps: 0,
+        }
+    }
+
     fn step(&mut self) {
-        self.forces();
-        self.assembly();
-        self.factorize();
-        self.solve();
-        explicit::advance(&mut self.packed.pos, &self.velocity, self.dt);
+        if let Err(fault) =
+            self.engine
+                .advance(self.dt, self.steps, &self.terms, self.walls.as_ref())
+        {
+            panic!("the benchmark step failed: {fault:?}");
+        }
         self.steps += 1;
         if self.steps.is_multiple_of(RESET_EVERY) {
-            self.packed.pos.copy_from_slice(&self.start);
+            self.engine.packed.pos.copy_from_slice(&self.start);
+            // Restart the divergence checks, as a rebuild would.
+            self.engine.topology_generation += 1;
         }
     }
 }
@@ -328,9 +361,11 @@ fn best(mut f: impl FnMut() -> f64) -> f64 {
 fn summary() {
     println!("\nns per node-step (fastest of 5 runs of about 2e6 node-steps each)");
     println!(
-        "{:>5} {:>6} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>8} | {:>6} {:>6} {:>7} | {:>7} {:>7} | {:>11}",
+        "{:>5} {:>6} {:>5} {:>5} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>8} | {:>6} {:>6} {:>7} | {:>7} {:>7} | {:>11}",
         "cells",
         "nodes",
+        "L/n",
+        "W/n",
         "forces",
         "assem",
         "factor",
@@ -353,8 +388,8 @@ fn summary() {
         let factorize = best(|| time_per_node(n, || case.factorize()));
         let solve = best(|| time_per_node(n, || case.solve()));
         let faer = best(|| time_per_node(n, || case.faer()));
-        let mut stepper = PackedCase::new(&scene);
-        let packed = best(|| time_per_node(n, || stepper.step()));
+        let mut whole = PackedStep::new(&scene);
+        let packed = best(|| time_per_node(n, || whole.step()));
         let mut ecs = EcsCase::new(&scene, false);
         let ecs_t = best(|| time_per_node(n, || ecs.step()));
         let mut ecs_r = EcsCase::new(&scene, true);
@@ -373,9 +408,11 @@ fn summary() {
             }
         }
         println!(
-            "{:>5} {:>6} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>8.2} | {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} | {:>11.1}",
+            "{:>5} {:>6} {:>5.2} {:>5.1} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>8.2} | {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} | {:>11.1}",
             cells,
             n,
+            case.op.factor_nnz() as f64 / n as f64,
+            case.op.factor_work() as f64 / n as f64,
             forces,
             assembly,
             factorize,
@@ -390,6 +427,10 @@ fn summary() {
             heavy_forces
         );
     }
+    println!(
+        "L/n = non-zeros of the LDL^T factor L per node (fill included); W/n = multiply-adds of"
+    );
+    println!("its factorisation per node (sum of squared column counts);");
     println!(
         "faer = faer's sparse Cholesky factorisation + solve of the coupled system (the reference);"
     );

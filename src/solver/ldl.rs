@@ -34,7 +34,8 @@ pub struct Ldl {
     l_ptr: Vec<u32>,
     l_idx: Vec<u32>,
     l_val: Vec<f64>,
-    d: Vec<f64>,
+    /// Reciprocals of the pivots of D (one division per row, not per entry).
+    inv_d: Vec<f64>,
     y: Vec<f64>,
     work: Vec<[f64; 2]>,
 }
@@ -124,10 +125,19 @@ impl Ldl {
             l_ptr,
             l_idx,
             l_val: vec![0.0; nnz],
-            d: vec![0.0; n],
+            inv_d: vec![0.0; n],
             y: vec![0.0; n],
             work: vec![[0.0; 2]; n],
         }
+    }
+
+    /// Multiply-adds of one numeric factorisation (the sum of the squared column
+    /// counts of L), for benchmarks: the fill's cost, which nnz alone hides.
+    pub fn factor_work(&self) -> usize {
+        self.l_ptr
+            .windows(2)
+            .map(|w| ((w[1] - w[0]) as usize).pow(2))
+            .sum()
     }
 
     /// Dimension of the matrix.
@@ -143,36 +153,38 @@ impl Ldl {
     /// Numeric factorisation of the matrix whose values are `values` (aligned
     /// with the pattern given to [`Ldl::new`]).
     pub fn factorize(&mut self, values: &[f64]) -> Result<(), ZeroPivot> {
+        let y = &mut self.y;
         for k in 0..self.n {
             for &(i, p) in &self.a_entries[self.a_start[k] as usize..self.a_start[k + 1] as usize] {
-                self.y[i as usize] += values[p as usize];
+                y[i as usize] += values[p as usize];
             }
-            let mut d = self.y[k];
-            self.y[k] = 0.0;
+            let mut d = y[k];
+            y[k] = 0.0;
             for &(i, slot) in
                 &self.row_entries[self.row_start[k] as usize..self.row_start[k + 1] as usize]
             {
                 let i = i as usize;
-                let yi = self.y[i];
-                self.y[i] = 0.0;
-                for p in self.l_ptr[i] as usize..slot as usize {
-                    self.y[self.l_idx[p] as usize] -= self.l_val[p] * yi;
+                let yi = y[i];
+                y[i] = 0.0;
+                let column = self.l_ptr[i] as usize..slot as usize;
+                for (&r, &l) in self.l_idx[column.clone()].iter().zip(&self.l_val[column]) {
+                    y[r as usize] -= l * yi;
                 }
-                let l_ki = yi / self.d[i];
+                let l_ki = yi * self.inv_d[i];
                 d -= l_ki * yi;
                 self.l_val[slot as usize] = l_ki;
             }
             if d == 0.0 || !d.is_finite() {
                 return Err(ZeroPivot(k));
             }
-            self.d[k] = d;
+            self.inv_d[k] = 1.0 / d;
         }
         Ok(())
     }
 
     /// Whether every pivot is positive (the matrix is positive definite).
     pub fn is_positive_definite(&self) -> bool {
-        self.d.iter().all(|&d| d > 0.0)
+        self.inv_d.iter().all(|&d| d > 0.0)
     }
 
     /// Solves A x = b for two right-hand sides at once (one pass over the
@@ -185,22 +197,24 @@ impl Ldl {
         let x = &mut self.work;
         for j in 0..n {
             let xj = x[j];
-            for p in self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize {
-                let (i, l) = (self.l_idx[p] as usize, self.l_val[p]);
-                x[i][0] -= l * xj[0];
-                x[i][1] -= l * xj[1];
+            let column = self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize;
+            for (&i, &l) in self.l_idx[column.clone()].iter().zip(&self.l_val[column]) {
+                let xi = &mut x[i as usize];
+                xi[0] -= l * xj[0];
+                xi[1] -= l * xj[1];
             }
         }
-        for (xj, d) in x.iter_mut().zip(&self.d) {
-            xj[0] /= d;
-            xj[1] /= d;
+        for (xj, inv_d) in x.iter_mut().zip(&self.inv_d) {
+            xj[0] *= inv_d;
+            xj[1] *= inv_d;
         }
         for j in (0..n).rev() {
             let mut xj = x[j];
-            for p in self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize {
-                let (i, l) = (self.l_idx[p] as usize, self.l_val[p]);
-                xj[0] -= l * x[i][0];
-                xj[1] -= l * x[i][1];
+            let column = self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize;
+            for (&i, &l) in self.l_idx[column.clone()].iter().zip(&self.l_val[column]) {
+                let xi = x[i as usize];
+                xj[0] -= l * xi[0];
+                xj[1] -= l * xi[1];
             }
             x[j] = xj;
         }
@@ -222,8 +236,8 @@ impl Ldl {
                 x[self.l_idx[p] as usize][0] -= self.l_val[p] * xj;
             }
         }
-        for (xj, d) in x.iter_mut().zip(&self.d) {
-            xj[0] /= d;
+        for (xj, inv_d) in x.iter_mut().zip(&self.inv_d) {
+            xj[0] *= inv_d;
         }
         for j in (0..n).rev() {
             let mut xj = x[j][0];
@@ -259,6 +273,38 @@ pub fn amd_order(col_ptr: &[u32], row_idx: &[u32]) -> Vec<u32> {
         Ok(_) => perm,
         Err(_) => (0..n as u32).collect(),
     }
+}
+
+/// Stretches of chain nodes [`chain_first_order`] interleaves.
+const CHAIN_LANES: usize = 4;
+
+/// A fill-reducing ordering that keeps memory access sequential on ring
+/// networks: nodes coupled to at most two others (the interior nodes of the
+/// chains between junctions, and whole rings of lone cells) come first in their
+/// own order, then the rest in the relative order of [`amd_order`].
+///
+/// Eliminating such a node couples its two neighbours and never raises a
+/// degree, so the fill is what minimum degree gives, while the chains, which
+/// are contiguous in the packed node order, are factorised and solved in a
+/// streaming pass instead of the scattered order AMD picks among equal degrees.
+pub fn chain_first_order(col_ptr: &[u32], row_idx: &[u32]) -> Vec<u32> {
+    let n = col_ptr.len() - 1;
+    // Full pattern with the diagonal: a chain node has 3 entries in its column.
+    let is_chain = |j: usize| col_ptr[j + 1] - col_ptr[j] <= 3;
+    let chain: Vec<u32> = (0..n as u32).filter(|&j| is_chain(j as usize)).collect();
+    // Interleave CHAIN_LANES far-apart stretches of the chain nodes, so that
+    // consecutive rows rarely depend on each other (the pivot recurrence along
+    // a chain is serial) while each stretch is still read sequentially.
+    let lane_len = chain.len().div_ceil(CHAIN_LANES).max(1);
+    let mut order: Vec<u32> = (0..lane_len)
+        .flat_map(|i| chain.iter().skip(i).step_by(lane_len).copied())
+        .collect();
+    order.extend(
+        amd_order(col_ptr, row_idx)
+            .into_iter()
+            .filter(|&j| !is_chain(j as usize)),
+    );
+    order
 }
 
 #[cfg(test)]

@@ -3,7 +3,7 @@
 //! components decouple and one scalar matrix of the node graph is factorised
 //! and solved twice, a quarter of the work of the coupled 2n system.
 
-use super::ldl::{Ldl, ZeroPivot, amd_order};
+use super::ldl::{Ldl, ZeroPivot, chain_first_order};
 use super::pattern::SymPattern;
 use crate::physics::friction::{FrictionBlocks, SegmentFriction};
 use crate::physics::mesh::Topology;
@@ -103,7 +103,7 @@ impl FrictionOperator {
                 Slots { idx }
             })
             .collect();
-        let perm = amd_order(&pattern.col_ptr, &pattern.row_idx);
+        let perm = chain_first_order(&pattern.col_ptr, &pattern.row_idx);
         let ldl = Ldl::new(pattern.col_ptr.clone(), pattern.row_idx.clone(), perm);
         Self {
             layout,
@@ -123,6 +123,11 @@ impl FrictionOperator {
     /// The layout of this operator.
     pub fn layout(&self) -> Layout {
         self.layout
+    }
+
+    /// Multiply-adds of one factorisation, for benchmarks.
+    pub fn factor_work(&self) -> usize {
+        self.ldl.factor_work()
     }
 
     /// Non-zeros of the factor, for benchmarks.

@@ -71,10 +71,14 @@ impl Stepper {
     ) -> Result<(), StepFailure> {
         match self.method {
             Method::Explicit => {
-                let layout = Layout::for_friction(&packed.friction);
+                // The layout follows the friction coefficients, which change only
+                // with an `invalidate`.
                 let op = match &mut self.friction {
-                    Some(op) if op.layout() == layout && op.nodes() == packed.pos.len() => op,
-                    slot => slot.insert(FrictionOperator::new(&packed.topo, layout)),
+                    Some(op) if op.nodes() == packed.pos.len() => op,
+                    slot => slot.insert(FrictionOperator::new(
+                        &packed.topo,
+                        Layout::for_friction(&packed.friction),
+                    )),
                 };
                 op.assemble(&packed.blocks);
                 op.factorize()
@@ -90,6 +94,10 @@ impl Stepper {
                     .map_err(|_| StepFailure::Factorisation("implicit"))?;
                 op.solve(&packed.forces, dt, out);
             }
+        }
+        // A non-finite entry makes the sum non-finite: search only then.
+        if out.iter().map(|v| v.x + v.y).sum::<f64>().is_finite() {
+            return Ok(());
         }
         match out.iter().position(|v| !v.is_finite()) {
             Some(bad) => Err(StepFailure::NonFinite(bad)),

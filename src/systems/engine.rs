@@ -7,8 +7,10 @@ use crate::model::components::{
 use crate::model::resources::InnerTensionRes;
 use crate::physics::friction;
 use crate::physics::packed::Packed;
-use crate::physics::params::InnerTension;
-use crate::solver::stepper::Stepper;
+use crate::physics::params::{InnerTension, Walls};
+use crate::solver::Method;
+use crate::solver::divergence::{Divergence, DivergenceCheck};
+use crate::solver::stepper::{StepFailure, Stepper};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
@@ -56,8 +58,67 @@ pub struct Engine {
     pub topology_generation: u64,
     /// Whether the ECS positions and velocities lag the packed ones (see [`sync_to_ecs`]).
     pub ecs_stale: bool,
+    /// Whether the world may have been edited from outside the step schedule
+    /// since the last [`pack`], which then copies what changed. Steps nobody
+    /// edits between skip the change scan over every node.
+    pub ecs_edited: bool,
     /// Set when a step failed; cleared by the caller.
     pub error: Option<StepError>,
+    /// The divergence checks run after every step.
+    pub divergence: DivergenceCheck,
+}
+
+/// Why [`Engine::advance`] failed; the positions are at the last good state.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepFault {
+    /// The integrator could not take the step.
+    Integrator(StepFailure),
+    /// The step was taken but the divergence checks rejected it.
+    Divergence(Divergence),
+}
+
+impl Engine {
+    /// One step on the packed arrays, as the schedule runs it: evaluate the
+    /// used terms, integrate (explicit, implicit or adaptive), then run the
+    /// divergence checks. `steps` counts the steps taken before this one.
+    /// Returns (dt taken, dt proposed for the next step).
+    pub fn advance(
+        &mut self,
+        dt: f64,
+        steps: u64,
+        terms: &Terms,
+        walls: Option<&Walls>,
+    ) -> Result<(f64, f64), StepFault> {
+        evaluate_used(&mut self.packed, terms, walls);
+        self.stepper.walls = walls.copied();
+        let dts = self
+            .stepper
+            .step(&mut self.packed, dt, &mut self.velocity, |p| {
+                evaluate_used(p, terms, walls)
+            })
+            .map_err(StepFault::Integrator)?;
+        self.ecs_stale = true;
+        match self.divergence.check(
+            self.topology_generation,
+            &mut self.packed,
+            &self.velocity,
+            walls,
+            steps + 1,
+        ) {
+            Some(d) => Err(StepFault::Divergence(d)),
+            None => Ok(dts),
+        }
+    }
+
+    /// What to change after a failed step with the current method.
+    pub fn advice(&self) -> &'static str {
+        match self.stepper.method {
+            Method::Explicit => {
+                "reduce dt or use the implicit integrator (integrator.method: Implicit)"
+            }
+            Method::Implicit => "reduce dt or check the geometry",
+        }
+    }
 }
 
 /// Rebuilds the packed topology, parameters and solver from the ECS.
@@ -132,6 +193,30 @@ pub fn rebuild(world: &mut World) {
     engine.topology_dirty = false;
 }
 
+/// Geometry, tensions, the force terms `terms` marks as used (with walls if
+/// any) and the friction blocks: a step's evaluation, and the re-evaluation an
+/// adaptive step needs at its midpoint.
+pub fn evaluate_used(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) {
+    packed.update_geometry();
+    packed.clear_forces();
+    packed.energy = Default::default();
+    packed.update_tensions();
+    packed.add_tension_forces();
+    if terms.area {
+        packed.add_area_forces();
+    }
+    if terms.perimeter {
+        packed.add_perimeter_forces();
+    }
+    if terms.bending {
+        packed.add_bending_forces();
+    }
+    if let Some(w) = walls {
+        packed.add_wall_forces(w);
+    }
+    packed.update_friction_blocks();
+}
+
 /// Which optional terms the packed cells use.
 pub fn terms_of(packed: &Packed) -> Terms {
     Terms {
@@ -164,7 +249,7 @@ type EditedCellFilter = Or<(Changed<Mechanics>, Changed<Tension>, Changed<Polari
 /// Copies what was edited in the ECS since the last step (positions,
 /// polarity, coefficients, tension rules, the inner-tension convention) into the
 /// packed arrays. The engine's own write-backs bypass change detection, so
-/// only outside edits are copied.
+/// only outside edits are copied. Scheduled only when [`world_edited`].
 pub fn pack(
     mut engine: ResMut<Engine>,
     mut terms: ResMut<Terms>,
@@ -173,6 +258,7 @@ pub fn pack(
     inner: Option<Res<InnerTensionRes>>,
 ) {
     let engine = &mut *engine;
+    engine.ecs_edited = false;
     for (i, p) in &nodes {
         engine.packed.pos[i.0 as usize] = p.0;
     }
@@ -200,6 +286,11 @@ pub fn pack(
     {
         engine.packed.inner = Some(inner.0);
     }
+}
+
+/// Run condition: the world may have been edited since the last [`pack`].
+pub fn world_edited(engine: Res<Engine>) -> bool {
+    engine.ecs_edited
 }
 
 /// Writes the packed positions and velocities back into the ECS if they are

@@ -1,9 +1,8 @@
-//! The step schedule: pack -> tensions -> forces -> assemble friction operator
-//! -> solve and integrate -> polarity -> remesh -> observe, as thin adapters
-//! from the ECS to the physics kernels and the solver.
+//! The step schedule: pack -> advance (forces, friction, integrator, divergence
+//! checks on the packed arrays) -> polarity -> remesh -> observe, as thin
+//! adapters from the ECS to the physics kernels and the solver.
 
 pub mod engine;
-pub mod guard;
 pub mod polarity;
 pub mod remesh;
 pub mod schedule;

@@ -9,16 +9,20 @@ use crate::physics::kinematics::centroid_velocity;
 use crate::physics::params::TensionRule;
 use bevy_ecs::prelude::*;
 
-/// dphi = -sin(phi - angle(V)) / tau dt + sqrt(2 D dt) xi for every aligning cell.
+/// dphi = -sin(phi - angle(V)) / tau dt + sqrt(2 D dt) xi for every aligning
+/// cell, written to the packed arrays and to the ECS (bypassing change
+/// detection, since the packed value is already current).
 pub fn align_polarity(
-    engine: Res<Engine>,
+    mut engine: ResMut<Engine>,
     clock: Res<Clock>,
     mut rng: ResMut<Rng>,
     mut cells: Query<&mut Polarity>,
 ) {
-    let packed = &engine.packed;
-    for (c, rule) in packed.rules.iter().enumerate() {
-        let TensionRule::Aligning { tau, noise, .. } = *rule else {
+    let engine = &mut *engine;
+    let packed = &mut engine.packed;
+    for c in 0..packed.rules.len() {
+        let rule = packed.rules[c];
+        let TensionRule::Aligning { tau, noise, .. } = rule else {
             continue;
         };
         let v = centroid_velocity(&packed.topo, &packed.pos, &engine.velocity, c);
@@ -36,6 +40,8 @@ pub fn align_polarity(
         } else {
             0.0
         };
-        polarity.0 = phi + drift * clock.dt + kick;
+        let phi = phi + drift * clock.dt + kick;
+        polarity.bypass_change_detection().0 = phi;
+        packed.polarity[c] = phi;
     }
 }

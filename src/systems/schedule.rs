@@ -1,13 +1,13 @@
 //! The step schedule: systems in the paper's order, single-threaded and
-//! deterministic, with terms and features the scene does not use left out by
-//! run conditions.
+//! deterministic. Features the scene does not use (remeshing, polarity
+//! alignment, sampling) are left out by run conditions; force terms it does not
+//! use are skipped inside `advance` by [`Terms`](super::engine::Terms).
 
-use super::engine::{pack, rebuild, topology_dirty};
-use super::guard::guard;
+use super::engine::{pack, rebuild, topology_dirty, world_edited};
 use super::polarity::align_polarity;
 use super::remesh::remesh;
 use super::step::*;
-use crate::model::resources::{Remeshing, WallsRes};
+use crate::model::resources::Remeshing;
 use crate::observe::recorder::{record, sample_due};
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
@@ -16,8 +16,9 @@ use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleT
 #[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
 pub struct StepSchedule;
 
-/// Builds the step schedule: pack -> tensions -> forces -> assemble -> solve and
-/// integrate -> polarity -> remesh -> observe.
+/// Builds the step schedule: pack -> advance (geometry, tensions, the used
+/// forces, friction, the integrator, the divergence checks) -> polarity ->
+/// remesh -> observe.
 pub fn step_schedule() -> Schedule {
     let mut schedule = Schedule::new(StepSchedule);
     schedule.set_executor(SingleThreadedExecutor::new());
@@ -28,16 +29,8 @@ pub fn step_schedule() -> Schedule {
     schedule.add_systems(
         (
             rebuild.run_if(topology_dirty),
-            pack,
-            geometry,
-            tensions,
-            area_forces.run_if(uses_area),
-            perimeter_forces.run_if(uses_perimeter),
-            bending_forces.run_if(uses_bending),
-            wall_forces.run_if(resource_exists::<WallsRes>),
-            assemble,
-            solve_and_integrate,
-            guard.run_if(step_ok),
+            pack.run_if(world_edited),
+            advance,
             align_polarity.run_if(uses_alignment.and_then(step_ok)),
             remesh.run_if(resource_exists::<Remeshing>.and_then(step_ok)),
             record.run_if(sample_due.and_then(step_ok)),

@@ -1,11 +1,9 @@
 //! `Simulation`: a World holding one scene's cell network and the step schedule
 //! that advances it. The CLI, the tests and the editor all drive this.
 
-use super::engine::{Engine, StepError, Terms, rebuild, sync_to_ecs};
-use super::guard::Guard;
+use super::engine::{Engine, StepError, Terms, evaluate_used, rebuild, sync_to_ecs};
 use super::remesh::RemeshStats;
 use super::schedule::step_schedule;
-use super::step::evaluate_used;
 use crate::model::edit::{CellSpawn, spawn_network};
 use crate::model::invariants::{TopologyError, check_topology};
 use crate::model::resources::{Clock, IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
@@ -72,7 +70,6 @@ impl Simulation {
         });
         world.insert_resource(Rng(SplitMix64(setup.seed)));
         world.insert_resource(RemeshStats::default());
-        world.insert_resource(Guard::default());
         world.insert_resource(Recorder {
             interval: setup.sample_interval,
             next: setup.t0 + setup.sample_interval,
@@ -152,6 +149,7 @@ impl Simulation {
     /// [`Simulation::topology_changed`].
     pub fn world_mut(&mut self) -> &mut World {
         sync_to_ecs(&mut self.world);
+        self.world.resource_mut::<Engine>().ecs_edited = true;
         &mut self.world
     }
 

@@ -1,0 +1,307 @@
+//! Divergence detection after each step, on the packed arrays: inverted cells,
+//! crossing segments (every 100 steps), the step-to-step velocity reversal of an
+//! explicit step beyond its stability limit (blow-up or the bounded zig-zag of
+//! bending; nodes chattering across a wall's kink are exempt), and energy rising
+//! where the dynamics must lower it. Non-finite values are caught earlier, by
+//! the integrator. On detection the positions go back to the last good state.
+
+use crate::physics::crossing::CrossingFinder;
+use crate::physics::geometry::signed_area;
+use crate::physics::packed::Packed;
+use crate::physics::params::{TensionRule, Walls};
+use glam::DVec2;
+
+/// Consecutive sharp velocity reversals of one node that mark an unstable step.
+const REVERSALS_TO_FAIL: u8 = 4;
+
+/// Steps between two searches for crossing segments (an O(n log n) grid search).
+const CROSSING_CHECK_EVERY: u64 = 100;
+
+/// What went wrong, with packed cell and node indices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Divergence {
+    /// A cell's signed area became zero, negative or NaN.
+    Inverted {
+        /// Packed cell index.
+        cell: usize,
+        /// Its signed area.
+        area: f64,
+    },
+    /// A node's velocity reversed sharply on several consecutive steps.
+    Reversal {
+        /// A packed cell containing the node.
+        cell: usize,
+        /// Packed node index.
+        node: usize,
+        /// The node's position.
+        at: DVec2,
+    },
+    /// Two segments cross.
+    Crossing {
+        /// Packed cells of the two segments.
+        cells: [usize; 2],
+    },
+    /// The energy rose although every tension is constant.
+    EnergyRise {
+        /// Energy of the previous step.
+        from: f64,
+        /// Energy of this step.
+        to: f64,
+    },
+}
+
+impl Divergence {
+    /// A message for the user, with cells named by `cell_id` and ending in
+    /// `change` (what to change).
+    pub fn describe(&self, cell_id: impl Fn(usize) -> u32, change: &str) -> String {
+        match *self {
+            Self::Inverted { cell, area } => format!(
+                "cell {} turned inside out (area {area:.3e}); {change}",
+                cell_id(cell)
+            ),
+            Self::Reversal { cell, node, at } => format!(
+                "node velocities reverse every step near cell {} (node index {node} at ({:.4}, {:.4})): the time step exceeds the stability limit; {change}",
+                cell_id(cell),
+                at.x,
+                at.y
+            ),
+            Self::Crossing { cells: [a, b] } => format!(
+                "segments of cells {} and {} cross (a cell folded over itself or two cells overlap); {change}",
+                cell_id(a),
+                cell_id(b)
+            ),
+            Self::EnergyRise { from, to } => format!(
+                "the energy rose from {from:.6e} to {to:.6e} although the tension is constant; {change}"
+            ),
+        }
+    }
+}
+
+/// State of the divergence checks across steps: the previous velocities and
+/// energy, a reversal count per node and the last good positions.
+#[derive(Clone, Debug, Default)]
+pub struct DivergenceCheck {
+    generation: Option<u64>,
+    previous_velocity: Vec<DVec2>,
+    reversals: Vec<u8>,
+    previous_energy: Option<f64>,
+    /// Whether some node reversed sharply in the last step checked.
+    reversing: bool,
+    checkpoint: Vec<DVec2>,
+    crossings: CrossingFinder,
+}
+
+impl DivergenceCheck {
+    /// Checks the step just taken (`step` counts steps taken, this one
+    /// included). `generation` identifies the topology: after a change the
+    /// checks restart from the current state and find nothing. On a
+    /// divergence, `packed.pos` is restored to the last good positions.
+    pub fn check(
+        &mut self,
+        generation: u64,
+        packed: &mut Packed,
+        velocity: &[DVec2],
+        walls: Option<&Walls>,
+        step: u64,
+    ) -> Option<Divergence> {
+        let n = packed.pos.len();
+        if self.generation != Some(generation) || self.reversals.len() != n {
+            self.restart(generation, packed, velocity);
+            return None;
+        }
+        let failure = inverted_cell(packed)
+            .or_else(|| self.reversal(packed, velocity, walls))
+            .or_else(|| {
+                step.is_multiple_of(CROSSING_CHECK_EVERY)
+                    .then(|| self.crossing(packed))
+                    .flatten()
+            })
+            .or_else(|| self.energy_rise(packed));
+        self.previous_velocity.copy_from_slice(velocity);
+        match failure {
+            Some(_) => packed.pos.copy_from_slice(&self.checkpoint),
+            None if !self.reversing => self.checkpoint.copy_from_slice(&packed.pos),
+            None => {}
+        }
+        failure
+    }
+
+    /// Starts the checks afresh from the current state.
+    fn restart(&mut self, generation: u64, packed: &Packed, velocity: &[DVec2]) {
+        self.generation = Some(generation);
+        self.previous_velocity.clear();
+        self.previous_velocity.extend_from_slice(velocity);
+        self.reversals.clear();
+        self.reversals.resize(packed.pos.len(), 0);
+        self.previous_energy = None;
+        self.checkpoint.clear();
+        self.checkpoint.extend_from_slice(&packed.pos);
+        self.crossings.reserve_for(&packed.topo);
+    }
+
+    /// Counts sharp reversals (the velocity turned by more than 120 degrees and
+    /// is not small against the rms velocity) and reports a node that reversed
+    /// on `REVERSALS_TO_FAIL` consecutive steps.
+    fn reversal(
+        &mut self,
+        packed: &Packed,
+        velocity: &[DVec2],
+        walls: Option<&Walls>,
+    ) -> Option<Divergence> {
+        let n = velocity.len().max(1) as f64;
+        let mean_square = velocity.iter().map(|v| v.length_squared()).sum::<f64>() / n;
+        let floor = 0.01 * mean_square;
+        // A node chattering across a wall's kink (a force that switches on and
+        // off) reverses too, and so do its neighbours through the friction
+        // coupling: nodes within a segment length of a wall are exempt.
+        let wall_band = walls.map(|_| packed.segs.length.iter().copied().fold(0.0, f64::max));
+        let at_wall = |i: usize| {
+            walls
+                .zip(wall_band)
+                .is_some_and(|(w, band)| (packed.pos[i].y.abs() - w.d).abs() < band)
+        };
+        let mut worst = None;
+        self.reversing = false;
+        for (i, ((v, prev), count)) in velocity
+            .iter()
+            .zip(&self.previous_velocity)
+            .zip(&mut self.reversals)
+            .enumerate()
+        {
+            let (dot, vv) = (v.dot(*prev), v.length_squared());
+            // dot < -|v| |prev| / 2, without square roots.
+            let sharp = dot < 0.0
+                && dot * dot > 0.25 * vv * prev.length_squared()
+                && vv > floor
+                && !at_wall(i);
+            *count = if sharp { count.saturating_add(1) } else { 0 };
+            self.reversing |= sharp;
+            if *count >= REVERSALS_TO_FAIL && worst.is_none() {
+                worst = Some(i);
+            }
+        }
+        let node = worst?;
+        let cell = (0..packed.topo.cell_count())
+            .find(|&c| packed.topo.ring(c).contains(&(node as u32)))
+            .unwrap_or(0);
+        Some(Divergence::Reversal {
+            cell,
+            node,
+            at: packed.pos[node],
+        })
+    }
+
+    /// The first pair of crossing segments, if any.
+    fn crossing(&mut self, packed: &Packed) -> Option<Divergence> {
+        let bin = packed
+            .segs
+            .length
+            .iter()
+            .copied()
+            .fold(0.0, f64::max)
+            .max(1e-9);
+        let (a, b) = self
+            .crossings
+            .first_crossing(&packed.topo, &packed.pos, bin)?;
+        let [ca, _] = packed.topo.segment_cells[a as usize];
+        let [cb, _] = packed.topo.segment_cells[b as usize];
+        Some(Divergence::Crossing {
+            cells: [ca as usize, cb as usize],
+        })
+    }
+
+    /// A rise of the energy (of the state the step started from) when every
+    /// tension is constant, so that the dynamics is a gradient flow.
+    fn energy_rise(&mut self, packed: &Packed) -> Option<Divergence> {
+        let energy = packed.energy.total();
+        let previous = self.previous_energy.replace(energy)?;
+        let must_fall = packed
+            .rules
+            .iter()
+            .all(|r| matches!(r, TensionRule::Constant { .. }));
+        (must_fall && energy > previous + 1e-10 * previous.abs().max(1.0)).then_some(
+            Divergence::EnergyRise {
+                from: previous,
+                to: energy,
+            },
+        )
+    }
+}
+
+/// The first cell whose signed area is not positive.
+fn inverted_cell(packed: &Packed) -> Option<Divergence> {
+    (0..packed.topo.cell_count()).find_map(|cell| {
+        let area = signed_area(packed.topo.ring(cell), &packed.pos);
+        (area.is_nan() || area <= 0.0).then_some(Divergence::Inverted { cell, area })
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::params::{CellParams, InnerTension};
+
+    /// A regular 12-gon cell of radius 1 with constant tension.
+    fn ring() -> Packed {
+        let pos = (0..12)
+            .map(|i| DVec2::from_angle(i as f64 * std::f64::consts::TAU / 12.0))
+            .collect();
+        Packed::new(
+            pos,
+            &[(0..12).collect()],
+            vec![CellParams::default()],
+            vec![TensionRule::Constant { gamma: 1.0 }],
+            vec![0.0],
+            InnerTension::SumOfRules,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn an_inverted_cell_is_reported_and_the_last_good_state_restored() {
+        let mut packed = ring();
+        let velocity = vec![DVec2::ZERO; 12];
+        let mut check = DivergenceCheck::default();
+        assert_eq!(check.check(0, &mut packed, &velocity, None, 1), None);
+        let good = packed.pos.clone();
+        // Mirror the cell: its ring turns clockwise.
+        packed.pos.iter_mut().for_each(|p| p.x = -p.x);
+        let found = check.check(0, &mut packed, &velocity, None, 2);
+        assert!(
+            matches!(found, Some(Divergence::Inverted { cell: 0, area }) if area < 0.0),
+            "{found:?}"
+        );
+        assert_eq!(packed.pos, good);
+        // A new topology generation restarts the checks from the current state.
+        packed.pos.iter_mut().for_each(|p| p.x = -p.x);
+        assert_eq!(check.check(1, &mut packed, &velocity, None, 3), None);
+    }
+
+    #[test]
+    fn a_node_reversing_on_consecutive_steps_is_reported() {
+        let mut packed = ring();
+        let mut velocity = vec![DVec2::new(0.0, 0.1); 12];
+        let mut check = DivergenceCheck::default();
+        check.check(0, &mut packed, &velocity, None, 1);
+        let mut found = None;
+        for step in 2..10 {
+            velocity[3] = -velocity[3];
+            found = check.check(0, &mut packed, &velocity, None, step);
+            if found.is_some() {
+                assert_eq!(step, 1 + u64::from(REVERSALS_TO_FAIL));
+                break;
+            }
+        }
+        assert!(
+            matches!(
+                found,
+                Some(Divergence::Reversal {
+                    cell: 0,
+                    node: 3,
+                    ..
+                })
+            ),
+            "{found:?}"
+        );
+    }
+}
