@@ -32,6 +32,11 @@ impl Layout {
         }
     }
 
+    /// Matrix entries of one node-pair block.
+    fn slots_per_block(self) -> usize {
+        self.dofs_per_node().pow(2)
+    }
+
     /// Unknowns per node.
     pub fn dofs_per_node(self) -> usize {
         match self {
@@ -41,20 +46,15 @@ impl Layout {
     }
 }
 
-/// The value slots one segment's blocks are added to.
-#[derive(Clone, Copy, Debug, Default)]
-struct Slots {
-    /// Decoupled: [aa, bb, ab, ba] in the first four. Coupled: the 2x2 blocks
-    /// aa, bb, ab, ba, each as (xx, yx, xy, yy).
-    idx: [u32; 16],
-}
-
 /// Sparse friction operator and its factorisation for one topology and layout.
 #[derive(Clone, Debug)]
 pub struct FrictionOperator {
     layout: Layout,
     values: Vec<f64>,
-    slots: Vec<Slots>,
+    /// The value slots each segment's blocks are added to, `slots_per_segment`
+    /// per segment: decoupled [aa, bb, ab, ba]; coupled the 2x2 blocks aa, bb,
+    /// ab, ba, each as (xx, yx, xy, yy).
+    slots: Vec<u32>,
     ldl: Ldl,
     component: Vec<f64>,
     pairs: Vec<[f64; 2]>,
@@ -88,20 +88,12 @@ impl FrictionOperator {
                 ],
             }
         };
+        let per_block = layout.slots_per_block();
         let slots = topo
             .segments
             .iter()
-            .map(|&[a, b]| {
-                let mut idx = [0u32; 16];
-                for (k, (r, c)) in [(a, a), (b, b), (a, b), (b, a)].into_iter().enumerate() {
-                    let s = block(r, c);
-                    match layout {
-                        Layout::Decoupled => idx[k] = s[0],
-                        Layout::Coupled => idx[4 * k..4 * k + 4].copy_from_slice(&s),
-                    }
-                }
-                Slots { idx }
-            })
+            .flat_map(|&[a, b]| [(a, a), (b, b), (a, b), (b, a)])
+            .flat_map(|(r, c)| block(r, c).into_iter().take(per_block))
             .collect();
         let perm = chain_first_order(&pattern.col_ptr, &pattern.row_idx);
         let ldl = Ldl::new(pattern.col_ptr.clone(), pattern.row_idx.clone(), perm);
@@ -138,18 +130,20 @@ impl FrictionOperator {
     /// Writes the segments' friction blocks into the matrix values.
     pub fn assemble(&mut self, blocks: &[FrictionBlocks]) {
         self.values.iter_mut().for_each(|v| *v = 0.0);
-        for (s, b) in self.slots.iter().zip(blocks) {
-            match self.layout {
-                Layout::Decoupled => {
+        match self.layout {
+            Layout::Decoupled => {
+                for (s, b) in self.slots.chunks_exact(4).zip(blocks) {
                     // Blocks are multiples of the identity: take their xx entry.
-                    self.values[s.idx[0] as usize] += b.diag.x_axis.x;
-                    self.values[s.idx[1] as usize] += b.diag.x_axis.x;
-                    self.values[s.idx[2] as usize] += b.off.x_axis.x;
-                    self.values[s.idx[3] as usize] += b.off.x_axis.x;
+                    let (diag, off) = (b.diag.x_axis.x, b.off.x_axis.x);
+                    for (&slot, v) in s.iter().zip([diag, diag, off, off]) {
+                        self.values[slot as usize] += v;
+                    }
                 }
-                Layout::Coupled => {
-                    for (k, m) in [b.diag, b.diag, b.off, b.off].into_iter().enumerate() {
-                        let i = &s.idx[4 * k..4 * k + 4];
+            }
+            Layout::Coupled => {
+                for (s, b) in self.slots.chunks_exact(16).zip(blocks) {
+                    let mats = [b.diag, b.diag, b.off, b.off];
+                    for (i, m) in s.chunks_exact(4).zip(mats) {
                         self.values[i[0] as usize] += m.x_axis.x;
                         self.values[i[1] as usize] += m.x_axis.y;
                         self.values[i[2] as usize] += m.y_axis.x;
