@@ -7,6 +7,7 @@ use super::movies::MovieWriter;
 use super::plot::{Chart, Kind, Series};
 use super::shape::long_axis_angle;
 use crate::scene::load;
+use crate::systems::simulation::Simulation;
 use glam::DVec2;
 
 /// Length of the Fig. 2D runs: the symmetric start turns late (the turn grows
@@ -19,6 +20,26 @@ fn settled(rows: &[Vec<f64>]) -> Option<f64> {
     rows.get(last_off + 1).map(|r| r[0])
 }
 
+/// Columns of the Fig. 2D tables, one row per recorded sample.
+const COLUMNS: [&str; 7] = ["t", "cx", "cy", "vx", "vy", "speed", "long_axis_deg"];
+
+/// The row of the latest recorded sample (time, centroid, velocity, speed,
+/// long-axis angle in degrees), if a sample was recorded.
+fn sample_row(sim: &Simulation) -> Option<Vec<f64>> {
+    let c = sim.recorder().cells.last()?;
+    let p = &sim.engine().packed;
+    let ring: Vec<DVec2> = p.topo.ring(0).iter().map(|&i| p.pos[i as usize]).collect();
+    Some(vec![
+        c.t,
+        c.centroid.x,
+        c.centroid.y,
+        c.velocity.x,
+        c.velocity.y,
+        c.velocity.length(),
+        long_axis_angle(&ring).to_degrees(),
+    ])
+}
+
 /// The tilted start: the same ellipse with its long axis `tilt_deg` off y.
 fn tilted_rows(scene: &crate::scene::Scene, tilt_deg: f64) -> Result<Vec<Vec<f64>>, String> {
     let mut s = scene.clone();
@@ -27,21 +48,9 @@ fn tilted_rows(scene: &crate::scene::Scene, tilt_deg: f64) -> Result<Vec<Vec<f64
     }
     let mut rows = vec![];
     drive(&s, |sim| {
-        let Some(c) = sim.recorder().cells.last() else {
-            return;
-        };
-        let p = &sim.engine().packed;
-        let ring: Vec<DVec2> = p.topo.ring(0).iter().map(|&i| p.pos[i as usize]).collect();
-        let axis = long_axis_angle(&ring).to_degrees();
-        rows.push(vec![
-            c.t,
-            c.centroid.x,
-            c.centroid.y,
-            c.velocity.x,
-            c.velocity.y,
-            c.velocity.length(),
-            axis,
-        ]);
+        if let Some(row) = sample_row(sim) {
+            rows.push(row);
+        }
     })?;
     Ok(rows)
 }
@@ -55,21 +64,10 @@ pub fn fig2d(ctx: &Context) -> Result<Finding, String> {
     let mut movie = MovieWriter::new(&scene, 2.5);
     let mut movie_err = None;
     drive(&scene, |sim| {
-        let rec = sim.recorder();
-        let Some(c) = rec.cells.last() else { return };
-        let p = &sim.engine().packed;
-        let ring: Vec<DVec2> = p.topo.ring(0).iter().map(|&i| p.pos[i as usize]).collect();
-        let axis = long_axis_angle(&ring).to_degrees();
-        rows.push(vec![
-            c.t,
-            c.centroid.x,
-            c.centroid.y,
-            c.velocity.x,
-            c.velocity.y,
-            c.velocity.length(),
-            axis,
-        ]);
-        if let Err(e) = movie.offer(c.t, &packed_now(sim, &scene)) {
+        let Some(row) = sample_row(sim) else { return };
+        let t = row[0];
+        rows.push(row);
+        if let Err(e) = movie.offer(t, &packed_now(sim, &scene)) {
             movie_err.get_or_insert(e);
         }
     })?;
@@ -77,11 +75,7 @@ pub fn fig2d(ctx: &Context) -> Result<Finding, String> {
         return Err(e);
     }
     movie.save(&out.join("fig2d_movie.gif"))?;
-    write_csv(
-        &out.join("fig2d.csv"),
-        &["t", "cx", "cy", "vx", "vy", "speed", "long_axis_deg"],
-        &rows,
-    )?;
+    write_csv(&out.join("fig2d.csv"), &COLUMNS, &rows)?;
     let col = |k: usize| rows.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();
     Chart {
         equal_aspect: true,
@@ -95,11 +89,7 @@ pub fn fig2d(ctx: &Context) -> Result<Finding, String> {
     ))
     .save(&out.join("fig2d_trajectory"))?;
     let tilted = tilted_rows(&scene, 2.0)?;
-    write_csv(
-        &out.join("fig2d_tilt2.csv"),
-        &["t", "cx", "cy", "vx", "vy", "speed", "long_axis_deg"],
-        &tilted,
-    )?;
+    write_csv(&out.join("fig2d_tilt2.csv"), &COLUMNS, &tilted)?;
     // The axis angle folded to [0, 90]: the symmetric start may turn either way.
     let fold = |rs: &[Vec<f64>]| rs.iter().map(|r| (r[0], r[6].abs())).collect::<Vec<_>>();
     Chart::new(
