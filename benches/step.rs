@@ -1,4 +1,4 @@
-//! Cost of one explicit step, per node, for 1, 16, 100 and 1000 cells.
+//! Cost of one explicit step, per node, for 1, 10, 16, 100 and 1000 cells.
 //!
 //! Parts, each timed on its own on the packed arrays (no ECS):
 //! - `forces`: geometry + tensions + the force terms the scene uses,
@@ -41,7 +41,7 @@ use std::time::{Duration, Instant};
 /// Steps after which the packed step restores its initial positions.
 const RESET_EVERY: u64 = 400;
 
-const SIZES: [u32; 4] = [1, 16, 100, 1000];
+const SIZES: [u32; 5] = [1, 10, 16, 100, 1000];
 
 /// A brick-wall tissue of `rows` x `cols` cells of area pi, edges discretised
 /// once at about `seg` so neighbours share nodes.
@@ -116,6 +116,7 @@ fn scene(cells: u32) -> Scene {
             segment_length: 0.2,
             center: (0.0, 0.0),
         },
+        10 => brick_tissue(2, 5, 0.2),
         16 => brick_tissue(4, 4, 0.2),
         100 => brick_tissue(10, 10, 0.2),
         _ => brick_tissue(25, 40, 0.2),
