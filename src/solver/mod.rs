@@ -10,6 +10,7 @@ pub mod pattern;
 pub mod sparse;
 pub mod stability;
 pub mod stepper;
+pub mod subtrees;
 
 /// Time integration method of M dr/dt = F.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

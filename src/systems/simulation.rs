@@ -94,17 +94,21 @@ impl Simulation {
     }
 
     /// Steps until the simulated time reaches `t_end`, calling `progress` after
-    /// every step.
+    /// every step. The loop runs on a rayon worker thread, so that large
+    /// systems factorise on two threads without allocating (see
+    /// [`crate::solver::ldl`]); the results are the same bits as on one thread.
     pub fn run_until(
         &mut self,
         t_end: f64,
-        mut progress: impl FnMut(&mut Self),
+        mut progress: impl FnMut(&mut Self) + Send,
     ) -> Result<(), StepError> {
-        while self.time() < t_end - 0.5 * self.dt() {
-            self.step()?;
-            progress(self);
-        }
-        Ok(())
+        rayon::scope(|_| {
+            while self.time() < t_end - 0.5 * self.dt() {
+                self.step()?;
+                progress(self);
+            }
+            Ok(())
+        })
     }
 
     /// Simulated time.
