@@ -13,6 +13,7 @@
 //! caller runs on a rayon worker thread, then the rows above them; every row is
 //! computed exactly as in one thread, so the result has the same bits either way.
 
+use super::parallel::join;
 use super::subtrees::two_way_split;
 use std::ops::Range;
 
@@ -346,21 +347,6 @@ impl Ldl {
         for k in 0..n {
             b[sym.perm[k] as usize] = self.work[k][0];
         }
-    }
-}
-
-/// Runs `a` and `b`, in parallel when called on a rayon worker thread and one
-/// after the other otherwise. Joining from outside a pool would queue the job
-/// through rayon's injector, which allocates a block every few dozen calls; on
-/// a worker the job goes to its own preallocated deque.
-fn join<RA: Send, RB: Send>(
-    a: impl FnOnce() -> RA + Send,
-    b: impl FnOnce() -> RB + Send,
-) -> (RA, RB) {
-    if rayon::current_thread_index().is_some() {
-        rayon::join(a, b)
-    } else {
-        (a(), b())
     }
 }
 
