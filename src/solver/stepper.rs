@@ -92,10 +92,10 @@ impl Stepper {
     /// layout follows the friction coefficients, which change only with an
     /// [`Stepper::invalidate`].
     fn friction_operator(&mut self, packed: &Packed) -> &mut FrictionOperator {
-        if !self
+        if self
             .friction
             .as_ref()
-            .is_some_and(|op| op.nodes() == packed.pos.len())
+            .is_none_or(|op| op.nodes() != packed.pos.len())
         {
             self.friction = Some(FrictionOperator::new(
                 &packed.topo,
