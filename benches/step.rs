@@ -22,7 +22,8 @@
 //! Multi-cell cases are brick-wall tissues (rows of cells offset by half a cell,
 //! so junctions are three-way) with the Fig. 4 parameters.
 //!
-//! Run: `cargo bench --bench step` (the summary table alone: `-- --summary`).
+//! Run: `cargo bench --bench step` (the summary table alone: `-- --summary`;
+//! some sizes only: `-- --summary --cells 1000`).
 
 use cellflow::model::components::{PackedIndex, Position};
 use cellflow::physics::packed::{Energy, Packed};
@@ -121,7 +122,8 @@ fn scene(cells: u32) -> Scene {
         10 => brick_tissue(2, 5, 0.2),
         16 => brick_tissue(4, 4, 0.2),
         100 => brick_tissue(10, 10, 0.2),
-        _ => brick_tissue(25, 40, 0.2),
+        1000 => brick_tissue(25, 40, 0.2),
+        other => panic!("no {other}-cell case: the sizes are {SIZES:?}"),
     };
     s
 }
@@ -365,8 +367,8 @@ fn on_worker<R: Send>(f: impl FnOnce() -> R + Send) -> R {
     rayon::scope(|_| f())
 }
 
-/// The summary table from plain `Instant` loops, all sizes in this process.
-fn summary() {
+/// The summary table from plain `Instant` loops, for `sizes` in this process.
+fn summary(sizes: &[u32]) {
     println!("\nns per node-step (fastest of 5 runs of about 2e6 node-steps each)");
     println!(
         "{:>5} {:>6} {:>5} {:>5} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>8} | {:>6} {:>6} {:>6} {:>7} | {:>7} {:>7} | {:>11}",
@@ -388,7 +390,7 @@ fn summary() {
         "rem/ecs",
         "+bend+walls"
     );
-    for &cells in &SIZES {
+    for &cells in sizes {
         let scene = scene(cells);
         let mut case = PackedCase::new(&scene);
         let n = case.nodes();
@@ -461,7 +463,19 @@ fn summary() {
 }
 
 fn main() {
-    let summary_only = std::env::args().any(|a| a == "--summary");
+    let args: Vec<String> = std::env::args().collect();
+    let summary_only = args.iter().any(|a| a == "--summary");
+    // `--cells N` (repeatable) limits the summary to those sizes.
+    let sizes: Vec<u32> = args
+        .windows(2)
+        .filter(|w| w[0] == "--cells")
+        .map(|w| w[1].parse().expect("--cells takes a number of cells"))
+        .collect();
+    let sizes = if sizes.is_empty() {
+        SIZES.to_vec()
+    } else {
+        sizes
+    };
     if !summary_only {
         let mut c = Criterion::default()
             .warm_up_time(Duration::from_millis(300))
@@ -471,5 +485,5 @@ fn main() {
         benches(&mut c);
         c.final_summary();
     }
-    summary();
+    summary(&sizes);
 }
