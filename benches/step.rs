@@ -13,8 +13,6 @@
 //!   and the divergence checks) on the packed arrays, without the ECS,
 //! - `ecs`: `Simulation::step()` with remeshing off (the same work plus the ECS
 //!   pack/unpack and schedule), so `ecs / packed` is the measured ECS overhead,
-//! - `ecs 1t`: the same on one thread (`ecs`, `packed` and `ecs+rem` run on a
-//!   rayon worker, where large systems factorise and solve on two threads),
 //! - `ecs+rem`: `Simulation::step()` with the scene's remeshing,
 //! - `+bend+walls`: the force phase of the same cells with bending and walls
 //!   switched on, to show what a scene that does not use them does not pay.
@@ -362,16 +360,11 @@ fn best(mut f: impl FnMut() -> f64) -> f64 {
     (0..5).map(|_| f()).fold(f64::INFINITY, f64::min)
 }
 
-/// Runs `f` on a rayon worker thread.
-fn on_worker<R: Send>(f: impl FnOnce() -> R + Send) -> R {
-    rayon::scope(|_| f())
-}
-
 /// The summary table from plain `Instant` loops, for `sizes` in this process.
 fn summary(sizes: &[u32]) {
     println!("\nns per node-step (fastest of 5 runs of about 2e6 node-steps each)");
     println!(
-        "{:>5} {:>6} {:>5} {:>5} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>8} | {:>6} {:>6} {:>6} {:>7} | {:>7} {:>7} | {:>11}",
+        "{:>5} {:>6} {:>5} {:>5} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>8} | {:>6} {:>6} {:>7} | {:>7} {:>7} | {:>11}",
         "cells",
         "nodes",
         "L/n",
@@ -384,7 +377,6 @@ fn summary(sizes: &[u32]) {
         "faer/ldl",
         "packed",
         "ecs",
-        "ecs 1t",
         "ecs+rem",
         "ecs/pkd",
         "rem/ecs",
@@ -399,16 +391,12 @@ fn summary(sizes: &[u32]) {
         let factorize = best(|| time_per_node(n, || case.factorize()));
         let solve = best(|| time_per_node(n, || case.solve()));
         let faer = best(|| time_per_node(n, || case.faer()));
-        // Whole steps run on a rayon worker, as `Simulation::run_until` runs
-        // them (large systems factorise on two threads); `ecs 1t` on this
-        // thread, where the same code runs on one.
         let mut whole = PackedStep::new(&scene);
-        let packed = on_worker(|| best(|| time_per_node(n, || whole.step())));
+        let packed = best(|| time_per_node(n, || whole.step()));
         let mut ecs = EcsCase::new(&scene, false);
-        let ecs_t = on_worker(|| best(|| time_per_node(n, || ecs.step())));
-        let ecs_1t = best(|| time_per_node(n, || ecs.step()));
+        let ecs_t = best(|| time_per_node(n, || ecs.step()));
         let mut ecs_r = EcsCase::new(&scene, true);
-        let ecs_rt = on_worker(|| best(|| time_per_node(n, || ecs_r.step())));
+        let ecs_rt = best(|| time_per_node(n, || ecs_r.step()));
         let mut heavy_scene = scene.clone();
         heavy_scene.params.kappa = 0.1;
         heavy_scene.walls = Some(Walls { d: 100.0, w: 1.0 });
@@ -423,7 +411,7 @@ fn summary(sizes: &[u32]) {
             }
         }
         println!(
-            "{:>5} {:>6} {:>5.2} {:>5.1} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>8.2} | {:>6.1} {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} | {:>11.1}",
+            "{:>5} {:>6} {:>5.2} {:>5.1} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>8.2} | {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} | {:>11.1}",
             cells,
             n,
             case.op.factor_nnz() as f64 / n as f64,
@@ -436,7 +424,6 @@ fn summary(sizes: &[u32]) {
             faer / (factorize + solve),
             packed,
             ecs_t,
-            ecs_1t,
             ecs_rt,
             ecs_t / packed,
             ecs_rt / ecs_t,
@@ -452,10 +439,7 @@ fn summary(sizes: &[u32]) {
     );
     println!("faer/ldl = faer / (factor + solve); packed = a whole step on packed arrays; ecs =");
     println!(
-        "Simulation::step() without remeshing on a rayon worker (large systems factorise on two"
-    );
-    println!(
-        "threads); ecs 1t = the same on one thread; ecs+rem = with the scene's remeshing (0.6/0.08);"
+        "Simulation::step() without remeshing; ecs+rem = with the scene's remeshing (0.6/0.08);"
     );
     println!(
         "+bend+walls = the forces column with kappa 0.1 and walls on (what the scene does not pay)."

@@ -2,9 +2,8 @@
 //! outside remesh events and sample recording), for every integrator.
 
 use cellflow::run::setup::simulation_from_scene;
-use cellflow::scene::{Geometry, Layout as CellLayout, Scene, load};
+use cellflow::scene::load;
 use cellflow::solver::Method;
-use cellflow::solver::operator::{FrictionOperator, Layout as OperatorLayout};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -31,24 +30,13 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn scene_file(name: &str) -> Scene {
-    load(
+fn allocations_per_step(scene_file: &str, method: Method, tolerance: Option<f64>) -> (u64, u64) {
+    let mut scene = load(
         &Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("scenes")
-            .join(name),
+            .join(scene_file),
     )
-    .unwrap()
-}
-
-fn allocations_per_step(
-    scene_file_name: &str,
-    method: Method,
-    tolerance: Option<f64>,
-) -> (u64, u64) {
-    allocations_per_step_of(scene_file(scene_file_name), method, tolerance)
-}
-
-fn allocations_per_step_of(mut scene: Scene, method: Method, tolerance: Option<f64>) -> (u64, u64) {
+    .unwrap();
     scene.remesh = None;
     scene.expectations.clear();
     scene.run.sample_interval = 1e9;
@@ -58,21 +46,15 @@ fn allocations_per_step_of(mut scene: Scene, method: Method, tolerance: Option<f
         scene.integrator.dt = 1e-3;
     }
     let mut sim = simulation_from_scene(&scene).unwrap();
-    // On a rayon worker thread, as `run_until` steps (so large systems
-    // factorise on two threads), with every worker started first (a starting
-    // thread allocates).
-    rayon::broadcast(|_| ());
-    rayon::scope(|_| {
-        for _ in 0..50 {
-            sim.step().unwrap();
-        }
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
-        let steps = 500;
-        for _ in 0..steps {
-            sim.step().unwrap();
-        }
-        (ALLOCATIONS.load(Ordering::Relaxed) - before, steps)
-    })
+    for _ in 0..50 {
+        sim.step().unwrap();
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let steps = 500;
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    (ALLOCATIONS.load(Ordering::Relaxed) - before, steps)
 }
 
 #[test]
@@ -91,33 +73,4 @@ fn steps_allocate_nothing_in_steady_state() {
             "{scene} {method:?} tolerance {tolerance:?}: {allocs} allocations in {steps} steps"
         );
     }
-    // In the same test: the counter sees every thread's allocations.
-    let (allocs, steps) = allocations_per_step_of(large_cluster(), Method::Explicit, None);
-    assert_eq!(
-        allocs, 0,
-        "300 cells, two-thread factorisation: {allocs} allocations in {steps} steps"
-    );
-}
-
-/// A 300-cell cluster: its friction operator's elimination is split across
-/// two threads.
-fn large_cluster() -> Scene {
-    let mut scene = scene_file("fig4_cluster_n4.ron");
-    scene.geometry = Geometry::Cluster {
-        cells: 300,
-        segment_length: 0.2,
-        center: (0.0, 0.0),
-        rotation: 0.0,
-        layout: CellLayout::Voronoi { seed: 1, relax: 10 },
-    };
-    let sim = simulation_from_scene(&scene).unwrap();
-    let packed = &sim.engine().packed;
-    let op = FrictionOperator::new(&packed.topo, OperatorLayout::for_friction(&packed.friction));
-    assert!(
-        op.is_split(),
-        "the test needs a split elimination (work {}, nodes {})",
-        op.factor_work(),
-        packed.pos.len()
-    );
-    scene
 }

@@ -11,10 +11,7 @@ use std::path::Path;
 
 /// Runs `scene` to its `run.t_end`, calling `on_sample` after every step that
 /// recorded a sample. Returns the simulation at the end.
-pub fn drive(
-    scene: &Scene,
-    mut on_sample: impl FnMut(&Simulation) + Send,
-) -> Result<Simulation, String> {
+pub fn drive(scene: &Scene, mut on_sample: impl FnMut(&Simulation)) -> Result<Simulation, String> {
     let mut sim = simulation_from_scene(scene).map_err(|e| e.to_string())?;
     let mut seen = 0;
     sim.run_until(scene.run.t_end, |s| {

@@ -6,12 +6,10 @@ pub mod explicit;
 pub mod implicit;
 pub mod ldl;
 pub mod operator;
-pub mod parallel;
 pub mod pattern;
 pub mod sparse;
 pub mod stability;
 pub mod stepper;
-pub mod subtrees;
 
 /// Time integration method of M dr/dt = F.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

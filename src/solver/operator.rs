@@ -117,11 +117,6 @@ impl FrictionOperator {
         self.layout
     }
 
-    /// Whether the factorisation and solve run on two threads (large systems).
-    pub fn is_split(&self) -> bool {
-        self.ldl.is_split()
-    }
-
     /// Multiply-adds of one factorisation, for benchmarks.
     pub fn factor_work(&self) -> usize {
         self.ldl.factor_work()

@@ -71,9 +71,19 @@ impl Stepper {
     ) -> Result<(), StepFailure> {
         match self.method {
             Method::Explicit => {
-                self.friction_operator(packed);
-                self.factorize_friction(&packed.blocks)?;
-                self.friction_operator(packed).solve(&packed.forces, out);
+                // The layout follows the friction coefficients, which change only
+                // with an `invalidate`.
+                let op = match &mut self.friction {
+                    Some(op) if op.nodes() == packed.pos.len() => op,
+                    slot => slot.insert(FrictionOperator::new(
+                        &packed.topo,
+                        Layout::for_friction(&packed.friction),
+                    )),
+                };
+                op.assemble(&packed.blocks);
+                op.factorize()
+                    .map_err(|_| StepFailure::Factorisation("friction"))?;
+                op.solve(&packed.forces, out);
             }
             Method::Implicit => {
                 let op = match &mut self.implicit {
@@ -85,65 +95,14 @@ impl Stepper {
                 op.solve(&packed.forces, dt, out);
             }
         }
-        finite(out)
-    }
-
-    /// The friction operator for `packed`'s topology, built on first use. Its
-    /// layout follows the friction coefficients, which change only with an
-    /// [`Stepper::invalidate`].
-    fn friction_operator(&mut self, packed: &Packed) -> &mut FrictionOperator {
-        if self
-            .friction
-            .as_ref()
-            .is_none_or(|op| op.nodes() != packed.pos.len())
-        {
-            self.friction = Some(FrictionOperator::new(
-                &packed.topo,
-                Layout::for_friction(&packed.friction),
-            ));
+        // A non-finite entry makes the sum non-finite: search only then.
+        if out.iter().map(|v| v.x + v.y).sum::<f64>().is_finite() {
+            return Ok(());
         }
-        self.friction.as_mut().expect("built above")
-    }
-
-    /// Assembles and factorises the friction operator (built by
-    /// [`Stepper::overlaps_forces`] or an earlier step) from `blocks`.
-    pub fn factorize_friction(
-        &mut self,
-        blocks: &[crate::physics::friction::FrictionBlocks],
-    ) -> Result<(), StepFailure> {
-        let op = self
-            .friction
-            .as_mut()
-            .expect("the friction operator is built before it is factorised");
-        op.assemble(blocks);
-        op.factorize()
-            .map_err(|_| StepFailure::Factorisation("friction"))
-    }
-
-    /// Whether this step is an explicit one at fixed dt on a system large
-    /// enough to factorise on two threads; then the caller may factorise the
-    /// friction operator ([`Stepper::factorize_friction`]) while it evaluates
-    /// the forces, and finish with [`Stepper::explicit_step_factorised`].
-    pub fn overlaps_forces(&mut self, packed: &Packed) -> bool {
-        self.method == Method::Explicit
-            && self.tolerance.is_none()
-            && self.friction_operator(packed).is_split()
-    }
-
-    /// The explicit Euler step with the friction operator already factorised
-    /// for the current geometry and the forces evaluated. Returns (dt, dt).
-    pub fn explicit_step_factorised(
-        &mut self,
-        packed: &mut Packed,
-        dt: f64,
-        velocity: &mut Vec<DVec2>,
-    ) -> Result<(f64, f64), StepFailure> {
-        velocity.resize(packed.pos.len(), DVec2::ZERO);
-        self.friction_operator(packed)
-            .solve(&packed.forces, velocity);
-        finite(velocity)?;
-        advance(&mut packed.pos, velocity, dt);
-        Ok((dt, dt))
+        match out.iter().position(|v| !v.is_finite()) {
+            Some(bad) => Err(StepFailure::NonFinite(bad)),
+            None => Ok(()),
+        }
     }
 
     /// Advances `packed.pos` by one step from the evaluated state. With a
@@ -218,18 +177,6 @@ impl Stepper {
             }
             evaluated_at_start = false;
         }
-    }
-}
-
-/// Fails at the first non-finite velocity.
-fn finite(velocity: &[DVec2]) -> Result<(), StepFailure> {
-    // A non-finite entry makes the sum non-finite: search only then.
-    if velocity.iter().map(|v| v.x + v.y).sum::<f64>().is_finite() {
-        return Ok(());
-    }
-    match velocity.iter().position(|v| !v.is_finite()) {
-        Some(bad) => Err(StepFailure::NonFinite(bad)),
-        None => Ok(()),
     }
 }
 

@@ -10,7 +10,6 @@ use crate::physics::packed::Packed;
 use crate::physics::params::{InnerTension, Walls};
 use crate::solver::Method;
 use crate::solver::divergence::{Divergence, DivergenceCheck};
-use crate::solver::parallel::join;
 use crate::solver::stepper::{StepFailure, Stepper};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -90,29 +89,14 @@ impl Engine {
         terms: &Terms,
         walls: Option<&Walls>,
     ) -> Result<(f64, f64), StepFault> {
+        evaluate_used(&mut self.packed, terms, walls);
         self.stepper.walls = walls.copied();
-        let dts = if self.stepper.overlaps_forces(&self.packed) {
-            // A large explicit step: the friction operator depends on the
-            // geometry only, so it is factorised while the forces are evaluated.
-            let (packed, stepper) = (&mut self.packed, &mut self.stepper);
-            packed.update_geometry();
-            packed.update_friction_blocks();
-            let blocks = std::mem::take(&mut packed.blocks);
-            let ((), factorised) = join(
-                || evaluate_forces(packed, terms, walls),
-                || stepper.factorize_friction(&blocks),
-            );
-            packed.blocks = blocks;
-            factorised
-                .and_then(|()| stepper.explicit_step_factorised(packed, dt, &mut self.velocity))
-        } else {
-            evaluate_used(&mut self.packed, terms, walls);
-            self.stepper
-                .step(&mut self.packed, dt, &mut self.velocity, |p| {
-                    evaluate_used(p, terms, walls)
-                })
-        }
-        .map_err(StepFault::Integrator)?;
+        let dts = self
+            .stepper
+            .step(&mut self.packed, dt, &mut self.velocity, |p| {
+                evaluate_used(p, terms, walls)
+            })
+            .map_err(StepFault::Integrator)?;
         self.ecs_stale = true;
         match self.divergence.check(
             self.topology_generation,
@@ -214,13 +198,6 @@ pub fn rebuild(world: &mut World) {
 /// adaptive step needs at its midpoint.
 pub fn evaluate_used(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) {
     packed.update_geometry();
-    evaluate_forces(packed, terms, walls);
-    packed.update_friction_blocks();
-}
-
-/// Tensions and the force terms `terms` marks as used (with walls if any),
-/// from current geometry.
-pub fn evaluate_forces(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) {
     packed.clear_forces();
     packed.energy = Default::default();
     packed.update_tensions();
@@ -237,6 +214,7 @@ pub fn evaluate_forces(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>
     if let Some(w) = walls {
         packed.add_wall_forces(w);
     }
+    packed.update_friction_blocks();
 }
 
 /// Which optional terms the packed cells use.

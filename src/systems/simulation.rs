@@ -94,21 +94,17 @@ impl Simulation {
     }
 
     /// Steps until the simulated time reaches `t_end`, calling `progress` after
-    /// every step. The loop runs on a rayon worker thread, so that large
-    /// systems factorise on two threads without allocating (see
-    /// [`crate::solver::ldl`]); the results are the same bits as on one thread.
+    /// every step.
     pub fn run_until(
         &mut self,
         t_end: f64,
-        mut progress: impl FnMut(&mut Self) + Send,
+        mut progress: impl FnMut(&mut Self),
     ) -> Result<(), StepError> {
-        rayon::scope(|_| {
-            while self.time() < t_end - 0.5 * self.dt() {
-                self.step()?;
-                progress(self);
-            }
-            Ok(())
-        })
+        while self.time() < t_end - 0.5 * self.dt() {
+            self.step()?;
+            progress(self);
+        }
+        Ok(())
     }
 
     /// Simulated time.
