@@ -17,6 +17,24 @@ use glam::DVec2;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+/// Frame time the stepping budget aims at: 60 frames per second.
+const FRAME_TARGET: Duration = Duration::from_micros(16_667);
+
+/// Least stepping time per frame, so that the run still advances when drawing
+/// alone takes longer than [`FRAME_TARGET`].
+const MIN_BUDGET: Duration = Duration::from_millis(1);
+
+/// This frame's stepping budget: what the last frame (`last_frame` of wall
+/// time, `last_stepping` of it stepping) left of [`FRAME_TARGET`] for stepping,
+/// at least [`MIN_BUDGET`] and at most `max`. Drawing costs what it costs; the
+/// stepping gives way so that the frame still fits.
+pub fn stepping_budget(last_frame: Duration, last_stepping: Duration, max: Duration) -> Duration {
+    let drawing = last_frame.saturating_sub(last_stepping);
+    FRAME_TARGET
+        .saturating_sub(drawing)
+        .clamp(MIN_BUDGET, max.max(MIN_BUDGET))
+}
+
 /// Frames-per-second meter over the last second.
 #[derive(Clone, Debug, Default)]
 pub struct Fps {
@@ -54,7 +72,8 @@ pub struct EditorApp {
     pub playing: bool,
     /// Simulated time per wall-clock second.
     pub speed: f64,
-    /// Wall time per frame spent stepping at most.
+    /// Wall time per frame spent stepping at most; less when drawing needs the
+    /// time ([`stepping_budget`]).
     pub budget: Duration,
     /// Live plots.
     pub plots: Plots,
@@ -74,6 +93,8 @@ pub struct EditorApp {
     pub fps: Fps,
     /// Steps taken in the last frame.
     pub last_steps: usize,
+    /// Wall time spent stepping in the last frame.
+    pub last_stepping: Duration,
     /// Show the frame rate (off in snapshot tests, where it varies).
     pub show_fps: bool,
     allow_close: bool,
@@ -100,6 +121,7 @@ impl EditorApp {
             canvas_rect: Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1.0, 1.0)),
             fps: Fps::default(),
             last_steps: 0,
+            last_stepping: Duration::ZERO,
             show_fps: true,
             allow_close: false,
         }
@@ -234,16 +256,20 @@ impl EditorApp {
         }
     }
 
-    /// Advances the simulation for one frame if it is playing.
+    /// Advances the simulation for one frame (the last one took `frame_dt`
+    /// seconds) if it is playing.
     pub fn run_frame(&mut self, frame_dt: f64) {
+        let last_frame = Duration::try_from_secs_f64(frame_dt).unwrap_or_default();
+        let budget = stepping_budget(last_frame, self.last_stepping, self.budget);
         self.last_steps = 0;
+        self.last_stepping = Duration::ZERO;
         if !self.playing || self.doc.dragging() {
             return;
         }
-        match self
-            .doc
-            .advance(self.speed * frame_dt.min(0.1), self.budget)
-        {
+        let start = Instant::now();
+        let advanced = self.doc.advance(self.speed * frame_dt.min(0.1), budget);
+        self.last_stepping = start.elapsed();
+        match advanced {
             Ok(n) => self.last_steps = n,
             Err(e) => {
                 self.playing = false;
@@ -378,11 +404,14 @@ impl EditorApp {
             self.doc.sim.time(),
             self.doc.sim.steps()
         ));
-        ui.label(format!(
-            "{} fps, {} steps/frame",
-            self.fps.value(),
-            self.last_steps
-        ));
+        if self.show_fps {
+            ui.label(format!(
+                "{} fps, {} steps/frame ({:.1} ms)",
+                self.fps.value(),
+                self.last_steps,
+                self.last_stepping.as_secs_f64() * 1e3
+            ));
+        }
         if let Some(e) = &self.step_error {
             ui.colored_label(egui::Color32::from_rgb(190, 0, 0), e);
         }
@@ -539,5 +568,26 @@ impl NameOr for crate::scene::Scene {
         } else {
             self.name.clone()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{FRAME_TARGET, MIN_BUDGET, stepping_budget};
+    use std::time::Duration;
+
+    const MAX: Duration = Duration::from_millis(8);
+
+    #[test]
+    fn stepping_gets_what_drawing_leaves_of_the_frame() {
+        let ms = Duration::from_millis;
+        // 12 ms of drawing last frame leaves about 4.7 ms.
+        let b = stepping_budget(ms(15), ms(3), MAX);
+        assert_eq!(b, FRAME_TARGET - ms(12));
+        // Fast drawing: the maximum; slow drawing: the minimum.
+        assert_eq!(stepping_budget(ms(5), ms(3), MAX), MAX);
+        assert_eq!(stepping_budget(ms(40), ms(1), MAX), MIN_BUDGET);
+        // The first frame (no time measured) gets the maximum.
+        assert_eq!(stepping_budget(Duration::ZERO, Duration::ZERO, MAX), MAX);
     }
 }

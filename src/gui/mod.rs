@@ -31,6 +31,9 @@ pub fn run(doc: Document) -> Result<(), String> {
             .with_inner_size([1280.0, 800.0])
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Glow,
+        // The flat colours have no banding to dither away, and on a software
+        // renderer the dithering shader costs a quarter of the frame.
+        dithering: false,
         ..Default::default()
     };
     eframe::run_native(

@@ -13,6 +13,12 @@ use std::fmt::Write;
 /// Samples kept per series.
 const MAX_POINTS: usize = 20_000;
 
+/// Plot width, in points, per bucket of samples drawn as two points (see
+/// [`decimate`]): a series draws at most one point per eight pixels however
+/// long the run, since a software renderer pays for every line segment (see
+/// docs/gui.md, "Stepping and frame rate"). The CSV export has every sample.
+const BUCKET_WIDTH: f32 = 16.0;
+
 /// Which quantity the plot shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
@@ -61,6 +67,28 @@ pub struct Plots {
     pub energy: Vec<[f64; 2]>,
     /// Shown quantity.
     pub shown: Option<Quantity>,
+}
+
+/// At most `2 * buckets` points of `v` to draw: `v` itself when it is short,
+/// else the lowest and the highest sample (in time order) of each of `buckets`
+/// runs of consecutive samples, so that spikes stay visible.
+pub fn decimate(v: &[[f64; 2]], buckets: usize) -> Vec<[f64; 2]> {
+    let buckets = buckets.max(1);
+    if v.len() <= 2 * buckets {
+        return v.to_vec();
+    }
+    let mut out = Vec::with_capacity(2 * buckets);
+    for b in 0..buckets {
+        let run = &v[b * v.len() / buckets..(b + 1) * v.len() / buckets];
+        let by_value = |i: &usize, j: &usize| run[*i][1].total_cmp(&run[*j][1]);
+        let lo = (0..run.len()).min_by(by_value).unwrap_or(0);
+        let hi = (0..run.len()).max_by(by_value).unwrap_or(0);
+        out.push(run[lo.min(hi)]);
+        if lo != hi {
+            out.push(run[lo.max(hi)]);
+        }
+    }
+    out
 }
 
 fn push(v: &mut Vec<[f64; 2]>, p: [f64; 2]) {
@@ -138,6 +166,8 @@ impl Plots {
         });
         self.shown = Some(shown);
         let reference = reference_speed(scene);
+        let buckets = (ui.available_width() / BUCKET_WIDTH) as usize;
+        let points = |v: &[[f64; 2]]| PlotPoints::from(decimate(v, buckets));
         Plot::new(("plot", shown.label()))
             .legend(Legend::default())
             .x_axis_label("t")
@@ -145,13 +175,10 @@ impl Plots {
             .show(ui, |p| match shown {
                 Quantity::Speed => {
                     for (id, v) in &self.cell_speed {
-                        p.line(Line::new(format!("cell {id}"), PlotPoints::from(v.clone())));
+                        p.line(Line::new(format!("cell {id}"), points(v)));
                     }
                     for (id, v) in &self.cluster_speed {
-                        p.line(
-                            Line::new(format!("cluster {id}"), PlotPoints::from(v.clone()))
-                                .width(2.5),
-                        );
+                        p.line(Line::new(format!("cluster {id}"), points(v)).width(2.5));
                     }
                     if let Some((name, v)) = reference {
                         p.hline(HLine::new(name, v));
@@ -159,19 +186,16 @@ impl Plots {
                 }
                 Quantity::Omega => {
                     for (id, v) in &self.omega {
-                        p.line(Line::new(
-                            format!("cluster {id}"),
-                            PlotPoints::from(v.clone()),
-                        ));
+                        p.line(Line::new(format!("cluster {id}"), points(v)));
                     }
                 }
                 Quantity::Area => {
                     for (id, v) in &self.cell_area {
-                        p.line(Line::new(format!("cell {id}"), PlotPoints::from(v.clone())));
+                        p.line(Line::new(format!("cell {id}"), points(v)));
                     }
                 }
                 Quantity::Energy => {
-                    p.line(Line::new("energy", PlotPoints::from(self.energy.clone())));
+                    p.line(Line::new("energy", points(&self.energy)));
                 }
             });
     }
@@ -202,5 +226,27 @@ fn single_cell(scene: &Scene) -> bool {
         Geometry::Cluster { cells, .. } => *cells == 1,
         Geometry::Explicit { cells, .. } => cells.len() == 1,
         _ => scene.cells.iter().all(|o| o.tension.is_none()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::decimate;
+
+    #[test]
+    fn short_series_are_drawn_whole() {
+        let v: Vec<[f64; 2]> = (0..10).map(|k| [k as f64, (k * k) as f64]).collect();
+        assert_eq!(decimate(&v, 5), v);
+    }
+
+    #[test]
+    fn long_series_keep_each_runs_extremes_in_time_order() {
+        let mut v: Vec<[f64; 2]> = (0..1000).map(|k| [k as f64, 0.0]).collect();
+        v[123][1] = 5.0;
+        v[456][1] = -3.0;
+        let d = decimate(&v, 10);
+        assert!(d.len() <= 20);
+        assert!(d.contains(&[123.0, 5.0]) && d.contains(&[456.0, -3.0]));
+        assert!(d.windows(2).all(|w| w[0][0] < w[1][0]));
     }
 }
