@@ -1,7 +1,10 @@
 //! The editor driven headless through egui_kittest: pointer clicks on the real
-//! canvas, the inspector's document API, files. No GPU is needed (nothing is
-//! rendered to pixels here; see gui_snapshots.rs for images).
+//! canvas, the inspector's document API, files (the File menu with fake file
+//! dialogs, dropped files, exports). No GPU is needed (nothing is rendered to
+//! pixels here; see gui_snapshots.rs for images).
 
+use cellflow::gui::files::Dialogs;
+use cellflow::gui::picture::Picture;
 use cellflow::gui::view::View;
 use cellflow::gui::{Document, EditorApp, tools::Tool};
 use cellflow::model::components::{Cell, Segment};
@@ -11,6 +14,11 @@ use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use glam::DVec2;
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+use std::sync::Arc;
 
 fn harness(app: EditorApp) -> Harness<'static, EditorApp> {
     Harness::builder()
@@ -254,4 +262,201 @@ fn unsaved_changes_ask_before_opening() {
     h.step();
     assert!(h.state().pending.is_none());
     assert_eq!(h.state().doc.scene.params.k, 100.0);
+}
+
+/// File dialogs that answer every question with one path and note what was
+/// asked: `open`, or the extension of the file to save.
+struct FakeDialogs {
+    answer: PathBuf,
+    asked: Rc<RefCell<Vec<String>>>,
+}
+
+impl Dialogs for FakeDialogs {
+    fn pick_open(&mut self) -> Option<PathBuf> {
+        self.asked.borrow_mut().push("open".into());
+        Some(self.answer.clone())
+    }
+
+    fn pick_save(&mut self, _name: &str, ext: &str, _what: &str) -> Option<PathBuf> {
+        self.asked.borrow_mut().push(ext.into());
+        Some(self.answer.clone())
+    }
+}
+
+/// Makes the editor's file dialogs answer `path`; returns the log of questions.
+fn dialogs_answer(h: &mut Harness<EditorApp>, path: &Path) -> Rc<RefCell<Vec<String>>> {
+    let asked = Rc::new(RefCell::new(Vec::new()));
+    h.state_mut().file_dialogs = Box::new(FakeDialogs {
+        answer: path.to_path_buf(),
+        asked: asked.clone(),
+    });
+    asked
+}
+
+/// Clicks `item` in the File menu.
+fn file_menu(h: &mut Harness<EditorApp>, item: &str) {
+    h.get_by_label("File").click();
+    h.run_steps(2);
+    h.get_by_label(item).click();
+    h.run_steps(2);
+}
+
+/// A file dropped onto the window, as the windowing integration hands it over.
+#[derive(Debug)]
+struct Dropped(PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+fn drop_file(h: &mut Harness<EditorApp>, path: &Path) {
+    h.input_mut()
+        .dropped_files
+        .push(Arc::new(Dropped(path.to_path_buf())));
+    h.run_steps(2);
+}
+
+const BAD_SCENE: &str = "(\n    version: 1,\n    params: (mu: -1.0),\n)\n";
+
+#[test]
+fn a_dropped_scene_file_opens() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fig4_cluster_n10.ron");
+    let mut h = editor();
+    drop_file(&mut h, &path);
+    let app = h.state_mut();
+    assert_eq!(app.file_error, None);
+    assert_eq!(app.doc.path.as_deref(), Some(path.as_path()));
+    assert_eq!(app.doc.scene, load(&path).unwrap());
+    assert_eq!(cell_count(app), 10);
+}
+
+#[test]
+fn a_dropped_bad_file_leaves_the_scene_and_shows_the_located_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.ron");
+    std::fs::write(&path, BAD_SCENE).unwrap();
+    let mut h = editor();
+    let before = h.state_mut().doc.current_state();
+    drop_file(&mut h, &path);
+    let app = h.state_mut();
+    assert_eq!(app.doc.current_state(), before);
+    assert_eq!(app.doc.path, None);
+    let shown = app.file_error.clone().unwrap();
+    assert!(shown.contains("bad.ron:3:"), "{shown}");
+    assert!(h.query_by_label_contains("params.mu").is_some());
+}
+
+#[test]
+fn open_from_the_menu_asks_the_dialog_and_opens_its_answer() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fig4_cluster_n10.ron");
+    let mut h = editor();
+    let asked = dialogs_answer(&mut h, &path);
+    file_menu(&mut h, "Open...");
+    assert_eq!(*asked.borrow(), ["open"]);
+    let app = h.state_mut();
+    assert_eq!(app.doc.path.as_deref(), Some(path.as_path()));
+    assert_eq!(cell_count(app), 10);
+}
+
+#[test]
+fn save_as_from_the_menu_writes_the_chosen_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("chosen.ron");
+    let mut h = editor();
+    draw_square(&mut h, DVec2::new(5.0, 0.0), 0.9);
+    assert!(h.state().doc.dirty);
+    let asked = dialogs_answer(&mut h, &path);
+    file_menu(&mut h, "Save As...");
+    assert_eq!(*asked.borrow(), ["ron"]);
+    let app = h.state_mut();
+    assert!(!app.doc.dirty);
+    assert_eq!(app.doc.path.as_deref(), Some(path.as_path()));
+    assert_eq!(load(&path).unwrap(), app.doc.current_state());
+}
+
+#[test]
+fn export_canvas_as_png_from_the_menu() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("canvas.png");
+    let mut h = editor();
+    let asked = dialogs_answer(&mut h, &path);
+    file_menu(&mut h, "Export canvas as PNG...");
+    assert_eq!(*asked.borrow(), ["png"]);
+    let app = h.state();
+    assert_eq!(app.file_error, None);
+    let png = tiny_skia::Pixmap::load_png(&path).unwrap();
+    let rect = app.canvas_rect;
+    assert_eq!(
+        (png.width(), png.height()),
+        (rect.width() as u32, rect.height() as u32)
+    );
+    let rgb = |p: &tiny_skia::PremultipliedColorU8| [p.red(), p.green(), p.blue()];
+    let background = cellflow::render::colour::BACKGROUND;
+    let drawn = png.pixels().iter().filter(|p| rgb(p) != background).count();
+    assert!(drawn > png.pixels().len() / 20, "{drawn} drawn pixels");
+    // Each cell in the renderer's colour, where the canvas shows it (a point
+    // below the centroid, clear of the polarity arrow).
+    let pic = Picture::of(&mut h.state_mut().doc);
+    assert_eq!(pic.cells.len(), 4);
+    for (c, cell) in pic.cells.iter().enumerate() {
+        let at = h
+            .state()
+            .model_to_screen(cell.centroid - DVec2::new(0.0, 0.3))
+            - rect.min;
+        let pixel = png.pixel(at.x as u32, at.y as u32).unwrap();
+        let colour = cellflow::render::colour::cell_colour(c);
+        assert_eq!(rgb(&pixel), colour, "cell {c} at {at:?}");
+    }
+}
+
+#[test]
+fn export_series_as_csv_from_the_menu_writes_every_recorded_sample() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("series.csv");
+    let mut h = editor();
+    h.state_mut().speed = 20.0;
+    h.state_mut().playing = true;
+    while h.state().plots.energy.len() < 3 {
+        h.step();
+    }
+    h.state_mut().playing = false;
+    h.step();
+    let asked = dialogs_answer(&mut h, &path);
+    file_menu(&mut h, "Export plotted series as CSV...");
+    assert_eq!(*asked.borrow(), ["csv"]);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("series,id,t,value"));
+    let mut read: BTreeMap<(String, String), Vec<[f64; 2]>> = BTreeMap::new();
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f.len(), 4, "{line}");
+        let t = f[2].parse().unwrap();
+        let v = f[3].parse().unwrap();
+        read.entry((f[0].into(), f[1].into()))
+            .or_default()
+            .push([t, v]);
+    }
+    let plots = &h.state().plots;
+    let mut expected: BTreeMap<(String, String), Vec<[f64; 2]>> = BTreeMap::new();
+    let series = [
+        ("cell_speed", &plots.cell_speed),
+        ("cell_area", &plots.cell_area),
+        ("cluster_speed", &plots.cluster_speed),
+        ("cluster_omega", &plots.omega),
+    ];
+    for (name, map) in series {
+        for (id, v) in map {
+            expected.insert((name.into(), id.to_string()), v.clone());
+        }
+    }
+    expected.insert(("energy".into(), String::new()), plots.energy.clone());
+    assert_eq!(plots.cell_speed.len(), 4);
+    assert_eq!(read, expected);
 }

@@ -5,7 +5,7 @@
 
 use super::canvas::{Canvas, Overlays};
 use super::document::Document;
-use super::files::{Pending, Recent, pick_open, pick_save};
+use super::files::{Dialogs, NativeDialogs, Pending, Recent};
 use super::inspector::Inspector;
 use super::plots::Plots;
 use super::tools::{Preset, Tool, ToolState};
@@ -87,6 +87,8 @@ pub struct EditorApp {
     pub pending: Option<Pending>,
     /// Recent files.
     pub recent: Recent,
+    /// Where file paths are asked for (the native dialogs; a fake in tests).
+    pub file_dialogs: Box<dyn Dialogs>,
     /// Where the canvas was drawn last frame.
     pub canvas_rect: Rect,
     /// Frame rate meter.
@@ -118,6 +120,7 @@ impl EditorApp {
             step_error: None,
             pending: None,
             recent: Recent::default(),
+            file_dialogs: Box::new(NativeDialogs),
             canvas_rect: Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1.0, 1.0)),
             fps: Fps::default(),
             last_steps: 0,
@@ -185,7 +188,7 @@ impl EditorApp {
 
     fn save_as(&mut self) -> bool {
         let name = format!("{}.ron", self.doc.scene.name_or("scene"));
-        match pick_save(&name, "ron", "cellflow scene") {
+        match self.file_dialogs.pick_save(&name, "ron", "cellflow scene") {
             Some(p) => self.save_to(&p),
             None => false,
         }
@@ -208,7 +211,7 @@ impl EditorApp {
                 }
             }
             Pending::Open(path) => {
-                if let Some(p) = path.or_else(pick_open) {
+                if let Some(p) = path.or_else(|| self.file_dialogs.pick_open()) {
                     self.open_path(&p);
                 }
             }
@@ -226,7 +229,10 @@ impl EditorApp {
     }
 
     fn export_png(&mut self) {
-        let Some(path) = pick_save("canvas.png", "png", "PNG image") else {
+        let Some(path) = self
+            .file_dialogs
+            .pick_save("canvas.png", "png", "PNG image")
+        else {
             return;
         };
         let rect = self.canvas_rect;
@@ -248,7 +254,7 @@ impl EditorApp {
     }
 
     fn export_csv(&mut self) {
-        let Some(path) = pick_save("series.csv", "csv", "CSV") else {
+        let Some(path) = self.file_dialogs.pick_save("series.csv", "csv", "CSV") else {
             return;
         };
         if let Err(e) = std::fs::write(&path, self.plots.to_csv()) {

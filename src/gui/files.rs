@@ -1,5 +1,6 @@
-//! File handling of the editor: rfd dialogs, the recent-files list, and the
-//! actions that must first ask about unsaved changes.
+//! File handling of the editor: the file dialogs (rfd, behind [`Dialogs`]),
+//! the recent-files list, and the actions that must first ask about unsaved
+//! changes.
 
 use std::path::{Path, PathBuf};
 
@@ -18,19 +19,35 @@ pub enum Pending {
     Close,
 }
 
-/// Asks for a scene file to open.
-pub fn pick_open() -> Option<PathBuf> {
-    rfd::FileDialog::new()
-        .add_filter("cellflow scene", &["ron"])
-        .pick_file()
+/// Where the editor asks for file paths: the native dialogs ([`NativeDialogs`])
+/// in the application, a fake in headless tests, so that Open, Save As and the
+/// exports run the same code either way.
+pub trait Dialogs {
+    /// A scene file to open; `None` if cancelled.
+    fn pick_open(&mut self) -> Option<PathBuf>;
+
+    /// Where to save a `what` file with extension `ext`, suggesting the file
+    /// name `name`; `None` if cancelled.
+    fn pick_save(&mut self, name: &str, ext: &str, what: &str) -> Option<PathBuf>;
 }
 
-/// Asks where to save a file with extension `ext`, suggesting `name`.
-pub fn pick_save(name: &str, ext: &str, what: &str) -> Option<PathBuf> {
-    rfd::FileDialog::new()
-        .add_filter(what, &[ext])
-        .set_file_name(name)
-        .save_file()
+/// The platform's file dialogs (rfd).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NativeDialogs;
+
+impl Dialogs for NativeDialogs {
+    fn pick_open(&mut self) -> Option<PathBuf> {
+        rfd::FileDialog::new()
+            .add_filter("cellflow scene", &["ron"])
+            .pick_file()
+    }
+
+    fn pick_save(&mut self, name: &str, ext: &str, what: &str) -> Option<PathBuf> {
+        rfd::FileDialog::new()
+            .add_filter(what, &[ext])
+            .set_file_name(name)
+            .save_file()
+    }
 }
 
 /// Recently opened or saved files, most recent first, kept in a small text
