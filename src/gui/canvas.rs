@@ -365,21 +365,32 @@ impl Canvas<'_> {
         let to = |p: DVec2| view.to_screen(rect, p);
         let scale = view.scale(rect) as f32;
         painter.rect_filled(rect, 0.0, c32(colour::BACKGROUND));
-        // Grid.
+        // Grid: one-pixel lines on pixel boundaries, as plain quads (no
+        // anti-aliasing needed, and a software renderer pays per triangle).
         let cam = view.camera(rect);
         let spacing = grid_spacing(2.0 * view.half_width);
         let (lo, hi) = (cam.min(), cam.max());
-        let grid = Stroke::new(1.0, c32(colour::GRID));
+        let mut grid = Mesh::default();
+        let line = |a: Pos2, b: Pos2| Rect::from_two_pos(a.round(), b.round() + Vec2::splat(1.0));
         let mut x = (lo.x / spacing).floor() * spacing;
         while x <= hi.x {
-            painter.line_segment([to(DVec2::new(x, lo.y)), to(DVec2::new(x, hi.y))], grid);
+            let sx = to(DVec2::new(x, 0.0)).x;
+            grid.add_colored_rect(
+                line(Pos2::new(sx, rect.min.y), Pos2::new(sx, rect.max.y - 1.0)),
+                c32(colour::GRID),
+            );
             x += spacing;
         }
         let mut y = (lo.y / spacing).floor() * spacing;
         while y <= hi.y {
-            painter.line_segment([to(DVec2::new(lo.x, y)), to(DVec2::new(hi.x, y))], grid);
+            let sy = to(DVec2::new(0.0, y)).y;
+            grid.add_colored_rect(
+                line(Pos2::new(rect.min.x, sy), Pos2::new(rect.max.x - 1.0, sy)),
+                c32(colour::GRID),
+            );
             y += spacing;
         }
+        painter.add(Shape::mesh(grid));
         // Walls.
         if let Some(w) = pic.walls {
             let top = to(DVec2::new(0.0, w.d)).y;
@@ -557,12 +568,14 @@ fn colour_bar(painter: &egui::Painter, rect: Rect, (lo, hi): (f64, f64)) {
     let x = rect.max.x - w - 40.0;
     let top = rect.min.y + 20.0;
     let n = 32;
+    let mut bar = Mesh::default();
     for k in 0..n {
         let t = 1.0 - k as f64 / (n - 1) as f64;
         let y0 = top + h * k as f32 / n as f32;
-        let r = Rect::from_min_size(Pos2::new(x, y0), Vec2::new(w, h / n as f32 + 0.5));
-        painter.rect_filled(r, 0.0, c32(colour::tension_colour(t)));
+        let r = Rect::from_min_size(Pos2::new(x, y0), Vec2::new(w, h / n as f32));
+        bar.add_colored_rect(r, c32(colour::tension_colour(t)));
     }
+    painter.add(Shape::mesh(bar));
     let frame = Rect::from_min_size(Pos2::new(x, top), Vec2::new(w, h));
     painter.rect_stroke(frame, 0.0, Stroke::new(1.0, ink), egui::StrokeKind::Outside);
     let font = egui::FontId::proportional(11.0);
