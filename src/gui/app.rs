@@ -21,8 +21,10 @@ use std::time::{Duration, Instant};
 const FRAME_TARGET: Duration = Duration::from_micros(16_667);
 
 /// Least stepping time per frame, so that the run still advances when drawing
-/// alone takes longer than [`FRAME_TARGET`].
-const MIN_BUDGET: Duration = Duration::from_millis(1);
+/// alone takes longer than [`FRAME_TARGET`] (e.g. on a busy machine): enough
+/// for the 10-cell cluster to keep real time at speed 1 at 40 frames per
+/// second, where 60 are out of reach anyway.
+const MIN_BUDGET: Duration = Duration::from_millis(4);
 
 /// This frame's stepping budget: what the last frame (`last_frame` of wall
 /// time, `last_stepping` of it stepping) left of [`FRAME_TARGET`] for stepping,
@@ -412,9 +414,12 @@ impl EditorApp {
         ));
         if self.show_fps {
             ui.label(format!(
-                "{} fps, {} steps/frame ({:.1} ms)",
+                "{} fps, {} steps/frame",
                 self.fps.value(),
-                self.last_steps,
+                self.last_steps
+            ));
+            ui.label(format!(
+                "stepping {:.1} ms/frame",
                 self.last_stepping.as_secs_f64() * 1e3
             ));
         }

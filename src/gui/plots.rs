@@ -19,6 +19,14 @@ const MAX_POINTS: usize = 20_000;
 /// docs/gui.md, "Stepping and frame rate"). The CSV export has every sample.
 const BUCKET_WIDTH: f32 = 16.0;
 
+/// Width of a plotted series: one pixel, which egui draws as a thin line (four
+/// triangles per segment instead of six, again for software renderers). The
+/// cluster's speed is drawn thicker ([`CLUSTER_LINE_WIDTH`]).
+const LINE_WIDTH: f32 = 1.0;
+
+/// Width of the cluster speed line, which stands out from the cells' lines.
+const CLUSTER_LINE_WIDTH: f32 = 2.5;
+
 /// Which quantity the plot shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
@@ -167,7 +175,9 @@ impl Plots {
         self.shown = Some(shown);
         let reference = reference_speed(scene);
         let buckets = (ui.available_width() / BUCKET_WIDTH) as usize;
-        let points = |v: &[[f64; 2]]| PlotPoints::from(decimate(v, buckets));
+        let line = |name: String, v: &[[f64; 2]]| {
+            Line::new(name, PlotPoints::from(decimate(v, buckets))).width(LINE_WIDTH)
+        };
         Plot::new(("plot", shown.label()))
             .legend(Legend::default())
             .x_axis_label("t")
@@ -175,10 +185,10 @@ impl Plots {
             .show(ui, |p| match shown {
                 Quantity::Speed => {
                     for (id, v) in &self.cell_speed {
-                        p.line(Line::new(format!("cell {id}"), points(v)));
+                        p.line(line(format!("cell {id}"), v));
                     }
                     for (id, v) in &self.cluster_speed {
-                        p.line(Line::new(format!("cluster {id}"), points(v)).width(2.5));
+                        p.line(line(format!("cluster {id}"), v).width(CLUSTER_LINE_WIDTH));
                     }
                     if let Some((name, v)) = reference {
                         p.hline(HLine::new(name, v));
@@ -186,16 +196,16 @@ impl Plots {
                 }
                 Quantity::Omega => {
                     for (id, v) in &self.omega {
-                        p.line(Line::new(format!("cluster {id}"), points(v)));
+                        p.line(line(format!("cluster {id}"), v));
                     }
                 }
                 Quantity::Area => {
                     for (id, v) in &self.cell_area {
-                        p.line(Line::new(format!("cell {id}"), points(v)));
+                        p.line(line(format!("cell {id}"), v));
                     }
                 }
                 Quantity::Energy => {
-                    p.line(Line::new("energy", points(&self.energy)));
+                    p.line(line("energy".into(), &self.energy));
                 }
             });
     }
