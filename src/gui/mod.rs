@@ -32,7 +32,8 @@ pub fn run(doc: Document) -> Result<(), String> {
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Glow,
         // The flat colours have no banding to dither away, and on a software
-        // renderer the dithering shader costs a quarter of the frame.
+        // renderer the dithering shader costs a fifth of the CPU time per
+        // frame (docs/gui.md, "Stepping and frame rate").
         dithering: false,
         ..Default::default()
     };

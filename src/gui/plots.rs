@@ -79,9 +79,7 @@ pub struct Plots {
 
 /// At most `2 * buckets` points of `v` to draw: `v` itself when it is short,
 /// else the lowest and the highest sample (in time order) of each of `buckets`
-/// runs of consecutive samples, so that spikes stay visible. (The lines are
-/// drawn with egui_plot's own banding off: it would fill the span between
-/// points less than a pixel apart, which such pairs often are.)
+/// runs of consecutive samples, so that spikes stay visible.
 pub fn decimate(v: &[[f64; 2]], buckets: usize) -> Vec<[f64; 2]> {
     let buckets = buckets.max(1);
     if v.len() <= 2 * buckets {
@@ -177,6 +175,8 @@ impl Plots {
         self.shown = Some(shown);
         let reference = reference_speed(scene);
         let buckets = (ui.available_width() / BUCKET_WIDTH) as usize;
+        // egui_plot's banding is off: it would fill the span between points
+        // less than a pixel apart, which a bucket's two extremes often are.
         let line = |name: String, v: &[[f64; 2]]| {
             Line::new(name, PlotPoints::from(decimate(v, buckets)))
                 .width(LINE_WIDTH)
