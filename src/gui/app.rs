@@ -5,7 +5,7 @@
 
 use super::canvas::{Canvas, Overlays};
 use super::document::Document;
-use super::files::{Pending, Recent, pick_open, pick_save};
+use super::files::{Dialogs, NativeDialogs, Pending, Recent};
 use super::inspector::Inspector;
 use super::plots::Plots;
 use super::tools::{Preset, Tool, ToolState};
@@ -16,6 +16,26 @@ use egui::{Key, Modifiers, Rect, Ui};
 use glam::DVec2;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+
+/// Frame time the stepping budget aims at: 60 frames per second.
+const FRAME_TARGET: Duration = Duration::from_micros(16_667);
+
+/// Least stepping time per frame, so that the run still advances when drawing
+/// alone takes longer than [`FRAME_TARGET`] (e.g. on a busy machine): enough
+/// for the 10-cell cluster to keep real time at speed 1 at 40 frames per
+/// second, where 60 are out of reach anyway.
+const MIN_BUDGET: Duration = Duration::from_millis(4);
+
+/// This frame's stepping budget: what the last frame (`last_frame` of wall
+/// time, `last_stepping` of it stepping) left of [`FRAME_TARGET`] for stepping,
+/// at least [`MIN_BUDGET`] and at most `max`. Drawing costs what it costs; the
+/// stepping gives way so that the frame still fits.
+pub fn stepping_budget(last_frame: Duration, last_stepping: Duration, max: Duration) -> Duration {
+    let drawing = last_frame.saturating_sub(last_stepping);
+    FRAME_TARGET
+        .saturating_sub(drawing)
+        .clamp(MIN_BUDGET, max.max(MIN_BUDGET))
+}
 
 /// Frames-per-second meter over the last second.
 #[derive(Clone, Debug, Default)]
@@ -54,7 +74,8 @@ pub struct EditorApp {
     pub playing: bool,
     /// Simulated time per wall-clock second.
     pub speed: f64,
-    /// Wall time per frame spent stepping at most.
+    /// Wall time per frame spent stepping at most; less when drawing needs the
+    /// time ([`stepping_budget`]).
     pub budget: Duration,
     /// Live plots.
     pub plots: Plots,
@@ -68,12 +89,16 @@ pub struct EditorApp {
     pub pending: Option<Pending>,
     /// Recent files.
     pub recent: Recent,
+    /// Where file paths are asked for (the native dialogs; a fake in tests).
+    pub file_dialogs: Box<dyn Dialogs>,
     /// Where the canvas was drawn last frame.
     pub canvas_rect: Rect,
     /// Frame rate meter.
     pub fps: Fps,
     /// Steps taken in the last frame.
     pub last_steps: usize,
+    /// Wall time spent stepping in the last frame.
+    pub last_stepping: Duration,
     /// Show the frame rate (off in snapshot tests, where it varies).
     pub show_fps: bool,
     allow_close: bool,
@@ -97,9 +122,11 @@ impl EditorApp {
             step_error: None,
             pending: None,
             recent: Recent::default(),
+            file_dialogs: Box::new(NativeDialogs),
             canvas_rect: Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1.0, 1.0)),
             fps: Fps::default(),
             last_steps: 0,
+            last_stepping: Duration::ZERO,
             show_fps: true,
             allow_close: false,
         }
@@ -163,7 +190,7 @@ impl EditorApp {
 
     fn save_as(&mut self) -> bool {
         let name = format!("{}.ron", self.doc.scene.name_or("scene"));
-        match pick_save(&name, "ron", "cellflow scene") {
+        match self.file_dialogs.pick_save(&name, "ron", "cellflow scene") {
             Some(p) => self.save_to(&p),
             None => false,
         }
@@ -186,7 +213,7 @@ impl EditorApp {
                 }
             }
             Pending::Open(path) => {
-                if let Some(p) = path.or_else(pick_open) {
+                if let Some(p) = path.or_else(|| self.file_dialogs.pick_open()) {
                     self.open_path(&p);
                 }
             }
@@ -204,7 +231,10 @@ impl EditorApp {
     }
 
     fn export_png(&mut self) {
-        let Some(path) = pick_save("canvas.png", "png", "PNG image") else {
+        let Some(path) = self
+            .file_dialogs
+            .pick_save("canvas.png", "png", "PNG image")
+        else {
             return;
         };
         let rect = self.canvas_rect;
@@ -226,7 +256,7 @@ impl EditorApp {
     }
 
     fn export_csv(&mut self) {
-        let Some(path) = pick_save("series.csv", "csv", "CSV") else {
+        let Some(path) = self.file_dialogs.pick_save("series.csv", "csv", "CSV") else {
             return;
         };
         if let Err(e) = std::fs::write(&path, self.plots.to_csv()) {
@@ -234,16 +264,20 @@ impl EditorApp {
         }
     }
 
-    /// Advances the simulation for one frame if it is playing.
+    /// Advances the simulation for one frame (the last one took `frame_dt`
+    /// seconds) if it is playing.
     pub fn run_frame(&mut self, frame_dt: f64) {
+        let last_frame = Duration::try_from_secs_f64(frame_dt).unwrap_or_default();
+        let budget = stepping_budget(last_frame, self.last_stepping, self.budget);
         self.last_steps = 0;
+        self.last_stepping = Duration::ZERO;
         if !self.playing || self.doc.dragging() {
             return;
         }
-        match self
-            .doc
-            .advance(self.speed * frame_dt.min(0.1), self.budget)
-        {
+        let start = Instant::now();
+        let advanced = self.doc.advance(self.speed * frame_dt.min(0.1), budget);
+        self.last_stepping = start.elapsed();
+        match advanced {
             Ok(n) => self.last_steps = n,
             Err(e) => {
                 self.playing = false;
@@ -378,11 +412,17 @@ impl EditorApp {
             self.doc.sim.time(),
             self.doc.sim.steps()
         ));
-        ui.label(format!(
-            "{} fps, {} steps/frame",
-            self.fps.value(),
-            self.last_steps
-        ));
+        if self.show_fps {
+            ui.label(format!(
+                "{} fps, {} steps/frame",
+                self.fps.value(),
+                self.last_steps
+            ));
+            ui.label(format!(
+                "stepping {:.1} ms/frame",
+                self.last_stepping.as_secs_f64() * 1e3
+            ));
+        }
         if let Some(e) = &self.step_error {
             ui.colored_label(egui::Color32::from_rgb(190, 0, 0), e);
         }
@@ -539,5 +579,26 @@ impl NameOr for crate::scene::Scene {
         } else {
             self.name.clone()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{FRAME_TARGET, MIN_BUDGET, stepping_budget};
+    use std::time::Duration;
+
+    const MAX: Duration = Duration::from_millis(8);
+
+    #[test]
+    fn stepping_gets_what_drawing_leaves_of_the_frame() {
+        let ms = Duration::from_millis;
+        // 12 ms of drawing last frame leaves about 4.7 ms.
+        let b = stepping_budget(ms(15), ms(3), MAX);
+        assert_eq!(b, FRAME_TARGET - ms(12));
+        // Fast drawing: the maximum; slow drawing: the minimum.
+        assert_eq!(stepping_budget(ms(5), ms(3), MAX), MAX);
+        assert_eq!(stepping_budget(ms(40), ms(1), MAX), MIN_BUDGET);
+        // The first frame (no time measured) gets the maximum.
+        assert_eq!(stepping_budget(Duration::ZERO, Duration::ZERO, MAX), MAX);
     }
 }
