@@ -26,6 +26,8 @@ fn have_gpu_adapter() -> bool {
 fn editor(configure: impl FnOnce(&mut EditorApp)) -> Harness<'static, EditorApp> {
     let mut app = EditorApp::new(Document::new(default_scene(), None).unwrap());
     app.show_fps = false;
+    // Offscreen renders clear to transparent; the window clears to the background.
+    app.paint_background = true;
     configure(&mut app);
     let mut h = Harness::builder()
         .with_size(egui::vec2(1100.0, 720.0))

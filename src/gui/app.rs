@@ -101,6 +101,12 @@ pub struct EditorApp {
     pub last_stepping: Duration,
     /// Show the frame rate (off in snapshot tests, where it varies).
     pub show_fps: bool,
+    /// Paint the canvas background as a rectangle. Off in the window, which
+    /// clears to the background colour instead ([`eframe::App::clear_color`]):
+    /// a software renderer shades every pixel of a rectangle (about 6 ms a
+    /// frame under llvmpipe) but clears for nearly nothing. On for offscreen
+    /// renders (snapshot tests), whose clear colour is transparent.
+    pub paint_background: bool,
     allow_close: bool,
 }
 
@@ -128,6 +134,7 @@ impl EditorApp {
             last_steps: 0,
             last_stepping: Duration::ZERO,
             show_fps: true,
+            paint_background: false,
             allow_close: false,
         }
     }
@@ -551,6 +558,7 @@ impl EditorApp {
                 view: &mut self.view,
                 tools: &mut self.tools,
                 overlays: &self.overlays,
+                paint_background: self.paint_background,
             };
             self.canvas_rect = canvas.show(ui, &mut self.fit);
         });
@@ -564,6 +572,12 @@ impl EditorApp {
 impl eframe::App for EditorApp {
     fn ui(&mut self, ui: &mut Ui, _frame: &mut eframe::Frame) {
         self.show(ui);
+    }
+
+    /// The canvas background: the only part of the window no panel covers.
+    fn clear_color(&self, _visuals: &egui::Visuals) -> [f32; 4] {
+        let [r, g, b] = crate::render::colour::BACKGROUND;
+        egui::Color32::from_rgb(r, g, b).to_normalized_gamma_f32()
     }
 }
 

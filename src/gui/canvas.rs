@@ -56,6 +56,8 @@ pub struct Canvas<'a> {
     pub tools: &'a mut ToolState,
     /// Overlays.
     pub overlays: &'a Overlays,
+    /// Paint the background (see `EditorApp::paint_background`).
+    pub paint_background: bool,
 }
 
 impl Canvas<'_> {
@@ -364,7 +366,9 @@ impl Canvas<'_> {
         let view = *self.view;
         let to = |p: DVec2| view.to_screen(rect, p);
         let scale = view.scale(rect) as f32;
-        painter.rect_filled(rect, 0.0, c32(colour::BACKGROUND));
+        if self.paint_background {
+            painter.rect_filled(rect, 0.0, c32(colour::BACKGROUND));
+        }
         // Grid: one-pixel lines on pixel boundaries, as plain quads (no
         // anti-aliasing needed, and a software renderer pays per triangle).
         let cam = view.camera(rect);
