@@ -24,14 +24,14 @@
 //! some sizes only: `-- --summary --cells 1000`).
 
 use cellflow::model::components::{PackedIndex, Position};
-use cellflow::physics::packed::{Energy, Packed};
+use cellflow::physics::packed::Packed;
 use cellflow::physics::params::Walls;
 use cellflow::run::setup::{setup_from_scene, simulation_from_scene};
 use cellflow::scene::{ExplicitCell, Geometry, Scene, default_scene};
 use cellflow::solver::operator::{FrictionOperator, Layout};
 use cellflow::solver::sparse::FrictionSolver;
 use cellflow::solver::stepper::Stepper;
-use cellflow::systems::engine::{Engine, Terms, terms_of};
+use cellflow::systems::engine::{Engine, Terms, evaluate_forces, terms_of};
 use cellflow::systems::simulation::Simulation;
 use criterion::{Criterion, Throughput};
 use glam::DVec2;
@@ -168,24 +168,7 @@ impl PackedCase {
 
     /// Geometry, tensions and the force terms the schedule runs for this scene.
     fn forces(&mut self) {
-        let p = &mut self.packed;
-        p.update_geometry();
-        p.clear_forces();
-        p.energy = Energy::default();
-        p.update_tensions();
-        p.add_tension_forces();
-        if self.terms.area {
-            p.add_area_forces();
-        }
-        if self.terms.perimeter {
-            p.add_perimeter_forces();
-        }
-        if self.terms.bending {
-            p.add_bending_forces();
-        }
-        if let Some(w) = &self.walls {
-            p.add_wall_forces(w);
-        }
+        evaluate_forces(&mut self.packed, &self.terms, self.walls.as_ref());
     }
 
     fn assembly(&mut self) {

@@ -197,6 +197,13 @@ pub fn rebuild(world: &mut World) {
 /// any) and the friction blocks: a step's evaluation, and the re-evaluation an
 /// adaptive step needs at its midpoint.
 pub fn evaluate_used(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) {
+    evaluate_forces(packed, terms, walls);
+    packed.update_friction_blocks();
+}
+
+/// Geometry, tensions and the force terms `terms` marks as used (with walls if
+/// any): [`evaluate_used`] without the friction blocks.
+pub fn evaluate_forces(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) {
     packed.update_geometry();
     packed.clear_forces();
     packed.energy = Default::default();
@@ -214,7 +221,6 @@ pub fn evaluate_used(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) 
     if let Some(w) = walls {
         packed.add_wall_forces(w);
     }
-    packed.update_friction_blocks();
 }
 
 /// Which optional terms the packed cells use.
