@@ -2,7 +2,7 @@
 //!
 //! Parts, each timed on its own on the packed arrays (no ECS):
 //! - `forces`: geometry + tensions + the force terms the scene uses,
-//! - `assembly`: friction blocks + assembling the structured LDL^T operator,
+//! - `assembly`: assembling the friction operator of the structured LDL^T solver,
 //! - `factorize`, `solve`: the structured LDL^T solver (x and y decoupled for
 //!   isotropic friction with mu = 0, as in these scenes),
 //! - `faer`: factorisation + solve with faer's sparse Cholesky on the coupled
@@ -172,8 +172,7 @@ impl PackedCase {
     }
 
     fn assembly(&mut self) {
-        self.packed.update_friction_blocks();
-        self.op.assemble(&self.packed.blocks);
+        self.op.assemble(&self.packed.segs, &self.packed.friction);
     }
 
     fn factorize(&mut self) {
@@ -186,6 +185,7 @@ impl PackedCase {
 
     /// The reference: faer's sparse Cholesky on the coupled system.
     fn faer(&mut self) {
+        self.packed.update_friction_blocks();
         self.faer.assemble(&self.packed.blocks);
         self.faer.factorize().expect("SPD");
         for (r, f) in self.rhs.chunks_exact_mut(2).zip(&self.packed.forces) {

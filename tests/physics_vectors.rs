@@ -211,7 +211,7 @@ fn ldl_operator_matches_faer() {
             let layout = Layout::for_friction(&packed.friction);
             assert_eq!(layout == Layout::Decoupled, isotropic);
             let mut op = FrictionOperator::new(&packed.topo, layout);
-            op.assemble(&packed.blocks);
+            op.assemble(&packed.segs, &packed.friction);
             op.factorize().unwrap();
             let mut v = vec![DVec2::ZERO; packed.pos.len()];
             op.solve(&packed.forces, &mut v);

@@ -12,6 +12,7 @@
 
 use super::ldl::{Ldl, ZeroPivot, amd_order};
 use super::pattern::SymPattern;
+use crate::physics::friction::segment_blocks;
 use crate::physics::packed::Packed;
 use crate::physics::params::Walls;
 use crate::physics::stiffness::{
@@ -200,8 +201,8 @@ impl ImplicitOperator {
             && self.triplets.len() == bent
     }
 
-    /// Assembles M + dt H+ from the packed state (friction blocks, tensions and
-    /// geometry must be current) and factorises it.
+    /// Assembles M + dt H+ from the packed state (tensions and geometry must be
+    /// current) and factorises it.
     ///
     /// The wall potential is piecewise linear, so its Hessian vanishes and a
     /// large step would throw nodes far across a wall and back. Nodes within
@@ -231,7 +232,11 @@ impl ImplicitOperator {
         }
         segment_line_stiffness(packed, &mut self.line);
         for (s, slots) in self.segment_slots.iter().enumerate() {
-            let b = &packed.blocks[s];
+            let b = segment_blocks(
+                packed.segs.length[s],
+                packed.segs.tangent[s],
+                &packed.friction[s],
+            );
             let stiff = (dt * self.line[s]) * normal_projector(packed.segs.tangent[s]);
             add_block(&mut self.values, &slots[0], b.diag + stiff);
             add_block(&mut self.values, &slots[1], b.diag + stiff);

@@ -5,7 +5,8 @@
 
 use super::ldl::{Ldl, ZeroPivot, chain_first_order};
 use super::pattern::SymPattern;
-use crate::physics::friction::{FrictionBlocks, SegmentFriction};
+use crate::physics::friction::{SegmentFriction, segment_blocks};
+use crate::physics::geometry::SegmentGeometry;
 use crate::physics::mesh::Topology;
 use glam::DVec2;
 
@@ -127,21 +128,25 @@ impl FrictionOperator {
         self.ldl.factor_nnz()
     }
 
-    /// Writes the segments' friction blocks into the matrix values.
-    pub fn assemble(&mut self, blocks: &[FrictionBlocks]) {
+    /// Writes the friction of every segment (its length, tangent and
+    /// coefficients) into the matrix values. The decoupled layout needs only
+    /// l eta / 3 and l eta / 6 per segment, so no 2x2 blocks are formed.
+    pub fn assemble(&mut self, segs: &SegmentGeometry, friction: &[SegmentFriction]) {
         self.values.iter_mut().for_each(|v| *v = 0.0);
         match self.layout {
             Layout::Decoupled => {
-                for (s, b) in self.slots.chunks_exact(4).zip(blocks) {
-                    // Blocks are multiples of the identity: take their xx entry.
-                    let (diag, off) = (b.diag.x_axis.x, b.off.x_axis.x);
+                for ((s, &l), f) in self.slots.chunks_exact(4).zip(&segs.length).zip(friction) {
+                    // Isotropic and inviscid: the blocks are l eta (1/3, 1/6) I.
+                    let diag = l * f.eta_par * (1.0 / 3.0);
+                    let off = l * f.eta_par * (1.0 / 6.0);
                     for (&slot, v) in s.iter().zip([diag, diag, off, off]) {
                         self.values[slot as usize] += v;
                     }
                 }
             }
             Layout::Coupled => {
-                for (s, b) in self.slots.chunks_exact(16).zip(blocks) {
+                for (seg, (s, f)) in self.slots.chunks_exact(16).zip(friction).enumerate() {
+                    let b = segment_blocks(segs.length[seg], segs.tangent[seg], f);
                     let mats = [b.diag, b.diag, b.off, b.off];
                     for (i, m) in s.chunks_exact(4).zip(mats) {
                         self.values[i[0] as usize] += m.x_axis.x;

@@ -36,7 +36,7 @@ impl ExplicitLimit {
 pub fn explicit_limit(packed: &Packed, iterations: usize, l_short: Option<f64>) -> ExplicitLimit {
     let n = packed.pos.len();
     let mut op = FrictionOperator::new(&packed.topo, Layout::for_friction(&packed.friction));
-    op.assemble(&packed.blocks);
+    op.assemble(&packed.segs, &packed.friction);
     let lambda = if op.factorize().is_ok() {
         let mut x: Vec<DVec2> = (0..n)
             .map(|i| {

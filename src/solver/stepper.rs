@@ -61,7 +61,7 @@ impl Stepper {
     }
 
     /// Node velocities for a step of size `dt` from the evaluated state in
-    /// `packed` (forces and friction blocks current): M^-1 F for explicit Euler,
+    /// `packed` (geometry and forces current): M^-1 F for explicit Euler,
     /// dr / dt of the linearly implicit step otherwise.
     pub fn velocity(
         &mut self,
@@ -80,7 +80,7 @@ impl Stepper {
                         Layout::for_friction(&packed.friction),
                     )),
                 };
-                op.assemble(&packed.blocks);
+                op.assemble(&packed.segs, &packed.friction);
                 op.factorize()
                     .map_err(|_| StepFailure::Factorisation("friction"))?;
                 op.solve(&packed.forces, out);

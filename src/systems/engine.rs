@@ -89,12 +89,12 @@ impl Engine {
         terms: &Terms,
         walls: Option<&Walls>,
     ) -> Result<(f64, f64), StepFault> {
-        evaluate_used(&mut self.packed, terms, walls);
+        evaluate_forces(&mut self.packed, terms, walls);
         self.stepper.walls = walls.copied();
         let dts = self
             .stepper
             .step(&mut self.packed, dt, &mut self.velocity, |p| {
-                evaluate_used(p, terms, walls)
+                evaluate_forces(p, terms, walls)
             })
             .map_err(StepFault::Integrator)?;
         self.ecs_stale = true;
@@ -193,16 +193,10 @@ pub fn rebuild(world: &mut World) {
     engine.topology_dirty = false;
 }
 
-/// Geometry, tensions, the force terms `terms` marks as used (with walls if
-/// any) and the friction blocks: a step's evaluation, and the re-evaluation an
-/// adaptive step needs at its midpoint.
-pub fn evaluate_used(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) {
-    evaluate_forces(packed, terms, walls);
-    packed.update_friction_blocks();
-}
-
 /// Geometry, tensions and the force terms `terms` marks as used (with walls if
-/// any): [`evaluate_used`] without the friction blocks.
+/// any): a step's evaluation, and the re-evaluation an adaptive step needs at
+/// its midpoint. The friction operator is assembled from the geometry by the
+/// integrator itself.
 pub fn evaluate_forces(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) {
     packed.update_geometry();
     packed.clear_forces();

@@ -1,7 +1,7 @@
 //! `Simulation`: a World holding one scene's cell network and the step schedule
 //! that advances it. The CLI, the tests and the editor all drive this.
 
-use super::engine::{Engine, StepError, Terms, evaluate_used, rebuild, sync_to_ecs};
+use super::engine::{Engine, StepError, Terms, evaluate_forces, rebuild, sync_to_ecs};
 use super::remesh::RemeshStats;
 use super::schedule::step_schedule;
 use crate::model::edit::{CellSpawn, spawn_network};
@@ -170,7 +170,7 @@ impl Simulation {
         let mut packed = self.engine().packed.clone();
         let terms = *self.world.resource::<Terms>();
         let walls = self.world.get_resource::<WallsRes>().map(|w| w.0);
-        evaluate_used(&mut packed, &terms, walls.as_ref());
+        evaluate_forces(&mut packed, &terms, walls.as_ref());
         let l_short = self.world.get_resource::<Remeshing>().map(|r| r.l_short);
         explicit_limit(&packed, 60, l_short)
     }
