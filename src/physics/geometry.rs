@@ -26,7 +26,7 @@ impl SegmentGeometry {
             let d = pb - pa;
             let l = d.length();
             self.length[s] = l;
-            self.tangent[s] = d / l;
+            self.tangent[s] = d * l.recip();
             self.centre[s] = 0.5 * (pa + pb);
         }
     }
@@ -64,24 +64,40 @@ impl CellGeometry {
     }
 }
 
+/// Calls `f(k, dA/dr_k)` for each node k of a closed ring: the gradient of
+/// the ring's signed area, half the perpendicular of next - previous. The area
+/// force, the implicit area coupling and tests share it.
+#[inline]
+pub fn area_gradients(ring: &[u32], pos: &[DVec2], mut f: impl FnMut(usize, DVec2)) {
+    let Some(&last) = ring.last() else { return };
+    // Roll the neighbours along the ring instead of indexing modulo its length.
+    let (mut prev, mut cur) = (pos[last as usize], pos[ring[0] as usize]);
+    for k in 0..ring.len() {
+        let next = pos[ring[if k + 1 == ring.len() { 0 } else { k + 1 }] as usize];
+        f(k, 0.5 * DVec2::new(next.y - prev.y, prev.x - next.x));
+        (prev, cur) = (cur, next);
+    }
+}
+
 /// Signed area and area centroid of a closed polygon (shoelace formula).
 ///
 /// The centroid is taken about the first vertex, which keeps it accurate for
 /// polygons far from the origin.
-pub fn polygon_area_centroid(points: impl Iterator<Item = DVec2> + Clone) -> (f64, DVec2) {
-    let origin = points.clone().next().unwrap_or(DVec2::ZERO);
+pub fn polygon_area_centroid(mut points: impl Iterator<Item = DVec2>) -> (f64, DVec2) {
+    let Some(origin) = points.next() else {
+        return (0.0, DVec2::ZERO);
+    };
     let mut twice_area = 0.0;
     let mut moment = DVec2::ZERO;
-    let first = points.clone().next();
-    let mut prev: Option<DVec2> = None;
-    for p in points.chain(first) {
+    // Relative to the first vertex, the edges from and back to it have zero
+    // cross product, so one pass over the other vertices is the whole sum.
+    let mut prev = DVec2::ZERO;
+    for p in points {
         let q = p - origin;
-        if let Some(r) = prev {
-            let cross = r.perp_dot(q);
-            twice_area += cross;
-            moment += (r + q) * cross;
-        }
-        prev = Some(q);
+        let cross = prev.perp_dot(q);
+        twice_area += cross;
+        moment += (prev + q) * cross;
+        prev = q;
     }
     let area = 0.5 * twice_area;
     let centroid = if twice_area.abs() > 0.0 {

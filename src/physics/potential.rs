@@ -1,7 +1,7 @@
 //! The potential U (Eq. 2) term by term: each function adds its forces
 //! F = -dU/dr (tension frozen, Eq. 3) into `forces` and returns its energy.
 
-use super::geometry::{CellGeometry, SegmentGeometry};
+use super::geometry::{CellGeometry, SegmentGeometry, area_gradients};
 use super::mesh::{NO_CELL, Topology};
 use super::params::{CellParams, Walls};
 use glam::DVec2;
@@ -22,14 +22,10 @@ pub fn area(
         let excess = cells.area[c] - p.a0;
         energy += 0.5 * p.k * excess * excess;
         let ring = topo.ring(c);
-        let n = ring.len();
-        let scale = -0.5 * p.k * excess;
-        for k in 0..n {
-            let prev = pos[ring[(k + n - 1) % n] as usize];
-            let next = pos[ring[(k + 1) % n] as usize];
-            let grad = DVec2::new(next.y - prev.y, prev.x - next.x);
-            forces[ring[k] as usize] += scale * grad;
-        }
+        let scale = -p.k * excess;
+        area_gradients(ring, pos, |k, grad| {
+            forces[ring[k] as usize] += scale * grad
+        });
     }
     energy
 }

@@ -5,6 +5,7 @@
 //! outer products of the area and perimeter gradients). Indefinite remainders
 //! (K (A - A0) d2A, contracted perimeter) are left out.
 
+use super::geometry::area_gradients;
 use super::mesh::{NO_CELL, Topology};
 use super::packed::Packed;
 use glam::{DMat2, DVec2};
@@ -63,14 +64,8 @@ pub fn triplet_kappa(topo: &Topology, packed: &Packed, t: usize) -> f64 {
 
 /// Gradient of the area of cell `c` with respect to each of its ring nodes.
 pub fn area_gradient(packed: &Packed, c: usize, out: &mut Vec<DVec2>) {
-    let ring = packed.topo.ring(c);
-    let n = ring.len();
     out.clear();
-    out.extend((0..n).map(|k| {
-        let prev = packed.pos[ring[(k + n - 1) % n] as usize];
-        let next = packed.pos[ring[(k + 1) % n] as usize];
-        0.5 * DVec2::new(next.y - prev.y, prev.x - next.x)
-    }));
+    area_gradients(packed.topo.ring(c), &packed.pos, |_, grad| out.push(grad));
 }
 
 /// Gradient of the perimeter of cell `c` with respect to each of its ring nodes.

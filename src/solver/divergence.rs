@@ -83,6 +83,9 @@ impl Divergence {
 pub struct DivergenceCheck {
     generation: Option<u64>,
     previous_velocity: Vec<DVec2>,
+    /// Mean square of `previous_velocity`, the scale below which a reversal
+    /// is too small to count.
+    previous_mean_square: f64,
     reversals: Vec<u8>,
     previous_energy: Option<f64>,
     /// Whether some node reversed sharply in the last step checked.
@@ -117,9 +120,12 @@ impl DivergenceCheck {
                     .flatten()
             })
             .or_else(|| self.energy_rise(packed));
-        self.previous_velocity.copy_from_slice(velocity);
         match failure {
-            Some(_) => packed.pos.copy_from_slice(&self.checkpoint),
+            Some(_) => {
+                packed.pos.copy_from_slice(&self.checkpoint);
+                // The velocity history stops at the failure: start afresh.
+                self.generation = None;
+            }
             None if !self.reversing => self.checkpoint.copy_from_slice(&packed.pos),
             None => {}
         }
@@ -131,6 +137,7 @@ impl DivergenceCheck {
         self.generation = Some(generation);
         self.previous_velocity.clear();
         self.previous_velocity.extend_from_slice(velocity);
+        self.previous_mean_square = mean_square(velocity);
         self.reversals.clear();
         self.reversals.resize(packed.pos.len(), 0);
         self.previous_energy = None;
@@ -140,17 +147,17 @@ impl DivergenceCheck {
     }
 
     /// Counts sharp reversals (the velocity turned by more than 120 degrees and
-    /// is not small against the rms velocity) and reports a node that reversed
-    /// on `REVERSALS_TO_FAIL` consecutive steps.
+    /// is not small against the rms velocity of the previous step) and reports
+    /// a node that reversed on `REVERSALS_TO_FAIL` consecutive steps. Keeps
+    /// `velocity` as the previous velocity of the next check, in the same pass.
     fn reversal(
         &mut self,
         packed: &Packed,
         velocity: &[DVec2],
         walls: Option<&Walls>,
     ) -> Option<Divergence> {
-        let n = velocity.len().max(1) as f64;
-        let mean_square = velocity.iter().map(|v| v.length_squared()).sum::<f64>() / n;
-        let floor = 0.01 * mean_square;
+        let floor = 0.01 * self.previous_mean_square;
+        let mut sum_square = 0.0;
         // A node chattering across a wall's kink (a force that switches on and
         // off) reverses too, and so do its neighbours through the friction
         // coupling: nodes within a segment length of a wall are exempt.
@@ -164,22 +171,24 @@ impl DivergenceCheck {
         self.reversing = false;
         for (i, ((v, prev), count)) in velocity
             .iter()
-            .zip(&self.previous_velocity)
+            .zip(&mut self.previous_velocity)
             .zip(&mut self.reversals)
             .enumerate()
         {
             let (dot, vv) = (v.dot(*prev), v.length_squared());
+            let prev_square = prev.length_squared();
+            *prev = *v;
+            sum_square += vv;
             // dot < -|v| |prev| / 2, without square roots.
-            let sharp = dot < 0.0
-                && dot * dot > 0.25 * vv * prev.length_squared()
-                && vv > floor
-                && !at_wall(i);
+            let sharp =
+                dot < 0.0 && dot * dot > 0.25 * vv * prev_square && vv > floor && !at_wall(i);
             *count = if sharp { count.saturating_add(1) } else { 0 };
             self.reversing |= sharp;
             if *count >= REVERSALS_TO_FAIL && worst.is_none() {
                 worst = Some(i);
             }
         }
+        self.previous_mean_square = sum_square / velocity.len().max(1) as f64;
         let node = worst?;
         let cell = (0..packed.topo.cell_count())
             .find(|&c| packed.topo.ring(c).contains(&(node as u32)))
@@ -226,6 +235,11 @@ impl DivergenceCheck {
             },
         )
     }
+}
+
+/// Mean of |v|^2 over the nodes.
+fn mean_square(velocity: &[DVec2]) -> f64 {
+    velocity.iter().map(|v| v.length_squared()).sum::<f64>() / velocity.len().max(1) as f64
 }
 
 /// The first cell whose signed area is not positive.

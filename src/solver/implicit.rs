@@ -38,21 +38,37 @@ struct Border {
     diag: u32,
 }
 
+/// Marks the mirrored orientation of an off-diagonal entry, which the
+/// assembly skips because the other orientation carries its value.
+const MIRRORED: u32 = u32::MAX;
+
+/// The input slot of entry (r, c) for an assembly that writes both triangles.
+fn entry_slot(ldl: &Ldl, r: u32, c: u32) -> u32 {
+    ldl.oriented_slot(r, c).unwrap_or(MIRRORED)
+}
+
 /// Block slots (xx, yx, xy, yy) of the 2x2 block coupling node r (rows) to node c.
-fn block_slots(p: &SymPattern, r: u32, c: u32) -> [u32; 4] {
+fn block_slots(ldl: &Ldl, r: u32, c: u32) -> [u32; 4] {
     [
-        p.slot(2 * r, 2 * c),
-        p.slot(2 * r + 1, 2 * c),
-        p.slot(2 * r, 2 * c + 1),
-        p.slot(2 * r + 1, 2 * c + 1),
+        entry_slot(ldl, 2 * r, 2 * c),
+        entry_slot(ldl, 2 * r + 1, 2 * c),
+        entry_slot(ldl, 2 * r, 2 * c + 1),
+        entry_slot(ldl, 2 * r + 1, 2 * c + 1),
     ]
 }
 
+/// Adds `v` at `slot` unless it is the mirrored orientation.
+fn add(values: &mut [f64], slot: u32, v: f64) {
+    if slot != MIRRORED {
+        values[slot as usize] += v;
+    }
+}
+
 fn add_block(values: &mut [f64], slots: &[u32; 4], m: DMat2) {
-    values[slots[0] as usize] += m.x_axis.x;
-    values[slots[1] as usize] += m.x_axis.y;
-    values[slots[2] as usize] += m.y_axis.x;
-    values[slots[3] as usize] += m.y_axis.y;
+    add(values, slots[0], m.x_axis.x);
+    add(values, slots[1], m.x_axis.y);
+    add(values, slots[2], m.y_axis.x);
+    add(values, slots[3], m.y_axis.y);
 }
 
 /// Bordered operator M + dt H+ for one topology and set of active terms.
@@ -116,18 +132,20 @@ impl ImplicitOperator {
         }
         let dim = 2 * nodes + border_specs.len();
         let pattern = SymPattern::from_pairs(dim, pairs);
+        let perm = amd_order(&pattern.col_ptr, &pattern.row_idx);
+        let ldl = Ldl::new(pattern, perm);
         let node_yy = (0..nodes as u32)
-            .map(|i| pattern.slot(2 * i + 1, 2 * i + 1))
+            .map(|i| ldl.slot(2 * i + 1, 2 * i + 1))
             .collect();
         let segment_slots = topo
             .segments
             .iter()
             .map(|&[a, b]| {
                 [
-                    block_slots(&pattern, a, a),
-                    block_slots(&pattern, b, b),
-                    block_slots(&pattern, a, b),
-                    block_slots(&pattern, b, a),
+                    block_slots(&ldl, a, a),
+                    block_slots(&ldl, b, b),
+                    block_slots(&ldl, a, b),
+                    block_slots(&ldl, b, a),
                 ]
             })
             .collect();
@@ -138,7 +156,7 @@ impl ImplicitOperator {
                 let mut slots = [[[0u32; 4]; 3]; 3];
                 for a in 0..3 {
                     for b in 0..3 {
-                        slots[a][b] = block_slots(&pattern, nodes3[a], nodes3[b]);
+                        slots[a][b] = block_slots(&ldl, nodes3[a], nodes3[b]);
                     }
                 }
                 (t, slots)
@@ -154,10 +172,10 @@ impl ImplicitOperator {
                     .iter()
                     .map(|&n| {
                         [
-                            pattern.slot(row, 2 * n),
-                            pattern.slot(2 * n, row),
-                            pattern.slot(row, 2 * n + 1),
-                            pattern.slot(2 * n + 1, row),
+                            entry_slot(&ldl, row, 2 * n),
+                            entry_slot(&ldl, 2 * n, row),
+                            entry_slot(&ldl, row, 2 * n + 1),
+                            entry_slot(&ldl, 2 * n + 1, row),
                         ]
                     })
                     .collect();
@@ -165,15 +183,13 @@ impl ImplicitOperator {
                     cell,
                     kind,
                     slots,
-                    diag: pattern.slot(row, row),
+                    diag: ldl.slot(row, row),
                 }
             })
             .collect();
-        let perm = amd_order(&pattern.col_ptr, &pattern.row_idx);
-        let ldl = Ldl::new(pattern.col_ptr.clone(), pattern.row_idx.clone(), perm);
         Self {
             nodes,
-            values: vec![0.0; pattern.row_idx.len()],
+            values: vec![0.0; ldl.input_len()],
             segment_slots,
             node_yy,
             triplets,
@@ -271,10 +287,10 @@ impl ImplicitOperator {
                 }
             };
             for (g, s) in self.grad.iter().zip(&border.slots) {
-                self.values[s[0] as usize] += dt * g.x;
-                self.values[s[1] as usize] += dt * g.x;
-                self.values[s[2] as usize] += dt * g.y;
-                self.values[s[3] as usize] += dt * g.y;
+                add(&mut self.values, s[0], dt * g.x);
+                add(&mut self.values, s[1], dt * g.x);
+                add(&mut self.values, s[2], dt * g.y);
+                add(&mut self.values, s[3], dt * g.y);
             }
             self.values[border.diag as usize] -= dt / k;
         }

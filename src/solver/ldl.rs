@@ -8,6 +8,8 @@
 //! this model it has a far smaller fixed cost per call than a general supernodal
 //! code; faer's sparse Cholesky stays the reference the tests compare against.
 
+use super::pattern::SymPattern;
+
 /// Why a numeric factorisation failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("zero pivot at (permuted) row {0}")]
@@ -16,28 +18,116 @@ pub struct ZeroPivot(pub usize);
 /// Symbolic and numeric LDL^T factors of one sparsity pattern.
 ///
 /// The pattern is the full symmetric matrix in compressed columns (both
-/// triangles, sorted rows); numeric values are passed aligned with it. The
-/// symbolic phase records the whole elimination schedule (which entries of A
-/// feed each row, the row patterns of L and where each entry of L is stored),
-/// so the numeric phase is straight loops over precomputed indices.
+/// triangles, sorted rows). Numeric values are passed in the factorisation's
+/// own order, one value per symmetric entry ([`Ldl::slot`] says where each
+/// goes), so the factorisation reads them sequentially. The symbolic phase
+/// records the whole elimination schedule (the row patterns of L and where
+/// each entry of L is stored), so the numeric phase is straight loops over
+/// precomputed indices.
+///
+/// Runs of columns with nested structure (supernodes: each column's rows are
+/// the next column and that column's rows), which the junctions of large
+/// tissues produce, are stored as dense row-major panels: a row of the
+/// factorisation or of a solve then updates every row below a supernode once,
+/// with a short dense dot product, instead of once per column.
 #[derive(Clone, Debug)]
 pub struct Ldl {
     n: usize,
     perm: Vec<u32>,
-    /// Per permuted row k: the entries (i <= k, index into the values of A).
+    /// The pattern given to [`Ldl::new`], for [`Ldl::slot`].
+    pattern: SymPattern,
+    /// The input slot of each entry of the pattern ([`NONE`] for the mirrored
+    /// orientation of an entry).
+    input_of: Vec<u32>,
+    /// Per permuted row k: the columns i <= k of its entries of A, ascending;
+    /// the values come in the same order.
     a_start: Vec<u32>,
-    a_entries: Vec<(u32, u32)>,
-    /// Per row k: the columns i < k of L's row k, in elimination order, and the
-    /// slot of L[k, i] in `l_val`.
+    a_col: Vec<u32>,
+    /// Per row k: the columns i < k of L's row k, in ascending order, grouped
+    /// by how they are stored.
     row_start: Vec<u32>,
-    row_entries: Vec<(u32, u32)>,
+    row_items: Vec<RowItem>,
+    /// The (column, slot in this row) of the chains of sparse columns that
+    /// [`RowItem::Run`] items name.
+    runs: Vec<(u32, u32)>,
+    /// Rows whose pattern is their own entries of A, each the first entry of
+    /// its column of L (the interior of chains and rings): they need no
+    /// scatter, only a_ki / d_i per entry.
+    simple: Vec<bool>,
+    /// The columns in ascending order, grouped by how they are stored.
+    groups: Vec<Group>,
+    /// Sparse columns of L (compressed, rows ascending); unused for panel columns.
     l_ptr: Vec<u32>,
     l_idx: Vec<u32>,
     l_val: Vec<f64>,
+    supernodes: Vec<Supernode>,
+    /// Rows below each supernode, concatenated.
+    panel_rows: Vec<u32>,
+    /// Each supernode's w x w diagonal block (row-major, strictly lower part
+    /// used) followed by its rows below (row-major, w per row).
+    panel_val: Vec<f64>,
     /// Reciprocals of the pivots of D (one division per row, not per entry).
     inv_d: Vec<f64>,
     y: Vec<f64>,
     work: Vec<[f64; 2]>,
+    work1: Vec<[f64; 1]>,
+}
+
+/// Narrowest run of nested columns stored as a dense panel; narrower runs gain
+/// less from the dense loops than the panel bookkeeping costs.
+const MIN_PANEL_WIDTH: usize = 3;
+
+/// Widest panel (the dense loops keep one value per column on the stack).
+const MAX_PANEL_WIDTH: usize = 32;
+
+/// How a run of columns of L is stored.
+#[derive(Clone, Copy, Debug)]
+enum Group {
+    /// Sparse columns [start, end).
+    Columns(u32, u32),
+    /// One supernode (index into `supernodes`).
+    Panel(u32),
+}
+
+/// The columns of L that one row of the factorisation reads, in order.
+#[derive(Clone, Copy, Debug)]
+enum RowItem {
+    /// Sparse column `col`, whose entry in this row is at `slot` of `l_val`.
+    Column { col: u32, slot: u32 },
+    /// Sparse columns `runs[start..start + len]`, a chain: each column's only
+    /// row before this one is the next column, whose own row holds just the
+    /// previous column. The chain's values then pass from column to column in
+    /// a register instead of through the scatter array.
+    Run { start: u32, len: u32 },
+    /// The columns of supernode `sn` before this row; `below` is this row's
+    /// position among the rows below the supernode, or [`NONE`] for a row of
+    /// the supernode itself.
+    Panel { sn: u32, below: u32 },
+}
+
+/// A run of `width` columns from `first` whose rows below are shared.
+#[derive(Clone, Copy, Debug)]
+struct Supernode {
+    first: u32,
+    width: u32,
+    /// Start of its rows below in `panel_rows`, and how many.
+    rows_start: u32,
+    rows: u32,
+    /// Start of its values in `panel_val`.
+    val_start: u32,
+}
+
+impl Supernode {
+    fn columns(&self) -> std::ops::Range<usize> {
+        self.first as usize..(self.first + self.width) as usize
+    }
+    fn w(&self) -> usize {
+        self.width as usize
+    }
+    /// Offset in `panel_val` of row `r` below the supernode.
+    fn below_row(&self, r: usize) -> usize {
+        self.val_start as usize + (self.w() + r) * self.w()
+    }
 }
 
 const NONE: u32 = u32::MAX;
@@ -45,15 +135,16 @@ const NONE: u32 = u32::MAX;
 impl Ldl {
     /// Symbolic analysis of the pattern under the fill-reducing permutation
     /// `perm` (new index -> old index).
-    pub fn new(col_ptr: Vec<u32>, row_idx: Vec<u32>, perm: Vec<u32>) -> Self {
-        let n = col_ptr.len() - 1;
+    pub fn new(pattern: SymPattern, perm: Vec<u32>) -> Self {
+        let (col_ptr, row_idx) = (&pattern.col_ptr, &pattern.row_idx);
+        let n = pattern.dim();
         let mut pinv = vec![0u32; n];
         for (k, &p) in perm.iter().enumerate() {
             pinv[p as usize] = k as u32;
         }
         // Entries of A feeding each permuted row, and the elimination tree.
         let mut a_start = vec![0u32];
-        let mut a_entries = Vec::new();
+        let mut a_entries: Vec<(u32, u32)> = Vec::new();
         let mut parent = vec![NONE; n];
         let mut l_nz = vec![0u32; n];
         let mut flag = vec![NONE; n];
@@ -74,60 +165,135 @@ impl Ldl {
                     i = parent[i] as usize;
                 }
             }
+            let row = a_start[k] as usize..;
+            a_entries[row].sort_unstable();
             a_start.push(a_entries.len() as u32);
         }
+        let mut input_of = vec![NONE; row_idx.len()];
+        for (q, &(_, p)) in a_entries.iter().enumerate() {
+            input_of[p as usize] = q as u32;
+        }
+        let a_col: Vec<u32> = a_entries.iter().map(|&(i, _)| i).collect();
         let mut l_ptr = vec![0u32; n + 1];
         for k in 0..n {
             l_ptr[k + 1] = l_ptr[k] + l_nz[k];
         }
-        // Row patterns in the order the up-looking algorithm eliminates them
-        // (a topological order of the elimination tree), with their slots in L.
-        let mut row_start = vec![0u32];
-        let mut row_entries = Vec::new();
+        // Row patterns (the reach of each row's entries in the elimination
+        // tree) with the slot of every entry in the columns of L.
+        let mut rows: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
         let mut l_idx = vec![0u32; l_ptr[n] as usize];
         let mut filled = vec![0u32; n];
-        let mut stack = vec![0u32; n];
         flag.iter_mut().for_each(|f| *f = NONE);
         for k in 0..n {
-            let mut top = n;
             flag[k] = k as u32;
-            for &(i, _) in &a_entries[a_start[k] as usize..a_start[k + 1] as usize] {
+            for &i in &a_col[a_start[k] as usize..a_start[k + 1] as usize] {
                 let mut i = i as usize;
-                let mut len = 0;
                 while flag[i] != k as u32 {
-                    stack[len] = i as u32;
-                    len += 1;
                     flag[i] = k as u32;
+                    let slot = l_ptr[i] + filled[i];
+                    filled[i] += 1;
+                    l_idx[slot as usize] = k as u32;
+                    rows[k].push((i as u32, slot));
                     i = parent[i] as usize;
                 }
-                while len > 0 {
-                    top -= 1;
-                    len -= 1;
-                    stack[top] = stack[len];
+            }
+            // Ascending columns are a topological order of the row's subtree.
+            rows[k].sort_unstable();
+        }
+        let (groups, supernodes, panel_rows, supernode_of) =
+            find_supernodes(&parent, &l_ptr, &l_idx);
+        let mut row_start = vec![0u32];
+        let mut row_items = Vec::new();
+        let mut runs = Vec::new();
+        flag.iter_mut().for_each(|f| *f = NONE);
+        for (k, row) in rows.iter().enumerate() {
+            let mut last_sn = NONE;
+            for &(i, slot) in row {
+                match supernode_of[i as usize] {
+                    NONE if flag[i as usize] == k as u32 => {}
+                    NONE => {
+                        // Follow the chain: the column's only row before k is
+                        // a column whose own row holds just this column.
+                        let start = runs.len();
+                        let (mut col, mut col_slot) = (i, slot);
+                        runs.push((col, col_slot));
+                        while col_slot == l_ptr[col as usize] + 1 {
+                            let next = l_idx[l_ptr[col as usize] as usize];
+                            let next_row = &rows[next as usize];
+                            if supernode_of[next as usize] != NONE
+                                || next_row.len() != 1
+                                || next_row[0].0 != col
+                            {
+                                break;
+                            }
+                            let at = row.partition_point(|&(c, _)| c < next);
+                            (col, col_slot) = row[at];
+                            flag[col as usize] = k as u32;
+                            runs.push((col, col_slot));
+                        }
+                        if runs.len() - start == 1 {
+                            runs.pop();
+                            row_items.push(RowItem::Column { col: i, slot });
+                        } else {
+                            row_items.push(RowItem::Run {
+                                start: start as u32,
+                                len: (runs.len() - start) as u32,
+                            });
+                        }
+                    }
+                    sn if sn == last_sn => {}
+                    sn => {
+                        last_sn = sn;
+                        let s = &supernodes[sn as usize];
+                        let below = if s.columns().contains(&k) {
+                            NONE
+                        } else {
+                            let r = &panel_rows[s.rows_start as usize..][..s.rows as usize];
+                            r.binary_search(&(k as u32))
+                                .expect("a row reached from a supernode is below it")
+                                as u32
+                        };
+                        row_items.push(RowItem::Panel { sn, below });
+                    }
                 }
             }
-            for &i in &stack[top..n] {
-                let slot = l_ptr[i as usize] + filled[i as usize];
-                filled[i as usize] += 1;
-                l_idx[slot as usize] = k as u32;
-                row_entries.push((i, slot));
-            }
-            row_start.push(row_entries.len() as u32);
+            row_start.push(row_items.len() as u32);
         }
+        let simple = (0..n)
+            .map(|k| {
+                let items = &row_items[row_start[k] as usize..row_start[k + 1] as usize];
+                items.len() + 1 == (a_start[k + 1] - a_start[k]) as usize
+                    && items.iter().all(|item| {
+                        matches!(*item, RowItem::Column { col, slot } if slot == l_ptr[col as usize])
+                    })
+            })
+            .collect();
+        let panel_len = supernodes
+            .last()
+            .map_or(0, |s| s.below_row(s.rows as usize));
         let nnz = l_idx.len();
         Self {
             n,
             perm,
+            pattern,
+            input_of,
             a_start,
-            a_entries,
+            a_col,
             row_start,
-            row_entries,
+            row_items,
+            runs,
+            simple,
+            groups,
             l_ptr,
             l_idx,
             l_val: vec![0.0; nnz],
+            supernodes,
+            panel_rows,
+            panel_val: vec![0.0; panel_len],
             inv_d: vec![0.0; n],
             y: vec![0.0; n],
             work: vec![[0.0; 2]; n],
+            work1: vec![[0.0; 1]; n],
         }
     }
 
@@ -150,34 +316,119 @@ impl Ldl {
         self.l_idx.len()
     }
 
-    /// Numeric factorisation of the matrix whose values are `values` (aligned
-    /// with the pattern given to [`Ldl::new`]).
+    /// Length of the value array [`Ldl::factorize`] takes: one value per
+    /// symmetric entry of the pattern.
+    pub fn input_len(&self) -> usize {
+        self.a_col.len()
+    }
+
+    /// Where the value of entry (row, col) of the pattern goes in the input
+    /// of [`Ldl::factorize`], or None for the mirrored orientation of an
+    /// off-diagonal entry, whose value the other orientation already gives
+    /// (for callers that write both triangles). The entry must be in the pattern.
+    pub fn oriented_slot(&self, row: u32, col: u32) -> Option<u32> {
+        let q = self.input_of[self.pattern.slot(row, col) as usize];
+        (q != NONE).then_some(q)
+    }
+
+    /// Where the value of the symmetric entry {row, col} goes in the input of
+    /// [`Ldl::factorize`] (for callers that write each entry once).
+    pub fn slot(&self, row: u32, col: u32) -> u32 {
+        self.oriented_slot(row, col)
+            .or_else(|| self.oriented_slot(col, row))
+            .expect("one orientation of an entry is stored")
+    }
+
+    /// Numeric factorisation of the matrix whose values are `values`, one per
+    /// symmetric entry at the slots [`Ldl::slot`] gives.
     pub fn factorize(&mut self, values: &[f64]) -> Result<(), ZeroPivot> {
         let y = &mut self.y;
         for k in 0..self.n {
-            for &(i, p) in &self.a_entries[self.a_start[k] as usize..self.a_start[k + 1] as usize] {
-                y[i as usize] += values[p as usize];
+            let entries = self.a_start[k] as usize..self.a_start[k + 1] as usize;
+            if self.simple[k] {
+                // The diagonal is the last (largest) column of the row's entries.
+                let (&a_kk, off) = values[entries.clone()].split_last().expect("diagonal");
+                let mut d = a_kk;
+                for (&i, &a_ki) in self.a_col[entries].iter().zip(off) {
+                    let l_ki = a_ki * self.inv_d[i as usize];
+                    d -= l_ki * a_ki;
+                    self.l_val[self.l_ptr[i as usize] as usize] = l_ki;
+                }
+                self.inv_d[k] = reciprocal_pivot(d, k)?;
+                continue;
+            }
+            for (&i, &v) in self.a_col[entries.clone()].iter().zip(&values[entries]) {
+                y[i as usize] += v;
             }
             let mut d = y[k];
             y[k] = 0.0;
-            for &(i, slot) in
-                &self.row_entries[self.row_start[k] as usize..self.row_start[k + 1] as usize]
+            for item in &self.row_items[self.row_start[k] as usize..self.row_start[k + 1] as usize]
             {
-                let i = i as usize;
-                let yi = y[i];
-                y[i] = 0.0;
-                let column = self.l_ptr[i] as usize..slot as usize;
-                for (&r, &l) in self.l_idx[column.clone()].iter().zip(&self.l_val[column]) {
-                    y[r as usize] -= l * yi;
+                match *item {
+                    RowItem::Column { col, slot } => {
+                        let i = col as usize;
+                        let yi = y[i];
+                        y[i] = 0.0;
+                        let column = self.l_ptr[i] as usize..slot as usize;
+                        scatter(y, &self.l_idx[column.clone()], &self.l_val[column], yi);
+                        let l_ki = yi * self.inv_d[i];
+                        d -= l_ki * yi;
+                        self.l_val[slot as usize] = l_ki;
+                    }
+                    RowItem::Run { start, len } => {
+                        let run = &self.runs[start as usize..(start + len) as usize];
+                        let mut yc = std::mem::take(&mut y[run[0].0 as usize]);
+                        for (j, &(col, slot)) in run.iter().enumerate() {
+                            let c = col as usize;
+                            let l_kc = yc * self.inv_d[c];
+                            d -= l_kc * yc;
+                            self.l_val[slot as usize] = l_kc;
+                            match run.get(j + 1) {
+                                Some(&(next, _)) => {
+                                    let l_next = self.l_val[self.l_ptr[c] as usize];
+                                    yc = std::mem::take(&mut y[next as usize]) - l_next * yc;
+                                }
+                                None => {
+                                    let column = self.l_ptr[c] as usize..slot as usize;
+                                    let (rows, ls) =
+                                        (&self.l_idx[column.clone()], &self.l_val[column]);
+                                    scatter(y, rows, ls, yc);
+                                }
+                            }
+                        }
+                    }
+                    RowItem::Panel { sn, below } => {
+                        let s = self.supernodes[sn as usize];
+                        let (f, w) = (s.first as usize, s.w());
+                        // Columns of the supernode in this row: all of them
+                        // for a row below it, those before the row inside it.
+                        let (cols, out) = if below == NONE {
+                            (k - f, s.val_start as usize + (k - f) * w)
+                        } else {
+                            (w, s.below_row(below as usize))
+                        };
+                        let mut yv = [0.0; MAX_PANEL_WIDTH];
+                        let diag = &self.panel_val[s.val_start as usize..][..w * w];
+                        for c in 0..cols {
+                            yv[c] = y[f + c] - dot(&diag[c * w..][..c], &yv[..c]);
+                            y[f + c] = 0.0;
+                        }
+                        if below != NONE {
+                            let rows = &self.panel_rows[s.rows_start as usize..][..below as usize];
+                            for (r, &row) in rows.iter().enumerate() {
+                                let lr = &self.panel_val[s.below_row(r)..][..w];
+                                y[row as usize] -= dot(lr, &yv[..w]);
+                            }
+                        }
+                        let outputs = self.panel_val[out..][..cols].iter_mut();
+                        for ((l_kc, &yc), inv_d) in outputs.zip(&yv).zip(&self.inv_d[f..]) {
+                            *l_kc = yc * inv_d;
+                            d -= *l_kc * yc;
+                        }
+                    }
                 }
-                let l_ki = yi * self.inv_d[i];
-                d -= l_ki * yi;
-                self.l_val[slot as usize] = l_ki;
             }
-            if d == 0.0 || !d.is_finite() {
-                return Err(ZeroPivot(k));
-            }
-            self.inv_d[k] = 1.0 / d;
+            self.inv_d[k] = reciprocal_pivot(d, k)?;
         }
         Ok(())
     }
@@ -188,68 +439,213 @@ impl Ldl {
     }
 
     /// Solves A x = b for two right-hand sides at once (one pass over the
-    /// factors), in place: `b[i]` holds entry i of both.
-    pub fn solve2_in_place(&mut self, b: &mut [[f64; 2]]) {
-        let n = self.n;
-        for k in 0..n {
-            self.work[k] = b[self.perm[k] as usize];
+    /// factors): `b[i]` and `x[i]` hold entry i of both.
+    pub fn solve2(&mut self, b: &[[f64; 2]], x: &mut [[f64; 2]]) {
+        let mut work = std::mem::take(&mut self.work);
+        for (w, &p) in work.iter_mut().zip(&self.perm) {
+            *w = b[p as usize];
         }
-        let x = &mut self.work;
-        for j in 0..n {
-            let xj = x[j];
-            let column = self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize;
-            for (&i, &l) in self.l_idx[column.clone()].iter().zip(&self.l_val[column]) {
-                let xi = &mut x[i as usize];
-                xi[0] -= l * xj[0];
-                xi[1] -= l * xj[1];
-            }
+        self.substitute(&mut work);
+        for (w, &p) in work.iter().zip(&self.perm) {
+            x[p as usize] = *w;
         }
-        for (xj, inv_d) in x.iter_mut().zip(&self.inv_d) {
-            xj[0] *= inv_d;
-            xj[1] *= inv_d;
-        }
-        for j in (0..n).rev() {
-            let mut xj = x[j];
-            let column = self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize;
-            for (&i, &l) in self.l_idx[column.clone()].iter().zip(&self.l_val[column]) {
-                let xi = x[i as usize];
-                xj[0] -= l * xi[0];
-                xj[1] -= l * xi[1];
-            }
-            x[j] = xj;
-        }
-        for k in 0..n {
-            b[self.perm[k] as usize] = self.work[k];
-        }
+        self.work = work;
     }
 
     /// Solves A x = b in place with the current factors.
     pub fn solve_in_place(&mut self, b: &mut [f64]) {
-        let n = self.n;
-        for k in 0..n {
-            self.work[k] = [b[self.perm[k] as usize], 0.0];
+        let mut x = std::mem::take(&mut self.work1);
+        for (xk, &p) in x.iter_mut().zip(&self.perm) {
+            *xk = [b[p as usize]];
         }
-        let x = &mut self.work;
-        for j in 0..n {
-            let xj = x[j][0];
-            for p in self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize {
-                x[self.l_idx[p] as usize][0] -= self.l_val[p] * xj;
+        self.substitute(&mut x);
+        for (xk, &p) in x.iter().zip(&self.perm) {
+            b[p as usize] = xk[0];
+        }
+        self.work1 = x;
+    }
+
+    /// Forward substitution with L, scaling by D^-1 and back substitution with
+    /// L^T, on `N` right-hand sides in the permuted order.
+    fn substitute<const N: usize>(&self, x: &mut [[f64; N]]) {
+        for group in &self.groups {
+            match *group {
+                Group::Columns(start, end) => {
+                    for j in start as usize..end as usize {
+                        let xj = x[j];
+                        let column = self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize;
+                        for (&i, &l) in self.l_idx[column.clone()].iter().zip(&self.l_val[column]) {
+                            let xi = &mut x[i as usize];
+                            for q in 0..N {
+                                xi[q] -= l * xj[q];
+                            }
+                        }
+                    }
+                }
+                Group::Panel(sn) => {
+                    let s = &self.supernodes[sn as usize];
+                    let (f, w) = (s.first as usize, s.w());
+                    let diag = &self.panel_val[s.val_start as usize..][..w * w];
+                    for c in 0..w {
+                        let xc = x[f + c];
+                        for r in c + 1..w {
+                            let l = diag[r * w + c];
+                            for q in 0..N {
+                                x[f + r][q] -= l * xc[q];
+                            }
+                        }
+                    }
+                    let (head, tail) = x.split_at_mut(f + w);
+                    let xs = &head[f..];
+                    let rows = &self.panel_rows[s.rows_start as usize..][..s.rows as usize];
+                    for (r, &row) in rows.iter().enumerate() {
+                        let lr = &self.panel_val[s.below_row(r)..][..w];
+                        let mut acc = [0.0; N];
+                        for (l, xc) in lr.iter().zip(xs) {
+                            for q in 0..N {
+                                acc[q] += l * xc[q];
+                            }
+                        }
+                        let xr = &mut tail[row as usize - f - w];
+                        for q in 0..N {
+                            xr[q] -= acc[q];
+                        }
+                    }
+                }
             }
         }
         for (xj, inv_d) in x.iter_mut().zip(&self.inv_d) {
-            xj[0] *= inv_d;
-        }
-        for j in (0..n).rev() {
-            let mut xj = x[j][0];
-            for p in self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize {
-                xj -= self.l_val[p] * x[self.l_idx[p] as usize][0];
+            for v in xj.iter_mut() {
+                *v *= inv_d;
             }
-            x[j][0] = xj;
         }
-        for k in 0..n {
-            b[self.perm[k] as usize] = self.work[k][0];
+        for group in self.groups.iter().rev() {
+            match *group {
+                Group::Columns(start, end) => {
+                    for j in (start as usize..end as usize).rev() {
+                        let mut xj = x[j];
+                        let column = self.l_ptr[j] as usize..self.l_ptr[j + 1] as usize;
+                        for (&i, &l) in self.l_idx[column.clone()].iter().zip(&self.l_val[column]) {
+                            let xi = x[i as usize];
+                            for q in 0..N {
+                                xj[q] -= l * xi[q];
+                            }
+                        }
+                        x[j] = xj;
+                    }
+                }
+                Group::Panel(sn) => {
+                    let s = &self.supernodes[sn as usize];
+                    let (f, w) = (s.first as usize, s.w());
+                    let mut acc = [[0.0; N]; MAX_PANEL_WIDTH];
+                    let rows = &self.panel_rows[s.rows_start as usize..][..s.rows as usize];
+                    for (r, &row) in rows.iter().enumerate() {
+                        let lr = &self.panel_val[s.below_row(r)..][..w];
+                        let xr = x[row as usize];
+                        for (a, l) in acc.iter_mut().zip(lr) {
+                            for q in 0..N {
+                                a[q] += l * xr[q];
+                            }
+                        }
+                    }
+                    let diag = &self.panel_val[s.val_start as usize..][..w * w];
+                    for c in (0..w).rev() {
+                        let mut xc = x[f + c];
+                        for q in 0..N {
+                            xc[q] -= acc[c][q];
+                        }
+                        for r in c + 1..w {
+                            let l = diag[r * w + c];
+                            for q in 0..N {
+                                xc[q] -= l * x[f + r][q];
+                            }
+                        }
+                        x[f + c] = xc;
+                    }
+                }
+            }
         }
     }
+}
+
+/// 1 / d for the pivot d of row k, which must be non-zero and finite.
+#[inline]
+fn reciprocal_pivot(d: f64, k: usize) -> Result<f64, ZeroPivot> {
+    if d == 0.0 || !d.is_finite() {
+        return Err(ZeroPivot(k));
+    }
+    Ok(1.0 / d)
+}
+
+/// y[r] -= l yi for the rows and values of part of a column of L.
+#[inline]
+fn scatter(y: &mut [f64], rows: &[u32], values: &[f64], yi: f64) {
+    for (&r, &l) in rows.iter().zip(values) {
+        y[r as usize] -= l * yi;
+    }
+}
+
+/// Dot product of two short slices.
+#[inline]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| p * q).sum()
+}
+
+/// Splits the columns of L into runs stored as dense panels (supernodes of at
+/// least [`MIN_PANEL_WIDTH`] columns, each column's rows being the next column
+/// and that column's rows) and runs of sparse columns. Returns the groups in
+/// column order, the supernodes, their rows below (concatenated) and the
+/// supernode of each column ([`NONE`] for a sparse one).
+fn find_supernodes(
+    parent: &[u32],
+    l_ptr: &[u32],
+    l_idx: &[u32],
+) -> (Vec<Group>, Vec<Supernode>, Vec<u32>, Vec<u32>) {
+    let n = parent.len();
+    let count = |c: usize| l_ptr[c + 1] - l_ptr[c];
+    let mut groups = Vec::new();
+    let mut supernodes: Vec<Supernode> = Vec::new();
+    let mut panel_rows = Vec::new();
+    let mut supernode_of = vec![NONE; n];
+    let mut sparse_start = 0;
+    let mut val_start = 0;
+    let mut f = 0;
+    while f < n {
+        let mut end = f + 1;
+        while end < n
+            && end - f < MAX_PANEL_WIDTH
+            && parent[end - 1] == end as u32
+            && count(end - 1) == count(end) + 1
+        {
+            end += 1;
+        }
+        if end - f < MIN_PANEL_WIDTH {
+            f = end;
+            continue;
+        }
+        if sparse_start < f {
+            groups.push(Group::Columns(sparse_start as u32, f as u32));
+        }
+        let below = &l_idx[l_ptr[end - 1] as usize..l_ptr[end] as usize];
+        let s = Supernode {
+            first: f as u32,
+            width: (end - f) as u32,
+            rows_start: panel_rows.len() as u32,
+            rows: below.len() as u32,
+            val_start,
+        };
+        panel_rows.extend_from_slice(below);
+        val_start = s.below_row(below.len()) as u32;
+        groups.push(Group::Panel(supernodes.len() as u32));
+        supernode_of[f..end].fill(supernodes.len() as u32);
+        supernodes.push(s);
+        sparse_start = end;
+        f = end;
+    }
+    if sparse_start < n {
+        groups.push(Group::Columns(sparse_start as u32, n as u32));
+    }
+    (groups, supernodes, panel_rows, supernode_of)
 }
 
 /// A fill-reducing ordering of a symmetric pattern (full, sorted CSC) from
@@ -311,20 +707,34 @@ pub fn chain_first_order(col_ptr: &[u32], row_idx: &[u32]) -> Vec<u32> {
 mod tests {
     use super::*;
 
-    /// Full CSC of a dense symmetric matrix given row-major.
-    fn dense_to_csc(a: &[Vec<f64>]) -> (Vec<u32>, Vec<u32>, Vec<f64>) {
+    /// Factors of a dense symmetric matrix (given row-major) under the
+    /// ordering `order` computes from its pattern, with each value written at
+    /// the slot the factorisation gives it.
+    fn factor_dense(a: &[Vec<f64>], order: fn(&[u32], &[u32]) -> Vec<u32>) -> Ldl {
         let n = a.len();
-        let (mut cp, mut ri, mut v) = (vec![0u32], Vec::new(), Vec::new());
-        for j in 0..n {
-            for (i, row) in a.iter().enumerate() {
-                if row[j] != 0.0 {
-                    ri.push(i as u32);
-                    v.push(row[j]);
-                }
+        let nonzeros = || {
+            (0..n)
+                .flat_map(move |i| (0..n).map(move |j| (i, j)))
+                .filter(|&(i, j)| a[i][j] != 0.0)
+        };
+        let pattern = SymPattern::from_pairs(n, nonzeros().map(|(i, j)| (i as u32, j as u32)));
+        let perm = order(&pattern.col_ptr, &pattern.row_idx);
+        let mut ldl = Ldl::new(pattern, perm);
+        let mut values = vec![0.0; ldl.input_len()];
+        for (i, j) in nonzeros() {
+            if let Some(q) = ldl.oriented_slot(i as u32, j as u32) {
+                values[q as usize] += a[i][j];
             }
-            cp.push(ri.len() as u32);
         }
-        (cp, ri, v)
+        ldl.factorize(&values).unwrap();
+        ldl
+    }
+
+    /// A x for a dense row-major A.
+    fn multiply(a: &[Vec<f64>], x: &[f64]) -> Vec<f64> {
+        a.iter()
+            .map(|row| row.iter().zip(x).map(|(p, q)| p * q).sum())
+            .collect()
     }
 
     #[test]
@@ -341,19 +751,95 @@ mod tests {
             a[n][i] = a[i][n];
         }
         a[n][n] = -0.5;
-        let (cp, ri, v) = dense_to_csc(&a);
-        let perm = amd_order(&cp, &ri);
-        let mut ldl = Ldl::new(cp, ri, perm);
-        ldl.factorize(&v).unwrap();
+        let mut ldl = factor_dense(&a, amd_order);
         assert!(!ldl.is_positive_definite());
         let x_true: Vec<f64> = (0..=n).map(|i| (i as f64).sin() + 0.5).collect();
-        let mut b: Vec<f64> = a
-            .iter()
-            .map(|row| row.iter().zip(&x_true).map(|(p, q)| p * q).sum())
-            .collect();
+        let mut b = multiply(&a, &x_true);
         ldl.solve_in_place(&mut b);
         for (got, want) in b.iter().zip(&x_true) {
             assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn chains_between_junctions_solve_exactly() {
+        // Two junction nodes joined by three chains of 9 nodes (two cells
+        // sharing a boundary): the chain rows take the simple path and the
+        // junction rows read the chains as runs.
+        let (junctions, chain_len) = (2, 9);
+        let n = junctions + 3 * chain_len;
+        let mut a = vec![vec![0.0; n]; n];
+        let mut couple = |i: usize, j: usize, w: f64| {
+            a[i][j] += w / 6.0;
+            a[j][i] += w / 6.0;
+            a[i][i] += w / 3.0;
+            a[j][j] += w / 3.0;
+        };
+        for c in 0..3 {
+            let node = |k: usize| junctions + c * chain_len + k;
+            couple(0, node(0), 1.0 + 0.1 * c as f64);
+            for k in 1..chain_len {
+                couple(node(k - 1), node(k), 0.7 + 0.05 * (k + c) as f64);
+            }
+            couple(node(chain_len - 1), 1, 0.9);
+        }
+        let mut ldl = factor_dense(&a, chain_first_order);
+        assert!(ldl.simple.iter().filter(|&&s| s).count() >= 3 * (chain_len - 2));
+        assert!(ldl.row_items.iter().any(|i| matches!(i, RowItem::Run { len, .. } if *len > 2)));
+        let x_true: Vec<f64> = (0..n).map(|i| (0.61 * i as f64).sin() - 0.3).collect();
+        let mut x = multiply(&a, &x_true);
+        ldl.solve_in_place(&mut x);
+        for (got, want) in x.iter().zip(&x_true) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn panels_of_a_grid_with_a_dense_border_solve_exactly() {
+        // A 12 x 12 grid graph (the fill of a 2D mesh makes wide supernodes)
+        // with uneven weights, bordered by a negative unknown coupled to one
+        // row of the grid (the implicit area term's structure).
+        let side = 12;
+        let n = side * side;
+        let mut a = vec![vec![0.0; n + 1]; n + 1];
+        for i in 0..n {
+            let (r, c) = (i / side, i % side);
+            for j in [
+                (c + 1 < side).then_some(i + 1),
+                (r + 1 < side).then_some(i + side),
+            ]
+            .into_iter()
+            .flatten()
+            {
+                let w = 0.5 + 0.4 * ((i * 7 + j * 3) as f64).sin();
+                a[i][j] = -w;
+                a[j][i] = -w;
+                a[i][i] += w;
+                a[j][j] += w;
+            }
+            a[i][i] += 0.05 + 0.01 * (i % 5) as f64;
+            if i < side {
+                a[i][n] = 0.2 + 0.03 * i as f64;
+                a[n][i] = a[i][n];
+            }
+        }
+        a[n][n] = -0.7;
+        let mut ldl = factor_dense(&a, amd_order);
+        let widest = ldl.supernodes.iter().map(|s| s.width).max().unwrap_or(0);
+        assert!(
+            widest >= 6,
+            "the grid's separators should form panels, widest {widest}"
+        );
+        let x_true: Vec<f64> = (0..=n).map(|i| (0.37 * i as f64).cos() + 0.2).collect();
+        let b = multiply(&a, &x_true);
+        let mut one = b.clone();
+        ldl.solve_in_place(&mut one);
+        let rhs: Vec<[f64; 2]> = b.iter().map(|&v| [v, -2.0 * v]).collect();
+        let mut two = vec![[0.0; 2]; rhs.len()];
+        ldl.solve2(&rhs, &mut two);
+        for ((got, pair), want) in one.iter().zip(&two).zip(&x_true) {
+            assert!((got - want).abs() < 1e-10, "{got} vs {want}");
+            assert!((pair[0] - want).abs() < 1e-10 && (pair[1] + 2.0 * want).abs() < 1e-10);
         }
     }
 }

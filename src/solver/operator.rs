@@ -33,11 +33,6 @@ impl Layout {
         }
     }
 
-    /// Matrix entries of one node-pair block.
-    fn slots_per_block(self) -> usize {
-        self.dofs_per_node().pow(2)
-    }
-
     /// Unknowns per node.
     pub fn dofs_per_node(self) -> usize {
         match self {
@@ -52,13 +47,11 @@ impl Layout {
 pub struct FrictionOperator {
     layout: Layout,
     values: Vec<f64>,
-    /// The value slots each segment's blocks are added to, `slots_per_segment`
-    /// per segment: decoupled [aa, bb, ab, ba]; coupled the 2x2 blocks aa, bb,
-    /// ab, ba, each as (xx, yx, xy, yy).
+    /// The value slots each segment's friction is added to, each symmetric
+    /// entry once: decoupled 3 per segment, coupled 10 (see [`FrictionOperator::new`]).
     slots: Vec<u32>,
     ldl: Ldl,
     component: Vec<f64>,
-    pairs: Vec<[f64; 2]>,
 }
 
 impl FrictionOperator {
@@ -78,33 +71,31 @@ impl FrictionOperator {
             })
         });
         let pattern = SymPattern::from_pairs(per as usize * nodes, pairs);
-        let block = |r: u32, c: u32| -> [u32; 4] {
-            match layout {
-                Layout::Decoupled => [pattern.slot(r, c), 0, 0, 0],
-                Layout::Coupled => [
-                    pattern.slot(2 * r, 2 * c),
-                    pattern.slot(2 * r + 1, 2 * c),
-                    pattern.slot(2 * r, 2 * c + 1),
-                    pattern.slot(2 * r + 1, 2 * c + 1),
-                ],
-            }
-        };
-        let per_block = layout.slots_per_block();
+        let perm = chain_first_order(&pattern.col_ptr, &pattern.row_idx);
+        let ldl = Ldl::new(pattern, perm);
+        // Each symmetric entry once: decoupled [aa, bb, ab]; coupled the 2x2
+        // blocks aa and bb as (xx, yx, yy) and ab as (xx, yx, xy, yy).
         let slots = topo
             .segments
             .iter()
-            .flat_map(|&[a, b]| [(a, a), (b, b), (a, b), (b, a)])
-            .flat_map(|(r, c)| block(r, c).into_iter().take(per_block))
+            .flat_map(|&[a, b]| match layout {
+                Layout::Decoupled => vec![ldl.slot(a, a), ldl.slot(b, b), ldl.slot(a, b)],
+                Layout::Coupled => {
+                    let (xa, ya, xb, yb) = (2 * a, 2 * a + 1, 2 * b, 2 * b + 1);
+                    [(xa, xa), (ya, xa), (ya, ya), (xb, xb), (yb, xb), (yb, yb)]
+                        .into_iter()
+                        .chain([(xa, xb), (ya, xb), (xa, yb), (ya, yb)])
+                        .map(|(r, c)| ldl.slot(r, c))
+                        .collect()
+                }
+            })
             .collect();
-        let perm = chain_first_order(&pattern.col_ptr, &pattern.row_idx);
-        let ldl = Ldl::new(pattern.col_ptr.clone(), pattern.row_idx.clone(), perm);
         Self {
             layout,
-            values: vec![0.0; pattern.row_idx.len()],
+            values: vec![0.0; ldl.input_len()],
             slots,
             ldl,
             component: vec![0.0; per as usize * nodes],
-            pairs: vec![[0.0; 2]; nodes],
         }
     }
 
@@ -135,24 +126,25 @@ impl FrictionOperator {
         self.values.iter_mut().for_each(|v| *v = 0.0);
         match self.layout {
             Layout::Decoupled => {
-                for ((s, &l), f) in self.slots.chunks_exact(4).zip(&segs.length).zip(friction) {
+                for ((s, &l), f) in self.slots.chunks_exact(3).zip(&segs.length).zip(friction) {
                     // Isotropic and inviscid: the blocks are l eta (1/3, 1/6) I.
                     let diag = l * f.eta_par * (1.0 / 3.0);
                     let off = l * f.eta_par * (1.0 / 6.0);
-                    for (&slot, v) in s.iter().zip([diag, diag, off, off]) {
+                    for (&slot, v) in s.iter().zip([diag, diag, off]) {
                         self.values[slot as usize] += v;
                     }
                 }
             }
             Layout::Coupled => {
-                for (seg, (s, f)) in self.slots.chunks_exact(16).zip(friction).enumerate() {
+                for (seg, (s, f)) in self.slots.chunks_exact(10).zip(friction).enumerate() {
                     let b = segment_blocks(segs.length[seg], segs.tangent[seg], f);
-                    let mats = [b.diag, b.diag, b.off, b.off];
-                    for (i, m) in s.chunks_exact(4).zip(mats) {
-                        self.values[i[0] as usize] += m.x_axis.x;
-                        self.values[i[1] as usize] += m.x_axis.y;
-                        self.values[i[2] as usize] += m.y_axis.x;
-                        self.values[i[3] as usize] += m.y_axis.y;
+                    let (d, o) = (b.diag, b.off);
+                    let entries = [
+                        d.x_axis.x, d.x_axis.y, d.y_axis.y, d.x_axis.x, d.x_axis.y, d.y_axis.y,
+                        o.x_axis.x, o.x_axis.y, o.y_axis.x, o.y_axis.y,
+                    ];
+                    for (&slot, v) in s.iter().zip(entries) {
+                        self.values[slot as usize] += v;
                     }
                 }
             }
@@ -173,13 +165,11 @@ impl FrictionOperator {
     pub fn solve(&mut self, forces: &[DVec2], velocity: &mut [DVec2]) {
         match self.layout {
             Layout::Decoupled => {
-                for (c, f) in self.pairs.iter_mut().zip(forces) {
-                    *c = [f.x, f.y];
-                }
-                self.ldl.solve2_in_place(&mut self.pairs);
-                for (v, c) in velocity.iter_mut().zip(&self.pairs) {
-                    *v = DVec2::new(c[0], c[1]);
-                }
+                // x and y are the two right-hand sides of one scalar system.
+                self.ldl.solve2(
+                    bytemuck::cast_slice(forces),
+                    bytemuck::cast_slice_mut(velocity),
+                );
             }
             Layout::Coupled => {
                 for (c, f) in self.component.chunks_exact_mut(2).zip(forces) {
