@@ -46,6 +46,18 @@ pub struct CellGeometry {
 impl CellGeometry {
     /// Recomputes the geometry of every cell; segment lengths must be current.
     pub fn update(&mut self, topo: &Topology, pos: &[DVec2], segs: &SegmentGeometry) {
+        self.update_then(topo, pos, segs, |_, _| {});
+    }
+
+    /// [`CellGeometry::update`], calling `then(c, area)` after each cell,
+    /// while its ring's positions are still in cache.
+    pub fn update_then(
+        &mut self,
+        topo: &Topology,
+        pos: &[DVec2],
+        segs: &SegmentGeometry,
+        mut then: impl FnMut(usize, f64),
+    ) {
         let n = topo.cell_count();
         self.area.resize(n, 0.0);
         self.perimeter.resize(n, 0.0);
@@ -60,6 +72,7 @@ impl CellGeometry {
                 .iter()
                 .map(|&s| segs.length[s as usize])
                 .sum();
+            then(c, area);
         }
     }
 }

@@ -117,6 +117,25 @@ impl Packed {
     pub fn update_geometry(&mut self) {
         self.segs.update(&self.topo, &self.pos);
         self.cells.update(&self.topo, &self.pos, &self.segs);
+        self.update_clusters();
+    }
+
+    /// [`Packed::update_geometry`] and the area forces (added into the
+    /// cleared force accumulator) in one pass over the rings: each cell's
+    /// area force is added right after its area is computed.
+    pub fn update_geometry_and_area_forces(&mut self) {
+        self.segs.update(&self.topo, &self.pos);
+        let (topo, pos, params, forces) = (&self.topo, &self.pos, &self.params, &mut self.forces);
+        let mut energy = 0.0;
+        self.cells.update_then(topo, pos, &self.segs, |c, area| {
+            energy += potential::cell_area(topo.ring(c), pos, area, &params[c], forces);
+        });
+        self.energy.area = energy;
+        self.update_clusters();
+    }
+
+    /// Cluster centres and areas from the cell geometry.
+    fn update_clusters(&mut self) {
         let n = self.cluster_count();
         self.cluster_centre.clear();
         self.cluster_centre.resize(n, DVec2::ZERO);

@@ -14,20 +14,32 @@ pub fn area(
     params: &[CellParams],
     forces: &mut [DVec2],
 ) -> f64 {
-    let mut energy = 0.0;
-    for (c, p) in params.iter().enumerate() {
-        if p.k == 0.0 {
-            continue;
-        }
-        let excess = cells.area[c] - p.a0;
-        energy += 0.5 * p.k * excess * excess;
-        let ring = topo.ring(c);
-        let scale = -p.k * excess;
-        area_gradients(ring, pos, |k, grad| {
-            forces[ring[k] as usize] += scale * grad
-        });
+    params
+        .iter()
+        .enumerate()
+        .map(|(c, p)| cell_area(topo.ring(c), pos, cells.area[c], p, forces))
+        .sum()
+}
+
+/// The area term of one cell of area `area` (0 when K = 0): its energy, with
+/// its forces added into `forces`.
+#[inline]
+pub fn cell_area(
+    ring: &[u32],
+    pos: &[DVec2],
+    area: f64,
+    p: &CellParams,
+    forces: &mut [DVec2],
+) -> f64 {
+    if p.k == 0.0 {
+        return 0.0;
     }
-    energy
+    let excess = area - p.a0;
+    let scale = -p.k * excess;
+    area_gradients(ring, pos, |k, grad| {
+        forces[ring[k] as usize] += scale * grad
+    });
+    0.5 * p.k * excess * excess
 }
 
 /// Perimeter term Kp/2 (L - L0)^2 of every cell.

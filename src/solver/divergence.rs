@@ -86,6 +86,8 @@ pub struct DivergenceCheck {
     /// Mean square of `previous_velocity`, the scale below which a reversal
     /// is too small to count.
     previous_mean_square: f64,
+    /// Largest |v|^2 of the velocities checked last.
+    largest_square: f64,
     reversals: Vec<u8>,
     previous_energy: Option<f64>,
     /// Whether some node reversed sharply in the last step checked.
@@ -99,6 +101,11 @@ impl DivergenceCheck {
     /// included). `generation` identifies the topology: after a change the
     /// checks restart from the current state and find nothing. On a
     /// divergence, `packed.pos` is restored to the last good positions.
+    ///
+    /// `moved_for`: Some(dt) when every node moved by dt times its velocity
+    /// from the state whose geometry `packed.cells` holds (a fixed step); the
+    /// cells that such a move cannot have turned inside out are then not
+    /// re-measured.
     pub fn check(
         &mut self,
         generation: u64,
@@ -106,14 +113,17 @@ impl DivergenceCheck {
         velocity: &[DVec2],
         walls: Option<&Walls>,
         step: u64,
+        moved_for: Option<f64>,
     ) -> Option<Divergence> {
         let n = packed.pos.len();
         if self.generation != Some(generation) || self.reversals.len() != n {
             self.restart(generation, packed, velocity);
             return None;
         }
-        let failure = inverted_cell(packed)
-            .or_else(|| self.reversal(packed, velocity, walls))
+        let reversal = self.reversal(packed, velocity, walls);
+        let largest_move = moved_for.map(|dt| dt * self.largest_square.sqrt());
+        let failure = inverted_cell(packed, largest_move)
+            .or(reversal)
             .or_else(|| {
                 step.is_multiple_of(CROSSING_CHECK_EVERY)
                     .then(|| self.crossing(packed))
@@ -157,7 +167,7 @@ impl DivergenceCheck {
         walls: Option<&Walls>,
     ) -> Option<Divergence> {
         let floor = 0.01 * self.previous_mean_square;
-        let mut sum_square = 0.0;
+        let (mut sum_square, mut largest_square) = (0.0, 0.0f64);
         // A node chattering across a wall's kink (a force that switches on and
         // off) reverses too, and so do its neighbours through the friction
         // coupling: nodes within a segment length of a wall are exempt.
@@ -179,9 +189,12 @@ impl DivergenceCheck {
             let prev_square = prev.length_squared();
             *prev = *v;
             sum_square += vv;
-            // dot < -|v| |prev| / 2, without square roots.
+            largest_square = largest_square.max(vv);
+            // dot < -|v| |prev| / 2, without square roots; `&` rather than
+            // `&&` keeps the loop free of branches that reversals would
+            // mispredict. The wall test runs only for a sharp reversal.
             let sharp =
-                dot < 0.0 && dot * dot > 0.25 * vv * prev_square && vv > floor && !at_wall(i);
+                (dot < 0.0) & (dot * dot > 0.25 * vv * prev_square) & (vv > floor) && !at_wall(i);
             *count = if sharp { count.saturating_add(1) } else { 0 };
             self.reversing |= sharp;
             if *count >= REVERSALS_TO_FAIL && worst.is_none() {
@@ -189,6 +202,7 @@ impl DivergenceCheck {
             }
         }
         self.previous_mean_square = sum_square / velocity.len().max(1) as f64;
+        self.largest_square = largest_square;
         let node = worst?;
         let cell = (0..packed.topo.cell_count())
             .find(|&c| packed.topo.ring(c).contains(&(node as u32)))
@@ -242,10 +256,21 @@ fn mean_square(velocity: &[DVec2]) -> f64 {
     velocity.iter().map(|v| v.length_squared()).sum::<f64>() / velocity.len().max(1) as f64
 }
 
-/// The first cell whose signed area is not positive.
-fn inverted_cell(packed: &Packed) -> Option<Divergence> {
+/// The first cell whose signed area is not positive. With `largest_move`
+/// (no node moved further since `packed.cells` was measured), a cell of area
+/// A and perimeter P whose n nodes each moved at most d changed its area by
+/// at most d P + n d^2 / 2, so it is measured again only when that bound
+/// reaches half its area.
+fn inverted_cell(packed: &Packed, largest_move: Option<f64>) -> Option<Divergence> {
     (0..packed.topo.cell_count()).find_map(|cell| {
-        let area = signed_area(packed.topo.ring(cell), &packed.pos);
+        let ring = packed.topo.ring(cell);
+        if let Some(d) = largest_move {
+            let bound = d * packed.cells.perimeter[cell] + 0.5 * ring.len() as f64 * d * d;
+            if bound < 0.5 * packed.cells.area[cell] {
+                return None;
+            }
+        }
+        let area = signed_area(ring, &packed.pos);
         (area.is_nan() || area <= 0.0).then_some(Divergence::Inverted { cell, area })
     })
 }
@@ -276,11 +301,11 @@ mod tests {
         let mut packed = ring();
         let velocity = vec![DVec2::ZERO; 12];
         let mut check = DivergenceCheck::default();
-        assert_eq!(check.check(0, &mut packed, &velocity, None, 1), None);
+        assert_eq!(check.check(0, &mut packed, &velocity, None, 1, None), None);
         let good = packed.pos.clone();
         // Mirror the cell: its ring turns clockwise.
         packed.pos.iter_mut().for_each(|p| p.x = -p.x);
-        let found = check.check(0, &mut packed, &velocity, None, 2);
+        let found = check.check(0, &mut packed, &velocity, None, 2, None);
         assert!(
             matches!(found, Some(Divergence::Inverted { cell: 0, area }) if area < 0.0),
             "{found:?}"
@@ -288,7 +313,35 @@ mod tests {
         assert_eq!(packed.pos, good);
         // A new topology generation restarts the checks from the current state.
         packed.pos.iter_mut().for_each(|p| p.x = -p.x);
-        assert_eq!(check.check(1, &mut packed, &velocity, None, 3), None);
+        assert_eq!(check.check(1, &mut packed, &velocity, None, 3, None), None);
+    }
+
+    #[test]
+    fn a_step_that_turns_a_cell_inside_out_is_caught_by_the_move_bound() {
+        let mut packed = ring();
+        packed.update_geometry();
+        let mut check = DivergenceCheck::default();
+        let still = vec![DVec2::ZERO; 12];
+        assert_eq!(
+            check.check(0, &mut packed, &still, None, 1, Some(1.0)),
+            None
+        );
+        // Velocities that mirror the cell in one unit step.
+        let velocity: Vec<DVec2> = packed
+            .pos
+            .iter()
+            .map(|p| DVec2::new(-2.0 * p.x, 0.0))
+            .collect();
+        let start = packed.pos.clone();
+        for (p, v) in packed.pos.iter_mut().zip(&velocity) {
+            *p += *v;
+        }
+        let found = check.check(0, &mut packed, &velocity, None, 2, Some(1.0));
+        assert!(
+            matches!(found, Some(Divergence::Inverted { cell: 0, .. })),
+            "{found:?}"
+        );
+        assert_eq!(packed.pos, start);
     }
 
     #[test]
@@ -296,11 +349,11 @@ mod tests {
         let mut packed = ring();
         let mut velocity = vec![DVec2::new(0.0, 0.1); 12];
         let mut check = DivergenceCheck::default();
-        check.check(0, &mut packed, &velocity, None, 1);
+        check.check(0, &mut packed, &velocity, None, 1, None);
         let mut found = None;
         for step in 2..10 {
             velocity[3] = -velocity[3];
-            found = check.check(0, &mut packed, &velocity, None, step);
+            found = check.check(0, &mut packed, &velocity, None, step, None);
             if found.is_some() {
                 assert_eq!(step, 1 + u64::from(REVERSALS_TO_FAIL));
                 break;

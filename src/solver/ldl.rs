@@ -585,10 +585,24 @@ fn scatter(y: &mut [f64], rows: &[u32], values: &[f64], yi: f64) {
     }
 }
 
-/// Dot product of two short slices.
+/// Dot product of two short slices, with four independent partial sums: a
+/// single running sum would wait on each addition's latency.
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(p, q)| p * q).sum()
+    let b = &b[..a.len()];
+    let (a4, a_rest) = a.as_chunks::<4>();
+    let (b4, b_rest) = b.as_chunks::<4>();
+    let mut acc = [0.0; 4];
+    for (p, q) in a4.iter().zip(b4) {
+        for i in 0..4 {
+            acc[i] += p[i] * q[i];
+        }
+    }
+    let mut sum = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+    for (p, q) in a_rest.iter().zip(b_rest) {
+        sum += p * q;
+    }
+    sum
 }
 
 /// Splits the columns of L into runs stored as dense panels (supernodes of at
@@ -785,7 +799,11 @@ mod tests {
         }
         let mut ldl = factor_dense(&a, chain_first_order);
         assert!(ldl.simple.iter().filter(|&&s| s).count() >= 3 * (chain_len - 2));
-        assert!(ldl.row_items.iter().any(|i| matches!(i, RowItem::Run { len, .. } if *len > 2)));
+        assert!(
+            ldl.row_items
+                .iter()
+                .any(|i| matches!(i, RowItem::Run { len, .. } if *len > 2))
+        );
         let x_true: Vec<f64> = (0..n).map(|i| (0.61 * i as f64).sin() - 0.3).collect();
         let mut x = multiply(&a, &x_true);
         ldl.solve_in_place(&mut x);

@@ -95,8 +95,8 @@ impl Stepper {
                 op.solve(&packed.forces, dt, out);
             }
         }
-        // A non-finite entry makes the sum non-finite: search only then.
-        if out.iter().map(|v| v.x + v.y).sum::<f64>().is_finite() {
+        // One branch-free pass (it vectorises); the search runs only on failure.
+        if out.iter().fold(true, |finite, v| finite & v.is_finite()) {
             return Ok(());
         }
         match out.iter().position(|v| !v.is_finite()) {

@@ -52,6 +52,8 @@ pub struct Engine {
     pub node_entities: Vec<Entity>,
     /// Cell entity of each packed cell index (sorted by cell id).
     pub cell_entities: Vec<Entity>,
+    /// Cell id of each packed cell index (ascending), for messages.
+    pub cell_ids: Vec<u32>,
     /// Set by topology edits; the next pack rebuilds the index.
     pub topology_dirty: bool,
     /// Incremented at every rebuild of the packed index.
@@ -98,12 +100,16 @@ impl Engine {
             })
             .map_err(StepFault::Integrator)?;
         self.ecs_stale = true;
+        // A fixed step moved every node by dt v from the evaluated geometry;
+        // an adaptive one re-evaluated it at its midpoint.
+        let moved_for = self.stepper.tolerance.is_none().then_some(dts.0);
         match self.divergence.check(
             self.topology_generation,
             &mut self.packed,
             &self.velocity,
             walls,
             steps + 1,
+            moved_for,
         ) {
             Some(d) => Err(StepFault::Divergence(d)),
             None => Ok(dts),
@@ -189,6 +195,7 @@ pub fn rebuild(world: &mut World) {
     engine.stepper.invalidate();
     engine.topology_generation += 1;
     engine.node_entities = node_entities;
+    engine.cell_ids = cells.iter().map(|&(id, _)| id).collect();
     engine.cell_entities = cells.into_iter().map(|(_, e)| e).collect();
     engine.topology_dirty = false;
 }
@@ -198,14 +205,15 @@ pub fn rebuild(world: &mut World) {
 /// its midpoint. The friction operator is assembled from the geometry by the
 /// integrator itself.
 pub fn evaluate_forces(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) {
-    packed.update_geometry();
     packed.clear_forces();
     packed.energy = Default::default();
+    if terms.area {
+        packed.update_geometry_and_area_forces();
+    } else {
+        packed.update_geometry();
+    }
     packed.update_tensions();
     packed.add_tension_forces();
-    if terms.area {
-        packed.add_area_forces();
-    }
     if terms.perimeter {
         packed.add_perimeter_forces();
     }

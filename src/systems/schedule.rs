@@ -31,9 +31,15 @@ pub fn step_schedule() -> Schedule {
             rebuild.run_if(topology_dirty),
             pack.run_if(world_edited),
             advance,
-            align_polarity.run_if(uses_alignment.and_then(step_ok)),
-            remesh.run_if(resource_exists::<Remeshing>.and_then(step_ok)),
-            record.run_if(sample_due.and_then(step_ok)),
+            // After a failed step nothing else runs; the condition is
+            // evaluated once for the three.
+            (
+                align_polarity.run_if(uses_alignment),
+                remesh.run_if(resource_exists::<Remeshing>),
+                record.run_if(sample_due),
+            )
+                .chain()
+                .run_if(step_ok),
         )
             .chain(),
     );

@@ -2,7 +2,6 @@
 //! conditions of the schedule.
 
 use super::engine::{Engine, StepError, StepFault, Terms};
-use crate::model::components::Cell;
 use crate::model::resources::{Clock, WallsRes};
 use bevy_ecs::prelude::*;
 
@@ -15,7 +14,6 @@ pub fn advance(
     mut clock: ResMut<Clock>,
     terms: Res<Terms>,
     walls: Option<Res<WallsRes>>,
-    cells: Query<&Cell>,
 ) {
     let engine = &mut *engine;
     let walls = walls.as_ref().map(|w| &w.0);
@@ -29,14 +27,7 @@ pub fn advance(
             let advice = engine.advice();
             let message = match fault {
                 StepFault::Integrator(e) => format!("{e}; {advice} (dt = {})", clock.dt),
-                StepFault::Divergence(d) => d.describe(
-                    |c| {
-                        cells
-                            .get(engine.cell_entities[c])
-                            .map_or(c as u32, |cell| cell.id)
-                    },
-                    advice,
-                ),
+                StepFault::Divergence(d) => d.describe(|c| engine.cell_ids[c], advice),
             };
             engine.error = Some(StepError {
                 step: clock.steps,
