@@ -10,7 +10,8 @@
 //!
 //! which the LDL^T factorisation handles without pivoting.
 
-use super::ldl::{Ldl, ZeroPivot, amd_order};
+use super::ldl::{Ldl, ZeroPivot};
+use super::ordering::amd_order;
 use super::pattern::SymPattern;
 use crate::physics::friction::segment_blocks;
 use crate::physics::packed::Packed;

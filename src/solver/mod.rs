@@ -6,6 +6,7 @@ pub mod explicit;
 pub mod implicit;
 pub mod ldl;
 pub mod operator;
+pub mod ordering;
 pub mod pattern;
 pub mod sparse;
 pub mod stability;

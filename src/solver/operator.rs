@@ -3,7 +3,8 @@
 //! components decouple and one scalar matrix of the node graph is factorised
 //! and solved twice, a quarter of the work of the coupled 2n system.
 
-use super::ldl::{Ldl, ZeroPivot, chain_first_order};
+use super::ldl::{Ldl, ZeroPivot};
+use super::ordering::chain_first_order;
 use super::pattern::SymPattern;
 use crate::physics::friction::{SegmentFriction, segment_blocks};
 use crate::physics::geometry::SegmentGeometry;
