@@ -2,7 +2,7 @@
 //! (positions, rings, segment tensions, velocities) plus stable ids for hit tests.
 
 use super::document::Document;
-use crate::model::components::{Cell, NodeId};
+use crate::model::components::NodeId;
 use crate::observe::measures::{cell_velocities, cluster_motion};
 use crate::physics::params::Walls;
 use crate::render::RenderOptions;
@@ -87,11 +87,7 @@ impl Picture {
                     ring.iter().map(|&i| packed.pos[i as usize]),
                 );
                 CellPicture {
-                    id: engine
-                        .cell_entities
-                        .get(c)
-                        .and_then(|&e| world.get::<Cell>(e))
-                        .map_or(c as u32, |cell| cell.id),
+                    id: engine.cell_ids.get(c).copied().unwrap_or(c as u32),
                     ring,
                     centroid,
                     area,

@@ -1,7 +1,6 @@
 //! Periodic recording of observables during a run (the `observe` system).
 
 use super::measures::{ClusterMotion, cell_velocities, cluster_motion, turnover_velocities};
-use crate::model::components::Cell;
 use crate::model::resources::Clock;
 use crate::systems::engine::Engine;
 use bevy_ecs::prelude::*;
@@ -83,16 +82,11 @@ pub fn sample_due(recorder: Option<Res<Recorder>>, clock: Res<Clock>) -> bool {
 }
 
 /// Records one sample of every cell, cluster and the system.
-pub fn record(
-    mut engine: ResMut<Engine>,
-    clock: Res<Clock>,
-    mut recorder: ResMut<Recorder>,
-    cells: Query<&Cell>,
-) {
+pub fn record(mut engine: ResMut<Engine>, clock: Res<Clock>, mut recorder: ResMut<Recorder>) {
     // Geometry after the step (and any remeshing) for consistent samples; the
     // next step's geometry system recomputes the same from the same positions.
     engine.packed.update_geometry();
-    sample_into(&engine.packed, &engine, &clock, &cells, &mut recorder);
+    sample_into(&engine.packed, &engine, &clock, &mut recorder);
     recorder.next += recorder.interval;
     while recorder.next <= clock.t {
         recorder.next += recorder.interval;
@@ -103,7 +97,6 @@ fn sample_into(
     packed: &crate::physics::packed::Packed,
     engine: &Engine,
     clock: &Clock,
-    cells: &Query<&Cell>,
     recorder: &mut Recorder,
 ) {
     let vel = &engine.velocity;
@@ -111,12 +104,9 @@ fn sample_into(
     let turnover = turnover_velocities(packed, vel);
     let t = clock.t;
     for c in 0..packed.topo.cell_count() {
-        let id = cells
-            .get(engine.cell_entities[c])
-            .map_or(c as u32, |cell| cell.id);
         recorder.cells.push(CellSample {
             t,
-            cell: id,
+            cell: engine.cell_ids[c],
             cluster: packed.cluster_of[c],
             centroid: packed.cells.centroid[c],
             velocity: cell_vel[c],

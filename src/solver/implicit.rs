@@ -134,7 +134,7 @@ impl ImplicitOperator {
         let dim = 2 * nodes + border_specs.len();
         let pattern = SymPattern::from_pairs(dim, pairs);
         let perm = amd_order(&pattern.col_ptr, &pattern.row_idx);
-        let ldl = Ldl::new(pattern, perm);
+        let ldl = Ldl::new(&pattern, perm);
         let node_yy = (0..nodes as u32)
             .map(|i| ldl.slot(2 * i + 1, 2 * i + 1))
             .collect();

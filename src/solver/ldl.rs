@@ -34,11 +34,8 @@ pub struct ZeroPivot(pub usize);
 pub struct Ldl {
     n: usize,
     perm: Vec<u32>,
-    /// The pattern given to [`Ldl::new`], for [`Ldl::slot`].
-    pattern: SymPattern,
-    /// The input slot of each entry of the pattern ([`NONE`] for the mirrored
-    /// orientation of an entry).
-    input_of: Vec<u32>,
+    /// Permuted index of each original index (the inverse of `perm`).
+    pinv: Vec<u32>,
     /// Per permuted row k: the columns i <= k of its entries of A, ascending;
     /// the values come in the same order.
     a_start: Vec<u32>,
@@ -135,7 +132,7 @@ const NONE: u32 = u32::MAX;
 impl Ldl {
     /// Symbolic analysis of the pattern under the fill-reducing permutation
     /// `perm` (new index -> old index).
-    pub fn new(pattern: SymPattern, perm: Vec<u32>) -> Self {
+    pub fn new(pattern: &SymPattern, perm: Vec<u32>) -> Self {
         let (col_ptr, row_idx) = (&pattern.col_ptr, &pattern.row_idx);
         let n = pattern.dim();
         let mut pinv = vec![0u32; n];
@@ -144,7 +141,7 @@ impl Ldl {
         }
         // Entries of A feeding each permuted row, and the elimination tree.
         let mut a_start = vec![0u32];
-        let mut a_entries: Vec<(u32, u32)> = Vec::new();
+        let mut a_col = Vec::new();
         let mut parent = vec![NONE; n];
         let mut l_nz = vec![0u32; n];
         let mut flag = vec![NONE; n];
@@ -154,7 +151,7 @@ impl Ldl {
             for p in col_ptr[kk] as usize..col_ptr[kk + 1] as usize {
                 let mut i = pinv[row_idx[p] as usize] as usize;
                 if i <= k {
-                    a_entries.push((i as u32, p as u32));
+                    a_col.push(i as u32);
                 }
                 while i < k && flag[i] != k as u32 {
                     if parent[i] == NONE {
@@ -166,14 +163,9 @@ impl Ldl {
                 }
             }
             let row = a_start[k] as usize..;
-            a_entries[row].sort_unstable();
-            a_start.push(a_entries.len() as u32);
+            a_col[row].sort_unstable();
+            a_start.push(a_col.len() as u32);
         }
-        let mut input_of = vec![NONE; row_idx.len()];
-        for (q, &(_, p)) in a_entries.iter().enumerate() {
-            input_of[p as usize] = q as u32;
-        }
-        let a_col: Vec<u32> = a_entries.iter().map(|&(i, _)| i).collect();
         let mut l_ptr = vec![0u32; n + 1];
         for k in 0..n {
             l_ptr[k + 1] = l_ptr[k] + l_nz[k];
@@ -202,63 +194,14 @@ impl Ldl {
         }
         let (groups, supernodes, panel_rows, supernode_of) =
             find_supernodes(&parent, &l_ptr, &l_idx);
-        let mut row_start = vec![0u32];
-        let mut row_items = Vec::new();
-        let mut runs = Vec::new();
-        flag.iter_mut().for_each(|f| *f = NONE);
-        for (k, row) in rows.iter().enumerate() {
-            let mut last_sn = NONE;
-            for &(i, slot) in row {
-                match supernode_of[i as usize] {
-                    NONE if flag[i as usize] == k as u32 => {}
-                    NONE => {
-                        // Follow the chain: the column's only row before k is
-                        // a column whose own row holds just this column.
-                        let start = runs.len();
-                        let (mut col, mut col_slot) = (i, slot);
-                        runs.push((col, col_slot));
-                        while col_slot == l_ptr[col as usize] + 1 {
-                            let next = l_idx[l_ptr[col as usize] as usize];
-                            let next_row = &rows[next as usize];
-                            if supernode_of[next as usize] != NONE
-                                || next_row.len() != 1
-                                || next_row[0].0 != col
-                            {
-                                break;
-                            }
-                            let at = row.partition_point(|&(c, _)| c < next);
-                            (col, col_slot) = row[at];
-                            flag[col as usize] = k as u32;
-                            runs.push((col, col_slot));
-                        }
-                        if runs.len() - start == 1 {
-                            runs.pop();
-                            row_items.push(RowItem::Column { col: i, slot });
-                        } else {
-                            row_items.push(RowItem::Run {
-                                start: start as u32,
-                                len: (runs.len() - start) as u32,
-                            });
-                        }
-                    }
-                    sn if sn == last_sn => {}
-                    sn => {
-                        last_sn = sn;
-                        let s = &supernodes[sn as usize];
-                        let below = if s.columns().contains(&k) {
-                            NONE
-                        } else {
-                            let r = &panel_rows[s.rows_start as usize..][..s.rows as usize];
-                            r.binary_search(&(k as u32))
-                                .expect("a row reached from a supernode is below it")
-                                as u32
-                        };
-                        row_items.push(RowItem::Panel { sn, below });
-                    }
-                }
-            }
-            row_start.push(row_items.len() as u32);
-        }
+        let (row_start, row_items, runs) = row_items(
+            &rows,
+            &l_ptr,
+            &l_idx,
+            &supernodes,
+            &panel_rows,
+            &supernode_of,
+        );
         let simple = (0..n)
             .map(|k| {
                 let items = &row_items[row_start[k] as usize..row_start[k + 1] as usize];
@@ -275,8 +218,7 @@ impl Ldl {
         Self {
             n,
             perm,
-            pattern,
-            input_of,
+            pinv,
             a_start,
             a_col,
             row_start,
@@ -306,11 +248,6 @@ impl Ldl {
             .sum()
     }
 
-    /// Dimension of the matrix.
-    pub fn dim(&self) -> usize {
-        self.n
-    }
-
     /// Non-zeros of L (fill included), for diagnostics and benchmarks.
     pub fn factor_nnz(&self) -> usize {
         self.l_idx.len()
@@ -327,8 +264,16 @@ impl Ldl {
     /// off-diagonal entry, whose value the other orientation already gives
     /// (for callers that write both triangles). The entry must be in the pattern.
     pub fn oriented_slot(&self, row: u32, col: u32) -> Option<u32> {
-        let q = self.input_of[self.pattern.slot(row, col) as usize];
-        (q != NONE).then_some(q)
+        // Permuted row k holds its entries (i, k) with i <= k, columns ascending.
+        let (i, k) = (self.pinv[row as usize], self.pinv[col as usize] as usize);
+        if i > k as u32 {
+            return None;
+        }
+        let start = self.a_start[k] as usize;
+        let at = self.a_col[start..self.a_start[k + 1] as usize]
+            .binary_search(&i)
+            .unwrap_or_else(|_| panic!("entry ({row}, {col}) is not in the pattern"));
+        Some((start + at) as u32)
     }
 
     /// Where the value of the symmetric entry {row, col} goes in the input of
@@ -605,6 +550,109 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     sum
 }
 
+/// The items of every row of the factorisation (see [`RowItem`]) from the row
+/// patterns `rows` ((column, slot) pairs, ascending): sparse columns, chains of
+/// them followed as runs, and one item per supernode. Returns the row starts,
+/// the items and the runs' (column, slot) pairs.
+fn row_items(
+    rows: &[Vec<(u32, u32)>],
+    l_ptr: &[u32],
+    l_idx: &[u32],
+    supernodes: &[Supernode],
+    panel_rows: &[u32],
+    supernode_of: &[u32],
+) -> (Vec<u32>, Vec<RowItem>, Vec<(u32, u32)>) {
+    // The row whose run last took each column.
+    let mut taken = vec![NONE; rows.len()];
+    let mut row_start = vec![0u32];
+    let mut row_items = Vec::new();
+    let mut runs = Vec::new();
+    let chain = Chain {
+        rows,
+        l_ptr,
+        l_idx,
+        supernode_of,
+    };
+    for (k, row) in rows.iter().enumerate() {
+        let mut last_sn = NONE;
+        for &(i, slot) in row {
+            match supernode_of[i as usize] {
+                NONE if taken[i as usize] == k as u32 => {}
+                NONE => {
+                    row_items.push(chain.follow(k, row, (i, slot), &mut taken, &mut runs));
+                }
+                sn if sn == last_sn => {}
+                sn => {
+                    last_sn = sn;
+                    let s = &supernodes[sn as usize];
+                    let below = if s.columns().contains(&k) {
+                        NONE
+                    } else {
+                        let r = &panel_rows[s.rows_start as usize..][..s.rows as usize];
+                        r.binary_search(&(k as u32))
+                            .expect("a row reached from a supernode is below it")
+                            as u32
+                    };
+                    row_items.push(RowItem::Panel { sn, below });
+                }
+            }
+        }
+        row_start.push(row_items.len() as u32);
+    }
+    (row_start, row_items, runs)
+}
+
+/// What following a chain of sparse columns in a row needs to read.
+struct Chain<'a> {
+    rows: &'a [Vec<(u32, u32)>],
+    l_ptr: &'a [u32],
+    l_idx: &'a [u32],
+    supernode_of: &'a [u32],
+}
+
+impl Chain<'_> {
+    /// The item for sparse column `first` (with its slot) of row `k`: a
+    /// [`RowItem::Run`] when the column's only row before k is a sparse column
+    /// whose own row holds just this column, and so on, else a
+    /// [`RowItem::Column`]. Marks the columns it takes in `taken`.
+    fn follow(
+        &self,
+        k: usize,
+        row: &[(u32, u32)],
+        first: (u32, u32),
+        taken: &mut [u32],
+        runs: &mut Vec<(u32, u32)>,
+    ) -> RowItem {
+        let start = runs.len();
+        let (mut col, mut slot) = first;
+        runs.push(first);
+        while slot == self.l_ptr[col as usize] + 1 {
+            let next = self.l_idx[self.l_ptr[col as usize] as usize];
+            let next_row = &self.rows[next as usize];
+            if self.supernode_of[next as usize] != NONE
+                || next_row.len() != 1
+                || next_row[0].0 != col
+            {
+                break;
+            }
+            (col, slot) = row[row.partition_point(|&(c, _)| c < next)];
+            taken[col as usize] = k as u32;
+            runs.push((col, slot));
+        }
+        if runs.len() - start == 1 {
+            runs.pop();
+            return RowItem::Column {
+                col: first.0,
+                slot: first.1,
+            };
+        }
+        RowItem::Run {
+            start: start as u32,
+            len: (runs.len() - start) as u32,
+        }
+    }
+}
+
 /// Splits the columns of L into runs stored as dense panels (supernodes of at
 /// least [`MIN_PANEL_WIDTH`] columns, each column's rows being the next column
 /// and that column's rows) and runs of sparse columns. Returns the groups in
@@ -679,7 +727,7 @@ mod tests {
         };
         let pattern = SymPattern::from_pairs(n, nonzeros().map(|(i, j)| (i as u32, j as u32)));
         let perm = order(&pattern.col_ptr, &pattern.row_idx);
-        let mut ldl = Ldl::new(pattern, perm);
+        let mut ldl = Ldl::new(&pattern, perm);
         let mut values = vec![0.0; ldl.input_len()];
         for (i, j) in nonzeros() {
             if let Some(q) = ldl.oriented_slot(i as u32, j as u32) {
@@ -695,6 +743,16 @@ mod tests {
         a.iter()
             .map(|row| row.iter().zip(x).map(|(p, q)| p * q).sum())
             .collect()
+    }
+
+    /// Solves A x = A x_true with `ldl` (one right-hand side) and checks x
+    /// against x_true entry by entry within `tol`.
+    fn assert_solves(ldl: &mut Ldl, a: &[Vec<f64>], x_true: &[f64], tol: f64) {
+        let mut x = multiply(a, x_true);
+        ldl.solve_in_place(&mut x);
+        for (got, want) in x.iter().zip(x_true) {
+            assert!((got - want).abs() < tol, "{got} vs {want}");
+        }
     }
 
     #[test]
@@ -714,11 +772,7 @@ mod tests {
         let mut ldl = factor_dense(&a, amd_order);
         assert!(!ldl.is_positive_definite());
         let x_true: Vec<f64> = (0..=n).map(|i| (i as f64).sin() + 0.5).collect();
-        let mut b = multiply(&a, &x_true);
-        ldl.solve_in_place(&mut b);
-        for (got, want) in b.iter().zip(&x_true) {
-            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
-        }
+        assert_solves(&mut ldl, &a, &x_true, 1e-12);
     }
 
     #[test]
@@ -751,11 +805,7 @@ mod tests {
                 .any(|i| matches!(i, RowItem::Run { len, .. } if *len > 2))
         );
         let x_true: Vec<f64> = (0..n).map(|i| (0.61 * i as f64).sin() - 0.3).collect();
-        let mut x = multiply(&a, &x_true);
-        ldl.solve_in_place(&mut x);
-        for (got, want) in x.iter().zip(&x_true) {
-            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
-        }
+        assert_solves(&mut ldl, &a, &x_true, 1e-12);
     }
 
     #[test]
@@ -795,14 +845,14 @@ mod tests {
             "the grid's separators should form panels, widest {widest}"
         );
         let x_true: Vec<f64> = (0..=n).map(|i| (0.37 * i as f64).cos() + 0.2).collect();
-        let b = multiply(&a, &x_true);
-        let mut one = b.clone();
-        ldl.solve_in_place(&mut one);
-        let rhs: Vec<[f64; 2]> = b.iter().map(|&v| [v, -2.0 * v]).collect();
+        assert_solves(&mut ldl, &a, &x_true, 1e-10);
+        let rhs: Vec<[f64; 2]> = multiply(&a, &x_true)
+            .iter()
+            .map(|&v| [v, -2.0 * v])
+            .collect();
         let mut two = vec![[0.0; 2]; rhs.len()];
         ldl.solve2(&rhs, &mut two);
-        for ((got, pair), want) in one.iter().zip(&two).zip(&x_true) {
-            assert!((got - want).abs() < 1e-10, "{got} vs {want}");
+        for (pair, want) in two.iter().zip(&x_true) {
             assert!((pair[0] - want).abs() < 1e-10 && (pair[1] + 2.0 * want).abs() < 1e-10);
         }
     }

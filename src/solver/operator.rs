@@ -73,7 +73,7 @@ impl FrictionOperator {
         });
         let pattern = SymPattern::from_pairs(per as usize * nodes, pairs);
         let perm = chain_first_order(&pattern.col_ptr, &pattern.row_idx);
-        let ldl = Ldl::new(pattern, perm);
+        let ldl = Ldl::new(&pattern, perm);
         // Each symmetric entry once: decoupled [aa, bb, ab]; coupled the 2x2
         // blocks aa and bb as (xx, yx, yy) and ab as (xx, yx, xy, yy).
         let slots = topo
