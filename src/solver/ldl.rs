@@ -93,8 +93,10 @@ enum RowItem {
     Column { col: u32, slot: u32 },
     /// Sparse columns `runs[start..start + len]`, a chain: each column's only
     /// row before this one is the next column, whose own row holds just the
-    /// previous column. The chain's values then pass from column to column in
-    /// a register instead of through the scatter array.
+    /// previous column, and this row has no entry of A in the next column. So
+    /// nothing else reaches the next column's accumulator, and the chain's
+    /// value passes from column to column in a register, one multiplication
+    /// per column (the shortest dependency the recurrence allows).
     Run { start: u32, len: u32 },
     /// The columns of supernode `sn` before this row; `below` is this row's
     /// position among the rows below the supernode, or [`NONE`] for a row of
@@ -196,6 +198,7 @@ impl Ldl {
             find_supernodes(&parent, &l_ptr, &l_idx);
         let (row_start, row_items, runs) = row_items(
             &rows,
+            (&a_start, &a_col),
             &l_ptr,
             &l_idx,
             &supernodes,
@@ -329,10 +332,9 @@ impl Ldl {
                             d -= l_kc * yc;
                             self.l_val[slot as usize] = l_kc;
                             match run.get(j + 1) {
-                                Some(&(next, _)) => {
-                                    let l_next = self.l_val[self.l_ptr[c] as usize];
-                                    yc = std::mem::take(&mut y[next as usize]) - l_next * yc;
-                                }
+                                // y[next] is zero: no entry of A and no other
+                                // column reaches it (see `RowItem::Run`).
+                                Some(_) => yc *= -self.l_val[self.l_ptr[c] as usize],
                                 None => {
                                     let column = self.l_ptr[c] as usize..slot as usize;
                                     let (rows, ls) =
@@ -556,6 +558,7 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// the items and the runs' (column, slot) pairs.
 fn row_items(
     rows: &[Vec<(u32, u32)>],
+    (a_start, a_col): (&[u32], &[u32]),
     l_ptr: &[u32],
     l_idx: &[u32],
     supernodes: &[Supernode],
@@ -579,7 +582,9 @@ fn row_items(
             match supernode_of[i as usize] {
                 NONE if taken[i as usize] == k as u32 => {}
                 NONE => {
-                    row_items.push(chain.follow(k, row, (i, slot), &mut taken, &mut runs));
+                    let entries = &a_col[a_start[k] as usize..a_start[k + 1] as usize];
+                    let first = (i, slot);
+                    row_items.push(chain.follow(k, row, entries, first, &mut taken, &mut runs));
                 }
                 sn if sn == last_sn => {}
                 sn => {
@@ -613,12 +618,14 @@ struct Chain<'a> {
 impl Chain<'_> {
     /// The item for sparse column `first` (with its slot) of row `k`: a
     /// [`RowItem::Run`] when the column's only row before k is a sparse column
-    /// whose own row holds just this column, and so on, else a
-    /// [`RowItem::Column`]. Marks the columns it takes in `taken`.
+    /// whose own row holds just this column and which is not among row k's
+    /// `entries` of A, and so on, else a [`RowItem::Column`]. Marks the columns
+    /// it takes in `taken`.
     fn follow(
         &self,
         k: usize,
         row: &[(u32, u32)],
+        entries: &[u32],
         first: (u32, u32),
         taken: &mut [u32],
         runs: &mut Vec<(u32, u32)>,
@@ -632,6 +639,7 @@ impl Chain<'_> {
             if self.supernode_of[next as usize] != NONE
                 || next_row.len() != 1
                 || next_row[0].0 != col
+                || entries.binary_search(&next).is_ok()
             {
                 break;
             }

@@ -1,6 +1,7 @@
 //! Solving the force balance M rdot = F: the sparse SPD friction operator and
 //! the time integrators.
 
+pub mod condensed;
 pub mod divergence;
 pub mod explicit;
 pub mod implicit;

@@ -1,8 +1,10 @@
-//! The friction operator M assembled into a sparse LDL^T solver. When friction
-//! is isotropic and mu = 0 on every segment, M = A (x) I2: the x and y
-//! components decouple and one scalar matrix of the node graph is factorised
-//! and solved twice, a quarter of the work of the coupled 2n system.
+//! The friction operator M assembled into a sparse solver. When friction is
+//! isotropic and mu = 0 on every segment, M = A (x) I2: the x and y components
+//! decouple and one scalar matrix of the node graph is factorised (its chains
+//! condensed onto its junctions, [`CondensedSolver`]) and solved for both, a
+//! quarter of the work of the coupled 2n system, which sparse LDL^T solves.
 
+use super::condensed::CondensedSolver;
 use super::ldl::{Ldl, ZeroPivot};
 use super::ordering::chain_first_order;
 use super::pattern::SymPattern;
@@ -46,106 +48,136 @@ impl Layout {
 /// Sparse friction operator and its factorisation for one topology and layout.
 #[derive(Clone, Debug)]
 pub struct FrictionOperator {
-    layout: Layout,
+    nodes: usize,
+    solver: Solver,
+}
+
+/// The factorisation each layout uses.
+#[derive(Clone, Debug)]
+enum Solver {
+    /// The scalar node-graph matrix, its chains condensed onto the junctions.
+    Decoupled(Box<CondensedSolver>),
+    /// The 2n system by sparse LDL^T.
+    Coupled(Box<CoupledSolver>),
+}
+
+/// The coupled 2n system: values in [`Ldl`] input order and its factors.
+#[derive(Clone, Debug)]
+struct CoupledSolver {
     values: Vec<f64>,
     /// The value slots each segment's friction is added to, each symmetric
-    /// entry once: decoupled 3 per segment, coupled 10 (see [`FrictionOperator::new`]).
+    /// entry once: the 2x2 blocks aa and bb as (xx, yx, yy) and ab as
+    /// (xx, yx, xy, yy).
     slots: Vec<u32>,
     ldl: Ldl,
     component: Vec<f64>,
 }
 
-impl FrictionOperator {
-    /// Builds the pattern, the fill-reducing order and the symbolic factorisation.
-    pub fn new(topo: &Topology, layout: Layout) -> Self {
+impl CoupledSolver {
+    fn new(topo: &Topology) -> Self {
         let nodes = topo.node_count;
-        let per = layout.dofs_per_node() as u32;
         let pairs = topo.segments.iter().flat_map(|&[a, b]| {
-            (0..per).flat_map(move |p| {
-                (0..per).flat_map(move |q| {
+            (0..2).flat_map(move |p| {
+                (0..2).flat_map(move |q| {
                     [
-                        (per * a + p, per * b + q),
-                        (per * a + p, per * a + q),
-                        (per * b + p, per * b + q),
+                        (2 * a + p, 2 * b + q),
+                        (2 * a + p, 2 * a + q),
+                        (2 * b + p, 2 * b + q),
                     ]
                 })
             })
         });
-        let pattern = SymPattern::from_pairs(per as usize * nodes, pairs);
+        let pattern = SymPattern::from_pairs(2 * nodes, pairs);
         let perm = chain_first_order(&pattern.col_ptr, &pattern.row_idx);
         let ldl = Ldl::new(&pattern, perm);
-        // Each symmetric entry once: decoupled [aa, bb, ab]; coupled the 2x2
-        // blocks aa and bb as (xx, yx, yy) and ab as (xx, yx, xy, yy).
         let slots = topo
             .segments
             .iter()
-            .flat_map(|&[a, b]| match layout {
-                Layout::Decoupled => vec![ldl.slot(a, a), ldl.slot(b, b), ldl.slot(a, b)],
-                Layout::Coupled => {
-                    let (xa, ya, xb, yb) = (2 * a, 2 * a + 1, 2 * b, 2 * b + 1);
-                    [(xa, xa), (ya, xa), (ya, ya), (xb, xb), (yb, xb), (yb, yb)]
-                        .into_iter()
-                        .chain([(xa, xb), (ya, xb), (xa, yb), (ya, yb)])
-                        .map(|(r, c)| ldl.slot(r, c))
-                        .collect()
-                }
+            .flat_map(|&[a, b]| {
+                let (xa, ya, xb, yb) = (2 * a, 2 * a + 1, 2 * b, 2 * b + 1);
+                [(xa, xa), (ya, xa), (ya, ya), (xb, xb), (yb, xb), (yb, yb)]
+                    .into_iter()
+                    .chain([(xa, xb), (ya, xb), (xa, yb), (ya, yb)])
+                    .map(|(r, c)| ldl.slot(r, c))
+                    .collect::<Vec<_>>()
             })
             .collect();
         Self {
-            layout,
             values: vec![0.0; ldl.input_len()],
             slots,
             ldl,
-            component: vec![0.0; per as usize * nodes],
+            component: vec![0.0; 2 * nodes],
+        }
+    }
+}
+
+impl FrictionOperator {
+    /// Builds the pattern, the fill-reducing order and the symbolic factorisation.
+    pub fn new(topo: &Topology, layout: Layout) -> Self {
+        let solver = match layout {
+            Layout::Decoupled => Solver::Decoupled(Box::new(CondensedSolver::new(topo))),
+            Layout::Coupled => Solver::Coupled(Box::new(CoupledSolver::new(topo))),
+        };
+        Self {
+            nodes: topo.node_count,
+            solver,
         }
     }
 
     /// Number of nodes the operator was built for.
     pub fn nodes(&self) -> usize {
-        self.component.len() / self.layout.dofs_per_node()
+        self.nodes
     }
 
     /// The layout of this operator.
     pub fn layout(&self) -> Layout {
-        self.layout
+        match self.solver {
+            Solver::Decoupled(_) => Layout::Decoupled,
+            Solver::Coupled(_) => Layout::Coupled,
+        }
     }
 
     /// Multiply-adds of one factorisation, for benchmarks.
     pub fn factor_work(&self) -> usize {
-        self.ldl.factor_work()
+        match &self.solver {
+            Solver::Decoupled(s) => s.factor_work(),
+            Solver::Coupled(s) => s.ldl.factor_work(),
+        }
     }
 
-    /// Non-zeros of the factor, for benchmarks.
+    /// Non-zeros of the factors, for benchmarks.
     pub fn factor_nnz(&self) -> usize {
-        self.ldl.factor_nnz()
+        match &self.solver {
+            Solver::Decoupled(s) => s.factor_nnz(),
+            Solver::Coupled(s) => s.ldl.factor_nnz(),
+        }
     }
 
     /// Writes the friction of every segment (its length, tangent and
     /// coefficients) into the matrix values. The decoupled layout needs only
     /// l eta / 3 and l eta / 6 per segment, so no 2x2 blocks are formed.
     pub fn assemble(&mut self, segs: &SegmentGeometry, friction: &[SegmentFriction]) {
-        self.values.iter_mut().for_each(|v| *v = 0.0);
-        match self.layout {
-            Layout::Decoupled => {
-                for ((s, &l), f) in self.slots.chunks_exact(3).zip(&segs.length).zip(friction) {
-                    // Isotropic and inviscid: the blocks are l eta (1/3, 1/6) I.
-                    let diag = l * f.eta_par * (1.0 / 3.0);
-                    let off = l * f.eta_par * (1.0 / 6.0);
-                    for (&slot, v) in s.iter().zip([diag, diag, off]) {
-                        self.values[slot as usize] += v;
-                    }
-                }
+        match &mut self.solver {
+            Solver::Decoupled(s) => {
+                // Isotropic and inviscid: the blocks are l eta (1/3, 1/6) I.
+                s.assemble(
+                    segs.length
+                        .iter()
+                        .zip(friction)
+                        .map(|(&l, f)| (l * f.eta_par * (1.0 / 3.0), l * f.eta_par * (1.0 / 6.0))),
+                );
             }
-            Layout::Coupled => {
-                for (seg, (s, f)) in self.slots.chunks_exact(10).zip(friction).enumerate() {
+            Solver::Coupled(s) => {
+                s.values.iter_mut().for_each(|v| *v = 0.0);
+                for (seg, (slots, f)) in s.slots.chunks_exact(10).zip(friction).enumerate() {
                     let b = segment_blocks(segs.length[seg], segs.tangent[seg], f);
                     let (d, o) = (b.diag, b.off);
                     let entries = [
                         d.x_axis.x, d.x_axis.y, d.y_axis.y, d.x_axis.x, d.x_axis.y, d.y_axis.y,
                         o.x_axis.x, o.x_axis.y, o.y_axis.x, o.y_axis.y,
                     ];
-                    for (&slot, v) in s.iter().zip(entries) {
-                        self.values[slot as usize] += v;
+                    for (&slot, v) in slots.iter().zip(entries) {
+                        s.values[slot as usize] += v;
                     }
                 }
             }
@@ -154,31 +186,34 @@ impl FrictionOperator {
 
     /// Numerically factorises the assembled matrix; fails unless it is positive definite.
     pub fn factorize(&mut self) -> Result<(), ZeroPivot> {
-        self.ldl.factorize(&self.values)?;
-        if self.ldl.is_positive_definite() {
-            Ok(())
-        } else {
-            Err(ZeroPivot(usize::MAX))
+        match &mut self.solver {
+            Solver::Decoupled(s) => s.factorize(),
+            Solver::Coupled(s) => {
+                s.ldl.factorize(&s.values)?;
+                if s.ldl.is_positive_definite() {
+                    Ok(())
+                } else {
+                    Err(ZeroPivot(usize::MAX))
+                }
+            }
         }
     }
 
     /// Solves M v = f for the node velocities.
     pub fn solve(&mut self, forces: &[DVec2], velocity: &mut [DVec2]) {
-        match self.layout {
-            Layout::Decoupled => {
-                // x and y are the two right-hand sides of one scalar system.
-                self.ldl.solve2(
-                    bytemuck::cast_slice(forces),
-                    bytemuck::cast_slice_mut(velocity),
-                );
-            }
-            Layout::Coupled => {
-                for (c, f) in self.component.chunks_exact_mut(2).zip(forces) {
+        match &mut self.solver {
+            // x and y are the two right-hand sides of one scalar system.
+            Solver::Decoupled(s) => s.solve2(
+                bytemuck::cast_slice(forces),
+                bytemuck::cast_slice_mut(velocity),
+            ),
+            Solver::Coupled(s) => {
+                for (c, f) in s.component.chunks_exact_mut(2).zip(forces) {
                     c[0] = f.x;
                     c[1] = f.y;
                 }
-                self.ldl.solve_in_place(&mut self.component);
-                for (v, c) in velocity.iter_mut().zip(self.component.chunks_exact(2)) {
+                s.ldl.solve_in_place(&mut s.component);
+                for (v, c) in velocity.iter_mut().zip(s.component.chunks_exact(2)) {
                     *v = DVec2::new(c[0], c[1]);
                 }
             }

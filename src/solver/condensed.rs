@@ -1,0 +1,673 @@
+//! A scalar symmetric positive definite system on the node graph of a tissue
+//! (the decoupled friction operator), solved by condensing its chains onto its
+//! junctions.
+//!
+//! The node graph is junctions (nodes with other than two neighbours) joined by
+//! chains of two-neighbour nodes. A chain's unknowns form a tridiagonal block T
+//! coupled to its two end junctions through one entry each (alpha at its first
+//! node, beta at its last), so eliminating the chain changes the junction
+//! system only by the corners of T^-1, which one forward sweep of T's LDL^T
+//! gives. What is left is a small sparse system on the junctions, factorised by
+//! [`Ldl`]. A ring without junctions (a lone cell) gets one of its nodes as a
+//! junction and is a chain from that node back to it.
+//!
+//! Chains are swept in lockstep batches of [`LANES`] chains of similar length,
+//! padded at their start: the pivot recurrence of one chain (a division per
+//! node) then overlaps with the other lanes' instead of stalling the core, and
+//! the junction factorisation does not carry the chains' fill.
+
+use super::ldl::{Ldl, ZeroPivot};
+use super::ordering::amd_order;
+use super::pattern::SymPattern;
+use crate::physics::mesh::Topology;
+
+/// Chains swept together.
+const LANES: usize = 8;
+
+const NONE: u32 = u32::MAX;
+
+/// Symbolic structure and numeric factors of one node graph.
+#[derive(Clone, Debug)]
+pub struct CondensedSolver {
+    /// Chain storage is in cells: batch b's step t, lane q is cell
+    /// `batches[b].start + t * LANES + q`.
+    cells: usize,
+    batches: Vec<Batch>,
+    chains: Vec<ChainEnds>,
+    /// (cell, node) of every chain node.
+    chain_cells: Vec<(u32, u32)>,
+    /// The node of each junction unknown.
+    junction_nodes: Vec<u32>,
+    /// The assembled values: chain diagonals (one per cell), chain couplings
+    /// to the previous node (one per cell), each chain's (alpha, beta), then
+    /// the junction system's entries in [`Ldl`] input order.
+    values: Vec<f64>,
+    /// Cells that hold no node (padding): diagonal 1, no coupling.
+    pads: Vec<u32>,
+    /// Per segment, the value slots of its (first, second) end's diagonal and
+    /// of its off-diagonal entry.
+    slots: Vec<[u32; 3]>,
+    /// Per cell: the multiplier of L (coupling / previous pivot), the
+    /// reciprocal pivot, and P / d for entry P of L^-1 e_first (e_first: the
+    /// chain's first node), the weight of the cell in (T^-1 b)_first.
+    l: Vec<f64>,
+    inv_d: Vec<f64>,
+    first_weight: Vec<f64>,
+    /// Per cell: the chain part of a solve (two right-hand sides).
+    u: Vec<[f64; 2]>,
+    /// The junction system after the chains' elimination, and its factors.
+    junction_input: Vec<f64>,
+    ldl: Ldl,
+    junction_rhs: Vec<[f64; 2]>,
+    junction_x: Vec<[f64; 2]>,
+}
+
+/// Up to [`LANES`] chains swept together, all ending at the batch's last step.
+#[derive(Clone, Copy, Debug)]
+struct Batch {
+    /// First cell.
+    start: u32,
+    steps: u32,
+    /// Step of each lane's first node (`steps` for an empty lane).
+    first: [u32; LANES],
+    /// Chain in each lane, or [`NONE`].
+    chain: [u32; LANES],
+}
+
+/// How a chain enters the junction system.
+#[derive(Clone, Copy, Debug)]
+struct ChainEnds {
+    /// Junction unknowns at the first and last node's ends (equal for a loop).
+    a: u32,
+    b: u32,
+    /// Junction input slots of (a, a), (b, b) and (a, b).
+    aa: u32,
+    bb: u32,
+    ab: u32,
+    /// 2 for a loop (the coupling lands twice on a's diagonal), else 1.
+    ab_weight: f64,
+}
+
+/// A chain found in the graph: end nodes and interior nodes in order.
+struct FoundChain {
+    a: u32,
+    nodes: Vec<u32>,
+    b: u32,
+}
+
+impl CondensedSolver {
+    /// Finds the chains and junctions of `topo`'s node graph and analyses the
+    /// junction system.
+    pub fn new(topo: &Topology) -> Self {
+        let n = topo.node_count;
+        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for &[a, b] in &topo.segments {
+            if !neighbours[a as usize].contains(&b) {
+                neighbours[a as usize].push(b);
+                neighbours[b as usize].push(a);
+            }
+        }
+        let found = balanced_chains(&neighbours);
+        let mut junction_of = vec![NONE; n];
+        let mut junction_nodes = Vec::new();
+        let mut in_chain = vec![false; n];
+        found
+            .iter()
+            .flat_map(|c| &c.nodes)
+            .for_each(|&i| in_chain[i as usize] = true);
+        for node in (0..n as u32).filter(|&i| !in_chain[i as usize]) {
+            junction_of[node as usize] = junction_nodes.len() as u32;
+            junction_nodes.push(node);
+        }
+        // Junction system: direct segments between junctions and one coupling
+        // per chain.
+        let direct = topo.segments.iter().filter_map(|&[a, b]| {
+            let (ja, jb) = (junction_of[a as usize], junction_of[b as usize]);
+            (ja != NONE && jb != NONE).then_some((ja, jb))
+        });
+        let through = found
+            .iter()
+            .map(|c| (junction_of[c.a as usize], junction_of[c.b as usize]));
+        let pattern = SymPattern::from_pairs(junction_nodes.len(), direct.chain(through));
+        let ldl = Ldl::new(&pattern, amd_order(&pattern.col_ptr, &pattern.row_idx));
+
+        // Batches of chains of similar length, each padded at its start.
+        let mut by_length: Vec<usize> = (0..found.len()).collect();
+        by_length.sort_by_key(|&c| found[c].nodes.len());
+        let mut batches = Vec::new();
+        let mut cell_of = vec![NONE; n];
+        let mut chain_cells = Vec::new();
+        let mut pads = Vec::new();
+        let mut cells = 0usize;
+        for group in by_length.chunks(LANES) {
+            let steps = group
+                .iter()
+                .map(|&c| found[c].nodes.len())
+                .max()
+                .unwrap_or(0);
+            let mut batch = Batch {
+                start: cells as u32,
+                steps: steps as u32,
+                first: [steps as u32; LANES],
+                chain: [NONE; LANES],
+            };
+            for q in 0..LANES {
+                let nodes = group.get(q).map_or(&[][..], |&c| &found[c].nodes[..]);
+                let first = steps - nodes.len();
+                for t in 0..steps {
+                    let cell = (cells + t * LANES + q) as u32;
+                    match t.checked_sub(first).map(|j| nodes[j]) {
+                        Some(node) => {
+                            cell_of[node as usize] = cell;
+                            chain_cells.push((cell, node));
+                        }
+                        None => pads.push(cell),
+                    }
+                }
+                if let Some(&c) = group.get(q) {
+                    batch.first[q] = first as u32;
+                    batch.chain[q] = c as u32;
+                }
+            }
+            cells += steps * LANES;
+            batches.push(batch);
+        }
+        chain_cells.sort_unstable();
+        let chains: Vec<ChainEnds> = found
+            .iter()
+            .map(|c| {
+                let (a, b) = (junction_of[c.a as usize], junction_of[c.b as usize]);
+                ChainEnds {
+                    a,
+                    b,
+                    aa: ldl.slot(a, a),
+                    bb: ldl.slot(b, b),
+                    ab: ldl.slot(a, b),
+                    ab_weight: if a == b { 2.0 } else { 1.0 },
+                }
+            })
+            .collect();
+
+        // Value slots of every segment's entries.
+        let (off_base, ends_base) = (cells as u32, 2 * cells as u32);
+        let junction_base = ends_base + 2 * found.len() as u32;
+        let mut position = vec![(NONE, NONE); n];
+        for (ci, c) in found.iter().enumerate() {
+            for (j, &node) in c.nodes.iter().enumerate() {
+                position[node as usize] = (ci as u32, j as u32);
+            }
+        }
+        let diagonal = |node: u32| match junction_of[node as usize] {
+            NONE => cell_of[node as usize],
+            j => junction_base + ldl.slot(j, j),
+        };
+        let slots = topo
+            .segments
+            .iter()
+            .map(|&[x, y]| {
+                let off = match (junction_of[x as usize], junction_of[y as usize]) {
+                    (NONE, NONE) => {
+                        // Neighbours in one chain: the later one's coupling.
+                        let later = if position[x as usize].1 > position[y as usize].1 {
+                            x
+                        } else {
+                            y
+                        };
+                        off_base + cell_of[later as usize]
+                    }
+                    (NONE, _) | (_, NONE) => {
+                        let (node, end) = if junction_of[x as usize] == NONE {
+                            (x, y)
+                        } else {
+                            (y, x)
+                        };
+                        let (ci, j) = position[node as usize];
+                        let c = &found[ci as usize];
+                        if j == 0 && end == c.a {
+                            ends_base + 2 * ci
+                        } else {
+                            ends_base + 2 * ci + 1
+                        }
+                    }
+                    (jx, jy) => junction_base + ldl.slot(jx, jy),
+                };
+                [diagonal(x), diagonal(y), off]
+            })
+            .collect();
+        let value_count = junction_base as usize + ldl.input_len();
+        let junctions = junction_nodes.len();
+        Self {
+            cells,
+            batches,
+            chains,
+            chain_cells,
+            junction_nodes,
+            values: vec![0.0; value_count],
+            pads,
+            slots,
+            l: vec![0.0; cells],
+            inv_d: vec![0.0; cells],
+            first_weight: vec![0.0; cells],
+            u: vec![[0.0; 2]; cells],
+            junction_input: vec![0.0; ldl.input_len()],
+            ldl,
+            junction_rhs: vec![[0.0; 2]; junctions],
+            junction_x: vec![[0.0; 2]; junctions],
+        }
+    }
+
+    /// Number of junction unknowns (nodes with other than two neighbours, and
+    /// one node per ring without any).
+    pub fn junctions(&self) -> usize {
+        self.junction_nodes.len()
+    }
+
+    /// Non-zeros of the factors: one multiplier per chain node, the corners
+    /// per chain, and the junction factor L, for diagnostics and benchmarks.
+    pub fn factor_nnz(&self) -> usize {
+        self.chain_cells.len() + 3 * self.chains.len() + self.ldl.factor_nnz()
+    }
+
+    /// Multiply-adds of one factorisation (four per chain node, six per chain,
+    /// and the junction factorisation's), for benchmarks.
+    pub fn factor_work(&self) -> usize {
+        4 * self.chain_cells.len() + 6 * self.chains.len() + self.ldl.factor_work()
+    }
+
+    /// Sets the matrix from each segment's (diagonal, off-diagonal) entries,
+    /// in the topology's segment order: the diagonal is added at both ends.
+    pub fn assemble(&mut self, segment_entries: impl Iterator<Item = (f64, f64)>) {
+        self.values.iter_mut().for_each(|v| *v = 0.0);
+        for (&[da, db, off], (diag, coupling)) in self.slots.iter().zip(segment_entries) {
+            self.values[da as usize] += diag;
+            self.values[db as usize] += diag;
+            self.values[off as usize] += coupling;
+        }
+        for &pad in &self.pads {
+            self.values[pad as usize] = 1.0;
+        }
+    }
+
+    /// Factorises the assembled matrix; fails unless it is positive definite.
+    pub fn factorize(&mut self) -> Result<(), ZeroPivot> {
+        let (diag, rest) = self.values.split_at(self.cells);
+        let (off, rest) = rest.split_at(self.cells);
+        let (ends, junction) = rest.split_at(2 * self.chains.len());
+        self.junction_input.copy_from_slice(junction);
+        for batch in &self.batches {
+            let cells = batch.cells();
+            let steps = lanes(&diag[cells.clone()])
+                .iter()
+                .zip(lanes(&off[cells.clone()]))
+                .zip(lanes_mut(&mut self.l[cells.clone()]))
+                .zip(lanes_mut(&mut self.inv_d[cells.clone()]))
+                .zip(lanes_mut(&mut self.first_weight[cells]));
+            let mut inv_prev = [0.0; LANES];
+            let mut p_prev = [0.0; LANES];
+            let mut sigma = [0.0; LANES];
+            for (t, ((((diag, off), l), inv_d), weight)) in steps.enumerate() {
+                for q in 0..LANES {
+                    l[q] = off[q] * inv_prev[q];
+                    inv_d[q] = 1.0 / (diag[q] - l[q] * off[q]);
+                    let start = if t as u32 == batch.first[q] { 1.0 } else { 0.0 };
+                    let p = start - l[q] * p_prev[q];
+                    weight[q] = p * inv_d[q];
+                    sigma[q] += p * weight[q];
+                    (inv_prev[q], p_prev[q]) = (inv_d[q], p);
+                }
+            }
+            // The corners of T^-1: (first, first) = sigma, (first, last) =
+            // P_last / d_last, (last, last) = 1 / d_last.
+            for (q, &ci) in batch.chain.iter().enumerate() {
+                let Some(e) = self.chains.get(ci as usize) else {
+                    continue;
+                };
+                let (alpha, beta) = (ends[2 * ci as usize], ends[2 * ci as usize + 1]);
+                let input = &mut self.junction_input;
+                input[e.aa as usize] -= alpha * alpha * sigma[q];
+                input[e.bb as usize] -= beta * beta * inv_prev[q];
+                input[e.ab as usize] -= e.ab_weight * alpha * beta * p_prev[q] * inv_prev[q];
+            }
+        }
+        if let Some(k) = self.inv_d.iter().position(|&d| !(d > 0.0 && d.is_finite())) {
+            return Err(ZeroPivot(k));
+        }
+        self.ldl.factorize(&self.junction_input)?;
+        if self.ldl.is_positive_definite() {
+            Ok(())
+        } else {
+            Err(ZeroPivot(usize::MAX))
+        }
+    }
+
+    /// Solves A x = b for two right-hand sides at once with the current
+    /// factors: `b[i]` and `x[i]` hold entry i of both, indexed by node.
+    pub fn solve2(&mut self, b: &[[f64; 2]], x: &mut [[f64; 2]]) {
+        let ends = &self.values[2 * self.cells..][..2 * self.chains.len()];
+        for &(cell, node) in &self.chain_cells {
+            self.u[cell as usize] = b[node as usize];
+        }
+        for (r, &node) in self.junction_rhs.iter_mut().zip(&self.junction_nodes) {
+            *r = b[node as usize];
+        }
+        // Forward: u = L^-1 b on each chain, and the junction right-hand side
+        // less alpha (T^-1 b)_first and beta (T^-1 b)_last.
+        for batch in &self.batches {
+            let cells = batch.cells();
+            let steps = lanes(&self.l[cells.clone()])
+                .iter()
+                .zip(lanes(&self.first_weight[cells.clone()]))
+                .zip(lanes_mut(&mut self.u[cells.clone()]));
+            let mut u_prev = [[0.0; 2]; LANES];
+            let mut first = [[0.0; 2]; LANES];
+            for ((l, weight), u) in steps {
+                for q in 0..LANES {
+                    // Whole values in registers: storing halves and reloading
+                    // the pair would defeat store-to-load forwarding.
+                    let mut v = u[q];
+                    for r in 0..2 {
+                        v[r] -= l[q] * u_prev[q][r];
+                        first[q][r] += weight[q] * v[r];
+                    }
+                    (u[q], u_prev[q]) = (v, v);
+                }
+            }
+            let inv_d_last = lanes(&self.inv_d[cells])
+                .last()
+                .copied()
+                .unwrap_or_default();
+            for (q, &ci) in batch.chain.iter().enumerate() {
+                let Some(e) = self.chains.get(ci as usize) else {
+                    continue;
+                };
+                let (alpha, beta) = (ends[2 * ci as usize], ends[2 * ci as usize + 1]);
+                for r in 0..2 {
+                    self.junction_rhs[e.a as usize][r] -= alpha * first[q][r];
+                    self.junction_rhs[e.b as usize][r] -= beta * inv_d_last[q] * u_prev[q][r];
+                }
+            }
+        }
+        self.ldl.solve2(&self.junction_rhs, &mut self.junction_x);
+        // Back: x = L^-T D^-1 (u - alpha x_a P - beta x_b e_last) on each chain.
+        for batch in &self.batches {
+            let mut from_a = [[0.0; 2]; LANES];
+            let mut from_b = [[0.0; 2]; LANES];
+            for (q, &ci) in batch.chain.iter().enumerate() {
+                let Some(e) = self.chains.get(ci as usize) else {
+                    continue;
+                };
+                let (alpha, beta) = (ends[2 * ci as usize], ends[2 * ci as usize + 1]);
+                let (xa, xb) = (self.junction_x[e.a as usize], self.junction_x[e.b as usize]);
+                from_a[q] = [alpha * xa[0], alpha * xa[1]];
+                from_b[q] = [beta * xb[0], beta * xb[1]];
+            }
+            let cells = batch.cells();
+            let steps = lanes(&self.l[cells.clone()])
+                .iter()
+                .zip(lanes(&self.inv_d[cells.clone()]))
+                .zip(lanes(&self.first_weight[cells.clone()]))
+                .zip(lanes_mut(&mut self.u[cells]))
+                .rev();
+            let mut x_next = [[0.0; 2]; LANES];
+            let mut l_next = [0.0; LANES];
+            let mut at_last = 1.0;
+            for (((l, inv_d), weight), u) in steps {
+                for q in 0..LANES {
+                    let mut v = u[q];
+                    for r in 0..2 {
+                        v[r] = inv_d[q] * (v[r] - at_last * from_b[q][r])
+                            - weight[q] * from_a[q][r]
+                            - l_next[q] * x_next[q][r];
+                    }
+                    (u[q], x_next[q]) = (v, v);
+                }
+                l_next = *l;
+                at_last = 0.0;
+            }
+        }
+        for &(cell, node) in &self.chain_cells {
+            x[node as usize] = self.u[cell as usize];
+        }
+        for (xj, &node) in self.junction_x.iter().zip(&self.junction_nodes) {
+            x[node as usize] = *xj;
+        }
+    }
+}
+
+impl Batch {
+    /// Its cells, step by step.
+    fn cells(&self) -> std::ops::Range<usize> {
+        self.start as usize..(self.start + self.steps * LANES as u32) as usize
+    }
+}
+
+/// A batch's per-cell values as one array of lanes per step.
+fn lanes<T>(cells: &[T]) -> &[[T; LANES]] {
+    cells.as_chunks().0
+}
+
+/// [`lanes`], mutable.
+fn lanes_mut<T>(cells: &mut [T]) -> &mut [[T; LANES]] {
+    cells.as_chunks_mut().0
+}
+
+/// Shortest piece [`balanced_chains`] cuts a chain into.
+const MIN_PIECE: usize = 4;
+
+/// The chains of a node graph (given as neighbour lists), with long chains cut
+/// into pieces (their cut nodes become junctions) when there are too few
+/// chains to fill the lanes: a lone ring is one chain, and would otherwise
+/// keep one lane busy while the others sweep padding.
+fn balanced_chains(neighbours: &[Vec<u32>]) -> Vec<FoundChain> {
+    let mut is_end: Vec<bool> = neighbours.iter().map(|v| v.len() != 2).collect();
+    let chains = find_chains(neighbours, &mut is_end);
+    let total: usize = chains.iter().map(|c| c.nodes.len()).sum();
+    let longest = MIN_PIECE.max(total.div_ceil(2 * LANES));
+    let mut cut = false;
+    for c in chains.iter().filter(|c| c.nodes.len() > longest) {
+        let len = c.nodes.len();
+        let pieces = (len + 1).div_ceil(longest + 1);
+        for i in 1..pieces {
+            is_end[c.nodes[i * (len + 1) / pieces - 1] as usize] = true;
+            cut = true;
+        }
+    }
+    if cut {
+        find_chains(neighbours, &mut is_end)
+    } else {
+        chains
+    }
+}
+
+/// The chains between the nodes marked in `is_end` (initially those with
+/// other than two neighbours). A ring with no end node gets its first node
+/// marked, and is one chain from that node back to it.
+fn find_chains(neighbours: &[Vec<u32>], is_end: &mut [bool]) -> Vec<FoundChain> {
+    let n = neighbours.len();
+    let mut taken = vec![false; n];
+    let mut chains = Vec::new();
+    // From end node `a` through its neighbour `next` to the next end node.
+    let walk = |a: u32, mut next: u32, is_end: &[bool], taken: &mut [bool]| {
+        let (mut prev, mut nodes) = (a, Vec::new());
+        while !is_end[next as usize] {
+            taken[next as usize] = true;
+            nodes.push(next);
+            let nb = &neighbours[next as usize];
+            let after = if nb[0] == prev { nb[1] } else { nb[0] };
+            (prev, next) = (next, after);
+        }
+        FoundChain { a, nodes, b: next }
+    };
+    for a in 0..n {
+        if !is_end[a] {
+            continue;
+        }
+        for &next in &neighbours[a] {
+            if !is_end[next as usize] && !taken[next as usize] {
+                chains.push(walk(a as u32, next, is_end, &mut taken));
+            }
+        }
+    }
+    for i in 0..n {
+        if !is_end[i] && !taken[i] {
+            is_end[i] = true;
+            chains.push(walk(i as u32, neighbours[i][0], is_end, &mut taken));
+        }
+    }
+    chains
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::SplitMix64;
+
+    /// A rows x cols grid of square cells whose sides are cut into `k`
+    /// segments: junctions of three and four segments, chains between them
+    /// (k > 1) or segments joining junctions directly (k = 1).
+    fn grid(rows: u32, cols: u32, k: u32) -> Topology {
+        let width = cols * k + 1;
+        let id = |x: u32, y: u32| y * width + x;
+        let rings: Vec<Vec<u32>> = (0..rows)
+            .flat_map(|r| (0..cols).map(move |c| (r, c)))
+            .map(|(r, c)| {
+                let (x0, y0) = (c * k, r * k);
+                let bottom = (0..k).map(|i| id(x0 + i, y0));
+                let right = (0..k).map(|i| id(x0 + k, y0 + i));
+                let top = (0..k).map(|i| id(x0 + k - i, y0 + k));
+                let left = (0..k).map(|i| id(x0, y0 + k - i));
+                bottom.chain(right).chain(top).chain(left).collect()
+            })
+            .collect();
+        // Node ids are lattice points; those off every ring stay isolated
+        // and are left out by renumbering.
+        let mut number = vec![NONE; (width * (rows * k + 1)) as usize];
+        let mut count = 0;
+        let rings: Vec<Vec<u32>> = rings
+            .into_iter()
+            .map(|ring| {
+                ring.into_iter()
+                    .map(|i| {
+                        if number[i as usize] == NONE {
+                            number[i as usize] = count;
+                            count += 1;
+                        }
+                        number[i as usize]
+                    })
+                    .collect()
+            })
+            .collect();
+        Topology::from_rings(count as usize, &rings).expect("valid grid")
+    }
+
+    /// Random positive entries per segment with the diagonal above the
+    /// coupling, so the assembled matrix is positive definite (as the friction
+    /// operator's l eta / 3 and l eta / 6 are).
+    fn entries(topo: &Topology, seed: u64) -> Vec<(f64, f64)> {
+        let mut rng = SplitMix64(seed);
+        (0..topo.segments.len())
+            .map(|_| {
+                let diag = 0.1 + rng.uniform();
+                (diag, diag * (0.2 + 0.7 * rng.uniform()))
+            })
+            .collect()
+    }
+
+    /// Largest |A x - b| over both right-hand sides, relative to max |b|.
+    fn residual(topo: &Topology, entries: &[(f64, f64)], x: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+        let mut ax = vec![[0.0; 2]; b.len()];
+        for (&[i, j], &(diag, off)) in topo.segments.iter().zip(entries) {
+            let (i, j) = (i as usize, j as usize);
+            for r in 0..2 {
+                ax[i][r] += diag * x[i][r] + off * x[j][r];
+                ax[j][r] += diag * x[j][r] + off * x[i][r];
+            }
+        }
+        let scale = b.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = ax.iter().flatten().zip(b.iter().flatten());
+        worst.fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale
+    }
+
+    fn solve(topo: &Topology, seed: u64) -> f64 {
+        let values = entries(topo, seed);
+        let mut solver = CondensedSolver::new(topo);
+        solver.assemble(values.iter().copied());
+        solver.factorize().expect("positive definite");
+        let mut rng = SplitMix64(seed + 1);
+        let b: Vec<[f64; 2]> = (0..topo.node_count)
+            .map(|_| [rng.uniform() - 0.5, rng.uniform() - 0.5])
+            .collect();
+        let mut x = vec![[0.0; 2]; b.len()];
+        solver.solve2(&b, &mut x);
+        residual(topo, &values, &x, &b)
+    }
+
+    #[test]
+    fn solves_tissues_of_every_junction_kind() {
+        let cases = [
+            (
+                "lone ring, cut into pieces",
+                Topology::from_rings(40, &[(0..40).collect()]),
+            ),
+            ("two cells sharing a chain", Ok(grid(1, 2, 5))),
+            ("grid, direct junction segments", Ok(grid(3, 3, 1))),
+            ("grid with chains", Ok(grid(4, 5, 3))),
+            // Node 0 joins two rings: each is a chain from 0 back to 0.
+            (
+                "two cells touching at a node",
+                Topology::from_rings(9, &[vec![0, 1, 2, 3, 4], vec![0, 5, 6, 7, 8]]),
+            ),
+        ];
+        for (name, topo) in cases {
+            let topo = topo.expect("valid rings");
+            for seed in [1, 2, 3] {
+                let r = solve(&topo, seed);
+                assert!(r < 1e-13, "{name}, seed {seed}: relative residual {r:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn cuts_a_lone_ring_so_that_its_pieces_fill_the_lanes() {
+        let ring = Topology::from_rings(40, &[(0..40).collect()]).unwrap();
+        let solver = CondensedSolver::new(&ring);
+        // 40 nodes cut into pieces of at most MIN_PIECE, one junction per cut.
+        assert_eq!(solver.junctions(), 40usize.div_ceil(MIN_PIECE + 1));
+        assert!(
+            solver.chains.len() >= LANES,
+            "{} chains",
+            solver.chains.len()
+        );
+        // A large tissue has chains enough: only its true junctions remain.
+        let tissue = grid(10, 10, 4);
+        let junctions = (0..tissue.node_count as u32)
+            .filter(|&i| {
+                let segments = tissue.segments.iter().filter(|s| s.contains(&i)).count();
+                segments != 2
+            })
+            .count();
+        assert_eq!(CondensedSolver::new(&tissue).junctions(), junctions);
+    }
+
+    #[test]
+    fn refuses_a_matrix_that_is_not_positive_definite() {
+        for (topo, chain_node) in [(grid(2, 2, 3), true), (grid(2, 2, 3), false)] {
+            let mut values = entries(&topo, 7);
+            // Make one node's diagonal negative: a chain node or a junction.
+            let node = (0..topo.node_count as u32)
+                .find(|&i| {
+                    let segments = topo.segments.iter().filter(|s| s.contains(&i)).count();
+                    (segments == 2) == chain_node
+                })
+                .unwrap();
+            for (s, v) in topo.segments.iter().zip(&mut values) {
+                if s.contains(&node) {
+                    v.0 = -5.0;
+                }
+            }
+            let mut solver = CondensedSolver::new(&topo);
+            solver.assemble(values.into_iter());
+            assert!(solver.factorize().is_err(), "chain node: {chain_node}");
+        }
+    }
+}
