@@ -306,15 +306,16 @@ impl CondensedSolver {
             let mut p_prev = [0.0; LANES];
             let mut sigma = [0.0; LANES];
             for (t, ((((diag, off), l), inv_d), weight)) in steps.enumerate() {
+                // Lane by lane in plain loops over arrays, so that they vectorise.
+                let start = batch.first.map(|f| if f == t as u32 { 1.0 } else { 0.0 });
                 for q in 0..LANES {
                     l[q] = off[q] * inv_prev[q];
-                    inv_d[q] = 1.0 / (diag[q] - l[q] * off[q]);
-                    let start = if t as u32 == batch.first[q] { 1.0 } else { 0.0 };
-                    let p = start - l[q] * p_prev[q];
-                    weight[q] = p * inv_d[q];
-                    sigma[q] += p * weight[q];
-                    (inv_prev[q], p_prev[q]) = (inv_d[q], p);
+                    inv_prev[q] = 1.0 / (diag[q] - l[q] * off[q]);
+                    p_prev[q] = start[q] - l[q] * p_prev[q];
+                    weight[q] = p_prev[q] * inv_prev[q];
+                    sigma[q] += p_prev[q] * weight[q];
                 }
+                *inv_d = inv_prev;
             }
             // The corners of T^-1: (first, first) = sigma, (first, last) =
             // P_last / d_last, (last, last) = 1 / d_last.
@@ -329,8 +330,12 @@ impl CondensedSolver {
                 input[e.ab as usize] -= e.ab_weight * alpha * beta * p_prev[q] * inv_prev[q];
             }
         }
-        if let Some(k) = self.inv_d.iter().position(|&d| !(d > 0.0 && d.is_finite())) {
-            return Err(ZeroPivot(k));
+        // A pivot is positive and finite exactly when its reciprocal is; one
+        // branch-free pass, the search only on failure.
+        let valid = |d: f64| d > 0.0 && d < f64::INFINITY;
+        if !self.inv_d.iter().fold(true, |all, &d| all & valid(d)) {
+            let k = self.inv_d.iter().position(|&d| !valid(d));
+            return Err(ZeroPivot(k.unwrap_or_default()));
         }
         self.ldl.factorize(&self.junction_input)?;
         if self.ldl.is_positive_definite() {

@@ -356,16 +356,11 @@ impl Ldl {
                         };
                         let mut yv = [0.0; MAX_PANEL_WIDTH];
                         let diag = &self.panel_val[s.val_start as usize..][..w * w];
-                        for c in 0..cols {
-                            yv[c] = y[f + c] - dot(&diag[c * w..][..c], &yv[..c]);
-                            y[f + c] = 0.0;
-                        }
+                        solve_unit_lower(&mut y[f..f + cols], diag, w, &mut yv[..cols]);
                         if below != NONE {
                             let rows = &self.panel_rows[s.rows_start as usize..][..below as usize];
-                            for (r, &row) in rows.iter().enumerate() {
-                                let lr = &self.panel_val[s.below_row(r)..][..w];
-                                y[row as usize] -= dot(lr, &yv[..w]);
-                            }
+                            let block = &self.panel_val[s.below_row(0)..][..rows.len() * w];
+                            subtract_products(y, rows, block, &yv[..w]);
                         }
                         let outputs = self.panel_val[out..][..cols].iter_mut();
                         for ((l_kc, &yc), inv_d) in outputs.zip(&yv).zip(&self.inv_d[f..]) {
@@ -529,6 +524,70 @@ fn reciprocal_pivot(d: f64, k: usize) -> Result<f64, ZeroPivot> {
 fn scatter(y: &mut [f64], rows: &[u32], values: &[f64], yi: f64) {
     for (&r, &l) in rows.iter().zip(values) {
         y[r as usize] -= l * yi;
+    }
+}
+
+/// yv = L^-1 y for the leading `yv.len()` rows of a supernode's unit lower
+/// triangular diagonal block (row-major, `w` wide), taking y (left zero).
+/// A whole block of a common narrow width gets loops of fixed length.
+#[inline]
+fn solve_unit_lower(y: &mut [f64], diag: &[f64], w: usize, yv: &mut [f64]) {
+    fn fixed<const W: usize>(y: &mut [f64], diag: &[f64], yv: &mut [f64]) {
+        let rows = diag.as_chunks::<W>().0;
+        let (y, yv): (&mut [f64; W], &mut [f64; W]) =
+            (y.try_into().expect("width"), yv.try_into().expect("width"));
+        for c in 0..W {
+            let mut sum = 0.0;
+            for j in 0..c {
+                sum += rows[c][j] * yv[j];
+            }
+            yv[c] = y[c] - sum;
+        }
+        *y = [0.0; W];
+    }
+    match (yv.len() == w).then_some(w) {
+        Some(3) => fixed::<3>(y, diag, yv),
+        Some(4) => fixed::<4>(y, diag, yv),
+        Some(5) => fixed::<5>(y, diag, yv),
+        Some(6) => fixed::<6>(y, diag, yv),
+        Some(7) => fixed::<7>(y, diag, yv),
+        Some(8) => fixed::<8>(y, diag, yv),
+        _ => {
+            for c in 0..yv.len() {
+                yv[c] = y[c] - dot(&diag[c * w..][..c], &yv[..c]);
+                y[c] = 0.0;
+            }
+        }
+    }
+}
+
+/// y[rows[r]] -= block row r . yv for the row-major rows of `block` (as wide
+/// as `yv`): a row of the factorisation updating the rows below a supernode.
+/// Common narrow widths get loops of fixed length, which the compiler unrolls.
+#[inline]
+fn subtract_products(y: &mut [f64], rows: &[u32], block: &[f64], yv: &[f64]) {
+    fn fixed<const W: usize>(y: &mut [f64], rows: &[u32], block: &[f64], yv: &[f64]) {
+        let yv: &[f64; W] = yv.try_into().expect("panel width");
+        for (lr, &row) in block.as_chunks::<W>().0.iter().zip(rows) {
+            let mut sum = 0.0;
+            for c in 0..W {
+                sum += lr[c] * yv[c];
+            }
+            y[row as usize] -= sum;
+        }
+    }
+    match yv.len() {
+        3 => fixed::<3>(y, rows, block, yv),
+        4 => fixed::<4>(y, rows, block, yv),
+        5 => fixed::<5>(y, rows, block, yv),
+        6 => fixed::<6>(y, rows, block, yv),
+        7 => fixed::<7>(y, rows, block, yv),
+        8 => fixed::<8>(y, rows, block, yv),
+        w => {
+            for (lr, &row) in block.chunks_exact(w).zip(rows) {
+                y[row as usize] -= dot(lr, yv);
+            }
+        }
     }
 }
 
