@@ -238,12 +238,6 @@ pub fn terms_of(packed: &Packed) -> Terms {
     }
 }
 
-/// Run condition: the packed arrays are behind the world (a topology edit, or
-/// values edited through the world), so `rebuild` or `pack` has work.
-pub fn engine_behind(engine: Option<Res<Engine>>) -> bool {
-    engine.is_none_or(|e| e.topology_dirty || e.ecs_edited)
-}
-
 /// Whether a topology edit has invalidated the packed index.
 pub fn topology_dirty(engine: Option<Res<Engine>>) -> bool {
     engine.is_none_or(|e| e.topology_dirty)

@@ -3,16 +3,14 @@
 //! alignment, sampling) are left out by run conditions; force terms it does not
 //! use are skipped inside `advance` by [`Terms`](super::engine::Terms).
 
-use super::engine::{engine_behind, pack, rebuild, topology_dirty, world_edited};
+use super::engine::{pack, rebuild, topology_dirty, world_edited};
 use super::polarity::align_polarity;
 use super::remesh::remesh;
 use super::step::*;
 use crate::model::resources::Remeshing;
 use crate::observe::recorder::{record, sample_due};
 use bevy_ecs::prelude::*;
-use bevy_ecs::schedule::{
-    LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor, SystemCondition,
-};
+use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
 
 /// Label of the schedule that advances the simulation by one step.
 #[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
@@ -30,26 +28,18 @@ pub fn step_schedule() -> Schedule {
     });
     schedule.add_systems(
         (
-            // A set's condition is evaluated once, and its systems' own only
-            // when it holds, so a step nobody edited pays for one condition.
-            (rebuild.run_if(topology_dirty), pack.run_if(world_edited))
-                .chain()
-                .run_if(engine_behind),
+            rebuild.run_if(topology_dirty),
+            pack.run_if(world_edited),
             advance,
-            // After a failed step nothing else runs.
+            // After a failed step nothing else runs; the condition is
+            // evaluated once for the three.
             (
                 align_polarity.run_if(uses_alignment),
                 remesh.run_if(resource_exists::<Remeshing>),
                 record.run_if(sample_due),
             )
                 .chain()
-                .run_if(
-                    step_ok.and_then(
-                        uses_alignment
-                            .or_else(resource_exists::<Remeshing>)
-                            .or_else(sample_due),
-                    ),
-                ),
+                .run_if(step_ok),
         )
             .chain(),
     );
