@@ -2,9 +2,10 @@
 //!
 //! Parts, each timed on its own on the packed arrays (no ECS):
 //! - `forces`: geometry + tensions + the force terms the scene uses,
-//! - `assembly`: assembling the friction operator of the structured LDL^T solver,
-//! - `factorize`, `solve`: the structured LDL^T solver (x and y decoupled for
-//!   isotropic friction with mu = 0, as in these scenes),
+//! - `assembly`: assembling the friction operator,
+//! - `factorize`, `solve`: its solver (x and y decoupled for isotropic friction
+//!   with mu = 0, as in these scenes: the chains condensed onto the junctions,
+//!   `solver::condensed`, and the junction system by sparse LDL^T),
 //! - `faer`: factorisation + solve with faer's sparse Cholesky on the coupled
 //!   2n system, the reference solver, as the baseline of the solver ratio;
 //!
@@ -343,11 +344,25 @@ fn best(mut f: impl FnMut() -> f64) -> f64 {
     (0..5).map(|_| f()).fold(f64::INFINITY, f64::min)
 }
 
+/// [`best`] of each case, the runs of the cases taking turns, so that a slow
+/// spell of a shared machine hits them alike and their ratios stay fair.
+fn best_interleaved<const K: usize>(nodes: usize, mut cases: [&mut dyn FnMut(); K]) -> [f64; K] {
+    let mut fastest = [f64::INFINITY; K];
+    for _ in 0..5 {
+        for (case, t) in cases.iter_mut().zip(&mut fastest) {
+            *t = t.min(time_per_node(nodes, case));
+        }
+    }
+    fastest
+}
+
 /// The summary table from plain `Instant` loops, for `sizes` in this process.
 fn summary(sizes: &[u32]) {
-    println!("\nns per node-step (fastest of 5 runs of about 2e6 node-steps each)");
     println!(
-        "{:>5} {:>6} {:>5} {:>5} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>8} | {:>6} {:>6} {:>7} | {:>7} {:>7} | {:>11}",
+        "\nns per node-step (fastest of 5 runs of about 2e6 node-steps each; the packed and ECS runs take turns)"
+    );
+    println!(
+        "{:>5} {:>6} {:>5} {:>5} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>9} | {:>6} {:>6} {:>7} | {:>7} {:>7} | {:>11}",
         "cells",
         "nodes",
         "L/n",
@@ -357,7 +372,7 @@ fn summary(sizes: &[u32]) {
         "factor",
         "solve",
         "faer",
-        "faer/ldl",
+        "faer/ours",
         "packed",
         "ecs",
         "ecs+rem",
@@ -375,11 +390,14 @@ fn summary(sizes: &[u32]) {
         let solve = best(|| time_per_node(n, || case.solve()));
         let faer = best(|| time_per_node(n, || case.faer()));
         let mut whole = PackedStep::new(&scene);
-        let packed = best(|| time_per_node(n, || whole.step()));
         let mut ecs = EcsCase::new(&scene, false);
-        let ecs_t = best(|| time_per_node(n, || ecs.step()));
         let mut ecs_r = EcsCase::new(&scene, true);
-        let ecs_rt = best(|| time_per_node(n, || ecs_r.step()));
+        let [packed, ecs_t, ecs_rt] = best_interleaved(
+            n,
+            [&mut || whole.step(), &mut || ecs.step(), &mut || {
+                ecs_r.step()
+            }],
+        );
         let mut heavy_scene = scene.clone();
         heavy_scene.params.kappa = 0.1;
         heavy_scene.walls = Some(Walls { d: 100.0, w: 1.0 });
@@ -394,7 +412,7 @@ fn summary(sizes: &[u32]) {
             }
         }
         println!(
-            "{:>5} {:>6} {:>5.2} {:>5.1} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>8.2} | {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} | {:>11.1}",
+            "{:>5} {:>6} {:>5.2} {:>5.1} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>9.2} | {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} | {:>11.1}",
             cells,
             n,
             case.op.factor_nnz() as f64 / n as f64,
@@ -414,13 +432,18 @@ fn summary(sizes: &[u32]) {
         );
     }
     println!(
-        "L/n = non-zeros of the LDL^T factor L per node (fill included); W/n = multiply-adds of"
+        "L/n = non-zeros of the factors per node (a multiplier per chain node, three corners per"
     );
-    println!("its factorisation per node (sum of squared column counts);");
+    println!(
+        "chain, the junction factor L with its fill); W/n = multiply-adds of the factorisation per"
+    );
+    println!(
+        "node (four per chain node, six per chain, and the sum of the squared column counts of L);"
+    );
     println!(
         "faer = faer's sparse Cholesky factorisation + solve of the coupled system (the reference);"
     );
-    println!("faer/ldl = faer / (factor + solve); packed = a whole step on packed arrays; ecs =");
+    println!("faer/ours = faer / (factor + solve); packed = a whole step on packed arrays; ecs =");
     println!(
         "Simulation::step() without remeshing; ecs+rem = with the scene's remeshing (0.6/0.08);"
     );
