@@ -76,9 +76,10 @@ pub struct Recorder {
     pub system: Vec<SystemSample>,
 }
 
-/// Run condition: the clock has reached the next sample time.
-pub fn sample_due(recorder: Option<Res<Recorder>>, clock: Res<Clock>) -> bool {
-    recorder.is_some_and(|r| clock.t >= r.next - 1e-6 * clock.dt)
+/// Run condition: the last step succeeded and the clock has reached the next
+/// sample time.
+pub fn sample_due(engine: Res<Engine>, recorder: Option<Res<Recorder>>, clock: Res<Clock>) -> bool {
+    engine.error.is_none() && recorder.is_some_and(|r| clock.t >= r.next - 1e-6 * clock.dt)
 }
 
 /// Records one sample of every cell, cluster and the system.

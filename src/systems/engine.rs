@@ -238,9 +238,28 @@ pub fn terms_of(packed: &Packed) -> Terms {
     }
 }
 
-/// Whether a topology edit has invalidated the packed index.
-pub fn topology_dirty(engine: Option<Res<Engine>>) -> bool {
-    engine.is_none_or(|e| e.topology_dirty)
+/// Run condition: the packed arrays are behind the world (a topology edit, or
+/// values edited through it), so [`sync_packed`] has work.
+pub fn engine_behind(engine: Option<Res<Engine>>) -> bool {
+    engine.is_none_or(|e| e.topology_dirty || e.ecs_edited)
+}
+
+/// Brings the packed arrays up to date with the world: [`rebuild`] after a
+/// topology edit, then [`pack`] of what was edited through the world. One
+/// system under one condition, so that a step nobody edited pays for a single
+/// condition (the schedule evaluates every condition of every step).
+pub fn sync_packed(world: &mut World) {
+    if world
+        .get_resource::<Engine>()
+        .is_none_or(|e| e.topology_dirty)
+    {
+        rebuild(world);
+    }
+    if world.resource::<Engine>().ecs_edited {
+        world
+            .run_system_cached(pack)
+            .expect("pack's resources exist after a rebuild");
+    }
 }
 
 /// The cell data `pack` copies when it changed.
@@ -257,7 +276,8 @@ type EditedCellFilter = Or<(Changed<Mechanics>, Changed<Tension>, Changed<Polari
 /// Copies what was edited in the ECS since the last step (positions,
 /// polarity, coefficients, tension rules, the inner-tension convention) into the
 /// packed arrays. The engine's own write-backs bypass change detection, so
-/// only outside edits are copied. Scheduled only when [`world_edited`].
+/// only outside edits are copied. Run by [`sync_packed`] only when the world
+/// may have been edited since the last pack.
 pub fn pack(
     mut engine: ResMut<Engine>,
     mut terms: ResMut<Terms>,
@@ -294,11 +314,6 @@ pub fn pack(
     {
         engine.packed.inner = Some(inner.0);
     }
-}
-
-/// Run condition: the world may have been edited since the last [`pack`].
-pub fn world_edited(engine: Res<Engine>) -> bool {
-    engine.ecs_edited
 }
 
 /// Writes the packed positions and velocities back into the ECS if they are

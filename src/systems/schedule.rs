@@ -3,11 +3,10 @@
 //! alignment, sampling) are left out by run conditions; force terms it does not
 //! use are skipped inside `advance` by [`Terms`](super::engine::Terms).
 
-use super::engine::{pack, rebuild, topology_dirty, world_edited};
+use super::engine::{engine_behind, sync_packed};
 use super::polarity::align_polarity;
 use super::remesh::remesh;
 use super::step::*;
-use crate::model::resources::Remeshing;
 use crate::observe::recorder::{record, sample_due};
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor};
@@ -28,18 +27,12 @@ pub fn step_schedule() -> Schedule {
     });
     schedule.add_systems(
         (
-            rebuild.run_if(topology_dirty),
-            pack.run_if(world_edited),
+            sync_packed.run_if(engine_behind),
             advance,
-            // After a failed step nothing else runs; the condition is
-            // evaluated once for the three.
-            (
-                align_polarity.run_if(uses_alignment),
-                remesh.run_if(resource_exists::<Remeshing>),
-                record.run_if(sample_due),
-            )
-                .chain()
-                .run_if(step_ok),
+            // After a failed step nothing else runs: each condition checks it.
+            align_polarity.run_if(align_due),
+            remesh.run_if(remesh_due),
+            record.run_if(sample_due),
         )
             .chain(),
     );

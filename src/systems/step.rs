@@ -2,7 +2,7 @@
 //! conditions of the schedule.
 
 use super::engine::{Engine, StepError, StepFault, Terms};
-use crate::model::resources::{Clock, WallsRes};
+use crate::model::resources::{Clock, Remeshing, WallsRes};
 use bevy_ecs::prelude::*;
 
 /// Takes one step with the scene's integrator ([`Engine::advance`]: the used
@@ -38,12 +38,15 @@ pub fn advance(
     }
 }
 
-/// Run condition: some cell aligns its polarity with its velocity.
-pub fn uses_alignment(terms: Res<Terms>) -> bool {
-    terms.aligning
+/// Run condition: the last step succeeded and some cell aligns its polarity
+/// with its velocity. (Each post-step condition checks the step itself: the
+/// schedule evaluates every condition of every step, so one more for the step
+/// would cost as much as the three.)
+pub fn align_due(engine: Res<Engine>, terms: Res<Terms>) -> bool {
+    engine.error.is_none() && terms.aligning
 }
 
-/// Run condition: the last step succeeded.
-pub fn step_ok(engine: Res<Engine>) -> bool {
-    engine.error.is_none()
+/// Run condition: the last step succeeded and the scene remeshes.
+pub fn remesh_due(engine: Res<Engine>, remeshing: Option<Res<Remeshing>>) -> bool {
+    engine.error.is_none() && remeshing.is_some()
 }
