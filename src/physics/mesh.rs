@@ -3,6 +3,8 @@
 //! The ECS is the source of truth for topology; this structure is rebuilt from it
 //! only when the topology changes, so the physics kernels never chase entity ids.
 
+use rustc_hash::FxHashMap;
+
 /// Marker for "no cell" in [`Topology::segment_cells`].
 pub const NO_CELL: u32 = u32::MAX;
 
@@ -63,12 +65,14 @@ impl Topology {
     /// Returns an error naming the problem if a directed pair appears twice or a
     /// pair is used by more than two rings.
     pub fn from_rings(node_count: usize, rings: &[Vec<u32>]) -> Result<Self, String> {
-        use std::collections::HashMap;
         let mut topo = Topology {
             node_count,
             ..Default::default()
         };
-        let mut by_pair: HashMap<(u32, u32), u32> = HashMap::new();
+        // A fast hash of integer keys: every remesh event rebuilds this.
+        let entries: usize = rings.iter().map(Vec::len).sum();
+        let mut by_pair: FxHashMap<(u32, u32), u32> =
+            FxHashMap::with_capacity_and_hasher(entries, Default::default());
         topo.ring_start.push(0);
         for (c, ring) in rings.iter().enumerate() {
             if ring.len() < 3 {
@@ -125,8 +129,8 @@ impl Topology {
     /// Collects the bending triplets of all rings, merging the two copies of a
     /// triplet that lies along a shared boundary.
     fn build_triplets(&mut self) {
-        use std::collections::HashMap;
-        let mut seen: HashMap<(u32, u32, u32), usize> = HashMap::new();
+        let mut seen: FxHashMap<(u32, u32, u32), usize> =
+            FxHashMap::with_capacity_and_hasher(self.ring_nodes.len(), Default::default());
         self.triplets.clear();
         self.triplet_cells.clear();
         for c in 0..self.cell_count() {

@@ -135,7 +135,7 @@ pub fn rebuild(world: &mut World) {
         .map(|(e, c)| (c.id, e))
         .collect();
     cells.sort_unstable();
-    let mut node_index = std::collections::HashMap::new();
+    let mut node_index = bevy_ecs::entity::EntityHashMap::default();
     let mut node_entities = Vec::new();
     let mut rings = Vec::with_capacity(cells.len());
     let (mut params, mut rules, mut polarity) = (Vec::new(), Vec::new(), Vec::new());
