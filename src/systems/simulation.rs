@@ -87,10 +87,12 @@ impl Simulation {
     /// Advances by one step; on failure the state stays at the last good step.
     pub fn step(&mut self) -> Result<(), StepError> {
         self.schedule.run(&mut self.world);
-        match self.world.resource_mut::<Engine>().error.take() {
-            Some(e) => Err(e),
-            None => Ok(()),
+        // Read before writing: a good step leaves the engine untouched here.
+        if self.world.resource::<Engine>().error.is_none() {
+            return Ok(());
         }
+        let error = self.world.resource_mut::<Engine>().error.take();
+        error.map_or(Ok(()), Err)
     }
 
     /// Steps until the simulated time reaches `t_end`, calling `progress` after
