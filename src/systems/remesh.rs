@@ -94,13 +94,15 @@ fn segment_length(world: &World, seg: Entity) -> f64 {
 fn classify(world: &mut World, bounds: &Remeshing) -> (Vec<Entity>, Vec<(f64, Entity)>) {
     let mut long = Vec::new();
     let mut short = Vec::new();
-    let segments: Vec<(Entity, Segment)> = world
-        .query::<(Entity, &Segment)>()
-        .iter(world)
-        .map(|(e, s)| (e, *s))
-        .collect();
-    for (e, s) in segments {
-        let l = segment_length_of(world, &s);
+    // Query states resolve the component columns once, not at every lookup.
+    let mut segments = world.query::<(Entity, &Segment)>();
+    let mut positions = world.query::<&Position>();
+    let world: &World = world;
+    for (e, s) in segments.iter(world) {
+        let [a, b] = s
+            .nodes
+            .map(|n| positions.get(world, n).expect("segment node").0);
+        let l = a.distance(b);
         if l > bounds.l_long {
             long.push(e);
         } else if l < bounds.l_short {
