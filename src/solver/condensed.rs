@@ -84,8 +84,14 @@ struct ChainEnds {
     aa: u32,
     bb: u32,
     ab: u32,
-    /// 2 for a loop (the coupling lands twice on a's diagonal), else 1.
-    ab_weight: f64,
+}
+
+impl ChainEnds {
+    /// How often the coupling of a and b lands in its slot: twice for a loop
+    /// (a == b, both on a's diagonal), else once.
+    fn ab_weight(&self) -> f64 {
+        if self.a == self.b { 2.0 } else { 1.0 }
+    }
 }
 
 /// A chain found in the graph: end nodes and interior nodes in order.
@@ -131,48 +137,13 @@ impl CondensedSolver {
         let pattern = SymPattern::from_pairs(junction_nodes.len(), direct.chain(through));
         let ldl = Ldl::new(&pattern, amd_order(&pattern.col_ptr, &pattern.row_idx));
 
-        // Batches of chains of similar length, each padded at its start.
-        let mut by_length: Vec<usize> = (0..found.len()).collect();
-        by_length.sort_by_key(|&c| found[c].nodes.len());
-        let mut batches = Vec::new();
-        let mut cell_of = vec![NONE; n];
-        let mut chain_cells = Vec::new();
-        let mut pads = Vec::new();
-        let mut cells = 0usize;
-        for group in by_length.chunks(LANES) {
-            let steps = group
-                .iter()
-                .map(|&c| found[c].nodes.len())
-                .max()
-                .unwrap_or(0);
-            let mut batch = Batch {
-                start: cells as u32,
-                steps: steps as u32,
-                first: [steps as u32; LANES],
-                chain: [NONE; LANES],
-            };
-            for q in 0..LANES {
-                let nodes = group.get(q).map_or(&[][..], |&c| &found[c].nodes[..]);
-                let first = steps - nodes.len();
-                for t in 0..steps {
-                    let cell = (cells + t * LANES + q) as u32;
-                    match t.checked_sub(first).map(|j| nodes[j]) {
-                        Some(node) => {
-                            cell_of[node as usize] = cell;
-                            chain_cells.push((cell, node));
-                        }
-                        None => pads.push(cell),
-                    }
-                }
-                if let Some(&c) = group.get(q) {
-                    batch.first[q] = first as u32;
-                    batch.chain[q] = c as u32;
-                }
-            }
-            cells += steps * LANES;
-            batches.push(batch);
-        }
-        chain_cells.sort_unstable();
+        let Layout {
+            batches,
+            cell_of,
+            chain_cells,
+            pads,
+            cells,
+        } = Layout::of(&found, n);
         let chains: Vec<ChainEnds> = found
             .iter()
             .map(|c| {
@@ -183,57 +154,19 @@ impl CondensedSolver {
                     aa: ldl.slot(a, a),
                     bb: ldl.slot(b, b),
                     ab: ldl.slot(a, b),
-                    ab_weight: if a == b { 2.0 } else { 1.0 },
                 }
             })
             .collect();
 
-        // Value slots of every segment's entries.
-        let (off_base, ends_base) = (cells as u32, 2 * cells as u32);
-        let junction_base = ends_base + 2 * found.len() as u32;
-        let mut position = vec![(NONE, NONE); n];
-        for (ci, c) in found.iter().enumerate() {
-            for (j, &node) in c.nodes.iter().enumerate() {
-                position[node as usize] = (ci as u32, j as u32);
-            }
-        }
-        let diagonal = |node: u32| match junction_of[node as usize] {
-            NONE => cell_of[node as usize],
-            j => junction_base + ldl.slot(j, j),
-        };
-        let slots = topo
-            .segments
-            .iter()
-            .map(|&[x, y]| {
-                let off = match (junction_of[x as usize], junction_of[y as usize]) {
-                    (NONE, NONE) => {
-                        // Neighbours in one chain: the later one's coupling.
-                        let later = if position[x as usize].1 > position[y as usize].1 {
-                            x
-                        } else {
-                            y
-                        };
-                        off_base + cell_of[later as usize]
-                    }
-                    (NONE, _) | (_, NONE) => {
-                        let (node, end) = if junction_of[x as usize] == NONE {
-                            (x, y)
-                        } else {
-                            (y, x)
-                        };
-                        let (ci, j) = position[node as usize];
-                        let c = &found[ci as usize];
-                        if j == 0 && end == c.a {
-                            ends_base + 2 * ci
-                        } else {
-                            ends_base + 2 * ci + 1
-                        }
-                    }
-                    (jx, jy) => junction_base + ldl.slot(jx, jy),
-                };
-                [diagonal(x), diagonal(y), off]
-            })
-            .collect();
+        let junction_base = 2 * (cells + found.len()) as u32;
+        let slots = segment_slots(
+            topo,
+            &found,
+            &junction_of,
+            &cell_of,
+            cells as u32,
+            |i, j| junction_base + ldl.slot(i, j),
+        );
         let value_count = junction_base as usize + ldl.input_len();
         let junctions = junction_nodes.len();
         Self {
@@ -319,15 +252,11 @@ impl CondensedSolver {
             }
             // The corners of T^-1: (first, first) = sigma, (first, last) =
             // P_last / d_last, (last, last) = 1 / d_last.
-            for (q, &ci) in batch.chain.iter().enumerate() {
-                let Some(e) = self.chains.get(ci as usize) else {
-                    continue;
-                };
-                let (alpha, beta) = (ends[2 * ci as usize], ends[2 * ci as usize + 1]);
+            for (q, e, [alpha, beta]) in occupied(batch, &self.chains, ends) {
                 let input = &mut self.junction_input;
                 input[e.aa as usize] -= alpha * alpha * sigma[q];
                 input[e.bb as usize] -= beta * beta * inv_prev[q];
-                input[e.ab as usize] -= e.ab_weight * alpha * beta * p_prev[q] * inv_prev[q];
+                input[e.ab as usize] -= e.ab_weight() * alpha * beta * p_prev[q] * inv_prev[q];
             }
         }
         // A pivot is positive and finite exactly when its reciprocal is; one
@@ -337,12 +266,7 @@ impl CondensedSolver {
             let k = self.inv_d.iter().position(|&d| !valid(d));
             return Err(ZeroPivot(k.unwrap_or_default()));
         }
-        self.ldl.factorize(&self.junction_input)?;
-        if self.ldl.is_positive_definite() {
-            Ok(())
-        } else {
-            Err(ZeroPivot(usize::MAX))
-        }
+        self.ldl.factorize_positive_definite(&self.junction_input)
     }
 
     /// Solves A x = b for two right-hand sides at once with the current
@@ -381,11 +305,7 @@ impl CondensedSolver {
                 .last()
                 .copied()
                 .unwrap_or_default();
-            for (q, &ci) in batch.chain.iter().enumerate() {
-                let Some(e) = self.chains.get(ci as usize) else {
-                    continue;
-                };
-                let (alpha, beta) = (ends[2 * ci as usize], ends[2 * ci as usize + 1]);
+            for (q, e, [alpha, beta]) in occupied(batch, &self.chains, ends) {
                 for r in 0..2 {
                     self.junction_rhs[e.a as usize][r] -= alpha * first[q][r];
                     self.junction_rhs[e.b as usize][r] -= beta * inv_d_last[q] * u_prev[q][r];
@@ -397,11 +317,7 @@ impl CondensedSolver {
         for batch in &self.batches {
             let mut from_a = [[0.0; 2]; LANES];
             let mut from_b = [[0.0; 2]; LANES];
-            for (q, &ci) in batch.chain.iter().enumerate() {
-                let Some(e) = self.chains.get(ci as usize) else {
-                    continue;
-                };
-                let (alpha, beta) = (ends[2 * ci as usize], ends[2 * ci as usize + 1]);
+            for (q, e, [alpha, beta]) in occupied(batch, &self.chains, ends) {
                 let (xa, xb) = (self.junction_x[e.a as usize], self.junction_x[e.b as usize]);
                 from_a[q] = [alpha * xa[0], alpha * xa[1]];
                 from_b[q] = [beta * xb[0], beta * xb[1]];
@@ -439,6 +355,20 @@ impl CondensedSolver {
     }
 }
 
+/// The occupied lanes of `batch`: each lane, how its chain enters the
+/// junction system, and the chain's (alpha, beta) from `ends`.
+fn occupied<'a>(
+    batch: &'a Batch,
+    chains: &'a [ChainEnds],
+    ends: &'a [f64],
+) -> impl Iterator<Item = (usize, &'a ChainEnds, [f64; 2])> + 'a {
+    batch.chain.iter().enumerate().filter_map(move |(q, &ci)| {
+        let e = chains.get(ci as usize)?;
+        let ci = ci as usize;
+        Some((q, e, [ends[2 * ci], ends[2 * ci + 1]]))
+    })
+}
+
 impl Batch {
     /// Its cells, step by step.
     fn cells(&self) -> std::ops::Range<usize> {
@@ -454,6 +384,120 @@ fn lanes<T>(cells: &[T]) -> &[[T; LANES]] {
 /// [`lanes`], mutable.
 fn lanes_mut<T>(cells: &mut [T]) -> &mut [[T; LANES]] {
     cells.as_chunks_mut().0
+}
+
+/// Where the chains' nodes live: batches of [`LANES`] chains of similar
+/// length, each padded at its start.
+struct Layout {
+    batches: Vec<Batch>,
+    /// Cell of each chain node ([`NONE`] for a junction).
+    cell_of: Vec<u32>,
+    /// (cell, node) of every chain node, by cell.
+    chain_cells: Vec<(u32, u32)>,
+    /// Cells that hold no node.
+    pads: Vec<u32>,
+    cells: usize,
+}
+
+impl Layout {
+    /// The layout of `chains` in a graph of `nodes` nodes.
+    fn of(chains: &[FoundChain], nodes: usize) -> Self {
+        let mut by_length: Vec<usize> = (0..chains.len()).collect();
+        by_length.sort_by_key(|&c| chains[c].nodes.len());
+        let mut layout = Self {
+            batches: Vec::new(),
+            cell_of: vec![NONE; nodes],
+            chain_cells: Vec::new(),
+            pads: Vec::new(),
+            cells: 0,
+        };
+        for group in by_length.chunks(LANES) {
+            let steps = group
+                .iter()
+                .map(|&c| chains[c].nodes.len())
+                .max()
+                .unwrap_or(0);
+            let mut batch = Batch {
+                start: layout.cells as u32,
+                steps: steps as u32,
+                first: [steps as u32; LANES],
+                chain: [NONE; LANES],
+            };
+            for q in 0..LANES {
+                let nodes = group.get(q).map_or(&[][..], |&c| &chains[c].nodes[..]);
+                let first = steps - nodes.len();
+                for t in 0..steps {
+                    let cell = (layout.cells + t * LANES + q) as u32;
+                    match t.checked_sub(first).map(|j| nodes[j]) {
+                        Some(node) => {
+                            layout.cell_of[node as usize] = cell;
+                            layout.chain_cells.push((cell, node));
+                        }
+                        None => layout.pads.push(cell),
+                    }
+                }
+                if let Some(&c) = group.get(q) {
+                    batch.first[q] = first as u32;
+                    batch.chain[q] = c as u32;
+                }
+            }
+            layout.cells += steps * LANES;
+            layout.batches.push(batch);
+        }
+        layout.chain_cells.sort_unstable();
+        layout
+    }
+}
+
+/// Per segment of `topo`, the value slots of its two ends' diagonals and of its
+/// coupling, in the value layout of [`CondensedSolver::values`] with `cells`
+/// cells; `junction_slot(i, j)` gives the slot of junction entry (i, j).
+fn segment_slots(
+    topo: &Topology,
+    chains: &[FoundChain],
+    junction_of: &[u32],
+    cell_of: &[u32],
+    cells: u32,
+    junction_slot: impl Fn(u32, u32) -> u32,
+) -> Vec<[u32; 3]> {
+    let (off_base, ends_base) = (cells, 2 * cells);
+    let mut position = vec![(NONE, NONE); junction_of.len()];
+    for (ci, c) in chains.iter().enumerate() {
+        for (j, &node) in c.nodes.iter().enumerate() {
+            position[node as usize] = (ci as u32, j as u32);
+        }
+    }
+    let diagonal = |node: u32| match junction_of[node as usize] {
+        NONE => cell_of[node as usize],
+        j => junction_slot(j, j),
+    };
+    let coupling = |x: u32, y: u32| match (junction_of[x as usize], junction_of[y as usize]) {
+        (NONE, NONE) => {
+            // Neighbours in one chain: the later one's coupling.
+            let later = if position[x as usize].1 > position[y as usize].1 {
+                x
+            } else {
+                y
+            };
+            off_base + cell_of[later as usize]
+        }
+        (NONE, _) | (_, NONE) => {
+            let (node, end) = if junction_of[x as usize] == NONE {
+                (x, y)
+            } else {
+                (y, x)
+            };
+            let (ci, j) = position[node as usize];
+            // alpha joins the first node to a, beta the last to b.
+            let is_alpha = j == 0 && end == chains[ci as usize].a;
+            ends_base + 2 * ci + u32::from(!is_alpha)
+        }
+        (jx, jy) => junction_slot(jx, jy),
+    };
+    topo.segments
+        .iter()
+        .map(|&[x, y]| [diagonal(x), diagonal(y), coupling(x, y)])
+        .collect()
 }
 
 /// Shortest piece [`balanced_chains`] cuts a chain into.

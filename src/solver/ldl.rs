@@ -375,6 +375,17 @@ impl Ldl {
         Ok(())
     }
 
+    /// [`Ldl::factorize`] of a matrix that must be positive definite (a
+    /// friction operator): fails unless every pivot is positive.
+    pub fn factorize_positive_definite(&mut self, values: &[f64]) -> Result<(), ZeroPivot> {
+        self.factorize(values)?;
+        if self.is_positive_definite() {
+            Ok(())
+        } else {
+            Err(ZeroPivot(usize::MAX))
+        }
+    }
+
     /// Whether every pivot is positive (the matrix is positive definite).
     pub fn is_positive_definite(&self) -> bool {
         self.inv_d.iter().all(|&d| d > 0.0)

@@ -35,14 +35,6 @@ impl Layout {
             Self::Coupled
         }
     }
-
-    /// Unknowns per node.
-    pub fn dofs_per_node(self) -> usize {
-        match self {
-            Self::Decoupled => 1,
-            Self::Coupled => 2,
-        }
-    }
 }
 
 /// Sparse friction operator and its factorisation for one topology and layout.
@@ -188,14 +180,7 @@ impl FrictionOperator {
     pub fn factorize(&mut self) -> Result<(), ZeroPivot> {
         match &mut self.solver {
             Solver::Decoupled(s) => s.factorize(),
-            Solver::Coupled(s) => {
-                s.ldl.factorize(&s.values)?;
-                if s.ldl.is_positive_definite() {
-                    Ok(())
-                } else {
-                    Err(ZeroPivot(usize::MAX))
-                }
-            }
+            Solver::Coupled(s) => s.ldl.factorize_positive_definite(&s.values),
         }
     }
 
