@@ -54,16 +54,10 @@ pub struct Engine {
     pub cell_entities: Vec<Entity>,
     /// Cell id of each packed cell index (ascending), for messages.
     pub cell_ids: Vec<u32>,
-    /// Set by topology edits; the next pack rebuilds the index.
-    pub topology_dirty: bool,
     /// Incremented at every rebuild of the packed index.
     pub topology_generation: u64,
     /// Whether the ECS positions and velocities lag the packed ones (see [`sync_to_ecs`]).
     pub ecs_stale: bool,
-    /// Whether the world may have been edited from outside the step schedule
-    /// since the last [`pack`], which then copies what changed. Steps nobody
-    /// edits between skip the change scan over every node.
-    pub ecs_edited: bool,
     /// Set when a step failed; cleared by the caller.
     pub error: Option<StepError>,
     /// The divergence checks run after every step.
@@ -197,7 +191,6 @@ pub fn rebuild(world: &mut World) {
     engine.node_entities = node_entities;
     engine.cell_ids = cells.iter().map(|&(id, _)| id).collect();
     engine.cell_entities = cells.into_iter().map(|(_, e)| e).collect();
-    engine.topology_dirty = false;
 }
 
 /// Geometry, tensions and the force terms `terms` marks as used (with walls if
@@ -238,30 +231,6 @@ pub fn terms_of(packed: &Packed) -> Terms {
     }
 }
 
-/// Run condition: the packed arrays are behind the world (a topology edit, or
-/// values edited through it), so [`sync_packed`] has work.
-pub fn engine_behind(engine: Option<Res<Engine>>) -> bool {
-    engine.is_none_or(|e| e.topology_dirty || e.ecs_edited)
-}
-
-/// Brings the packed arrays up to date with the world: [`rebuild`] after a
-/// topology edit, then [`pack`] of what was edited through the world. One
-/// system under one condition, so that a step nobody edited pays for a single
-/// condition (the schedule evaluates every condition of every step).
-pub fn sync_packed(world: &mut World) {
-    if world
-        .get_resource::<Engine>()
-        .is_none_or(|e| e.topology_dirty)
-    {
-        rebuild(world);
-    }
-    if world.resource::<Engine>().ecs_edited {
-        world
-            .run_system_cached(pack)
-            .expect("pack's resources exist after a rebuild");
-    }
-}
-
 /// The cell data `pack` copies when it changed.
 type EditedCell = (
     &'static PackedCell,
@@ -276,8 +245,8 @@ type EditedCellFilter = Or<(Changed<Mechanics>, Changed<Tension>, Changed<Polari
 /// Copies what was edited in the ECS since the last step (positions,
 /// polarity, coefficients, tension rules, the inner-tension convention) into the
 /// packed arrays. The engine's own write-backs bypass change detection, so
-/// only outside edits are copied. Run by [`sync_packed`] only when the world
-/// may have been edited since the last pack.
+/// only outside edits are copied. Run by the simulation before a step only when
+/// the world may have been edited since the last one.
 pub fn pack(
     mut engine: ResMut<Engine>,
     mut terms: ResMut<Terms>,
@@ -286,7 +255,6 @@ pub fn pack(
     inner: Option<Res<InnerTensionRes>>,
 ) {
     let engine = &mut *engine;
-    engine.ecs_edited = false;
     for (i, p) in &nodes {
         engine.packed.pos[i.0 as usize] = p.0;
     }

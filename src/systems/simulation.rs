@@ -1,9 +1,9 @@
 //! `Simulation`: a World holding one scene's cell network and the step schedule
 //! that advances it. The CLI, the tests and the editor all drive this.
 
-use super::engine::{Engine, StepError, Terms, evaluate_forces, rebuild, sync_to_ecs};
+use super::engine::{Engine, StepError, Terms, evaluate_forces, pack, rebuild, sync_to_ecs};
 use super::remesh::RemeshStats;
-use super::schedule::step_schedule;
+use super::schedule::{StepFeatures, step_schedule};
 use crate::model::edit::{CellSpawn, spawn_network};
 use crate::model::invariants::{TopologyError, check_topology};
 use crate::model::resources::{Clock, IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
@@ -47,6 +47,20 @@ pub struct Setup {
 pub struct Simulation {
     world: World,
     schedule: Schedule,
+    /// The features `schedule` was built for.
+    features: StepFeatures,
+    /// Edits made through [`Simulation::world_mut`] that the next step must
+    /// catch up with.
+    pending: PendingEdits,
+}
+
+/// What was edited from outside the step schedule since the last step.
+#[derive(Clone, Copy, Debug, Default)]
+struct PendingEdits {
+    /// The world was handed out for editing: values may have changed.
+    world: bool,
+    /// The topology was edited: the packed index must be rebuilt.
+    topology: bool,
 }
 
 impl Simulation {
@@ -77,15 +91,22 @@ impl Simulation {
         });
         rebuild(&mut world);
         world.resource_mut::<Engine>().stepper = Stepper::new(setup.method, setup.tolerance);
-        let mut schedule = step_schedule();
-        schedule
-            .initialize(&mut world)
+        let features = StepFeatures::of(&world);
+        let schedule = step_schedule(features, &mut world)
             .map_err(|e| TopologyError(format!("schedule: {e}")))?;
-        Ok(Self { world, schedule })
+        Ok(Self {
+            world,
+            schedule,
+            features,
+            pending: PendingEdits::default(),
+        })
     }
 
     /// Advances by one step; on failure the state stays at the last good step.
     pub fn step(&mut self) -> Result<(), StepError> {
+        if self.pending.world {
+            self.catch_up_with_edits();
+        }
         self.schedule.run(&mut self.world);
         // Read before writing: a good step leaves the engine untouched here.
         if self.world.resource::<Engine>().error.is_none() {
@@ -151,14 +172,36 @@ impl Simulation {
     /// [`Simulation::topology_changed`].
     pub fn world_mut(&mut self) -> &mut World {
         sync_to_ecs(&mut self.world);
-        self.world.resource_mut::<Engine>().ecs_edited = true;
+        self.pending.world = true;
         &mut self.world
     }
 
     /// Tells the engine that the topology was edited, so the next step rebuilds
     /// the packed index.
     pub fn topology_changed(&mut self) {
-        self.world.resource_mut::<Engine>().topology_dirty = true;
+        self.pending = PendingEdits {
+            world: true,
+            topology: true,
+        };
+    }
+
+    /// Brings the packed arrays up to date with the edits made through the
+    /// world (a rebuild after a topology edit, then a copy of the edited
+    /// values), and the schedule with the features the scene now uses.
+    fn catch_up_with_edits(&mut self) {
+        if self.pending.topology {
+            rebuild(&mut self.world);
+        }
+        self.pending = PendingEdits::default();
+        self.world
+            .run_system_cached(pack)
+            .expect("pack's resources exist after a rebuild");
+        let features = StepFeatures::of(&self.world);
+        if features != self.features {
+            self.schedule = step_schedule(features, &mut self.world)
+                .expect("every combination of step features builds (tested)");
+            self.features = features;
+        }
     }
 
     /// Runs the topology check on the current state.
@@ -183,5 +226,101 @@ impl Simulation {
         if engine.stepper.method != method || engine.stepper.tolerance != tolerance {
             engine.stepper = Stepper::new(method, tolerance);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::components::{Polarity, Tension};
+    use crate::physics::params::TensionRule;
+    use crate::run::setup::simulation_from_scene;
+    use crate::scene::{Geometry, default_scene};
+
+    /// A round cell moving under the polar rule, without remeshing.
+    fn moving_cell() -> Simulation {
+        let mut scene = default_scene();
+        scene.geometry = Geometry::Circle {
+            radius: 1.0,
+            segment_length: 0.2,
+            center: (0.0, 0.0),
+        };
+        scene.remesh = None;
+        simulation_from_scene(&scene).expect("default scene builds")
+    }
+
+    fn polarity(sim: &mut Simulation) -> f64 {
+        let world = sim.world_mut();
+        world
+            .query::<&Polarity>()
+            .single(world)
+            .expect("one cell")
+            .0
+    }
+
+    /// Switching remeshing on and off through the world takes effect at the
+    /// next step: the schedule follows the features the scene uses.
+    #[test]
+    fn remeshing_switched_live_takes_effect_at_the_next_step() {
+        let mut sim = moving_cell();
+        sim.step().expect("step");
+        assert!(!sim.features.remeshing);
+        // Bounds every segment violates: the next step must split them all.
+        sim.world_mut().insert_resource(Remeshing {
+            l_long: 1e-3,
+            l_short: 1e-4,
+        });
+        let nodes = sim.engine().packed.pos.len();
+        sim.step().expect("step");
+        assert!(sim.remesh_stats().splits >= nodes as u64);
+        assert!(sim.engine().packed.pos.len() > nodes);
+        sim.world_mut().remove_resource::<Remeshing>();
+        let splits = sim.remesh_stats().splits;
+        let nodes = sim.engine().packed.pos.len();
+        sim.step().expect("step");
+        assert_eq!(sim.remesh_stats().splits, splits);
+        assert_eq!(sim.engine().packed.pos.len(), nodes);
+    }
+
+    /// A cell switched to the aligning rule (here with rotational noise, since
+    /// a round cell's velocity already follows its polarity) changes its
+    /// polarity from the next step on; switched back, its polarity stays.
+    #[test]
+    fn alignment_switched_live_takes_effect_at_the_next_step() {
+        let mut sim = moving_cell();
+        sim.step().expect("step");
+        let before = polarity(&mut sim);
+        assert!(!sim.features.aligning);
+        let set_rule = |sim: &mut Simulation, rule: TensionRule| {
+            let world = sim.world_mut();
+            world
+                .query::<&mut Tension>()
+                .single_mut(world)
+                .expect("one cell")
+                .0 = rule;
+        };
+        let noisy = TensionRule::Aligning {
+            gamma0: 1.0,
+            a: 0.1,
+            tau: 1.0,
+            noise: 10.0,
+        };
+        set_rule(&mut sim, noisy);
+        sim.step().expect("step");
+        let turned = polarity(&mut sim);
+        // One kick has a standard deviation of sqrt(2 D dt) = 0.045.
+        assert!(
+            (turned - before).abs() > 1e-4,
+            "polarity {turned} did not move from {before}"
+        );
+        set_rule(
+            &mut sim,
+            TensionRule::Polar {
+                gamma0: 1.0,
+                a: 0.1,
+            },
+        );
+        sim.step().expect("step");
+        assert_eq!(polarity(&mut sim), turned);
     }
 }

@@ -1,8 +1,8 @@
 //! The system that advances the simulation by one step, and the run
-//! conditions of the schedule.
+//! condition of the stages after it.
 
 use super::engine::{Engine, StepError, StepFault, Terms};
-use crate::model::resources::{Clock, Remeshing, WallsRes};
+use crate::model::resources::{Clock, WallsRes};
 use bevy_ecs::prelude::*;
 
 /// Takes one step with the scene's integrator ([`Engine::advance`]: the used
@@ -38,15 +38,9 @@ pub fn advance(
     }
 }
 
-/// Run condition: the last step succeeded and some cell aligns its polarity
-/// with its velocity. (Each post-step condition checks the step itself: the
-/// schedule evaluates every condition of every step, so one more for the step
-/// would cost as much as the three.)
-pub fn align_due(engine: Res<Engine>, terms: Res<Terms>) -> bool {
-    engine.error.is_none() && terms.aligning
-}
-
-/// Run condition: the last step succeeded and the scene remeshes.
-pub fn remesh_due(engine: Res<Engine>, remeshing: Option<Res<Remeshing>>) -> bool {
-    engine.error.is_none() && remeshing.is_some()
+/// Run condition of the stages after `advance`: the step succeeded, so the
+/// state moved on (a failed step leaves it at the last good step for the
+/// caller to report).
+pub fn step_succeeded(engine: Res<Engine>) -> bool {
+    engine.error.is_none()
 }
