@@ -14,7 +14,10 @@
 //!   and the divergence checks) on the packed arrays, without the ECS,
 //! - `ecs`: `Simulation::step()` with remeshing off (the same work plus the ECS
 //!   pack/unpack and schedule), so `ecs / packed` is the measured ECS overhead,
-//! - `ecs+rem`: `Simulation::step()` with the scene's remeshing,
+//! - `ecs+rem`: `Simulation::step()` with the scene's remeshing, over a run
+//!   from the start long enough for remesh events (per node present at each
+//!   step, since remeshing changes their number), and `edit%` its steps whose
+//!   remeshing edited the topology,
 //! - `+bend+walls`: the force phase of the same cells with bending and walls
 //!   switched on, to show what a scene that does not use them does not pay.
 //!
@@ -248,21 +251,19 @@ impl PackedStep {
     }
 }
 
-fn simulation(scene: &Scene, remesh: bool) -> Simulation {
+/// The scene without remeshing.
+fn without_remeshing(scene: &Scene) -> Scene {
     let mut s = scene.clone();
-    if !remesh {
-        s.remesh = None;
-    }
-    simulation_from_scene(&s).expect("scene builds")
+    s.remesh = None;
+    s
 }
 
-/// Steps an ECS simulation. Without remeshing, positions go back to the start
+/// Steps an ECS simulation without remeshing. Positions go back to the start
 /// every `RESET_EVERY` steps (as in the packed case), so segments never shrink
 /// towards the stability limit; a failed step rebuilds the simulation (and is
 /// reported, since it would otherwise be timed as a cheap no-op).
 struct EcsCase {
     scene: Scene,
-    remesh: bool,
     sim: Simulation,
     start: Vec<DVec2>,
     steps: u64,
@@ -270,12 +271,12 @@ struct EcsCase {
 }
 
 impl EcsCase {
-    fn new(scene: &Scene, remesh: bool) -> Self {
-        let sim = simulation(scene, remesh);
+    fn new(scene: &Scene) -> Self {
+        let scene = without_remeshing(scene);
+        let sim = simulation_from_scene(&scene).expect("scene builds");
         let start = sim.engine().packed.pos.clone();
         Self {
-            scene: scene.clone(),
-            remesh,
+            scene,
             sim,
             start,
             steps: 0,
@@ -285,7 +286,7 @@ impl EcsCase {
 
     fn step(&mut self) {
         self.steps += 1;
-        if !self.remesh && self.steps.is_multiple_of(RESET_EVERY) {
+        if self.steps.is_multiple_of(RESET_EVERY) {
             let world = self.sim.world_mut();
             let mut nodes = world.query::<(&PackedIndex, &mut Position)>();
             for (i, mut p) in nodes.iter_mut(world) {
@@ -297,9 +298,56 @@ impl EcsCase {
                 eprintln!("{}: step failed: {e}", self.scene.name);
             }
             self.failures += 1;
-            self.sim = simulation(&self.scene, self.remesh);
+            self.sim = simulation_from_scene(&self.scene).expect("scene builds");
         }
     }
+}
+
+/// Steps of a remeshing run: enough for the tissues' short junction segments
+/// to reach l_short and collapse, which starts after a few hundred steps.
+const REMESH_RUN_STEPS: u32 = 2000;
+
+/// What a remeshing run measured.
+struct RemeshRun {
+    /// ns per node-step, counting the nodes present at each step.
+    ns_per_node_step: f64,
+    /// Steps whose remeshing edited the topology.
+    edited_steps: u64,
+    /// Steps of the run.
+    steps: u32,
+}
+
+/// The scene with its remeshing, run from its start for at least
+/// `REMESH_RUN_STEPS` steps and about 2e6 node-steps, with every remesh event
+/// in its time. Each run repeats the same work (the step is deterministic), so
+/// the fastest of three is fair.
+fn remeshing_run(scene: &Scene) -> RemeshRun {
+    let mut fastest: Option<RemeshRun> = None;
+    for _ in 0..3 {
+        let mut sim = simulation_from_scene(scene).expect("scene builds");
+        let steps = steps_for(sim.engine().packed.pos.len()).max(REMESH_RUN_STEPS);
+        let mut node_steps = 0;
+        let t = Instant::now();
+        for _ in 0..steps {
+            node_steps += sim.engine().packed.pos.len();
+            if let Err(e) = sim.step() {
+                println!("WARNING: {}, remeshing run: step failed: {e}", scene.name);
+                break;
+            }
+        }
+        let run = RemeshRun {
+            ns_per_node_step: t.elapsed().as_nanos() as f64 / node_steps as f64,
+            edited_steps: sim.remesh_stats().edited_steps,
+            steps,
+        };
+        if fastest
+            .as_ref()
+            .is_none_or(|f| run.ns_per_node_step < f.ns_per_node_step)
+        {
+            fastest = Some(run);
+        }
+    }
+    fastest.expect("three runs")
 }
 
 fn benches(c: &mut Criterion) {
@@ -315,7 +363,7 @@ fn benches(c: &mut Criterion) {
         g.bench_function("factorize", |b| b.iter(|| black_box(&mut case).factorize()));
         g.bench_function("solve", |b| b.iter(|| black_box(&mut case).solve()));
         g.bench_function("faer_reference", |b| b.iter(|| black_box(&mut case).faer()));
-        let mut ecs = EcsCase::new(&scene, false);
+        let mut ecs = EcsCase::new(&scene);
         g.bench_function("ecs_step", |b| b.iter(|| black_box(&mut ecs).step()));
         g.finish();
     }
@@ -362,7 +410,7 @@ fn summary(sizes: &[u32]) {
         "\nns per node-step (fastest of 5 runs of about 2e6 node-steps each; the packed and ECS runs take turns)"
     );
     println!(
-        "{:>5} {:>6} {:>5} {:>5} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>9} | {:>6} {:>6} {:>7} | {:>7} {:>7} | {:>11}",
+        "{:>5} {:>6} {:>5} {:>5} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>9} | {:>6} {:>6} {:>7} | {:>7} {:>7} {:>6} | {:>11}",
         "cells",
         "nodes",
         "L/n",
@@ -378,6 +426,7 @@ fn summary(sizes: &[u32]) {
         "ecs+rem",
         "ecs/pkd",
         "rem/ecs",
+        "edit%",
         "+bend+walls"
     );
     for &cells in sizes {
@@ -390,29 +439,22 @@ fn summary(sizes: &[u32]) {
         let solve = best(|| time_per_node(n, || case.solve()));
         let faer = best(|| time_per_node(n, || case.faer()));
         let mut whole = PackedStep::new(&scene);
-        let mut ecs = EcsCase::new(&scene, false);
-        let mut ecs_r = EcsCase::new(&scene, true);
-        let [packed, ecs_t, ecs_rt] = best_interleaved(
-            n,
-            [&mut || whole.step(), &mut || ecs.step(), &mut || {
-                ecs_r.step()
-            }],
-        );
+        let mut ecs = EcsCase::new(&scene);
+        let [packed, ecs_t] = best_interleaved(n, [&mut || whole.step(), &mut || ecs.step()]);
+        let remeshing = remeshing_run(&scene);
         let mut heavy_scene = scene.clone();
         heavy_scene.params.kappa = 0.1;
         heavy_scene.walls = Some(Walls { d: 100.0, w: 1.0 });
         let mut heavy = PackedCase::new(&heavy_scene);
         let heavy_forces = best(|| time_per_node(n, || heavy.forces()));
-        for (name, e) in [("ecs", &ecs), ("ecs+rem", &ecs_r)] {
-            if e.failures > 0 {
-                println!(
-                    "WARNING: {cells} cells, {name}: {} failed steps (rebuilt)",
-                    e.failures
-                );
-            }
+        if ecs.failures > 0 {
+            println!(
+                "WARNING: {cells} cells, ecs: {} failed steps (rebuilt)",
+                ecs.failures
+            );
         }
         println!(
-            "{:>5} {:>6} {:>5.2} {:>5.1} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>9.2} | {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} | {:>11.1}",
+            "{:>5} {:>6} {:>5.2} {:>5.1} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>9.2} | {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} {:>6.1} | {:>11.1}",
             cells,
             n,
             case.op.factor_nnz() as f64 / n as f64,
@@ -425,9 +467,10 @@ fn summary(sizes: &[u32]) {
             faer / (factorize + solve),
             packed,
             ecs_t,
-            ecs_rt,
+            remeshing.ns_per_node_step,
             ecs_t / packed,
-            ecs_rt / ecs_t,
+            remeshing.ns_per_node_step / ecs_t,
+            100.0 * remeshing.edited_steps as f64 / remeshing.steps as f64,
             heavy_forces
         );
     }
@@ -445,7 +488,13 @@ fn summary(sizes: &[u32]) {
     );
     println!("faer/ours = faer / (factor + solve); packed = a whole step on packed arrays; ecs =");
     println!(
-        "Simulation::step() without remeshing; ecs+rem = with the scene's remeshing (0.6/0.08);"
+        "Simulation::step() without remeshing; ecs+rem = with the scene's remeshing (0.6/0.08),"
+    );
+    println!(
+        "a run from the start of at least 2000 steps, per node present at each step; edit% = its"
+    );
+    println!(
+        "steps whose remeshing edited the topology (each rebuilds the packed index and solver);"
     );
     println!(
         "+bend+walls = the forces column with kappa 0.1 and walls on (what the scene does not pay)."

@@ -54,6 +54,8 @@ pub struct RemeshSummary {
     pub refused: u64,
     /// Steps after which a segment stayed outside [l_short, l_long].
     pub out_of_bounds_steps: u64,
+    /// Steps whose remeshing edited the topology (each rebuilds the packed index).
+    pub edited_steps: u64,
 }
 
 impl From<RemeshStats> for RemeshSummary {
@@ -63,6 +65,7 @@ impl From<RemeshStats> for RemeshSummary {
             collapses: s.collapses,
             refused: s.refused,
             out_of_bounds_steps: s.out_of_bounds_steps,
+            edited_steps: s.edited_steps,
         }
     }
 }

@@ -20,6 +20,9 @@ pub struct RemeshStats {
     pub refused: u64,
     /// Steps after which some segment was still out of bounds.
     pub out_of_bounds_steps: u64,
+    /// Steps whose remeshing edited the topology; each rebuilds the packed
+    /// index and the solver's analysis, the expensive part of remeshing.
+    pub edited_steps: u64,
 }
 
 /// Upper bound on split/collapse passes per step; one or two suffice in practice.
@@ -75,6 +78,9 @@ pub fn remesh(world: &mut World) {
     }
     if still_out {
         stats.out_of_bounds_steps += 1;
+    }
+    if changed {
+        stats.edited_steps += 1;
     }
     world.insert_resource(stats);
     if changed {
