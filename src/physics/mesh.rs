@@ -3,10 +3,48 @@
 //! The ECS is the source of truth for topology; this structure is rebuilt from it
 //! only when the topology changes, so the physics kernels never chase entity ids.
 
-use rustc_hash::FxHashMap;
-
 /// Marker for "no cell" in [`Topology::segment_cells`].
 pub const NO_CELL: u32 = u32::MAX;
+
+/// End of a list in [`ByNode`].
+const END: u32 = u32::MAX;
+
+/// Items (segments, triplets) listed by one node of each, to find an item by
+/// its nodes among the few at that node: every remesh event rebuilds the
+/// topology, and this is several times cheaper than hashing every key.
+struct ByNode {
+    /// First item of each node's list.
+    head: Vec<u32>,
+    /// The item after each item in its node's list.
+    next: Vec<u32>,
+}
+
+impl ByNode {
+    fn new(nodes: usize, items: usize) -> Self {
+        Self {
+            head: vec![END; nodes],
+            next: Vec::with_capacity(items),
+        }
+    }
+
+    /// The item listed at `node` for which `is` holds.
+    fn find(&self, node: u32, is: impl Fn(usize) -> bool) -> Option<usize> {
+        let mut item = self.head[node as usize];
+        while item != END {
+            if is(item as usize) {
+                return Some(item as usize);
+            }
+            item = self.next[item as usize];
+        }
+        None
+    }
+
+    /// Lists the next item (numbered in the order they are added) at `node`.
+    fn add(&mut self, node: u32) {
+        self.next.push(self.head[node as usize]);
+        self.head[node as usize] = self.next.len() as u32 - 1;
+    }
+}
 
 /// Index-based topology of the cell network: segments, rings and bending triplets.
 ///
@@ -69,10 +107,9 @@ impl Topology {
             node_count,
             ..Default::default()
         };
-        // A fast hash of integer keys: every remesh event rebuilds this.
         let entries: usize = rings.iter().map(Vec::len).sum();
-        let mut by_pair: FxHashMap<(u32, u32), u32> =
-            FxHashMap::with_capacity_and_hasher(entries, Default::default());
+        // Segments by their lower node.
+        let mut by_low = ByNode::new(node_count, entries);
         topo.ring_start.push(0);
         for (c, ring) in rings.iter().enumerate() {
             if ring.len() < 3 {
@@ -92,10 +129,10 @@ impl Topology {
                 if a == b {
                     return Err(format!("cell {c} repeats node {a} consecutively"));
                 }
-                let key = (a.min(b), a.max(b));
-                let (seg, forward) = match by_pair.get(&key) {
-                    Some(&s) => {
-                        let s_us = s as usize;
+                let (low, high) = (a.min(b), a.max(b));
+                let found = by_low.find(low, |s| topo.segments[s].contains(&high));
+                let (seg, forward) = match found {
+                    Some(s_us) => {
                         let forward = topo.segments[s_us][0] == a;
                         let side = if forward { 0 } else { 1 };
                         if topo.segment_cells[s_us][side] != NO_CELL {
@@ -106,13 +143,13 @@ impl Topology {
                             ));
                         }
                         topo.segment_cells[s_us][side] = c as u32;
-                        (s, forward)
+                        (s_us as u32, forward)
                     }
                     None => {
                         let s = topo.segments.len() as u32;
                         topo.segments.push([a, b]);
                         topo.segment_cells.push([c as u32, NO_CELL]);
-                        by_pair.insert(key, s);
+                        by_low.add(low);
                         (s, true)
                     }
                 };
@@ -129,20 +166,25 @@ impl Topology {
     /// Collects the bending triplets of all rings, merging the two copies of a
     /// triplet that lies along a shared boundary.
     fn build_triplets(&mut self) {
-        let mut seen: FxHashMap<(u32, u32, u32), usize> =
-            FxHashMap::with_capacity_and_hasher(self.ring_nodes.len(), Default::default());
+        // Triplets by their middle node.
+        let mut by_middle = ByNode::new(self.node_count, self.ring_nodes.len());
         self.triplets.clear();
         self.triplet_cells.clear();
         for c in 0..self.cell_count() {
-            let ring = self.ring(c).to_vec();
+            let ring =
+                &self.ring_nodes[self.ring_start[c] as usize..self.ring_start[c + 1] as usize];
             let n = ring.len();
             for k in 0..n {
                 let (i, j, l) = (ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
-                let key = (i.min(l), j, i.max(l));
-                match seen.get(&key) {
-                    Some(&t) => self.triplet_cells[t][1] = c as u32,
+                let triplets = &self.triplets;
+                let same = |t: usize| {
+                    let [ti, _, tl] = triplets[t];
+                    (ti, tl) == (i, l) || (ti, tl) == (l, i)
+                };
+                match by_middle.find(j, same) {
+                    Some(t) => self.triplet_cells[t][1] = c as u32,
                     None => {
-                        seen.insert(key, self.triplets.len());
+                        by_middle.add(j);
                         self.triplets.push([i, j, l]);
                         self.triplet_cells.push([c as u32, NO_CELL]);
                     }
