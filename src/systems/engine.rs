@@ -121,8 +121,11 @@ impl Engine {
     }
 }
 
-/// Rebuilds the packed topology, parameters and solver from the ECS.
+/// Rebuilds the packed topology, parameters and solver from the ECS. Every
+/// remesh event runs this, so the world is read through query states (their
+/// columns resolved once, not at every lookup).
 pub fn rebuild(world: &mut World) {
+    let mut cell_query = world.query::<(&Cell, Option<&Mechanics>, &Tension, Option<&Polarity>)>();
     let mut cells: Vec<(u32, Entity)> = world
         .query::<(Entity, &Cell)>()
         .iter(world)
@@ -134,7 +137,7 @@ pub fn rebuild(world: &mut World) {
     let mut rings = Vec::with_capacity(cells.len());
     let (mut params, mut rules, mut polarity) = (Vec::new(), Vec::new(), Vec::new());
     for &(_, e) in &cells {
-        let cell = world.get::<Cell>(e).expect("queried cell");
+        let (cell, mechanics, tension, phi) = cell_query.get(world, e).expect("queried cell");
         let ring = cell
             .nodes
             .iter()
@@ -146,26 +149,19 @@ pub fn rebuild(world: &mut World) {
             })
             .collect();
         rings.push(ring);
-        params.push(
-            world
-                .get::<Mechanics>(e)
-                .map_or_else(Default::default, |m| m.0),
-        );
-        rules.push(world.get::<Tension>(e).expect("cell has a tension rule").0);
-        polarity.push(world.get::<Polarity>(e).map_or(0.0, |p| p.0));
+        params.push(mechanics.map_or_else(Default::default, |m| m.0));
+        rules.push(tension.0);
+        polarity.push(phi.map_or(0.0, |p| p.0));
     }
-    let pos: Vec<DVec2> = node_entities
+    let mut node_query = world.query::<(&Position, Option<&Velocity>)>();
+    let (pos, velocity): (Vec<DVec2>, Vec<DVec2>) = node_entities
         .iter()
         .map(|&n| {
-            world
-                .get::<Position>(n)
-                .expect("ring node has a position")
-                .0
+            let (p, v) = node_query.get(world, n).expect("ring node has a position");
+            (p.0, v.map_or(DVec2::ZERO, |v| v.0))
         })
-        .collect();
-    for (i, &n) in node_entities.iter().enumerate() {
-        world.entity_mut(n).insert(PackedIndex(i as u32));
-    }
+        .unzip();
+    set_indices(world, &node_entities, PackedIndex);
     let inner = world
         .get_resource::<InnerTensionRes>()
         .map_or(InnerTension::SumOfRules, |r| r.0);
@@ -176,13 +172,8 @@ pub fn rebuild(world: &mut World) {
 
     let terms = terms_of(&packed);
     world.insert_resource(terms);
-    for (c, &(_, e)) in cells.iter().enumerate() {
-        world.entity_mut(e).insert(PackedCell(c as u32));
-    }
-    let velocity = node_entities
-        .iter()
-        .map(|&n| world.get::<Velocity>(n).map_or(DVec2::ZERO, |v| v.0))
-        .collect();
+    let cell_entities: Vec<Entity> = cells.iter().map(|&(_, e)| e).collect();
+    set_indices(world, &cell_entities, PackedCell);
     let mut engine = world.get_resource_or_insert_with(Engine::default);
     engine.velocity = velocity;
     engine.packed = packed;
@@ -190,7 +181,29 @@ pub fn rebuild(world: &mut World) {
     engine.topology_generation += 1;
     engine.node_entities = node_entities;
     engine.cell_ids = cells.iter().map(|&(id, _)| id).collect();
-    engine.cell_entities = cells.into_iter().map(|(_, e)| e).collect();
+    engine.cell_entities = cell_entities;
+}
+
+/// Gives `entities[i]` the index component `index(i)`: overwritten where the
+/// entity has one (most do after the first rebuild), inserted where not.
+fn set_indices<C: Component<Mutability = bevy_ecs::component::Mutable> + PartialEq>(
+    world: &mut World,
+    entities: &[Entity],
+    index: impl Fn(u32) -> C,
+) {
+    let mut query = world.query::<&mut C>();
+    let mut missing = Vec::new();
+    for (i, &e) in entities.iter().enumerate() {
+        match query.get_mut(world, e) {
+            Ok(mut c) => {
+                c.set_if_neq(index(i as u32));
+            }
+            Err(_) => missing.push((e, index(i as u32))),
+        }
+    }
+    for (e, c) in missing {
+        world.entity_mut(e).insert(c);
+    }
 }
 
 /// Geometry, tensions and the force terms `terms` marks as used (with walls if
