@@ -106,14 +106,7 @@ impl CondensedSolver {
     /// junction system.
     pub fn new(topo: &Topology) -> Self {
         let n = topo.node_count;
-        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); n];
-        for &[a, b] in &topo.segments {
-            if !neighbours[a as usize].contains(&b) {
-                neighbours[a as usize].push(b);
-                neighbours[b as usize].push(a);
-            }
-        }
-        let found = balanced_chains(&neighbours);
+        let found = balanced_chains(&Neighbours::of(topo));
         let mut junction_of = vec![NONE; n];
         let mut junction_nodes = Vec::new();
         let mut in_chain = vec![false; n];
@@ -423,12 +416,17 @@ impl Layout {
                 first: [steps as u32; LANES],
                 chain: [NONE; LANES],
             };
-            for q in 0..LANES {
-                let nodes = group.get(q).map_or(&[][..], |&c| &chains[c].nodes[..]);
-                let first = steps - nodes.len();
-                for t in 0..steps {
+            let lane_nodes: [&[u32]; LANES] =
+                std::array::from_fn(|q| group.get(q).map_or(&[][..], |&c| &chains[c].nodes[..]));
+            for (q, &c) in group.iter().enumerate() {
+                batch.first[q] = (steps - lane_nodes[q].len()) as u32;
+                batch.chain[q] = c as u32;
+            }
+            // Cells in storage order, so that `chain_cells` comes out sorted.
+            for t in 0..steps {
+                for (q, nodes) in lane_nodes.iter().enumerate() {
                     let cell = (layout.cells + t * LANES + q) as u32;
-                    match t.checked_sub(first).map(|j| nodes[j]) {
+                    match t.checked_sub(steps - nodes.len()).map(|j| nodes[j]) {
                         Some(node) => {
                             layout.cell_of[node as usize] = cell;
                             layout.chain_cells.push((cell, node));
@@ -436,15 +434,10 @@ impl Layout {
                         None => layout.pads.push(cell),
                     }
                 }
-                if let Some(&c) = group.get(q) {
-                    batch.first[q] = first as u32;
-                    batch.chain[q] = c as u32;
-                }
             }
             layout.cells += steps * LANES;
             layout.batches.push(batch);
         }
-        layout.chain_cells.sort_unstable();
         layout
     }
 }
@@ -500,6 +493,60 @@ fn segment_slots(
         .collect()
 }
 
+/// The neighbours of every node of a node graph, in one array: every remesh
+/// event analyses the graph again, and a list per node costs an allocation
+/// each.
+struct Neighbours {
+    /// Start of each node's neighbours in `list`.
+    start: Vec<u32>,
+    /// Number of neighbours of each node.
+    count: Vec<u32>,
+    list: Vec<u32>,
+}
+
+impl Neighbours {
+    /// The neighbours along `topo`'s segments (a pair joined twice counts once).
+    fn of(topo: &Topology) -> Self {
+        let n = topo.node_count;
+        let mut start = vec![0u32; n + 1];
+        for &[a, b] in &topo.segments {
+            start[a as usize + 1] += 1;
+            start[b as usize + 1] += 1;
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut graph = Self {
+            count: vec![0; n],
+            list: vec![0; start[n] as usize],
+            start,
+        };
+        for &[a, b] in &topo.segments {
+            if !graph.of_node(a).contains(&b) {
+                graph.push(a, b);
+                graph.push(b, a);
+            }
+        }
+        graph
+    }
+
+    fn push(&mut self, node: u32, neighbour: u32) {
+        let i = node as usize;
+        self.list[(self.start[i] + self.count[i]) as usize] = neighbour;
+        self.count[i] += 1;
+    }
+
+    fn len(&self) -> usize {
+        self.count.len()
+    }
+
+    fn of_node(&self, node: u32) -> &[u32] {
+        let i = node as usize;
+        let start = self.start[i] as usize;
+        &self.list[start..start + self.count[i] as usize]
+    }
+}
+
 /// Shortest piece [`balanced_chains`] cuts a chain into.
 const MIN_PIECE: usize = 4;
 
@@ -507,8 +554,8 @@ const MIN_PIECE: usize = 4;
 /// into pieces (their cut nodes become junctions) when there are too few
 /// chains to fill the lanes: a lone ring is one chain, and would otherwise
 /// keep one lane busy while the others sweep padding.
-fn balanced_chains(neighbours: &[Vec<u32>]) -> Vec<FoundChain> {
-    let mut is_end: Vec<bool> = neighbours.iter().map(|v| v.len() != 2).collect();
+fn balanced_chains(neighbours: &Neighbours) -> Vec<FoundChain> {
+    let mut is_end: Vec<bool> = neighbours.count.iter().map(|&k| k != 2).collect();
     let chains = find_chains(neighbours, &mut is_end);
     let total: usize = chains.iter().map(|c| c.nodes.len()).sum();
     let longest = MIN_PIECE.max(total.div_ceil(2 * LANES));
@@ -531,7 +578,7 @@ fn balanced_chains(neighbours: &[Vec<u32>]) -> Vec<FoundChain> {
 /// The chains between the nodes marked in `is_end` (initially those with
 /// other than two neighbours). A ring with no end node gets its first node
 /// marked, and is one chain from that node back to it.
-fn find_chains(neighbours: &[Vec<u32>], is_end: &mut [bool]) -> Vec<FoundChain> {
+fn find_chains(neighbours: &Neighbours, is_end: &mut [bool]) -> Vec<FoundChain> {
     let n = neighbours.len();
     let mut taken = vec![false; n];
     let mut chains = Vec::new();
@@ -541,7 +588,7 @@ fn find_chains(neighbours: &[Vec<u32>], is_end: &mut [bool]) -> Vec<FoundChain> 
         while !is_end[next as usize] {
             taken[next as usize] = true;
             nodes.push(next);
-            let nb = &neighbours[next as usize];
+            let nb = neighbours.of_node(next);
             let after = if nb[0] == prev { nb[1] } else { nb[0] };
             (prev, next) = (next, after);
         }
@@ -551,7 +598,7 @@ fn find_chains(neighbours: &[Vec<u32>], is_end: &mut [bool]) -> Vec<FoundChain> 
         if !is_end[a] {
             continue;
         }
-        for &next in &neighbours[a] {
+        for &next in neighbours.of_node(a as u32) {
             if !is_end[next as usize] && !taken[next as usize] {
                 chains.push(walk(a as u32, next, is_end, &mut taken));
             }
@@ -560,7 +607,7 @@ fn find_chains(neighbours: &[Vec<u32>], is_end: &mut [bool]) -> Vec<FoundChain> 
     for i in 0..n {
         if !is_end[i] && !taken[i] {
             is_end[i] = true;
-            chains.push(walk(i as u32, neighbours[i][0], is_end, &mut taken));
+            chains.push(walk(i as u32, neighbours.of_node(i as u32)[0], is_end, &mut taken));
         }
     }
     chains
