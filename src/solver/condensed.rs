@@ -55,7 +55,9 @@ pub struct CondensedSolver {
     first_weight: Vec<f64>,
     /// Per cell: the chain part of a solve (two right-hand sides).
     u: Vec<[f64; 2]>,
-    /// The junction system after the chains' elimination, and its factors.
+    /// The junction system after the chains' elimination: its pattern (a
+    /// later analysis with the same one reuses `ldl`'s), values and factors.
+    pattern: SymPattern,
     junction_input: Vec<f64>,
     ldl: Ldl,
     junction_rhs: Vec<[f64; 2]>,
@@ -105,6 +107,15 @@ impl CondensedSolver {
     /// Finds the chains and junctions of `topo`'s node graph and analyses the
     /// junction system.
     pub fn new(topo: &Topology) -> Self {
+        Self::reusing(topo, None)
+    }
+
+    /// [`CondensedSolver::new`], reusing the fill-reducing order and symbolic
+    /// factorisation of `previous` when the junction system's pattern is
+    /// unchanged: most remesh events only lengthen or shorten chains, and
+    /// those two are the most expensive part of the analysis. The result is
+    /// the same either way (the order is a function of the pattern).
+    pub fn reusing(topo: &Topology, previous: Option<Self>) -> Self {
         let n = topo.node_count;
         let found = balanced_chains(&Neighbours::of(topo));
         let mut junction_of = vec![NONE; n];
@@ -128,7 +139,10 @@ impl CondensedSolver {
             .iter()
             .map(|c| (junction_of[c.a as usize], junction_of[c.b as usize]));
         let pattern = SymPattern::from_pairs(junction_nodes.len(), direct.chain(through));
-        let ldl = Ldl::new(&pattern, amd_order(&pattern.col_ptr, &pattern.row_idx));
+        let ldl = match previous {
+            Some(previous) if previous.pattern == pattern => previous.ldl,
+            _ => Ldl::new(&pattern, amd_order(&pattern.col_ptr, &pattern.row_idx)),
+        };
 
         let Layout {
             batches,
@@ -176,6 +190,7 @@ impl CondensedSolver {
             first_weight: vec![0.0; cells],
             u: vec![[0.0; 2]; cells],
             junction_input: vec![0.0; ldl.input_len()],
+            pattern,
             ldl,
             junction_rhs: vec![[0.0; 2]; junctions],
             junction_x: vec![[0.0; 2]; junctions],
@@ -607,7 +622,12 @@ fn find_chains(neighbours: &Neighbours, is_end: &mut [bool]) -> Vec<FoundChain> 
     for i in 0..n {
         if !is_end[i] && !taken[i] {
             is_end[i] = true;
-            chains.push(walk(i as u32, neighbours.of_node(i as u32)[0], is_end, &mut taken));
+            chains.push(walk(
+                i as u32,
+                neighbours.of_node(i as u32)[0],
+                is_end,
+                &mut taken,
+            ));
         }
     }
     chains
@@ -685,8 +705,12 @@ mod tests {
     }
 
     fn solve(topo: &Topology, seed: u64) -> f64 {
+        solve_with(topo, CondensedSolver::new(topo), seed).0
+    }
+
+    /// The residual of `solver` on `topo`'s matrix, and the solution.
+    fn solve_with(topo: &Topology, mut solver: CondensedSolver, seed: u64) -> (f64, Vec<[f64; 2]>) {
         let values = entries(topo, seed);
-        let mut solver = CondensedSolver::new(topo);
         solver.assemble(values.iter().copied());
         solver.factorize().expect("positive definite");
         let mut rng = SplitMix64(seed + 1);
@@ -695,7 +719,22 @@ mod tests {
             .collect();
         let mut x = vec![[0.0; 2]; b.len()];
         solver.solve2(&b, &mut x);
-        residual(topo, &values, &x, &b)
+        (residual(topo, &values, &x, &b), x)
+    }
+
+    /// An analysis reusing the previous topology's gives the same solution bit
+    /// for bit as a fresh one: when only the chains changed (the junction
+    /// pattern is the same, so its symbolic factorisation is reused), and when
+    /// the junctions changed too (it is not).
+    #[test]
+    fn reusing_an_earlier_analysis_changes_nothing() {
+        let before = grid(3, 4, 3);
+        for after in [grid(3, 4, 5), grid(4, 4, 3)] {
+            let reused = CondensedSolver::reusing(&after, Some(CondensedSolver::new(&before)));
+            let (residual, x) = solve_with(&after, reused, 9);
+            assert!(residual < 1e-12, "residual {residual}");
+            assert_eq!(x, solve_with(&after, CondensedSolver::new(&after), 9).1);
+        }
     }
 
     #[test]

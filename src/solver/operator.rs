@@ -106,9 +106,19 @@ impl CoupledSolver {
 impl FrictionOperator {
     /// Builds the pattern, the fill-reducing order and the symbolic factorisation.
     pub fn new(topo: &Topology, layout: Layout) -> Self {
-        let solver = match layout {
-            Layout::Decoupled => Solver::Decoupled(Box::new(CondensedSolver::new(topo))),
-            Layout::Coupled => Solver::Coupled(Box::new(CoupledSolver::new(topo))),
+        Self::reusing(topo, layout, None)
+    }
+
+    /// [`FrictionOperator::new`] after a topology change, reusing what it can
+    /// of `previous`, the operator of the topology before (see
+    /// [`CondensedSolver::reusing`]).
+    pub fn reusing(topo: &Topology, layout: Layout, previous: Option<Self>) -> Self {
+        let solver = match (layout, previous.map(|p| p.solver)) {
+            (Layout::Decoupled, Some(Solver::Decoupled(previous))) => {
+                Solver::Decoupled(Box::new(CondensedSolver::reusing(topo, Some(*previous))))
+            }
+            (Layout::Decoupled, _) => Solver::Decoupled(Box::new(CondensedSolver::new(topo))),
+            (Layout::Coupled, _) => Solver::Coupled(Box::new(CoupledSolver::new(topo))),
         };
         Self {
             nodes: topo.node_count,

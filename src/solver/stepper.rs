@@ -31,6 +31,9 @@ pub struct Stepper {
     /// Adaptive tolerance (largest local error per step, length units); None = fixed dt.
     pub tolerance: Option<f64>,
     friction: Option<FrictionOperator>,
+    /// Whether `friction` belongs to an earlier topology or parameters (kept
+    /// so that the next one can reuse its analysis).
+    friction_stale: bool,
     implicit: Option<ImplicitOperator>,
     start: Vec<DVec2>,
     full: Vec<DVec2>,
@@ -53,10 +56,10 @@ impl Stepper {
         }
     }
 
-    /// Drops the operators (after a topology or parameter change); they are
-    /// rebuilt on the next step.
+    /// Marks the operators out of date (after a topology or parameter
+    /// change); they are rebuilt on the next step.
     pub fn invalidate(&mut self) {
-        self.friction = None;
+        self.friction_stale = true;
         self.implicit = None;
     }
 
@@ -74,11 +77,13 @@ impl Stepper {
                 // The layout follows the friction coefficients, which change only
                 // with an `invalidate`.
                 let op = match &mut self.friction {
-                    Some(op) if op.nodes() == packed.pos.len() => op,
-                    slot => slot.insert(FrictionOperator::new(
-                        &packed.topo,
-                        Layout::for_friction(&packed.friction),
-                    )),
+                    Some(op) if !self.friction_stale && op.nodes() == packed.pos.len() => op,
+                    slot => {
+                        let layout = Layout::for_friction(&packed.friction);
+                        let previous = slot.take();
+                        self.friction_stale = false;
+                        slot.insert(FrictionOperator::reusing(&packed.topo, layout, previous))
+                    }
                 };
                 op.assemble(&packed.segs, &packed.friction);
                 op.factorize()
