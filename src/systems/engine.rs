@@ -52,6 +52,8 @@ pub struct Engine {
     pub node_entities: Vec<Entity>,
     /// Cell entity of each packed cell index (sorted by cell id).
     pub cell_entities: Vec<Entity>,
+    /// Segment entity of each packed segment index.
+    pub segment_entities: Vec<Entity>,
     /// Cell id of each packed cell index (ascending), for messages.
     pub cell_ids: Vec<u32>,
     /// Incremented at every rebuild of the packed index.
@@ -135,9 +137,11 @@ pub fn rebuild(world: &mut World) {
     let mut node_index = bevy_ecs::entity::EntityHashMap::default();
     let mut node_entities = Vec::new();
     let mut rings = Vec::with_capacity(cells.len());
+    let mut ring_segments = Vec::new();
     let (mut params, mut rules, mut polarity) = (Vec::new(), Vec::new(), Vec::new());
     for &(_, e) in &cells {
         let (cell, mechanics, tension, phi) = cell_query.get(world, e).expect("queried cell");
+        ring_segments.extend_from_slice(&cell.segments);
         let ring = cell
             .nodes
             .iter()
@@ -169,6 +173,11 @@ pub fn rebuild(world: &mut World) {
         .expect("ECS topology passed the invariants, so the packed index builds");
     // Keep geometry valid between a rebuild and the next step's geometry system.
     packed.update_geometry();
+    // Cell rings list their segments in the packed rings' order.
+    let mut segment_entities = vec![Entity::PLACEHOLDER; packed.topo.segments.len()];
+    for (&s, &e) in packed.topo.ring_segments.iter().zip(&ring_segments) {
+        segment_entities[s as usize] = e;
+    }
 
     let terms = terms_of(&packed);
     world.insert_resource(terms);
@@ -182,6 +191,7 @@ pub fn rebuild(world: &mut World) {
     engine.node_entities = node_entities;
     engine.cell_ids = cells.iter().map(|&(id, _)| id).collect();
     engine.cell_entities = cell_entities;
+    engine.segment_entities = segment_entities;
 }
 
 /// Gives `entities[i]` the index component `index(i)`: overwritten where the

@@ -29,16 +29,13 @@ pub struct RemeshStats {
 const MAX_PASSES: usize = 8;
 
 /// The remesh system: a cheap scan of the packed lengths, and topology edits on
-/// the ECS only when some segment is out of bounds.
+/// the ECS only when some segment is out of bounds. After each pass of edits
+/// the packed index is rebuilt and scanned again, since a collapse changes the
+/// lengths of its neighbours.
 pub fn remesh(world: &mut World) {
     let bounds = *world.resource::<Remeshing>();
-    let engine = world.resource::<Engine>();
-    let packed = &engine.packed;
-    let out_of_bounds = packed.topo.segments.iter().any(|&[a, b]| {
-        let l = packed.pos[a as usize].distance(packed.pos[b as usize]);
-        l > bounds.l_long || l < bounds.l_short
-    });
-    if !out_of_bounds {
+    let (mut long, mut short) = out_of_bounds(world.resource::<Engine>(), &bounds);
+    if long.is_empty() && short.is_empty() {
         return;
     }
     sync_to_ecs(world);
@@ -46,19 +43,18 @@ pub fn remesh(world: &mut World) {
         .get_resource::<RemeshStats>()
         .copied()
         .unwrap_or_default();
+    let mut still_out = true;
     let mut changed = false;
-    let mut still_out = false;
     for _ in 0..MAX_PASSES {
-        let (long, mut short) = classify(world, &bounds);
-        still_out = !long.is_empty() || !short.is_empty();
         let mut edited = false;
-        for seg in long {
+        for &seg in &long {
             split_segment(world, seg);
             stats.splits += 1;
             edited = true;
         }
         short.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for (_, seg) in short {
+        for &(_, seg) in &short {
+            // An earlier collapse of this pass may have removed or lengthened it.
             if world.get::<Segment>(seg).is_none() || segment_length(world, seg) >= bounds.l_short {
                 continue;
             }
@@ -70,11 +66,21 @@ pub fn remesh(world: &mut World) {
                 Err(_) => stats.refused += 1,
             }
         }
-        changed |= edited;
         if !edited {
+            // Only refused collapses are left.
             break;
         }
-        still_out = false;
+        changed = true;
+        rebuild(world);
+        #[cfg(debug_assertions)]
+        if let Err(e) = crate::model::invariants::check_topology(world) {
+            panic!("remeshing broke the topology: {e}");
+        }
+        (long, short) = out_of_bounds(world.resource::<Engine>(), &bounds);
+        if long.is_empty() && short.is_empty() {
+            still_out = false;
+            break;
+        }
     }
     if still_out {
         stats.out_of_bounds_steps += 1;
@@ -83,39 +89,27 @@ pub fn remesh(world: &mut World) {
         stats.edited_steps += 1;
     }
     world.insert_resource(stats);
-    if changed {
-        rebuild(world);
-        #[cfg(debug_assertions)]
-        if let Err(e) = crate::model::invariants::check_topology(world) {
-            panic!("remeshing broke the topology: {e}");
+}
+
+/// Segments longer than l_long, and those shorter than l_short with their
+/// lengths, from the packed lengths.
+fn out_of_bounds(engine: &Engine, bounds: &Remeshing) -> (Vec<Entity>, Vec<(f64, Entity)>) {
+    let packed = &engine.packed;
+    let mut long = Vec::new();
+    let mut short = Vec::new();
+    for (s, &[a, b]) in packed.topo.segments.iter().enumerate() {
+        let l = packed.pos[a as usize].distance(packed.pos[b as usize]);
+        if l > bounds.l_long {
+            long.push(engine.segment_entities[s]);
+        } else if l < bounds.l_short {
+            short.push((l, engine.segment_entities[s]));
         }
     }
+    (long, short)
 }
 
 fn segment_length(world: &World, seg: Entity) -> f64 {
     segment_length_of(world, world.get::<Segment>(seg).expect("existing segment"))
-}
-
-/// Segments longer than l_long, and shorter than l_short with their lengths.
-fn classify(world: &mut World, bounds: &Remeshing) -> (Vec<Entity>, Vec<(f64, Entity)>) {
-    let mut long = Vec::new();
-    let mut short = Vec::new();
-    // Query states resolve the component columns once, not at every lookup.
-    let mut segments = world.query::<(Entity, &Segment)>();
-    let mut positions = world.query::<&Position>();
-    let world: &World = world;
-    for (e, s) in segments.iter(world) {
-        let [a, b] = s
-            .nodes
-            .map(|n| positions.get(world, n).expect("segment node").0);
-        let l = a.distance(b);
-        if l > bounds.l_long {
-            long.push(e);
-        } else if l < bounds.l_short {
-            short.push((l, e));
-        }
-    }
-    (long, short)
 }
 
 fn segment_length_of(world: &World, s: &Segment) -> f64 {
