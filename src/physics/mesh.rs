@@ -103,11 +103,19 @@ impl Topology {
     /// Returns an error naming the problem if a directed pair appears twice or a
     /// pair is used by more than two rings.
     pub fn from_rings(node_count: usize, rings: &[Vec<u32>]) -> Result<Self, String> {
+        let entries: usize = rings.iter().map(Vec::len).sum();
+        // Segments number between half the ring entries (all shared) and all.
         let mut topo = Topology {
             node_count,
-            ..Default::default()
+            segments: Vec::with_capacity(entries),
+            segment_cells: Vec::with_capacity(entries),
+            ring_start: Vec::with_capacity(rings.len() + 1),
+            ring_nodes: Vec::with_capacity(entries),
+            ring_segments: Vec::with_capacity(entries),
+            ring_forward: Vec::with_capacity(entries),
+            triplets: Vec::with_capacity(entries),
+            triplet_cells: Vec::with_capacity(entries),
         };
-        let entries: usize = rings.iter().map(Vec::len).sum();
         // Segments by their lower node.
         let mut by_low = ByNode::new(node_count, entries);
         topo.ring_start.push(0);

@@ -134,8 +134,13 @@ pub fn rebuild(world: &mut World) {
         .map(|(e, c)| (c.id, e))
         .collect();
     cells.sort_unstable();
-    let mut node_index = bevy_ecs::entity::EntityHashMap::default();
-    let mut node_entities = Vec::new();
+    // Sized for the last topology's nodes: growing the map costs more than filling it.
+    let known_nodes = world
+        .get_resource::<Engine>()
+        .map_or(0, |e| e.node_entities.len());
+    let mut node_index =
+        bevy_ecs::entity::EntityHashMap::with_capacity(known_nodes + known_nodes / 8);
+    let mut node_entities = Vec::with_capacity(known_nodes);
     let mut rings = Vec::with_capacity(cells.len());
     let mut ring_segments = Vec::new();
     let (mut params, mut rules, mut polarity) = (Vec::new(), Vec::new(), Vec::new());
