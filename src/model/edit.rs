@@ -168,48 +168,85 @@ pub enum CollapseRefusal {
 /// Two junctions may merge: the cells that met at either end then meet at one
 /// node (the first half of a T1 transition).
 pub fn collapse_segment(world: &mut World, seg_entity: Entity) -> Result<Entity, CollapseRefusal> {
+    let site = CollapseSite::scan(world, seg_entity);
+    collapse_segment_at(world, seg_entity, &site)
+}
+
+/// The entities a collapse of segment (a, b) reads and edits besides the
+/// segment itself: the cells whose ring holds b, and the other segments at a
+/// or at b.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CollapseSite {
+    /// Cells whose ring holds the second end node.
+    pub cells_of_b: Vec<Entity>,
+    /// Segments, other than the collapsed one, with an end at either end node.
+    pub segments_at_ends: Vec<Entity>,
+}
+
+impl CollapseSite {
+    /// The site of `seg_entity`, found by scanning every cell and segment.
+    pub fn scan(world: &mut World, seg_entity: Entity) -> Self {
+        let [a, b] = world
+            .get::<Segment>(seg_entity)
+            .expect("collapse of a missing segment")
+            .nodes;
+        let cells_of_b = world
+            .query::<(Entity, &Cell)>()
+            .iter(world)
+            .filter(|(_, cell)| cell.nodes.contains(&b))
+            .map(|(e, _)| e)
+            .collect();
+        let segments_at_ends = world
+            .query::<(Entity, &Segment)>()
+            .iter(world)
+            .filter(|&(e, s)| e != seg_entity && (s.nodes.contains(&a) || s.nodes.contains(&b)))
+            .map(|(e, _)| e)
+            .collect();
+        Self {
+            cells_of_b,
+            segments_at_ends,
+        }
+    }
+}
+
+/// [`collapse_segment`] with its site known (remeshing finds it in the packed
+/// topology instead of scanning the world for every collapse).
+pub fn collapse_segment_at(
+    world: &mut World,
+    seg_entity: Entity,
+    site: &CollapseSite,
+) -> Result<Entity, CollapseRefusal> {
     let seg = *world
         .get::<Segment>(seg_entity)
         .expect("collapse of a missing segment");
     let [a, b] = seg.nodes;
     let seg_cells: Vec<Entity> = seg.cells.iter().flatten().copied().collect();
-    let mut cells_of_b = Vec::new();
-    for (e, cell) in world.query::<(Entity, &Cell)>().iter(world) {
-        let has_a = cell.nodes.contains(&a);
-        let has_b = cell.nodes.contains(&b);
+    for &e in &site.cells_of_b {
+        let cell = world.get::<Cell>(e).expect("cell of the site");
         if seg_cells.contains(&e) {
             if cell.nodes.len() <= 3 {
                 return Err(CollapseRefusal::CellTooSmall);
             }
-        } else if has_a && has_b {
+        } else if cell.nodes.contains(&a) {
             return Err(CollapseRefusal::PinchesCell);
-        }
-        if has_b {
-            cells_of_b.push(e);
         }
     }
     let mut neighbours_a = Vec::new();
     let mut segments_of_b = Vec::new();
-    for (e, s) in world.query::<(Entity, &Segment)>().iter(world) {
-        if e == seg_entity {
-            continue;
-        }
-        if s.nodes.contains(&a) {
-            neighbours_a.push(if s.nodes[0] == a {
+    for &e in &site.segments_at_ends {
+        let s = world.get::<Segment>(e).expect("segment of the site");
+        let other = |n: Entity| {
+            if s.nodes[0] == n {
                 s.nodes[1]
             } else {
                 s.nodes[0]
-            });
+            }
+        };
+        if s.nodes.contains(&a) {
+            neighbours_a.push(other(a));
         }
         if s.nodes.contains(&b) {
-            segments_of_b.push((
-                e,
-                if s.nodes[0] == b {
-                    s.nodes[1]
-                } else {
-                    s.nodes[0]
-                },
-            ));
+            segments_of_b.push((e, other(b)));
         }
     }
     if segments_of_b
@@ -226,7 +263,7 @@ pub fn collapse_segment(world: &mut World, seg_entity: Entity) -> Result<Entity,
     if let Some(mut va) = world.get_mut::<Velocity>(a) {
         va.0 = 0.5 * (va.0 + vb);
     }
-    for cell_entity in cells_of_b {
+    for &cell_entity in &site.cells_of_b {
         let mut cell = world.get_mut::<Cell>(cell_entity).expect("cell of node");
         if let Some(k) = cell.segments.iter().position(|&s| s == seg_entity) {
             // segments[k] joins nodes[k] to nodes[k + 1]; one of them is b.

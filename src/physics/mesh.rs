@@ -46,6 +46,49 @@ impl ByNode {
     }
 }
 
+/// Items listed by node in one array (compressed rows): no allocation per
+/// node, for analyses that every remesh event repeats.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NodeLists<T> {
+    /// Start of each node's items; length nodes + 1.
+    start: Vec<u32>,
+    items: Vec<T>,
+}
+
+impl<T: Copy> NodeLists<T> {
+    /// Lists each item of the (node, item) `pairs` at its node, in the pairs' order.
+    pub fn new(nodes: usize, pairs: impl Iterator<Item = (u32, T)>) -> Self {
+        let pairs: Vec<(u32, T)> = pairs.collect();
+        let mut start = vec![0u32; nodes + 1];
+        for &(n, _) in &pairs {
+            start[n as usize + 1] += 1;
+        }
+        for i in 0..nodes {
+            start[i + 1] += start[i];
+        }
+        let mut next = start.clone();
+        let mut items = pairs
+            .first()
+            .map_or(Vec::new(), |&(_, t)| vec![t; pairs.len()]);
+        for (n, t) in pairs {
+            items[next[n as usize] as usize] = t;
+            next[n as usize] += 1;
+        }
+        Self { start, items }
+    }
+
+    /// The items at `node`.
+    pub fn at(&self, node: u32) -> &[T] {
+        let i = node as usize;
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    /// Number of nodes.
+    pub fn nodes(&self) -> usize {
+        self.start.len() - 1
+    }
+}
+
 /// Index-based topology of the cell network: segments, rings and bending triplets.
 ///
 /// Rings are counter-clockwise. `ring_segments[k]` joins `ring_nodes[k]` to the next

@@ -19,7 +19,7 @@
 use super::ldl::{Ldl, ZeroPivot};
 use super::ordering::amd_order;
 use super::pattern::SymPattern;
-use crate::physics::mesh::Topology;
+use crate::physics::mesh::{NodeLists, Topology};
 
 /// Chains swept together.
 const LANES: usize = 8;
@@ -117,7 +117,7 @@ impl CondensedSolver {
     /// the same either way (the order is a function of the pattern).
     pub fn reusing(topo: &Topology, previous: Option<Self>) -> Self {
         let n = topo.node_count;
-        let found = balanced_chains(&Neighbours::of(topo));
+        let found = balanced_chains(&neighbours(topo));
         let mut junction_of = vec![NONE; n];
         let mut junction_nodes = Vec::new();
         let mut in_chain = vec![false; n];
@@ -508,58 +508,13 @@ fn segment_slots(
         .collect()
 }
 
-/// The neighbours of every node of a node graph, in one array: every remesh
-/// event analyses the graph again, and a list per node costs an allocation
-/// each.
-struct Neighbours {
-    /// Start of each node's neighbours in `list`.
-    start: Vec<u32>,
-    /// Number of neighbours of each node.
-    count: Vec<u32>,
-    list: Vec<u32>,
-}
+/// The neighbours of every node along the segments (a valid topology joins
+/// two nodes by at most one segment, so none is listed twice).
+type Neighbours = NodeLists<u32>;
 
-impl Neighbours {
-    /// The neighbours along `topo`'s segments (a pair joined twice counts once).
-    fn of(topo: &Topology) -> Self {
-        let n = topo.node_count;
-        let mut start = vec![0u32; n + 1];
-        for &[a, b] in &topo.segments {
-            start[a as usize + 1] += 1;
-            start[b as usize + 1] += 1;
-        }
-        for i in 0..n {
-            start[i + 1] += start[i];
-        }
-        let mut graph = Self {
-            count: vec![0; n],
-            list: vec![0; start[n] as usize],
-            start,
-        };
-        for &[a, b] in &topo.segments {
-            if !graph.of_node(a).contains(&b) {
-                graph.push(a, b);
-                graph.push(b, a);
-            }
-        }
-        graph
-    }
-
-    fn push(&mut self, node: u32, neighbour: u32) {
-        let i = node as usize;
-        self.list[(self.start[i] + self.count[i]) as usize] = neighbour;
-        self.count[i] += 1;
-    }
-
-    fn len(&self) -> usize {
-        self.count.len()
-    }
-
-    fn of_node(&self, node: u32) -> &[u32] {
-        let i = node as usize;
-        let start = self.start[i] as usize;
-        &self.list[start..start + self.count[i] as usize]
-    }
+fn neighbours(topo: &Topology) -> Neighbours {
+    let both_ways = topo.segments.iter().flat_map(|&[a, b]| [(a, b), (b, a)]);
+    NodeLists::new(topo.node_count, both_ways)
 }
 
 /// Shortest piece [`balanced_chains`] cuts a chain into.
@@ -570,7 +525,9 @@ const MIN_PIECE: usize = 4;
 /// chains to fill the lanes: a lone ring is one chain, and would otherwise
 /// keep one lane busy while the others sweep padding.
 fn balanced_chains(neighbours: &Neighbours) -> Vec<FoundChain> {
-    let mut is_end: Vec<bool> = neighbours.count.iter().map(|&k| k != 2).collect();
+    let mut is_end: Vec<bool> = (0..neighbours.nodes() as u32)
+        .map(|i| neighbours.at(i).len() != 2)
+        .collect();
     let chains = find_chains(neighbours, &mut is_end);
     let total: usize = chains.iter().map(|c| c.nodes.len()).sum();
     let longest = MIN_PIECE.max(total.div_ceil(2 * LANES));
@@ -594,7 +551,7 @@ fn balanced_chains(neighbours: &Neighbours) -> Vec<FoundChain> {
 /// other than two neighbours). A ring with no end node gets its first node
 /// marked, and is one chain from that node back to it.
 fn find_chains(neighbours: &Neighbours, is_end: &mut [bool]) -> Vec<FoundChain> {
-    let n = neighbours.len();
+    let n = neighbours.nodes();
     let mut taken = vec![false; n];
     let mut chains = Vec::new();
     // From end node `a` through its neighbour `next` to the next end node.
@@ -603,7 +560,7 @@ fn find_chains(neighbours: &Neighbours, is_end: &mut [bool]) -> Vec<FoundChain> 
         while !is_end[next as usize] {
             taken[next as usize] = true;
             nodes.push(next);
-            let nb = neighbours.of_node(next);
+            let nb = neighbours.at(next);
             let after = if nb[0] == prev { nb[1] } else { nb[0] };
             (prev, next) = (next, after);
         }
@@ -613,7 +570,7 @@ fn find_chains(neighbours: &Neighbours, is_end: &mut [bool]) -> Vec<FoundChain> 
         if !is_end[a] {
             continue;
         }
-        for &next in neighbours.of_node(a as u32) {
+        for &next in neighbours.at(a as u32) {
             if !is_end[next as usize] && !taken[next as usize] {
                 chains.push(walk(a as u32, next, is_end, &mut taken));
             }
@@ -624,7 +581,7 @@ fn find_chains(neighbours: &Neighbours, is_end: &mut [bool]) -> Vec<FoundChain> 
             is_end[i] = true;
             chains.push(walk(
                 i as u32,
-                neighbours.of_node(i as u32)[0],
+                neighbours.at(i as u32)[0],
                 is_end,
                 &mut taken,
             ));

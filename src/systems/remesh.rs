@@ -4,9 +4,11 @@
 //! (docs/model.md lists the rules for the cases the paper leaves open).
 
 use super::engine::{Engine, rebuild, sync_to_ecs};
-use crate::model::components::{Position, Segment};
-use crate::model::edit::{collapse_segment, split_segment};
+use crate::model::components::{PackedIndex, Position, Segment};
+use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
 use crate::model::resources::Remeshing;
+use crate::physics::mesh::NodeLists;
+use bevy_ecs::entity::EntityHashSet;
 use bevy_ecs::prelude::*;
 
 /// Counts of remesh events since the simulation started.
@@ -31,7 +33,10 @@ const MAX_PASSES: usize = 8;
 /// The remesh system: a cheap scan of the packed lengths, and topology edits on
 /// the ECS only when some segment is out of bounds. After each pass of edits
 /// the packed index is rebuilt and scanned again, since a collapse changes the
-/// lengths of its neighbours.
+/// lengths of its neighbours. A collapse at a node that an earlier edit of the
+/// same pass moved or re-linked waits for the next pass: the cells and
+/// segments around a collapse come from the packed topology of the pass, which
+/// is still true everywhere else.
 pub fn remesh(world: &mut World) {
     let bounds = *world.resource::<Remeshing>();
     let (mut long, mut short) = out_of_bounds(world.resource::<Engine>(), &bounds);
@@ -46,8 +51,11 @@ pub fn remesh(world: &mut World) {
     let mut still_out = true;
     let mut changed = false;
     for _ in 0..MAX_PASSES {
+        let around = Incidence::of(world.resource::<Engine>());
+        let mut touched = EntityHashSet::default();
         let mut edited = false;
         for &seg in &long {
+            touched.extend(world.get::<Segment>(seg).expect("scanned segment").nodes);
             split_segment(world, seg);
             stats.splits += 1;
             edited = true;
@@ -58,7 +66,14 @@ pub fn remesh(world: &mut World) {
             if world.get::<Segment>(seg).is_none() || segment_length(world, seg) >= bounds.l_short {
                 continue;
             }
-            match collapse_segment(world, seg) {
+            let [a, b] = world.get::<Segment>(seg).expect("checked above").nodes;
+            if touched.contains(&a) || touched.contains(&b) {
+                continue;
+            }
+            let packed_index = |n: Entity| world.get::<PackedIndex>(n).expect("packed node").0;
+            let site = around.site(packed_index(a), packed_index(b), seg);
+            touched.extend([a, b]);
+            match collapse_segment_at(world, seg, &site) {
                 Ok(_) => {
                     stats.collapses += 1;
                     edited = true;
@@ -91,6 +106,46 @@ pub fn remesh(world: &mut World) {
     world.insert_resource(stats);
 }
 
+/// The cells and segments at each node of the packed topology.
+struct Incidence {
+    cells: NodeLists<Entity>,
+    segments: NodeLists<Entity>,
+}
+
+impl Incidence {
+    fn of(engine: &Engine) -> Self {
+        let topo = &engine.packed.topo;
+        let cells = (0..topo.cell_count()).flat_map(|c| {
+            topo.ring(c)
+                .iter()
+                .map(move |&n| (n, engine.cell_entities[c]))
+        });
+        let segments = topo.segments.iter().enumerate().flat_map(|(s, &[a, b])| {
+            let e = engine.segment_entities[s];
+            [(a, e), (b, e)]
+        });
+        Self {
+            cells: NodeLists::new(topo.node_count, cells),
+            segments: NodeLists::new(topo.node_count, segments),
+        }
+    }
+
+    /// The site of a collapse of segment `seg` from packed node `a` to `b`.
+    fn site(&self, a: u32, b: u32, seg: Entity) -> CollapseSite {
+        CollapseSite {
+            cells_of_b: self.cells.at(b).to_vec(),
+            segments_at_ends: self
+                .segments
+                .at(a)
+                .iter()
+                .chain(self.segments.at(b))
+                .copied()
+                .filter(|&e| e != seg)
+                .collect(),
+        }
+    }
+}
+
 /// Segments longer than l_long, and those shorter than l_short with their
 /// lengths, from the packed lengths.
 fn out_of_bounds(engine: &Engine, bounds: &Remeshing) -> (Vec<Entity>, Vec<(f64, Entity)>) {
@@ -115,4 +170,68 @@ fn segment_length(world: &World, seg: Entity) -> f64 {
 fn segment_length_of(world: &World, s: &Segment) -> f64 {
     let p = |e: Entity| world.get::<Position>(e).expect("segment node").0;
     p(s.nodes[0]).distance(p(s.nodes[1]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::invariants::check_topology;
+    use crate::run::setup::simulation_from_scene;
+    use crate::scene::default_scene;
+
+    fn sorted(mut v: Vec<Entity>) -> Vec<Entity> {
+        v.sort();
+        v
+    }
+
+    /// The collapse site read from the packed topology is the one a scan of
+    /// the world finds, for every segment of a cluster (shared and outer
+    /// segments, junctions of three cells).
+    #[test]
+    fn packed_collapse_sites_match_a_scan_of_the_world() {
+        let mut sim = simulation_from_scene(&default_scene()).expect("default scene builds");
+        let world = sim.world_mut();
+        let segments: Vec<(Entity, Segment)> = world
+            .query::<(Entity, &Segment)>()
+            .iter(world)
+            .map(|(e, s)| (e, *s))
+            .collect();
+        let around = Incidence::of(world.resource::<Engine>());
+        for (e, s) in segments {
+            let index = |n: Entity| world.get::<PackedIndex>(n).expect("packed").0;
+            let packed = around.site(index(s.nodes[0]), index(s.nodes[1]), e);
+            let scanned = CollapseSite::scan(world, e);
+            assert_eq!(sorted(packed.cells_of_b), sorted(scanned.cells_of_b));
+            assert_eq!(
+                sorted(packed.segments_at_ends),
+                sorted(scanned.segments_at_ends)
+            );
+        }
+    }
+
+    /// Remeshing keeps a cluster's topology valid through passes that edit
+    /// neighbouring segments: every segment split at once, then most of them
+    /// collapsed again (neighbouring collapses wait for a later pass).
+    #[test]
+    fn remeshing_keeps_the_topology_valid() {
+        let mut sim = simulation_from_scene(&default_scene()).expect("default scene builds");
+        let segments = sim.engine().packed.topo.segments.len();
+        for (l_long, l_short) in [(0.12, 0.05), (0.5, 0.2)] {
+            sim.world_mut()
+                .insert_resource(Remeshing { l_long, l_short });
+            for _ in 0..20 {
+                sim.step().expect("step");
+                check_topology(sim.world_mut()).expect("valid topology after remeshing");
+            }
+        }
+        let stats = sim.remesh_stats();
+        assert!(stats.splits >= segments as u64, "{stats:?}");
+        assert!(stats.collapses >= segments as u64, "{stats:?}");
+        let remeshed = &sim.engine().packed;
+        let out = remeshed.topo.segments.iter().filter(|&&[a, b]| {
+            let l = remeshed.pos[a as usize].distance(remeshed.pos[b as usize]);
+            !(0.2..=0.5).contains(&l)
+        });
+        assert_eq!(out.count(), 0);
+    }
 }
