@@ -57,10 +57,9 @@ pub struct NodeLists<T> {
 
 impl<T: Copy> NodeLists<T> {
     /// Lists each item of the (node, item) `pairs` at its node, in the pairs' order.
-    pub fn new(nodes: usize, pairs: impl Iterator<Item = (u32, T)>) -> Self {
-        let pairs: Vec<(u32, T)> = pairs.collect();
+    pub fn new(nodes: usize, pairs: &[(u32, T)]) -> Self {
         let mut start = vec![0u32; nodes + 1];
-        for &(n, _) in &pairs {
+        for &(n, _) in pairs {
             start[n as usize + 1] += 1;
         }
         for i in 0..nodes {
@@ -70,7 +69,7 @@ impl<T: Copy> NodeLists<T> {
         let mut items = pairs
             .first()
             .map_or(Vec::new(), |&(_, t)| vec![t; pairs.len()]);
-        for (n, t) in pairs {
+        for &(n, t) in pairs {
             items[next[n as usize] as usize] = t;
             next[n as usize] += 1;
         }

@@ -513,8 +513,11 @@ fn segment_slots(
 type Neighbours = NodeLists<u32>;
 
 fn neighbours(topo: &Topology) -> Neighbours {
-    let both_ways = topo.segments.iter().flat_map(|&[a, b]| [(a, b), (b, a)]);
-    NodeLists::new(topo.node_count, both_ways)
+    let mut both_ways = Vec::with_capacity(2 * topo.segments.len());
+    for &[a, b] in &topo.segments {
+        both_ways.extend([(a, b), (b, a)]);
+    }
+    NodeLists::new(topo.node_count, &both_ways)
 }
 
 /// Shortest piece [`balanced_chains`] cuts a chain into.

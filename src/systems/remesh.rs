@@ -115,18 +115,17 @@ struct Incidence {
 impl Incidence {
     fn of(engine: &Engine) -> Self {
         let topo = &engine.packed.topo;
-        let cells = (0..topo.cell_count()).flat_map(|c| {
-            topo.ring(c)
-                .iter()
-                .map(move |&n| (n, engine.cell_entities[c]))
-        });
-        let segments = topo.segments.iter().enumerate().flat_map(|(s, &[a, b])| {
-            let e = engine.segment_entities[s];
-            [(a, e), (b, e)]
-        });
+        let mut cells = Vec::with_capacity(topo.ring_nodes.len());
+        for (c, &e) in engine.cell_entities.iter().enumerate() {
+            cells.extend(topo.ring(c).iter().map(|&n| (n, e)));
+        }
+        let mut segments = Vec::with_capacity(2 * topo.segments.len());
+        for (&[a, b], &e) in topo.segments.iter().zip(&engine.segment_entities) {
+            segments.extend([(a, e), (b, e)]);
+        }
         Self {
-            cells: NodeLists::new(topo.node_count, cells),
-            segments: NodeLists::new(topo.node_count, segments),
+            cells: NodeLists::new(topo.node_count, &cells),
+            segments: NodeLists::new(topo.node_count, &segments),
         }
     }
 
