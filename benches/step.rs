@@ -404,6 +404,17 @@ fn best_interleaved<const K: usize>(nodes: usize, mut cases: [&mut dyn FnMut(); 
     fastest
 }
 
+/// Steps `scene` for a second before anything is timed: the first size's
+/// parts otherwise came out up to 1.8 times slower than in a later run (the
+/// virtual CPU takes a while to reach its full speed).
+fn warm_up(scene: &Scene) {
+    let mut step = PackedStep::new(scene);
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(1) {
+        step.step();
+    }
+}
+
 /// The summary table from plain `Instant` loops, for `sizes` in this process.
 fn summary(sizes: &[u32]) {
     println!(
@@ -429,6 +440,7 @@ fn summary(sizes: &[u32]) {
         "edit%",
         "+bend+walls"
     );
+    warm_up(&scene(sizes[0]));
     for &cells in sizes {
         let scene = scene(cells);
         let mut case = PackedCase::new(&scene);
