@@ -51,7 +51,8 @@ pub fn remesh(world: &mut World) {
     let mut still_out = true;
     let mut changed = false;
     for _ in 0..MAX_PASSES {
-        let around = Incidence::of(world.resource::<Engine>());
+        // Only collapses need the incidence (built before this pass's splits).
+        let around = (!short.is_empty()).then(|| Incidence::of(world.resource::<Engine>()));
         let mut touched = EntityHashSet::default();
         let mut edited = false;
         for &seg in &long {
@@ -71,6 +72,7 @@ pub fn remesh(world: &mut World) {
                 continue;
             }
             let packed_index = |n: Entity| world.get::<PackedIndex>(n).expect("packed node").0;
+            let around = around.as_ref().expect("built for the short segments");
             let site = around.site(packed_index(a), packed_index(b), seg);
             touched.extend([a, b]);
             match collapse_segment_at(world, seg, &site) {
@@ -151,12 +153,18 @@ fn out_of_bounds(engine: &Engine, bounds: &Remeshing) -> (Vec<Entity>, Vec<(f64,
     let packed = &engine.packed;
     let mut long = Vec::new();
     let mut short = Vec::new();
+    // Squared lengths: this runs after every step, and a square root only
+    // for the few segments out of bounds.
+    let (long2, short2) = (
+        bounds.l_long * bounds.l_long,
+        bounds.l_short * bounds.l_short,
+    );
     for (s, &[a, b]) in packed.topo.segments.iter().enumerate() {
-        let l = packed.pos[a as usize].distance(packed.pos[b as usize]);
-        if l > bounds.l_long {
+        let l2 = packed.pos[a as usize].distance_squared(packed.pos[b as usize]);
+        if l2 > long2 {
             long.push(engine.segment_entities[s]);
-        } else if l < bounds.l_short {
-            short.push((l, engine.segment_entities[s]));
+        } else if l2 < short2 {
+            short.push((l2.sqrt(), engine.segment_entities[s]));
         }
     }
     (long, short)
