@@ -4,7 +4,7 @@
 //! (docs/model.md lists the rules for the cases the paper leaves open).
 
 use super::engine::{Engine, rebuild, sync_to_ecs};
-use crate::model::components::{PackedIndex, Position, Segment};
+use crate::model::components::{PackedIndex, Segment};
 use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
 use crate::model::resources::Remeshing;
 use crate::physics::mesh::NodeLists;
@@ -63,20 +63,19 @@ pub fn remesh(world: &mut World) {
         }
         short.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         for &(_, seg) in &short {
-            // An earlier collapse of this pass may have removed or lengthened it.
-            if world.get::<Segment>(seg).is_none() || segment_length(world, seg) >= bounds.l_short {
-                continue;
-            }
-            let [a, b] = world.get::<Segment>(seg).expect("checked above").nodes;
+            // Edits remove or re-link only segments at the nodes they touch, so
+            // a segment with untouched ends still exists, with its scanned
+            // length and its packed site; the others wait for the next pass.
+            let [a, b] = world.get::<Segment>(seg).expect("untouched or kept").nodes;
             if touched.contains(&a) || touched.contains(&b) {
                 continue;
             }
             let packed_index = |n: Entity| world.get::<PackedIndex>(n).expect("packed node").0;
             let around = around.as_ref().expect("built for the short segments");
             let site = around.site(packed_index(a), packed_index(b), seg);
-            touched.extend([a, b]);
             match collapse_segment_at(world, seg, &site) {
                 Ok(_) => {
+                    touched.extend([a, b]);
                     stats.collapses += 1;
                     edited = true;
                 }
@@ -168,15 +167,6 @@ fn out_of_bounds(engine: &Engine, bounds: &Remeshing) -> (Vec<Entity>, Vec<(f64,
         }
     }
     (long, short)
-}
-
-fn segment_length(world: &World, seg: Entity) -> f64 {
-    segment_length_of(world, world.get::<Segment>(seg).expect("existing segment"))
-}
-
-fn segment_length_of(world: &World, s: &Segment) -> f64 {
-    let p = |e: Entity| world.get::<Position>(e).expect("segment node").0;
-    p(s.nodes[0]).distance(p(s.nodes[1]))
 }
 
 #[cfg(test)]
