@@ -3,6 +3,7 @@
 use super::measures::{ClusterMotion, cell_velocities, cluster_motion, turnover_velocities};
 use crate::model::resources::Clock;
 use crate::systems::engine::Engine;
+use crate::systems::step::step_succeeded;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
@@ -79,7 +80,7 @@ pub struct Recorder {
 /// Run condition: the last step succeeded and the clock has reached the next
 /// sample time.
 pub fn sample_due(engine: Res<Engine>, recorder: Option<Res<Recorder>>, clock: Res<Clock>) -> bool {
-    engine.error.is_none() && recorder.is_some_and(|r| clock.t >= r.next - 1e-6 * clock.dt)
+    step_succeeded(engine) && recorder.is_some_and(|r| clock.t >= r.next - 1e-6 * clock.dt)
 }
 
 /// Records one sample of every cell, cluster and the system.

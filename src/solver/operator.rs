@@ -113,12 +113,15 @@ impl FrictionOperator {
     /// of `previous`, the operator of the topology before (see
     /// [`CondensedSolver::reusing`]).
     pub fn reusing(topo: &Topology, layout: Layout, previous: Option<Self>) -> Self {
-        let solver = match (layout, previous.map(|p| p.solver)) {
-            (Layout::Decoupled, Some(Solver::Decoupled(previous))) => {
-                Solver::Decoupled(Box::new(CondensedSolver::reusing(topo, Some(*previous))))
+        let solver = match layout {
+            Layout::Decoupled => {
+                let previous = match previous.map(|p| p.solver) {
+                    Some(Solver::Decoupled(s)) => Some(*s),
+                    _ => None,
+                };
+                Solver::Decoupled(Box::new(CondensedSolver::reusing(topo, previous)))
             }
-            (Layout::Decoupled, _) => Solver::Decoupled(Box::new(CondensedSolver::new(topo))),
-            (Layout::Coupled, _) => Solver::Coupled(Box::new(CoupledSolver::new(topo))),
+            Layout::Coupled => Solver::Coupled(Box::new(CoupledSolver::new(topo))),
         };
         Self {
             nodes: topo.node_count,
