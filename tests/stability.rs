@@ -134,3 +134,25 @@ fn implicit_with_walls_stays_bounded_at_large_dt() {
         assert!((v / reference - 1.0).abs() < 0.15);
     }
 }
+
+#[test]
+fn remesh_churn_above_the_limit_is_detected() {
+    // Explicit Euler at 6x the limit on the half mesh of the walls scene: the
+    // nodes oscillate, and remeshing splits and collapses a third of the
+    // segments every step, replacing the nodes before their velocities can be
+    // seen to reverse. Without the churn guard this ran to t = 20 at a
+    // speed of -0.047 (Eq. 6: +0.338).
+    let mut half = scene("fig3a_walls.ron");
+    if let cellflow::scene::Geometry::Stadium { segment_length, .. } = &mut half.geometry {
+        *segment_length *= 0.5;
+    }
+    let remesh = half.remesh.as_mut().expect("the walls scene remeshes");
+    remesh.l_long *= 0.5;
+    remesh.l_short *= 0.5;
+    let err = run(&mut with(half.clone(), Method::Explicit, 3e-3), 20.0).unwrap_err();
+    assert!(err.contains("remeshing edited the mesh"), "{err}");
+    assert!(err.contains("reduce dt"), "{err}");
+    // Below the limit the same mesh runs without tripping it.
+    let v = run(&mut with(half, Method::Explicit, 3e-4), 4.0).unwrap();
+    assert!(v > 0.3, "speed {v}");
+}

@@ -3,10 +3,10 @@
 //! repeated until no segment is out of bounds or only refused collapses remain
 //! (docs/model.md lists the rules for the cases the paper leaves open).
 
-use super::engine::{Engine, rebuild, sync_to_ecs};
+use super::engine::{Engine, StepError, rebuild, sync_to_ecs};
 use crate::model::components::{PackedIndex, Segment};
 use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
-use crate::model::resources::Remeshing;
+use crate::model::resources::{Clock, Remeshing};
 use crate::physics::mesh::NodeLists;
 use bevy_ecs::entity::EntityHashSet;
 use bevy_ecs::prelude::*;
@@ -48,6 +48,7 @@ pub fn remesh(world: &mut World) {
         .get_resource::<RemeshStats>()
         .copied()
         .unwrap_or_default();
+    let edits_before = stats.splits + stats.collapses;
     let mut still_out = true;
     let mut changed = false;
     for _ in 0..MAX_PASSES {
@@ -103,8 +104,71 @@ pub fn remesh(world: &mut World) {
     }
     if changed {
         stats.edited_steps += 1;
+        let edits = stats.splits + stats.collapses - edits_before;
+        watch_churn(world, edits);
     }
     world.insert_resource(stats);
+}
+
+/// Steps in a row with edits after which remeshing is judged to churn.
+const CHURN_STEPS: u64 = 50;
+
+/// Edits per step, as a share of the segments, that make such a run of steps churn.
+const CHURN_SHARE: f64 = 0.25;
+
+/// Remeshing in every step at a large share of the segments. Nodes that
+/// oscillate from step to step (a time step above the stability limit) are
+/// split and collapsed again and again: the new nodes hide the velocity
+/// reversal the divergence checks look for, and the run would go on to a wrong
+/// answer that looks settled. Healthy runs edit a few segments now and then
+/// (the 1000-cell tissue: 0.03 % of its segments in the steps that edit).
+#[derive(Resource, Clone, Copy, Debug, Default)]
+struct ChurnWatch {
+    /// The last step that edited, the number of steps in a row up to it that
+    /// did, their edits and the segments they were made on.
+    last_step: u64,
+    streak: u64,
+    edits: u64,
+    segments: u64,
+}
+
+/// Counts `edits` of the step just taken towards [`ChurnWatch`] and fails the
+/// step (see [`Engine::error`]) when remeshing churns.
+fn watch_churn(world: &mut World, edits: u64) {
+    let step = world.resource::<Clock>().steps;
+    let segments = world.resource::<Engine>().packed.topo.segments.len() as u64;
+    let mut watch = *world.get_resource_or_insert_with(ChurnWatch::default);
+    if watch.streak > 0 && step == watch.last_step + 1 {
+        watch.streak += 1;
+        watch.edits += edits;
+        watch.segments += segments;
+    } else {
+        watch = ChurnWatch {
+            last_step: step,
+            streak: 1,
+            edits,
+            segments,
+        };
+    }
+    watch.last_step = step;
+    world.insert_resource(watch);
+    if watch.streak < CHURN_STEPS || (watch.edits as f64) < CHURN_SHARE * watch.segments as f64 {
+        return;
+    }
+    let t = world.resource::<Clock>().t;
+    let mut engine = world.resource_mut::<Engine>();
+    let message = format!(
+        "remeshing edited the mesh in each of the last {} steps, {:.0} % of its segments per step: \
+         nodes oscillate from step to step and remeshing keeps replacing them; {}",
+        watch.streak,
+        100.0 * watch.edits as f64 / watch.segments as f64,
+        engine.advice()
+    );
+    engine.error = Some(StepError {
+        step: step - 1,
+        t,
+        message,
+    });
 }
 
 /// The cells and segments at each node of the packed topology.
