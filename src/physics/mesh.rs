@@ -162,37 +162,16 @@ impl Topology {
         let mut by_low = ByNode::new(node_count, entries);
         topo.ring_start.push(0);
         for (c, ring) in rings.iter().enumerate() {
-            if ring.len() < 3 {
-                return Err(format!(
-                    "cell {c} has {} nodes; a cell needs at least 3",
-                    ring.len()
-                ));
-            }
+            check_ring(c, ring, node_count)?;
             for (k, &a) in ring.iter().enumerate() {
                 let b = ring[(k + 1) % ring.len()];
-                if a as usize >= node_count || b as usize >= node_count {
-                    return Err(format!(
-                        "cell {c} refers to node index {} beyond {node_count} nodes",
-                        a.max(b)
-                    ));
-                }
-                if a == b {
-                    return Err(format!("cell {c} repeats node {a} consecutively"));
-                }
                 let (low, high) = (a.min(b), a.max(b));
                 let found = by_low.find(low, |s| topo.segments[s].contains(&high));
                 let (seg, forward) = match found {
                     Some(s_us) => {
                         let forward = topo.segments[s_us][0] == a;
                         let side = if forward { 0 } else { 1 };
-                        if topo.segment_cells[s_us][side] != NO_CELL {
-                            return Err(format!(
-                                "segment {a}-{b} is traversed in the same direction by cells {} and {c}; \
-                                 adhering cells must traverse a shared boundary in opposite directions (both CCW)",
-                                topo.segment_cells[s_us][side]
-                            ));
-                        }
-                        topo.segment_cells[s_us][side] = c as u32;
+                        topo.add_side(s_us, side, c)?;
                         (s_us as u32, forward)
                     }
                     None => {
@@ -211,6 +190,24 @@ impl Topology {
         }
         topo.build_triplets();
         Ok(topo)
+    }
+
+    /// Records cell `c` on `side` of segment `s`, which must be free there.
+    pub(super) fn add_side(&mut self, s: usize, side: usize, c: usize) -> Result<(), String> {
+        let other = self.segment_cells[s][side];
+        if other != NO_CELL {
+            let [a, b] = if side == 0 {
+                self.segments[s]
+            } else {
+                [self.segments[s][1], self.segments[s][0]]
+            };
+            return Err(format!(
+                "segment {a}-{b} is traversed in the same direction by cells {other} and {c}; \
+                 adhering cells must traverse a shared boundary in opposite directions (both CCW)"
+            ));
+        }
+        self.segment_cells[s][side] = c as u32;
+        Ok(())
     }
 
     /// Collects the bending triplets of all rings, merging the two copies of a
@@ -242,4 +239,26 @@ impl Topology {
             }
         }
     }
+}
+
+/// Checks that ring `ring` of cell `c` is a ring of at least 3 of `node_count` nodes.
+pub(super) fn check_ring(c: usize, ring: &[u32], node_count: usize) -> Result<(), String> {
+    if ring.len() < 3 {
+        return Err(format!(
+            "cell {c} has {} nodes; a cell needs at least 3",
+            ring.len()
+        ));
+    }
+    for (k, &a) in ring.iter().enumerate() {
+        let b = ring[(k + 1) % ring.len()];
+        if a as usize >= node_count {
+            return Err(format!(
+                "cell {c} refers to node index {a} beyond {node_count} nodes"
+            ));
+        }
+        if a == b {
+            return Err(format!("cell {c} repeats node {a} consecutively"));
+        }
+    }
+    Ok(())
 }

@@ -11,3 +11,4 @@ pub mod params;
 pub mod potential;
 pub mod stiffness;
 pub mod tension;
+pub mod topology_patch;
