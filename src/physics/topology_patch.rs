@@ -88,8 +88,8 @@ impl Topology {
         topo.ring_segments.reserve(entries);
         topo.ring_forward.reserve(entries);
         topo.ring_start.push(0);
-        for c in 0..self.cell_count() {
-            match ring_of[c] {
+        for (c, &r) in ring_of.iter().enumerate() {
+            match r {
                 REMOVED => {
                     for k in self.ring_range(c) {
                         let a = rename(self.ring_nodes[k], c)?;
@@ -149,21 +149,20 @@ impl Topology {
         topo.triplets.reserve(self.triplets.len() + 8);
         topo.triplet_cells.reserve(self.triplets.len() + 8);
         for (&t, &cells) in self.triplets.iter().zip(&self.triplet_cells) {
-            let kept: Vec<u32> = cells
-                .into_iter()
-                .filter(|&c| c != NO_CELL && !is_replaced(c))
-                .collect();
-            if kept.is_empty() {
-                continue;
-            }
+            let [r0, r1] = cells.map(is_replaced);
+            let kept = match (r0, r1) {
+                (false, false) => cells,
+                (true, false) if cells[1] != NO_CELL => [cells[1], NO_CELL],
+                (false, true) => [cells[0], NO_CELL],
+                _ => continue,
+            };
             // Untouched rings keep their nodes, so none was removed.
             let renamed = t.map(|i| node_of[i as usize]);
-            if kept.len() < 2 && cells.iter().any(|&c| is_replaced(c)) {
+            if r0 || r1 {
                 open.insert(key(renamed), topo.triplets.len() as u32);
             }
             topo.triplets.push(renamed);
-            topo.triplet_cells
-                .push([kept[0], kept.get(1).copied().unwrap_or(NO_CELL)]);
+            topo.triplet_cells.push(kept);
         }
         for (c, ring) in replaced {
             let n = ring.len();
@@ -180,6 +179,60 @@ impl Topology {
             }
         }
     }
+}
+
+/// What two topologies of the same rings must agree on, whatever their
+/// segment and triplet numbering and orientation: the rings, each ring
+/// entry's segment as the node pair it is traversed along, every segment's
+/// cells by side, and the triplets with their owners.
+#[cfg(test)]
+pub(crate) type Canonical = (
+    Vec<u32>,
+    Vec<u32>,
+    Vec<[u32; 2]>,
+    Vec<([u32; 2], [u32; 2])>,
+    Vec<((u32, u32, u32), [u32; 2])>,
+);
+
+/// The [`Canonical`] form of `t`.
+#[cfg(test)]
+pub(crate) fn canonical(t: &Topology) -> Canonical {
+    let entries = t
+        .ring_segments
+        .iter()
+        .zip(&t.ring_forward)
+        .map(|(&s, &forward)| {
+            let [a, b] = t.segments[s as usize];
+            if forward { [a, b] } else { [b, a] }
+        })
+        .collect();
+    let mut segments: Vec<_> = t
+        .segments
+        .iter()
+        .zip(&t.segment_cells)
+        .map(|(&[a, b], &cells)| {
+            if a < b {
+                ([a, b], cells)
+            } else {
+                ([b, a], [cells[1], cells[0]])
+            }
+        })
+        .collect();
+    let mut triplets: Vec<_> = t
+        .triplets
+        .iter()
+        .zip(&t.triplet_cells)
+        .map(|(&[i, j, l], &[c0, c1])| ((j, i.min(l), i.max(l)), [c0.min(c1), c0.max(c1)]))
+        .collect();
+    segments.sort_unstable();
+    triplets.sort_unstable();
+    (
+        t.ring_start.clone(),
+        t.ring_nodes.clone(),
+        entries,
+        segments,
+        triplets,
+    )
 }
 
 #[cfg(test)]
@@ -204,57 +257,6 @@ mod tests {
             })
             .collect();
         ((width * (rows * m + 1)) as usize, rings)
-    }
-
-    /// What two topologies of the same rings must agree on, whatever their
-    /// segment and triplet numbering and orientation: the rings, each ring
-    /// entry's segment as the node pair it is traversed along, every segment's
-    /// cells by side, and the triplets with their owners.
-    type Canonical = (
-        Vec<u32>,
-        Vec<u32>,
-        Vec<[u32; 2]>,
-        Vec<([u32; 2], [u32; 2])>,
-        Vec<((u32, u32, u32), [u32; 2])>,
-    );
-
-    fn canonical(t: &Topology) -> Canonical {
-        let entries = t
-            .ring_segments
-            .iter()
-            .zip(&t.ring_forward)
-            .map(|(&s, &forward)| {
-                let [a, b] = t.segments[s as usize];
-                if forward { [a, b] } else { [b, a] }
-            })
-            .collect();
-        let mut segments: Vec<_> = t
-            .segments
-            .iter()
-            .zip(&t.segment_cells)
-            .map(|(&[a, b], &cells)| {
-                if a < b {
-                    ([a, b], cells)
-                } else {
-                    ([b, a], [cells[1], cells[0]])
-                }
-            })
-            .collect();
-        let mut triplets: Vec<_> = t
-            .triplets
-            .iter()
-            .zip(&t.triplet_cells)
-            .map(|(&[i, j, l], &[c0, c1])| ((j, i.min(l), i.max(l)), [c0.min(c1), c0.max(c1)]))
-            .collect();
-        segments.sort_unstable();
-        triplets.sort_unstable();
-        (
-            t.ring_start.clone(),
-            t.ring_nodes.clone(),
-            entries,
-            segments,
-            triplets,
-        )
     }
 
     /// One random split or collapse of a segment of `rings`: the new rings,
@@ -338,7 +340,9 @@ mod tests {
             }
             let replaced: Vec<(usize, Vec<u32>)> =
                 cells.iter().map(|&c| (c, rings[c].clone())).collect();
-            let patched = topo.patched(&node_of, node_count, &replaced).expect("patch");
+            let patched = topo
+                .patched(&node_of, node_count, &replaced)
+                .expect("patch");
             assert_eq!(canonical(&patched.topo), canonical(&fresh));
             for (old, &new) in patched.segment_of.iter().enumerate() {
                 if new != REMOVED {
@@ -348,7 +352,10 @@ mod tests {
             }
             topo = patched.topo;
         }
-        assert!(splits > 50 && collapses > 50, "{splits} splits, {collapses} collapses");
+        assert!(
+            splits > 50 && collapses > 50,
+            "{splits} splits, {collapses} collapses"
+        );
     }
 
     /// An untouched ring that no longer matches its replaced neighbour is an
@@ -360,7 +367,11 @@ mod tests {
         let node_of: Vec<u32> = (0..nodes as u32).collect();
         // Cell 1's ring without its shared edge's middle node: cell 0 still has it.
         let shared_middle = rings[0][3];
-        let ring: Vec<u32> = rings[1].iter().copied().filter(|&i| i != shared_middle).collect();
+        let ring: Vec<u32> = rings[1]
+            .iter()
+            .copied()
+            .filter(|&i| i != shared_middle)
+            .collect();
         let err = topo
             .patched(&node_of, nodes, &[(1, ring)])
             .expect_err("mismatch");

@@ -38,15 +38,28 @@ pub struct CondensedSolver {
     chain_cells: Vec<(u32, u32)>,
     /// The node of each junction unknown.
     junction_nodes: Vec<u32>,
-    /// The assembled values: chain diagonals (one per cell), chain couplings
-    /// to the previous node (one per cell), each chain's (alpha, beta), then
-    /// the junction system's entries in [`Ldl`] input order.
-    values: Vec<f64>,
     /// Cells that hold no node (padding): diagonal 1, no coupling.
     pads: Vec<u32>,
     /// Per segment, the value slots of its (first, second) end's diagonal and
     /// of its off-diagonal entry.
     slots: Vec<[u32; 3]>,
+    /// The junction system after the chains' elimination: its pattern (a
+    /// later analysis with the same one reuses `ldl`'s), values and factors.
+    pattern: SymPattern,
+    ldl: Ldl,
+    /// The values and the numeric factors.
+    work: Workspace,
+}
+
+/// The numeric arrays of a [`CondensedSolver`], sized by its layout; a new
+/// analysis recycles the last one's (their contents are overwritten before
+/// they are read).
+#[derive(Clone, Debug, Default)]
+struct Workspace {
+    /// The assembled values: chain diagonals (one per cell), chain couplings
+    /// to the previous node (one per cell), each chain's (alpha, beta), then
+    /// the junction system's entries in [`Ldl`] input order.
+    values: Vec<f64>,
     /// Per cell: the multiplier of L (coupling / previous pivot), the
     /// reciprocal pivot, and P / d for entry P of L^-1 e_first (e_first: the
     /// chain's first node), the weight of the cell in (T^-1 b)_first.
@@ -55,13 +68,36 @@ pub struct CondensedSolver {
     first_weight: Vec<f64>,
     /// Per cell: the chain part of a solve (two right-hand sides).
     u: Vec<[f64; 2]>,
-    /// The junction system after the chains' elimination: its pattern (a
-    /// later analysis with the same one reuses `ldl`'s), values and factors.
-    pattern: SymPattern,
+    /// The junction system's values, right-hand sides and solutions.
     junction_input: Vec<f64>,
-    ldl: Ldl,
     junction_rhs: Vec<[f64; 2]>,
     junction_x: Vec<[f64; 2]>,
+}
+
+impl Workspace {
+    /// This workspace's arrays resized for `cells` cells, `values` values and
+    /// a junction system of `junctions` unknowns and `junction_values` values.
+    fn resized(
+        mut self,
+        cells: usize,
+        values: usize,
+        junctions: usize,
+        junction_values: usize,
+    ) -> Self {
+        fn resize<T: Clone + Default>(v: &mut Vec<T>, n: usize) {
+            v.truncate(n);
+            v.resize(n, T::default());
+        }
+        resize(&mut self.values, values);
+        resize(&mut self.l, cells);
+        resize(&mut self.inv_d, cells);
+        resize(&mut self.first_weight, cells);
+        resize(&mut self.u, cells);
+        resize(&mut self.junction_input, junction_values);
+        resize(&mut self.junction_rhs, junctions);
+        resize(&mut self.junction_x, junctions);
+        self
+    }
 }
 
 /// Up to [`LANES`] chains swept together, all ending at the batch's last step.
@@ -96,11 +132,29 @@ impl ChainEnds {
     }
 }
 
-/// A chain found in the graph: end nodes and interior nodes in order.
+/// A chain found in the graph: its end nodes, and where its interior nodes
+/// lie (in order) in [`FoundChains::nodes`].
+#[derive(Clone, Copy, Debug)]
 struct FoundChain {
     a: u32,
-    nodes: Vec<u32>,
     b: u32,
+    start: u32,
+    end: u32,
+}
+
+/// The chains of a graph, their interior nodes in one array: every remesh
+/// event finds them again, and an array per chain costs more than the walk.
+#[derive(Debug, Default)]
+struct FoundChains {
+    chains: Vec<FoundChain>,
+    nodes: Vec<u32>,
+}
+
+impl FoundChains {
+    /// The interior nodes of chain `c`, in order from its end `a`.
+    fn nodes(&self, c: &FoundChain) -> &[u32] {
+        &self.nodes[c.start as usize..c.end as usize]
+    }
 }
 
 impl CondensedSolver {
@@ -122,12 +176,18 @@ impl CondensedSolver {
         let mut junction_nodes = Vec::new();
         let mut in_chain = vec![false; n];
         found
+            .nodes
             .iter()
-            .flat_map(|c| &c.nodes)
             .for_each(|&i| in_chain[i as usize] = true);
-        for node in (0..n as u32).filter(|&i| !in_chain[i as usize]) {
-            junction_of[node as usize] = junction_nodes.len() as u32;
-            junction_nodes.push(node);
+        // Junctions numbered in ring order, not node order: remesh events
+        // renumber nodes, and the junction system's pattern (and the analysis
+        // reused with it) should change only when the junctions do.
+        for &node in &topo.ring_nodes {
+            let i = node as usize;
+            if !in_chain[i] && junction_of[i] == NONE {
+                junction_of[i] = junction_nodes.len() as u32;
+                junction_nodes.push(node);
+            }
         }
         // Junction system: direct segments between junctions and one coupling
         // per chain.
@@ -136,12 +196,16 @@ impl CondensedSolver {
             (ja != NONE && jb != NONE).then_some((ja, jb))
         });
         let through = found
+            .chains
             .iter()
             .map(|c| (junction_of[c.a as usize], junction_of[c.b as usize]));
         let pattern = SymPattern::from_pairs(junction_nodes.len(), direct.chain(through));
-        let ldl = match previous {
-            Some(previous) if previous.pattern == pattern => previous.ldl,
-            _ => Ldl::new(&pattern, amd_order(&pattern.col_ptr, &pattern.row_idx)),
+        let (ldl, work) = match previous {
+            Some(previous) if previous.pattern == pattern => (previous.ldl, previous.work),
+            previous => (
+                Ldl::new(&pattern, amd_order(&pattern.col_ptr, &pattern.row_idx)),
+                previous.map_or_else(Workspace::default, |p| p.work),
+            ),
         };
 
         let Layout {
@@ -152,6 +216,7 @@ impl CondensedSolver {
             cells,
         } = Layout::of(&found, n);
         let chains: Vec<ChainEnds> = found
+            .chains
             .iter()
             .map(|c| {
                 let (a, b) = (junction_of[c.a as usize], junction_of[c.b as usize]);
@@ -165,7 +230,7 @@ impl CondensedSolver {
             })
             .collect();
 
-        let junction_base = 2 * (cells + found.len()) as u32;
+        let junction_base = 2 * (cells + found.chains.len()) as u32;
         let slots = segment_slots(
             topo,
             &found,
@@ -175,25 +240,18 @@ impl CondensedSolver {
             |i, j| junction_base + ldl.slot(i, j),
         );
         let value_count = junction_base as usize + ldl.input_len();
-        let junctions = junction_nodes.len();
+        let work = work.resized(cells, value_count, junction_nodes.len(), ldl.input_len());
         Self {
             cells,
             batches,
             chains,
             chain_cells,
             junction_nodes,
-            values: vec![0.0; value_count],
             pads,
             slots,
-            l: vec![0.0; cells],
-            inv_d: vec![0.0; cells],
-            first_weight: vec![0.0; cells],
-            u: vec![[0.0; 2]; cells],
-            junction_input: vec![0.0; ldl.input_len()],
             pattern,
             ldl,
-            junction_rhs: vec![[0.0; 2]; junctions],
-            junction_x: vec![[0.0; 2]; junctions],
+            work,
         }
     }
 
@@ -218,31 +276,31 @@ impl CondensedSolver {
     /// Sets the matrix from each segment's (diagonal, off-diagonal) entries,
     /// in the topology's segment order: the diagonal is added at both ends.
     pub fn assemble(&mut self, segment_entries: impl Iterator<Item = (f64, f64)>) {
-        self.values.iter_mut().for_each(|v| *v = 0.0);
+        self.work.values.iter_mut().for_each(|v| *v = 0.0);
         for (&[da, db, off], (diag, coupling)) in self.slots.iter().zip(segment_entries) {
-            self.values[da as usize] += diag;
-            self.values[db as usize] += diag;
-            self.values[off as usize] += coupling;
+            self.work.values[da as usize] += diag;
+            self.work.values[db as usize] += diag;
+            self.work.values[off as usize] += coupling;
         }
         for &pad in &self.pads {
-            self.values[pad as usize] = 1.0;
+            self.work.values[pad as usize] = 1.0;
         }
     }
 
     /// Factorises the assembled matrix; fails unless it is positive definite.
     pub fn factorize(&mut self) -> Result<(), ZeroPivot> {
-        let (diag, rest) = self.values.split_at(self.cells);
+        let (diag, rest) = self.work.values.split_at(self.cells);
         let (off, rest) = rest.split_at(self.cells);
         let (ends, junction) = rest.split_at(2 * self.chains.len());
-        self.junction_input.copy_from_slice(junction);
+        self.work.junction_input.copy_from_slice(junction);
         for batch in &self.batches {
             let cells = batch.cells();
             let steps = lanes(&diag[cells.clone()])
                 .iter()
                 .zip(lanes(&off[cells.clone()]))
-                .zip(lanes_mut(&mut self.l[cells.clone()]))
-                .zip(lanes_mut(&mut self.inv_d[cells.clone()]))
-                .zip(lanes_mut(&mut self.first_weight[cells]));
+                .zip(lanes_mut(&mut self.work.l[cells.clone()]))
+                .zip(lanes_mut(&mut self.work.inv_d[cells.clone()]))
+                .zip(lanes_mut(&mut self.work.first_weight[cells]));
             let mut inv_prev = [0.0; LANES];
             let mut p_prev = [0.0; LANES];
             let mut sigma = [0.0; LANES];
@@ -261,7 +319,7 @@ impl CondensedSolver {
             // The corners of T^-1: (first, first) = sigma, (first, last) =
             // P_last / d_last, (last, last) = 1 / d_last.
             for (q, e, [alpha, beta]) in occupied(batch, &self.chains, ends) {
-                let input = &mut self.junction_input;
+                let input = &mut self.work.junction_input;
                 input[e.aa as usize] -= alpha * alpha * sigma[q];
                 input[e.bb as usize] -= beta * beta * inv_prev[q];
                 input[e.ab as usize] -= e.ab_weight() * alpha * beta * p_prev[q] * inv_prev[q];
@@ -270,31 +328,37 @@ impl CondensedSolver {
         // A pivot is positive and finite exactly when its reciprocal is; one
         // branch-free pass, the search only on failure.
         let valid = |d: f64| d > 0.0 && d < f64::INFINITY;
-        if !self.inv_d.iter().fold(true, |all, &d| all & valid(d)) {
-            let k = self.inv_d.iter().position(|&d| !valid(d));
+        if !self.work.inv_d.iter().fold(true, |all, &d| all & valid(d)) {
+            let k = self.work.inv_d.iter().position(|&d| !valid(d));
             return Err(ZeroPivot(k.unwrap_or_default()));
         }
-        self.ldl.factorize_positive_definite(&self.junction_input)
+        self.ldl
+            .factorize_positive_definite(&self.work.junction_input)
     }
 
     /// Solves A x = b for two right-hand sides at once with the current
     /// factors: `b[i]` and `x[i]` hold entry i of both, indexed by node.
     pub fn solve2(&mut self, b: &[[f64; 2]], x: &mut [[f64; 2]]) {
-        let ends = &self.values[2 * self.cells..][..2 * self.chains.len()];
+        let ends = &self.work.values[2 * self.cells..][..2 * self.chains.len()];
         for &(cell, node) in &self.chain_cells {
-            self.u[cell as usize] = b[node as usize];
+            self.work.u[cell as usize] = b[node as usize];
         }
-        for (r, &node) in self.junction_rhs.iter_mut().zip(&self.junction_nodes) {
+        // Padding enters the sweeps multiplied by zero couplings, which a
+        // non-finite leftover of an earlier solve would still poison.
+        for &pad in &self.pads {
+            self.work.u[pad as usize] = [0.0; 2];
+        }
+        for (r, &node) in self.work.junction_rhs.iter_mut().zip(&self.junction_nodes) {
             *r = b[node as usize];
         }
         // Forward: u = L^-1 b on each chain, and the junction right-hand side
         // less alpha (T^-1 b)_first and beta (T^-1 b)_last.
         for batch in &self.batches {
             let cells = batch.cells();
-            let steps = lanes(&self.l[cells.clone()])
+            let steps = lanes(&self.work.l[cells.clone()])
                 .iter()
-                .zip(lanes(&self.first_weight[cells.clone()]))
-                .zip(lanes_mut(&mut self.u[cells.clone()]));
+                .zip(lanes(&self.work.first_weight[cells.clone()]))
+                .zip(lanes_mut(&mut self.work.u[cells.clone()]));
             let mut u_prev = [[0.0; 2]; LANES];
             let mut first = [[0.0; 2]; LANES];
             for ((l, weight), u) in steps {
@@ -309,33 +373,37 @@ impl CondensedSolver {
                     (u[q], u_prev[q]) = (v, v);
                 }
             }
-            let inv_d_last = lanes(&self.inv_d[cells])
+            let inv_d_last = lanes(&self.work.inv_d[cells])
                 .last()
                 .copied()
                 .unwrap_or_default();
             for (q, e, [alpha, beta]) in occupied(batch, &self.chains, ends) {
                 for r in 0..2 {
-                    self.junction_rhs[e.a as usize][r] -= alpha * first[q][r];
-                    self.junction_rhs[e.b as usize][r] -= beta * inv_d_last[q] * u_prev[q][r];
+                    self.work.junction_rhs[e.a as usize][r] -= alpha * first[q][r];
+                    self.work.junction_rhs[e.b as usize][r] -= beta * inv_d_last[q] * u_prev[q][r];
                 }
             }
         }
-        self.ldl.solve2(&self.junction_rhs, &mut self.junction_x);
+        self.ldl
+            .solve2(&self.work.junction_rhs, &mut self.work.junction_x);
         // Back: x = L^-T D^-1 (u - alpha x_a P - beta x_b e_last) on each chain.
         for batch in &self.batches {
             let mut from_a = [[0.0; 2]; LANES];
             let mut from_b = [[0.0; 2]; LANES];
             for (q, e, [alpha, beta]) in occupied(batch, &self.chains, ends) {
-                let (xa, xb) = (self.junction_x[e.a as usize], self.junction_x[e.b as usize]);
+                let (xa, xb) = (
+                    self.work.junction_x[e.a as usize],
+                    self.work.junction_x[e.b as usize],
+                );
                 from_a[q] = [alpha * xa[0], alpha * xa[1]];
                 from_b[q] = [beta * xb[0], beta * xb[1]];
             }
             let cells = batch.cells();
-            let steps = lanes(&self.l[cells.clone()])
+            let steps = lanes(&self.work.l[cells.clone()])
                 .iter()
-                .zip(lanes(&self.inv_d[cells.clone()]))
-                .zip(lanes(&self.first_weight[cells.clone()]))
-                .zip(lanes_mut(&mut self.u[cells]))
+                .zip(lanes(&self.work.inv_d[cells.clone()]))
+                .zip(lanes(&self.work.first_weight[cells.clone()]))
+                .zip(lanes_mut(&mut self.work.u[cells]))
                 .rev();
             let mut x_next = [[0.0; 2]; LANES];
             let mut l_next = [0.0; LANES];
@@ -355,9 +423,9 @@ impl CondensedSolver {
             }
         }
         for &(cell, node) in &self.chain_cells {
-            x[node as usize] = self.u[cell as usize];
+            x[node as usize] = self.work.u[cell as usize];
         }
-        for (xj, &node) in self.junction_x.iter().zip(&self.junction_nodes) {
+        for (xj, &node) in self.work.junction_x.iter().zip(&self.junction_nodes) {
             x[node as usize] = *xj;
         }
     }
@@ -409,9 +477,10 @@ struct Layout {
 
 impl Layout {
     /// The layout of `chains` in a graph of `nodes` nodes.
-    fn of(chains: &[FoundChain], nodes: usize) -> Self {
+    fn of(found: &FoundChains, nodes: usize) -> Self {
+        let chains = &found.chains;
         let mut by_length: Vec<usize> = (0..chains.len()).collect();
-        by_length.sort_by_key(|&c| chains[c].nodes.len());
+        by_length.sort_by_key(|&c| chains[c].end - chains[c].start);
         let mut layout = Self {
             batches: Vec::new(),
             cell_of: vec![NONE; nodes],
@@ -422,7 +491,7 @@ impl Layout {
         for group in by_length.chunks(LANES) {
             let steps = group
                 .iter()
-                .map(|&c| chains[c].nodes.len())
+                .map(|&c| found.nodes(&chains[c]).len())
                 .max()
                 .unwrap_or(0);
             let mut batch = Batch {
@@ -432,7 +501,7 @@ impl Layout {
                 chain: [NONE; LANES],
             };
             let lane_nodes: [&[u32]; LANES] =
-                std::array::from_fn(|q| group.get(q).map_or(&[][..], |&c| &chains[c].nodes[..]));
+                std::array::from_fn(|q| group.get(q).map_or(&[][..], |&c| found.nodes(&chains[c])));
             for (q, &c) in group.iter().enumerate() {
                 batch.first[q] = (steps - lane_nodes[q].len()) as u32;
                 batch.chain[q] = c as u32;
@@ -462,7 +531,7 @@ impl Layout {
 /// cells; `junction_slot(i, j)` gives the slot of junction entry (i, j).
 fn segment_slots(
     topo: &Topology,
-    chains: &[FoundChain],
+    found: &FoundChains,
     junction_of: &[u32],
     cell_of: &[u32],
     cells: u32,
@@ -470,8 +539,9 @@ fn segment_slots(
 ) -> Vec<[u32; 3]> {
     let (off_base, ends_base) = (cells, 2 * cells);
     let mut position = vec![(NONE, NONE); junction_of.len()];
+    let chains = &found.chains;
     for (ci, c) in chains.iter().enumerate() {
-        for (j, &node) in c.nodes.iter().enumerate() {
+        for (j, &node) in found.nodes(c).iter().enumerate() {
             position[node as usize] = (ci as u32, j as u32);
         }
     }
@@ -527,70 +597,79 @@ const MIN_PIECE: usize = 4;
 /// into pieces (their cut nodes become junctions) when there are too few
 /// chains to fill the lanes: a lone ring is one chain, and would otherwise
 /// keep one lane busy while the others sweep padding.
-fn balanced_chains(neighbours: &Neighbours) -> Vec<FoundChain> {
+fn balanced_chains(neighbours: &Neighbours) -> FoundChains {
     let mut is_end: Vec<bool> = (0..neighbours.nodes() as u32)
         .map(|i| neighbours.at(i).len() != 2)
         .collect();
-    let chains = find_chains(neighbours, &mut is_end);
-    let total: usize = chains.iter().map(|c| c.nodes.len()).sum();
-    let longest = MIN_PIECE.max(total.div_ceil(2 * LANES));
+    let found = find_chains(neighbours, &mut is_end);
+    let longest = MIN_PIECE.max(found.nodes.len().div_ceil(2 * LANES));
     let mut cut = false;
-    for c in chains.iter().filter(|c| c.nodes.len() > longest) {
-        let len = c.nodes.len();
+    for c in &found.chains {
+        let nodes = found.nodes(c);
+        let len = nodes.len();
+        if len <= longest {
+            continue;
+        }
         let pieces = (len + 1).div_ceil(longest + 1);
         for i in 1..pieces {
-            is_end[c.nodes[i * (len + 1) / pieces - 1] as usize] = true;
+            is_end[nodes[i * (len + 1) / pieces - 1] as usize] = true;
             cut = true;
         }
     }
     if cut {
         find_chains(neighbours, &mut is_end)
     } else {
-        chains
+        found
     }
 }
 
 /// The chains between the nodes marked in `is_end` (initially those with
 /// other than two neighbours). A ring with no end node gets its first node
 /// marked, and is one chain from that node back to it.
-fn find_chains(neighbours: &Neighbours, is_end: &mut [bool]) -> Vec<FoundChain> {
+fn find_chains(neighbours: &Neighbours, is_end: &mut [bool]) -> FoundChains {
     let n = neighbours.nodes();
     let mut taken = vec![false; n];
-    let mut chains = Vec::new();
-    // From end node `a` through its neighbour `next` to the next end node.
-    let walk = |a: u32, mut next: u32, is_end: &[bool], taken: &mut [bool]| {
-        let (mut prev, mut nodes) = (a, Vec::new());
-        while !is_end[next as usize] {
-            taken[next as usize] = true;
-            nodes.push(next);
-            let nb = neighbours.at(next);
-            let after = if nb[0] == prev { nb[1] } else { nb[0] };
-            (prev, next) = (next, after);
-        }
-        FoundChain { a, nodes, b: next }
+    let mut found = FoundChains {
+        chains: Vec::new(),
+        nodes: Vec::with_capacity(n),
     };
+    // From end node `a` through its neighbour `next` to the next end node.
+    let walk =
+        |a: u32, mut next: u32, is_end: &[bool], taken: &mut [bool], found: &mut FoundChains| {
+            let (mut prev, start) = (a, found.nodes.len() as u32);
+            while !is_end[next as usize] {
+                taken[next as usize] = true;
+                found.nodes.push(next);
+                let nb = neighbours.at(next);
+                let after = if nb[0] == prev { nb[1] } else { nb[0] };
+                (prev, next) = (next, after);
+            }
+            let end = found.nodes.len() as u32;
+            found.chains.push(FoundChain {
+                a,
+                b: next,
+                start,
+                end,
+            });
+        };
     for a in 0..n {
         if !is_end[a] {
             continue;
         }
         for &next in neighbours.at(a as u32) {
             if !is_end[next as usize] && !taken[next as usize] {
-                chains.push(walk(a as u32, next, is_end, &mut taken));
+                walk(a as u32, next, is_end, &mut taken, &mut found);
             }
         }
     }
     for i in 0..n {
         if !is_end[i] && !taken[i] {
             is_end[i] = true;
-            chains.push(walk(
-                i as u32,
-                neighbours.at(i as u32)[0],
-                is_end,
-                &mut taken,
-            ));
+            let next = neighbours.at(i as u32)[0];
+            walk(i as u32, next, is_end, &mut taken, &mut found);
         }
     }
-    chains
+    found
 }
 
 #[cfg(test)]
@@ -742,6 +821,22 @@ mod tests {
             })
             .count();
         assert_eq!(CondensedSolver::new(&tissue).junctions(), junctions);
+    }
+
+    /// A solve with a non-finite right-hand side (a diverging step) leaves
+    /// nothing behind that spoils the next solve.
+    #[test]
+    fn a_non_finite_solve_does_not_spoil_the_next() {
+        let topo = grid(3, 4, 3);
+        let mut solver = CondensedSolver::new(&topo);
+        let fresh = solve_with(&topo, solver.clone(), 5).1;
+        let poisoned = vec![[f64::NAN; 2]; topo.node_count];
+        let mut x = vec![[0.0; 2]; topo.node_count];
+        solver.assemble(entries(&topo, 5).into_iter());
+        solver.factorize().expect("positive definite");
+        solver.solve2(&poisoned, &mut x);
+        assert!(!solver.pads.is_empty(), "the test needs padding");
+        assert_eq!(solve_with(&topo, solver, 5).1, fresh);
     }
 
     #[test]

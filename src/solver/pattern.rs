@@ -13,24 +13,56 @@ pub struct SymPattern {
 impl SymPattern {
     /// The pattern of an n x n matrix with the given off-diagonal couplings
     /// (each pair stored in both triangles) and a full diagonal.
-    pub fn from_pairs(n: usize, pairs: impl IntoIterator<Item = (u32, u32)>) -> Self {
-        let mut columns: Vec<Vec<u32>> = (0..n as u32).map(|i| vec![i]).collect();
+    pub fn from_pairs(n: usize, pairs: impl IntoIterator<Item = (u32, u32)> + Clone) -> Self {
+        // Counting sort into columns (every remesh event builds one), then
+        // each column sorted and its repeats dropped in place.
+        let mut start = vec![1u32; n + 1];
+        for (i, j) in pairs.clone() {
+            if i != j {
+                start[i as usize] += 1;
+                start[j as usize] += 1;
+            }
+        }
+        let mut total = 0;
+        for s in &mut start {
+            (*s, total) = (total, total + *s);
+        }
+        let mut next = start.clone();
+        let mut rows = vec![0u32; total as usize];
+        let mut put = |col: u32, row: u32| {
+            rows[next[col as usize] as usize] = row;
+            next[col as usize] += 1;
+        };
+        for i in 0..n as u32 {
+            put(i, i);
+        }
         for (i, j) in pairs {
             if i != j {
-                columns[j as usize].push(i);
-                columns[i as usize].push(j);
+                put(j, i);
+                put(i, j);
             }
         }
         let mut col_ptr = Vec::with_capacity(n + 1);
-        let mut row_idx = Vec::new();
         col_ptr.push(0);
-        for mut col in columns {
-            col.sort_unstable();
-            col.dedup();
-            row_idx.extend(col);
-            col_ptr.push(row_idx.len() as u32);
+        let mut kept = 0;
+        for c in 0..n {
+            let column = start[c] as usize..start[c + 1] as usize;
+            rows[column.clone()].sort_unstable();
+            let mut last = None;
+            for k in column {
+                if last != Some(rows[k]) {
+                    last = Some(rows[k]);
+                    rows[kept] = rows[k];
+                    kept += 1;
+                }
+            }
+            col_ptr.push(kept as u32);
         }
-        Self { col_ptr, row_idx }
+        rows.truncate(kept);
+        Self {
+            col_ptr,
+            row_idx: rows,
+        }
     }
 
     /// Dimension.

@@ -328,3 +328,22 @@ pub fn sync_to_ecs(world: &mut World) {
         engine.ecs_stale = false;
     });
 }
+
+/// Writes the packed positions and velocities of `nodes` (packed indices)
+/// back into the ECS, for edits that read a few nodes of a world whose other
+/// nodes may stay behind. Bypasses change detection, as [`sync_to_ecs`] does.
+pub fn sync_nodes_to_ecs(world: &mut World, nodes: &[u32]) {
+    if !world.get_resource::<Engine>().is_some_and(|e| e.ecs_stale) {
+        return;
+    }
+    let mut query = world.query::<(&mut Position, &mut Velocity)>();
+    world.resource_scope(|world, engine: Mut<Engine>| {
+        for &i in nodes {
+            let e = engine.node_entities[i as usize];
+            if let Ok((mut p, mut v)) = query.get_mut(world, e) {
+                p.bypass_change_detection().0 = engine.packed.pos[i as usize];
+                v.bypass_change_detection().0 = engine.velocity[i as usize];
+            }
+        }
+    });
+}

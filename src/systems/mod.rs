@@ -4,6 +4,7 @@
 //! was edited through the world before a step.
 
 pub mod engine;
+pub mod patch;
 pub mod polarity;
 pub mod remesh;
 pub mod schedule;

@@ -3,8 +3,9 @@
 //! repeated until no segment is out of bounds or only refused collapses remain
 //! (docs/model.md lists the rules for the cases the paper leaves open).
 
-use super::engine::{Engine, StepError, rebuild, sync_to_ecs};
-use crate::model::components::{PackedIndex, Segment};
+use super::engine::{Engine, StepError, sync_nodes_to_ecs};
+use super::patch::{PackedEdits, patch};
+use crate::model::components::{PackedCell, PackedIndex, Segment};
 use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
 use crate::model::resources::{Clock, Remeshing};
 use crate::physics::mesh::NodeLists;
@@ -43,7 +44,6 @@ pub fn remesh(world: &mut World) {
     if long.is_empty() && short.is_empty() {
         return;
     }
-    sync_to_ecs(world);
     let mut stats = world
         .get_resource::<RemeshStats>()
         .copied()
@@ -52,18 +52,40 @@ pub fn remesh(world: &mut World) {
     let mut still_out = true;
     let mut changed = false;
     for _ in 0..MAX_PASSES {
+        let engine = world.resource::<Engine>();
+        let topo = &engine.packed.topo;
+        let short_ends: Vec<u32> = short
+            .iter()
+            .flat_map(|&(_, s)| topo.segments[s as usize])
+            .collect();
+        let long_ends = long.iter().flat_map(|&s| topo.segments[s as usize]);
+        // The edits read the positions and velocities of the ends only.
+        let ends: Vec<u32> = short_ends.iter().copied().chain(long_ends).collect();
         // Only collapses need the incidence (built before this pass's splits).
-        let around = (!short.is_empty()).then(|| Incidence::of(world.resource::<Engine>()));
+        let around = (!short.is_empty()).then(|| Incidence::at(engine, &short_ends));
+        let long_segments: Vec<Entity> = long
+            .iter()
+            .map(|&s| engine.segment_entities[s as usize])
+            .collect();
+        let mut short_segments: Vec<(f64, Entity)> = short
+            .iter()
+            .map(|&(l, s)| (l, engine.segment_entities[s as usize]))
+            .collect();
+        sync_nodes_to_ecs(world, &ends);
+        let packed_cell =
+            |world: &World, c: Entity| world.get::<PackedCell>(c).expect("packed cell").0;
+        let mut edits = PackedEdits::default();
         let mut touched = EntityHashSet::default();
-        let mut edited = false;
-        for &seg in &long {
-            touched.extend(world.get::<Segment>(seg).expect("scanned segment").nodes);
-            split_segment(world, seg);
+        for &seg in &long_segments {
+            let segment = *world.get::<Segment>(seg).expect("scanned segment");
+            touched.extend(segment.nodes);
+            let cells = segment.cells.into_iter().flatten();
+            edits.cells.extend(cells.map(|c| packed_cell(world, c)));
+            edits.added.push(split_segment(world, seg));
             stats.splits += 1;
-            edited = true;
         }
-        short.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        for &(_, seg) in &short {
+        short_segments.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        for &(_, seg) in &short_segments {
             // Edits remove or re-link only segments at the nodes they touch, so
             // a segment with untouched ends still exists, with its scanned
             // length and its packed site; the others wait for the next pass.
@@ -72,23 +94,27 @@ pub fn remesh(world: &mut World) {
                 continue;
             }
             let packed_index = |n: Entity| world.get::<PackedIndex>(n).expect("packed node").0;
+            let (pa, pb) = (packed_index(a), packed_index(b));
             let around = around.as_ref().expect("built for the short segments");
-            let site = around.site(packed_index(a), packed_index(b), seg);
+            let site = around.site(pa, pb, seg);
             match collapse_segment_at(world, seg, &site) {
                 Ok(_) => {
                     touched.extend([a, b]);
+                    let cells = site.cells_of_b.iter();
+                    edits.cells.extend(cells.map(|&c| packed_cell(world, c)));
+                    edits.removed.push(pb);
+                    edits.moved.push(pa);
                     stats.collapses += 1;
-                    edited = true;
                 }
                 Err(_) => stats.refused += 1,
             }
         }
-        if !edited {
+        if edits.is_empty() {
             // Only refused collapses are left.
             break;
         }
         changed = true;
-        rebuild(world);
+        patch(world, edits);
         #[cfg(debug_assertions)]
         if let Err(e) = crate::model::invariants::check_topology(world) {
             panic!("remeshing broke the topology: {e}");
@@ -178,15 +204,22 @@ struct Incidence {
 }
 
 impl Incidence {
-    fn of(engine: &Engine) -> Self {
+    /// The cells and segments at `nodes` (packed indices); empty elsewhere.
+    fn at(engine: &Engine, nodes: &[u32]) -> Self {
         let topo = &engine.packed.topo;
-        let mut cells = Vec::with_capacity(topo.ring_nodes.len());
-        for (c, &e) in engine.cell_entities.iter().enumerate() {
-            cells.extend(topo.ring(c).iter().map(|&n| (n, e)));
+        let mut wanted = vec![false; topo.node_count];
+        for &i in nodes {
+            wanted[i as usize] = true;
         }
-        let mut segments = Vec::with_capacity(2 * topo.segments.len());
-        for (&[a, b], &e) in topo.segments.iter().zip(&engine.segment_entities) {
-            segments.extend([(a, e), (b, e)]);
+        let mut cells = Vec::new();
+        for (c, &e) in engine.cell_entities.iter().enumerate() {
+            let at = topo.ring(c).iter().filter(|&&n| wanted[n as usize]);
+            cells.extend(at.map(|&n| (n, e)));
+        }
+        let mut segments = Vec::new();
+        for (&ends, &e) in topo.segments.iter().zip(&engine.segment_entities) {
+            let at = ends.into_iter().filter(|&n| wanted[n as usize]);
+            segments.extend(at.map(|n| (n, e)));
         }
         Self {
             cells: NodeLists::new(topo.node_count, &cells),
@@ -211,8 +244,8 @@ impl Incidence {
 }
 
 /// Segments longer than l_long, and those shorter than l_short with their
-/// lengths, from the packed lengths.
-fn out_of_bounds(engine: &Engine, bounds: &Remeshing) -> (Vec<Entity>, Vec<(f64, Entity)>) {
+/// lengths (packed segment indices), from the packed positions.
+fn out_of_bounds(engine: &Engine, bounds: &Remeshing) -> (Vec<u32>, Vec<(f64, u32)>) {
     let packed = &engine.packed;
     let mut long = Vec::new();
     let mut short = Vec::new();
@@ -225,9 +258,9 @@ fn out_of_bounds(engine: &Engine, bounds: &Remeshing) -> (Vec<Entity>, Vec<(f64,
     for (s, &[a, b]) in packed.topo.segments.iter().enumerate() {
         let l2 = packed.pos[a as usize].distance_squared(packed.pos[b as usize]);
         if l2 > long2 {
-            long.push(engine.segment_entities[s]);
+            long.push(s as u32);
         } else if l2 < short2 {
-            short.push((l2.sqrt(), engine.segment_entities[s]));
+            short.push((l2.sqrt(), s as u32));
         }
     }
     (long, short)
@@ -239,6 +272,7 @@ mod tests {
     use crate::model::invariants::check_topology;
     use crate::run::setup::simulation_from_scene;
     use crate::scene::default_scene;
+    use crate::systems::patch::tests::assert_packed_matches_world;
 
     fn sorted(mut v: Vec<Entity>) -> Vec<Entity> {
         v.sort();
@@ -257,7 +291,9 @@ mod tests {
             .iter(world)
             .map(|(e, s)| (e, *s))
             .collect();
-        let around = Incidence::of(world.resource::<Engine>());
+        let engine = world.resource::<Engine>();
+        let all: Vec<u32> = (0..engine.packed.topo.node_count as u32).collect();
+        let around = Incidence::at(engine, &all);
         for (e, s) in segments {
             let index = |n: Entity| world.get::<PackedIndex>(n).expect("packed").0;
             let packed = around.site(index(s.nodes[0]), index(s.nodes[1]), e);
@@ -270,9 +306,10 @@ mod tests {
         }
     }
 
-    /// Remeshing keeps a cluster's topology valid through passes that edit
-    /// neighbouring segments: every segment split at once, then most of them
-    /// collapsed again (neighbouring collapses wait for a later pass).
+    /// Remeshing keeps a cluster's topology valid, and the patched packed
+    /// state the world's, through passes that edit neighbouring segments:
+    /// every segment split at once, then most of them collapsed again
+    /// (neighbouring collapses wait for a later pass).
     #[test]
     fn remeshing_keeps_the_topology_valid() {
         let mut sim = simulation_from_scene(&default_scene()).expect("default scene builds");
@@ -283,6 +320,7 @@ mod tests {
             for _ in 0..20 {
                 sim.step().expect("step");
                 check_topology(sim.world_mut()).expect("valid topology after remeshing");
+                assert_packed_matches_world(sim.world_mut());
             }
         }
         let stats = sim.remesh_stats();
