@@ -100,7 +100,18 @@ impl Packed {
     /// Recomputes what depends only on topology and parameters: clusters and
     /// segment friction coefficients.
     pub fn topology_changed(&mut self) {
+        self.recount_clusters();
+        self.update_segment_friction();
+    }
+
+    /// Recounts the clusters, after the cells that share segments changed.
+    pub fn recount_clusters(&mut self) {
         self.cluster_of = clusters(&self.topo);
+    }
+
+    /// Recomputes the segment friction coefficients, after the segments or
+    /// the cell parameters changed.
+    pub fn update_segment_friction(&mut self) {
         friction::segment_friction(&self.topo, &self.params, &mut self.friction);
     }
 

@@ -43,27 +43,21 @@ impl Topology {
             ring_of[*c] = r as u32;
         }
         let is_replaced = |c: u32| c != NO_CELL && ring_of[c as usize] != REMOVED;
-        let rename = |i: u32, c: usize| match node_of[i as usize] {
-            REMOVED => Err(format!(
-                "cell {c} keeps its ring but node {i} of it was removed"
-            )),
-            n => Ok(n),
-        };
         let mut topo = Topology {
             node_count,
             ring_start: Vec::with_capacity(self.ring_start.len()),
             ..Default::default()
         };
 
-        // Segments away from the replaced rings carry over.
+        // Segments away from the replaced rings carry over (their nodes are
+        // in untouched rings, whose check below covers them).
         let mut segment_of = vec![REMOVED; self.segments.len()];
         topo.segments.reserve(self.segments.len() + 8);
         topo.segment_cells.reserve(self.segments.len() + 8);
         for (s, (&[a, b], &cells)) in self.segments.iter().zip(&self.segment_cells).enumerate() {
-            if !cells.iter().any(|&c| is_replaced(c)) {
+            if !(is_replaced(cells[0]) || is_replaced(cells[1])) {
                 segment_of[s] = topo.segments.len() as u32;
-                let c = cells[0] as usize;
-                topo.segments.push([rename(a, c)?, rename(b, c)?]);
+                topo.segments.push([node_of[a as usize], node_of[b as usize]]);
                 topo.segment_cells.push(cells);
             }
         }
@@ -91,28 +85,35 @@ impl Topology {
         for (c, &r) in ring_of.iter().enumerate() {
             match r {
                 REMOVED => {
-                    for k in self.ring_range(c) {
-                        let a = rename(self.ring_nodes[k], c)?;
-                        let old = self.ring_segments[k] as usize;
-                        let (s, forward) = match segment_of[old] {
-                            REMOVED => {
-                                // Shared with a replaced ring, which made it afresh.
-                                let [x, y] = self.segments[old];
-                                let (x, y) = (rename(x, c)?, rename(y, c)?);
-                                let s = *by_pair.get(&(x.min(y), x.max(y))).ok_or_else(|| {
-                                    format!(
-                                        "cell {c}'s segment {x}-{y} is no longer in its neighbour's ring"
-                                    )
-                                })?;
-                                let forward = topo.segments[s as usize][0] == a;
-                                topo.add_side(s as usize, usize::from(!forward), c)?;
-                                (s, forward)
-                            }
-                            s => (s, self.ring_forward[k]),
-                        };
-                        topo.ring_nodes.push(a);
-                        topo.ring_segments.push(s);
-                        topo.ring_forward.push(forward);
+                    // Copied in bulk, renumbered; then the entries whose
+                    // segment a replaced neighbour made afresh.
+                    let old = self.ring_range(c);
+                    let first = topo.ring_nodes.len();
+                    let renamed = self.ring_nodes[old.clone()].iter().map(|&i| node_of[i as usize]);
+                    topo.ring_nodes.extend(renamed);
+                    let segments = self.ring_segments[old.clone()].iter();
+                    topo.ring_segments.extend(segments.map(|&s| segment_of[s as usize]));
+                    topo.ring_forward.extend_from_slice(&self.ring_forward[old.clone()]);
+                    if topo.ring_nodes[first..].contains(&REMOVED) {
+                        return Err(format!("cell {c} keeps its ring but a node of it was removed"));
+                    }
+                    if !topo.ring_segments[first..].contains(&REMOVED) {
+                        topo.ring_start.push(topo.ring_nodes.len() as u32);
+                        continue;
+                    }
+                    for (k, old) in (first..).zip(old) {
+                        if topo.ring_segments[k] != REMOVED {
+                            continue;
+                        }
+                        let [x, y] = self.segments[self.ring_segments[old] as usize];
+                        let (x, y) = (node_of[x as usize], node_of[y as usize]);
+                        let s = *by_pair.get(&(x.min(y), x.max(y))).ok_or_else(|| {
+                            format!("cell {c}'s segment {x}-{y} is no longer in its neighbour's ring")
+                        })?;
+                        let forward = topo.segments[s as usize][0] == topo.ring_nodes[k];
+                        topo.add_side(s as usize, usize::from(!forward), c)?;
+                        topo.ring_segments[k] = s;
+                        topo.ring_forward[k] = forward;
                     }
                 }
                 r => {

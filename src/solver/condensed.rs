@@ -19,7 +19,7 @@
 use super::ldl::{Ldl, ZeroPivot};
 use super::ordering::amd_order;
 use super::pattern::SymPattern;
-use crate::physics::mesh::{NodeLists, Topology};
+use crate::physics::mesh::Topology;
 
 /// Chains swept together.
 const LANES: usize = 8;
@@ -171,7 +171,7 @@ impl CondensedSolver {
     /// the same either way (the order is a function of the pattern).
     pub fn reusing(topo: &Topology, previous: Option<Self>) -> Self {
         let n = topo.node_count;
-        let found = balanced_chains(&neighbours(topo));
+        let found = balanced_chains(topo);
         let mut junction_of = vec![NONE; n];
         let mut junction_nodes = Vec::new();
         let mut in_chain = vec![false; n];
@@ -215,6 +215,10 @@ impl CondensedSolver {
             pads,
             cells,
         } = Layout::of(&found, n);
+        // Junction diagonals, looked up once each: most segments end at one.
+        let diagonal: Vec<u32> = (0..junction_nodes.len() as u32)
+            .map(|j| ldl.slot(j, j))
+            .collect();
         let chains: Vec<ChainEnds> = found
             .chains
             .iter()
@@ -223,8 +227,8 @@ impl CondensedSolver {
                 ChainEnds {
                     a,
                     b,
-                    aa: ldl.slot(a, a),
-                    bb: ldl.slot(b, b),
+                    aa: diagonal[a as usize],
+                    bb: diagonal[b as usize],
                     ab: ldl.slot(a, b),
                 }
             })
@@ -237,7 +241,7 @@ impl CondensedSolver {
             &junction_of,
             &cell_of,
             cells as u32,
-            |i, j| junction_base + ldl.slot(i, j),
+            |i, j| junction_base + if i == j { diagonal[i as usize] } else { ldl.slot(i, j) },
         );
         let value_count = junction_base as usize + ldl.input_len();
         let work = work.resized(cells, value_count, junction_nodes.len(), ldl.input_len());
@@ -476,53 +480,60 @@ struct Layout {
 }
 
 impl Layout {
-    /// The layout of `chains` in a graph of `nodes` nodes.
+    /// The layout of the `found` chains in a graph of `nodes` nodes.
     fn of(found: &FoundChains, nodes: usize) -> Self {
         let chains = &found.chains;
+        let length = |c: usize| (chains[c].end - chains[c].start) as usize;
         let mut by_length: Vec<usize> = (0..chains.len()).collect();
-        by_length.sort_by_key(|&c| chains[c].end - chains[c].start);
-        let mut layout = Self {
-            batches: Vec::new(),
-            cell_of: vec![NONE; nodes],
-            chain_cells: Vec::new(),
-            pads: Vec::new(),
-            cells: 0,
-        };
+        by_length.sort_by_key(|&c| length(c));
+        let mut batches = Vec::with_capacity(chains.len().div_ceil(LANES));
+        let mut cells = 0;
         for group in by_length.chunks(LANES) {
-            let steps = group
-                .iter()
-                .map(|&c| found.nodes(&chains[c]).len())
-                .max()
-                .unwrap_or(0);
+            let steps = group.iter().map(|&c| length(c)).max().unwrap_or(0);
             let mut batch = Batch {
-                start: layout.cells as u32,
+                start: cells as u32,
                 steps: steps as u32,
                 first: [steps as u32; LANES],
                 chain: [NONE; LANES],
             };
-            let lane_nodes: [&[u32]; LANES] =
-                std::array::from_fn(|q| group.get(q).map_or(&[][..], |&c| found.nodes(&chains[c])));
             for (q, &c) in group.iter().enumerate() {
-                batch.first[q] = (steps - lane_nodes[q].len()) as u32;
+                batch.first[q] = (steps - length(c)) as u32;
                 batch.chain[q] = c as u32;
             }
-            // Cells in storage order, so that `chain_cells` comes out sorted.
-            for t in 0..steps {
-                for (q, nodes) in lane_nodes.iter().enumerate() {
-                    let cell = (layout.cells + t * LANES + q) as u32;
-                    match t.checked_sub(steps - nodes.len()).map(|j| nodes[j]) {
-                        Some(node) => {
-                            layout.cell_of[node as usize] = cell;
-                            layout.chain_cells.push((cell, node));
-                        }
-                        None => layout.pads.push(cell),
-                    }
+            cells += steps * LANES;
+            batches.push(batch);
+        }
+        // Each lane's nodes into their cells, then the cells in storage order,
+        // so that `chain_cells` comes out sorted.
+        let mut node_at = vec![NONE; cells];
+        let mut cell_of = vec![NONE; nodes];
+        for batch in &batches {
+            for (q, (&c, &first)) in batch.chain.iter().zip(&batch.first).enumerate() {
+                if c == NONE {
+                    continue;
+                }
+                let cell = |j: usize| batch.start as usize + (first as usize + j) * LANES + q;
+                for (j, &node) in found.nodes(&chains[c as usize]).iter().enumerate() {
+                    node_at[cell(j)] = node;
+                    cell_of[node as usize] = cell(j) as u32;
                 }
             }
-            layout.cells += steps * LANES;
-            layout.batches.push(batch);
         }
-        layout
+        let mut chain_cells = Vec::with_capacity(found.nodes.len());
+        let mut pads = Vec::with_capacity(cells - found.nodes.len());
+        for (cell, &node) in node_at.iter().enumerate() {
+            match node {
+                NONE => pads.push(cell as u32),
+                node => chain_cells.push((cell as u32, node)),
+            }
+        }
+        Self {
+            batches,
+            cell_of,
+            chain_cells,
+            pads,
+            cells,
+        }
     }
 }
 
@@ -550,15 +561,9 @@ fn segment_slots(
         j => junction_slot(j, j),
     };
     let coupling = |x: u32, y: u32| match (junction_of[x as usize], junction_of[y as usize]) {
-        (NONE, NONE) => {
-            // Neighbours in one chain: the later one's coupling.
-            let later = if position[x as usize].1 > position[y as usize].1 {
-                x
-            } else {
-                y
-            };
-            off_base + cell_of[later as usize]
-        }
+        // Neighbours in one chain: the later one's coupling (a lane's later
+        // steps have the higher cells).
+        (NONE, NONE) => off_base + cell_of[x as usize].max(cell_of[y as usize]),
         (NONE, _) | (_, NONE) => {
             let (node, end) = if junction_of[x as usize] == NONE {
                 (x, y)
@@ -578,30 +583,21 @@ fn segment_slots(
         .collect()
 }
 
-/// The neighbours of every node along the segments (a valid topology joins
-/// two nodes by at most one segment, so none is listed twice).
-type Neighbours = NodeLists<u32>;
-
-fn neighbours(topo: &Topology) -> Neighbours {
-    let mut both_ways = Vec::with_capacity(2 * topo.segments.len());
-    for &[a, b] in &topo.segments {
-        both_ways.extend([(a, b), (b, a)]);
-    }
-    NodeLists::new(topo.node_count, &both_ways)
-}
-
 /// Shortest piece [`balanced_chains`] cuts a chain into.
 const MIN_PIECE: usize = 4;
 
-/// The chains of a node graph (given as neighbour lists), with long chains cut
-/// into pieces (their cut nodes become junctions) when there are too few
-/// chains to fill the lanes: a lone ring is one chain, and would otherwise
-/// keep one lane busy while the others sweep padding.
-fn balanced_chains(neighbours: &Neighbours) -> FoundChains {
-    let mut is_end: Vec<bool> = (0..neighbours.nodes() as u32)
-        .map(|i| neighbours.at(i).len() != 2)
-        .collect();
-    let found = find_chains(neighbours, &mut is_end);
+/// The chains of `topo`'s node graph, with long chains cut into pieces (their
+/// cut nodes become junctions) when there are too few chains to fill the
+/// lanes: a lone ring is one chain, and would otherwise keep one lane busy
+/// while the others sweep padding.
+fn balanced_chains(topo: &Topology) -> FoundChains {
+    let mut degree = vec![0u8; topo.node_count];
+    for &[a, b] in &topo.segments {
+        degree[a as usize] = degree[a as usize].saturating_add(1);
+        degree[b as usize] = degree[b as usize].saturating_add(1);
+    }
+    let mut is_end: Vec<bool> = degree.iter().map(|&d| d != 2).collect();
+    let found = ring_chains(topo, &mut is_end);
     let longest = MIN_PIECE.max(found.nodes.len().div_ceil(2 * LANES));
     let mut cut = false;
     for c in &found.chains {
@@ -617,56 +613,57 @@ fn balanced_chains(neighbours: &Neighbours) -> FoundChains {
         }
     }
     if cut {
-        find_chains(neighbours, &mut is_end)
+        ring_chains(topo, &mut is_end)
     } else {
         found
     }
 }
 
 /// The chains between the nodes marked in `is_end` (initially those with
-/// other than two neighbours). A ring with no end node gets its first node
-/// marked, and is one chain from that node back to it.
-fn find_chains(neighbours: &Neighbours, is_end: &mut [bool]) -> FoundChains {
-    let n = neighbours.nodes();
-    let mut taken = vec![false; n];
+/// other than two neighbours), read off the rings: a chain's nodes follow
+/// each other in every ring that holds them, so one pass over the rings finds
+/// each chain, in the first ring that holds it. A ring with no end node gets
+/// its first node marked, and is one chain from that node back to it.
+fn ring_chains(topo: &Topology, is_end: &mut [bool]) -> FoundChains {
+    let mut taken = vec![false; topo.node_count];
     let mut found = FoundChains {
         chains: Vec::new(),
-        nodes: Vec::with_capacity(n),
+        nodes: Vec::with_capacity(topo.node_count),
     };
-    // From end node `a` through its neighbour `next` to the next end node.
-    let walk =
-        |a: u32, mut next: u32, is_end: &[bool], taken: &mut [bool], found: &mut FoundChains| {
-            let (mut prev, start) = (a, found.nodes.len() as u32);
-            while !is_end[next as usize] {
-                taken[next as usize] = true;
-                found.nodes.push(next);
-                let nb = neighbours.at(next);
-                let after = if nb[0] == prev { nb[1] } else { nb[0] };
-                (prev, next) = (next, after);
+    for c in 0..topo.cell_count() {
+        let ring = topo.ring(c);
+        let n = ring.len();
+        let s = match ring.iter().position(|&i| is_end[i as usize]) {
+            Some(s) => s,
+            None if taken[ring[0] as usize] => continue,
+            None => {
+                is_end[ring[0] as usize] = true;
+                0
             }
-            let end = found.nodes.len() as u32;
-            found.chains.push(FoundChain {
-                a,
-                b: next,
-                start,
-                end,
-            });
         };
-    for a in 0..n {
-        if !is_end[a] {
-            continue;
-        }
-        for &next in neighbours.at(a as u32) {
-            if !is_end[next as usize] && !taken[next as usize] {
-                walk(a as u32, next, is_end, &mut taken, &mut found);
+        // From each end node to the next; a run whose first node is taken is
+        // a chain another ring already gave.
+        let (mut a, mut start, mut seen) = (ring[s], found.nodes.len(), false);
+        for k in 1..=n {
+            let i = ring[(s + k) % n];
+            if is_end[i as usize] {
+                let end = found.nodes.len();
+                if end > start {
+                    let chain = FoundChain {
+                        a,
+                        b: i,
+                        start: start as u32,
+                        end: end as u32,
+                    };
+                    found.chains.push(chain);
+                }
+                (a, start, seen) = (i, end, false);
+            } else if seen || taken[i as usize] {
+                seen = true;
+            } else {
+                taken[i as usize] = true;
+                found.nodes.push(i);
             }
-        }
-    }
-    for i in 0..n {
-        if !is_end[i] && !taken[i] {
-            is_end[i] = true;
-            let next = neighbours.at(i as u32)[0];
-            walk(i as u32, next, is_end, &mut taken, &mut found);
         }
     }
     found

@@ -5,7 +5,6 @@ use crate::model::components::{
     Cell, Mechanics, PackedCell, PackedIndex, Polarity, Position, Tension, Velocity,
 };
 use crate::model::resources::InnerTensionRes;
-use crate::physics::friction;
 use crate::physics::packed::Packed;
 use crate::physics::params::{InnerTension, Walls};
 use crate::solver::Method;
@@ -297,11 +296,7 @@ pub fn pack(
         engine.packed.polarity[c] = polarity.0;
     }
     if params_changed {
-        friction::segment_friction(
-            &engine.packed.topo,
-            &engine.packed.params,
-            &mut engine.packed.friction,
-        );
+        engine.packed.update_segment_friction();
         terms.set_if_neq(terms_of(&engine.packed));
         engine.stepper.invalidate();
     }

@@ -24,6 +24,9 @@ pub struct PackedEdits {
     pub moved: Vec<u32>,
     /// Nodes an edit created.
     pub added: Vec<Entity>,
+    /// A collapsed segment was shared: the cells on its sides may no longer
+    /// share any, so the clusters are recounted.
+    pub unlinked: bool,
 }
 
 impl PackedEdits {
@@ -106,7 +109,10 @@ pub fn patch(world: &mut World, mut edits: PackedEdits) {
             }
         }
         packed.topo = patched.topo;
-        packed.topology_changed();
+        if edits.unlinked {
+            packed.recount_clusters();
+        }
+        packed.update_segment_friction();
         // Keep geometry valid between a patch and the next step's geometry system.
         packed.update_geometry();
         engine.segment_entities = segment_entities;
@@ -166,7 +172,9 @@ pub(crate) mod tests {
     use super::*;
     use crate::model::components::{PackedCell, Segment};
     use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
+    use crate::physics::friction::segment_friction;
     use crate::physics::mesh::Topology;
+    use crate::physics::packed::clusters;
     use crate::physics::topology_patch::canonical;
     use crate::run::setup::simulation_from_scene;
     use crate::scene::default_scene;
@@ -252,6 +260,7 @@ pub(crate) mod tests {
         let [a, b] = world.get::<Segment>(collapse).expect("segment").nodes;
         let (pa, pb) = (packed_index(world, a), packed_index(world, b));
         let site = CollapseSite::scan(world, collapse);
+        edits.unlinked = world.get::<Segment>(collapse).expect("segment").is_shared();
         collapse_segment_at(world, collapse, &site).expect("collapse");
         edits
             .cells

@@ -97,8 +97,10 @@ pub fn remesh(world: &mut World) {
             let (pa, pb) = (packed_index(a), packed_index(b));
             let around = around.as_ref().expect("built for the short segments");
             let site = around.site(pa, pb, seg);
+            let shared = world.get::<Segment>(seg).expect("kept").is_shared();
             match collapse_segment_at(world, seg, &site) {
                 Ok(_) => {
+                    edits.unlinked |= shared;
                     touched.extend([a, b]);
                     let cells = site.cells_of_b.iter();
                     edits.cells.extend(cells.map(|&c| packed_cell(world, c)));
