@@ -57,7 +57,8 @@ impl Topology {
         for (s, (&[a, b], &cells)) in self.segments.iter().zip(&self.segment_cells).enumerate() {
             if !(is_replaced(cells[0]) || is_replaced(cells[1])) {
                 segment_of[s] = topo.segments.len() as u32;
-                topo.segments.push([node_of[a as usize], node_of[b as usize]]);
+                topo.segments
+                    .push([node_of[a as usize], node_of[b as usize]]);
                 topo.segment_cells.push(cells);
             }
         }
@@ -89,13 +90,19 @@ impl Topology {
                     // segment a replaced neighbour made afresh.
                     let old = self.ring_range(c);
                     let first = topo.ring_nodes.len();
-                    let renamed = self.ring_nodes[old.clone()].iter().map(|&i| node_of[i as usize]);
+                    let renamed = self.ring_nodes[old.clone()]
+                        .iter()
+                        .map(|&i| node_of[i as usize]);
                     topo.ring_nodes.extend(renamed);
                     let segments = self.ring_segments[old.clone()].iter();
-                    topo.ring_segments.extend(segments.map(|&s| segment_of[s as usize]));
-                    topo.ring_forward.extend_from_slice(&self.ring_forward[old.clone()]);
+                    topo.ring_segments
+                        .extend(segments.map(|&s| segment_of[s as usize]));
+                    topo.ring_forward
+                        .extend_from_slice(&self.ring_forward[old.clone()]);
                     if topo.ring_nodes[first..].contains(&REMOVED) {
-                        return Err(format!("cell {c} keeps its ring but a node of it was removed"));
+                        return Err(format!(
+                            "cell {c} keeps its ring but a node of it was removed"
+                        ));
                     }
                     if !topo.ring_segments[first..].contains(&REMOVED) {
                         topo.ring_start.push(topo.ring_nodes.len() as u32);
@@ -108,7 +115,9 @@ impl Topology {
                         let [x, y] = self.segments[self.ring_segments[old] as usize];
                         let (x, y) = (node_of[x as usize], node_of[y as usize]);
                         let s = *by_pair.get(&(x.min(y), x.max(y))).ok_or_else(|| {
-                            format!("cell {c}'s segment {x}-{y} is no longer in its neighbour's ring")
+                            format!(
+                                "cell {c}'s segment {x}-{y} is no longer in its neighbour's ring"
+                            )
                         })?;
                         let forward = topo.segments[s as usize][0] == topo.ring_nodes[k];
                         topo.add_side(s as usize, usize::from(!forward), c)?;

@@ -241,7 +241,14 @@ impl CondensedSolver {
             &junction_of,
             &cell_of,
             cells as u32,
-            |i, j| junction_base + if i == j { diagonal[i as usize] } else { ldl.slot(i, j) },
+            |i, j| {
+                junction_base
+                    + if i == j {
+                        diagonal[i as usize]
+                    } else {
+                        ldl.slot(i, j)
+                    }
+            },
         );
         let value_count = junction_base as usize + ldl.input_len();
         let work = work.resized(cells, value_count, junction_nodes.len(), ldl.input_len());

@@ -112,9 +112,7 @@ pub fn patch(world: &mut World, mut edits: PackedEdits) {
         if edits.unlinked {
             packed.recount_clusters();
         }
-        packed.update_segment_friction();
-        // Keep geometry valid between a patch and the next step's geometry system.
-        packed.update_geometry();
+        packed.carry_segments(&patched.segment_of);
         engine.segment_entities = segment_entities;
         engine.stepper.invalidate();
         engine.topology_generation += 1;
@@ -222,6 +220,17 @@ pub(crate) mod tests {
             canonical(&packed.topo),
             canonical(&fresh),
             "patched topology"
+        );
+        assert_eq!(packed.cluster_of, clusters(&packed.topo), "clusters");
+        let mut friction = Vec::new();
+        segment_friction(&packed.topo, &packed.params, &mut friction);
+        assert_eq!(packed.friction, friction, "segment friction");
+        let segments = packed.topo.segments.len();
+        assert_eq!(packed.segs.length.len(), segments, "segment geometry");
+        assert_eq!(
+            packed.cluster_centre.len(),
+            packed.cluster_count(),
+            "cluster centres"
         );
     }
 
