@@ -22,18 +22,13 @@ impl SegmentGeometry {
         self.tangent.resize(n, DVec2::ZERO);
         self.centre.resize(n, DVec2::ZERO);
         for (s, &[a, b]) in topo.segments.iter().enumerate() {
-            self.set(s, pos[a as usize], pos[b as usize]);
+            let (pa, pb) = (pos[a as usize], pos[b as usize]);
+            let d = pb - pa;
+            let l = d.length();
+            self.length[s] = l;
+            self.tangent[s] = d * l.recip();
+            self.centre[s] = 0.5 * (pa + pb);
         }
-    }
-
-    /// Sets the geometry of segment `s` from `pa` to `pb`.
-    #[inline]
-    pub fn set(&mut self, s: usize, pa: DVec2, pb: DVec2) {
-        let d = pb - pa;
-        let l = d.length();
-        self.length[s] = l;
-        self.tangent[s] = d * l.recip();
-        self.centre[s] = 0.5 * (pa + pb);
     }
 }
 

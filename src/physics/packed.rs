@@ -8,7 +8,6 @@ use super::mesh::{NO_CELL, Topology};
 use super::params::{CellParams, InnerTension, TensionRule, Walls};
 use super::potential;
 use super::tension::{self, TensionInputs};
-use super::topology_patch::REMOVED;
 use glam::DVec2;
 
 /// Energy of each potential term, for observables and energy-descent checks.
@@ -114,26 +113,6 @@ impl Packed {
     /// the cell parameters changed.
     pub fn update_segment_friction(&mut self) {
         friction::segment_friction(&self.topo, &self.params, &mut self.friction);
-    }
-
-    /// After a [`Topology::patched`] topology replaced `topo`: moves each
-    /// carried segment's friction coefficients and geometry to its new index
-    /// (`segment_of`) and computes the new segments' (their geometry at the
-    /// current positions). The cell geometry stays that of the last
-    /// evaluation, as after any step; the next evaluation recomputes all.
-    pub fn carry_segments(&mut self, segment_of: &[u32]) {
-        let n = self.topo.segments.len();
-        let carried = segment_of.iter().filter(|&&s| s != REMOVED).count();
-        self.friction = moved(&self.friction, segment_of, n);
-        self.segs.length = moved(&self.segs.length, segment_of, n);
-        self.segs.tangent = moved(&self.segs.tangent, segment_of, n);
-        self.segs.centre = moved(&self.segs.centre, segment_of, n);
-        for s in carried..n {
-            self.friction[s] = friction::of_segment(self.topo.segment_cells[s], &self.params);
-            let [a, b] = self.topo.segments[s];
-            self.segs.set(s, self.pos[a as usize], self.pos[b as usize]);
-        }
-        self.update_clusters();
     }
 
     /// Number of clusters.
@@ -309,16 +288,4 @@ pub fn clusters(topo: &Topology) -> Vec<u32> {
             label[r]
         })
         .collect()
-}
-
-/// `old` with entry i moved to `new_index[i]` (dropped where [`REMOVED`]),
-/// in `n` entries; the others are left at their default.
-fn moved<T: Copy + Default>(old: &[T], new_index: &[u32], n: usize) -> Vec<T> {
-    let mut new = vec![T::default(); n];
-    for (&value, &i) in old.iter().zip(new_index) {
-        if i != REMOVED {
-            new[i as usize] = value;
-        }
-    }
-    new
 }

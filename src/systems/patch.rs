@@ -112,7 +112,9 @@ pub fn patch(world: &mut World, mut edits: PackedEdits) {
         if edits.unlinked {
             packed.recount_clusters();
         }
-        packed.carry_segments(&patched.segment_of);
+        packed.update_segment_friction();
+        // Keep geometry valid between a patch and the next step's geometry system.
+        packed.update_geometry();
         engine.segment_entities = segment_entities;
         engine.stepper.invalidate();
         engine.topology_generation += 1;
