@@ -506,7 +506,7 @@ fn summary(sizes: &[u32]) {
         "a run from the start of at least 2000 steps, per node present at each step; edit% = its"
     );
     println!(
-        "steps whose remeshing edited the topology (each rebuilds the packed index and solver);"
+        "steps whose remeshing edited the topology (each patches the packed state and re-analyses the solver);"
     );
     println!(
         "+bend+walls = the forces column with kappa 0.1 and walls on (what the scene does not pay)."

@@ -1,7 +1,8 @@
 //! Packed, index-based view of the cell network used by the hot step loop.
 //!
-//! The ECS is the source of truth for topology; this structure is rebuilt from it
-//! only when the topology changes, so the physics kernels never chase entity ids.
+//! The ECS is the source of truth for topology; this structure is built from it
+//! when the topology changes (and patched after remesh events, see
+//! `topology_patch`), so the physics kernels never chase entity ids.
 
 /// Marker for "no cell" in [`Topology::segment_cells`].
 pub const NO_CELL: u32 = u32::MAX;
@@ -10,8 +11,8 @@ pub const NO_CELL: u32 = u32::MAX;
 const END: u32 = u32::MAX;
 
 /// Items (segments, triplets) listed by one node of each, to find an item by
-/// its nodes among the few at that node: every remesh event rebuilds the
-/// topology, and this is several times cheaper than hashing every key.
+/// its nodes among the few at that node: several times cheaper than hashing
+/// every key, for the full builds (scene load, editor edits).
 struct ByNode {
     /// First item of each node's list.
     head: Vec<u32>,

@@ -54,7 +54,7 @@ pub struct RemeshSummary {
     pub refused: u64,
     /// Steps after which a segment stayed outside [l_short, l_long].
     pub out_of_bounds_steps: u64,
-    /// Steps whose remeshing edited the topology (each rebuilds the packed index).
+    /// Steps whose remeshing edited the topology (each patches the packed state and re-analyses the solver).
     pub edited_steps: u64,
 }
 

@@ -5,7 +5,7 @@
 //!
 //! Removed nodes' packed slots are taken by the last nodes and new nodes are
 //! appended, so only those nodes get a new [`PackedIndex`]; the untouched
-//! cells' rings, segments and triplets carry over ([`Topology::patched`]).
+//! cells' rings, segments and triplets carry over ([`Topology::patched`](crate::physics::mesh::Topology::patched)).
 
 use super::engine::Engine;
 use crate::model::components::{Cell, PackedIndex, Position, Velocity};

@@ -23,8 +23,8 @@ pub struct RemeshStats {
     pub refused: u64,
     /// Steps after which some segment was still out of bounds.
     pub out_of_bounds_steps: u64,
-    /// Steps whose remeshing edited the topology; each rebuilds the packed
-    /// index and the solver's analysis, the expensive part of remeshing.
+    /// Steps whose remeshing edited the topology; each patches the packed
+    /// state and re-analyses the solver, the expensive part of remeshing.
     pub edited_steps: u64,
 }
 
@@ -33,8 +33,8 @@ const MAX_PASSES: usize = 8;
 
 /// The remesh system: a cheap scan of the packed lengths, and topology edits on
 /// the ECS only when some segment is out of bounds. After each pass of edits
-/// the packed index is rebuilt and scanned again, since a collapse changes the
-/// lengths of its neighbours. A collapse at a node that an earlier edit of the
+/// the packed state is patched ([`patch`]) and scanned again, since a collapse
+/// changes the lengths of its neighbours. A collapse at a node that an earlier edit of the
 /// same pass moved or re-linked waits for the next pass: the cells and
 /// segments around a collapse come from the packed topology of the pass, which
 /// is still true everywhere else.
