@@ -308,6 +308,50 @@ mod tests {
         }
     }
 
+    /// Collapsing the only segment two cells share leaves them touching at
+    /// one node: two clusters, recounted by the patch.
+    #[test]
+    fn collapsing_the_last_shared_segment_splits_the_cluster() {
+        use crate::scene::{ExplicitCell, Geometry, Remesh};
+        let mut scene = default_scene();
+        scene.expectations.clear();
+        let nodes = [
+            (0.0, 0.0),
+            (0.9, 0.0),
+            (1.0, 0.45),
+            (1.0, 0.55),
+            (0.9, 1.0),
+            (0.0, 1.0),
+            (1.1, 0.0),
+            (2.0, 0.0),
+            (2.0, 1.0),
+            (1.1, 1.0),
+        ];
+        scene.geometry = Geometry::Explicit {
+            nodes: (0..).zip(nodes).map(|(i, (x, y))| (i, x, y)).collect(),
+            cells: vec![
+                ExplicitCell {
+                    id: 0,
+                    nodes: vec![0, 1, 2, 3, 4, 5],
+                },
+                ExplicitCell {
+                    id: 1,
+                    nodes: vec![6, 7, 8, 9, 3, 2],
+                },
+            ],
+        };
+        scene.remesh = Some(Remesh {
+            l_long: 5.0,
+            l_short: 0.15,
+        });
+        let mut sim = simulation_from_scene(&scene).expect("two cells sharing one segment");
+        assert_eq!(sim.engine().packed.cluster_count(), 1);
+        sim.step().expect("step");
+        assert_eq!(sim.remesh_stats().collapses, 1);
+        assert_eq!(sim.engine().packed.cluster_count(), 2);
+        assert_packed_matches_world(sim.world_mut());
+    }
+
     /// Remeshing keeps a cluster's topology valid, and the patched packed
     /// state the world's, through passes that edit neighbouring segments:
     /// every segment split at once, then most of them collapsed again
