@@ -20,6 +20,49 @@ pub struct Patched {
     pub segment_of: Vec<u32>,
 }
 
+/// How the nodes of a patched topology relate to the last one's, for
+/// structures that patch themselves too (the condensed solver's chains).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NodeChanges {
+    /// New index of each old node, or [`REMOVED`].
+    pub node_of: Vec<u32>,
+    /// New nodes whose neighbours may have changed: every node of the
+    /// replaced rings (the others keep theirs).
+    pub dirty: Vec<u32>,
+    /// Each removed node that merged into another (a collapse), with the new
+    /// index of the node it merged into.
+    pub merged: Vec<(u32, u32)>,
+}
+
+impl NodeChanges {
+    /// The changes of this patch followed by those of `next`; None when
+    /// either merged nodes (what merged into what would need the nodes'
+    /// history).
+    pub fn then(self, next: &NodeChanges) -> Option<NodeChanges> {
+        if !(self.merged.is_empty() && next.merged.is_empty()) {
+            return None;
+        }
+        let through = |i: u32| match i {
+            REMOVED => REMOVED,
+            i => next.node_of[i as usize],
+        };
+        let mut dirty: Vec<u32> = self
+            .dirty
+            .iter()
+            .map(|&i| through(i))
+            .filter(|&i| i != REMOVED)
+            .chain(next.dirty.iter().copied())
+            .collect();
+        dirty.sort_unstable();
+        dirty.dedup();
+        Some(NodeChanges {
+            node_of: self.node_of.into_iter().map(through).collect(),
+            dirty,
+            merged: Vec::new(),
+        })
+    }
+}
+
 impl Topology {
     /// The topology after the rings of the cells in `replaced` were replaced
     /// by new ones (cell index, CCW ring in new node numbers), with old node
@@ -246,7 +289,7 @@ pub(crate) fn canonical(t: &Topology) -> Canonical {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::random::SplitMix64;
 
@@ -269,13 +312,22 @@ mod tests {
         ((width * (rows * m + 1)) as usize, rings)
     }
 
-    /// One random split or collapse of a segment of `rings`: the new rings,
-    /// the renumbering of the old nodes, the new node count and the cells
-    /// whose rings changed.
-    fn random_edit(
-        topo: &Topology,
-        rng: &mut SplitMix64,
-    ) -> (Vec<Vec<u32>>, Vec<u32>, usize, Vec<usize>) {
+    /// A split or collapse of one segment, as rings.
+    pub(crate) struct Edit {
+        /// The new rings.
+        pub rings: Vec<Vec<u32>>,
+        /// New index of each old node.
+        pub node_of: Vec<u32>,
+        /// Number of nodes after the edit.
+        pub node_count: usize,
+        /// The cells whose rings changed.
+        pub cells: Vec<usize>,
+        /// A collapse's removed node and the new index of the one it merged into.
+        pub merged: Vec<(u32, u32)>,
+    }
+
+    /// One random split or collapse of a segment of `topo`.
+    pub(crate) fn random_edit(topo: &Topology, rng: &mut SplitMix64) -> Edit {
         let n = topo.node_count;
         let s = (rng.uniform() * topo.segments.len() as f64) as usize;
         let [a, b] = topo.segments[s];
@@ -301,7 +353,13 @@ mod tests {
                     .expect("the segment's cell holds it");
                 ring.insert(k + 1, m);
             }
-            return (rings, node_of, n + 1, cells);
+            return Edit {
+                rings,
+                node_of,
+                node_count: n + 1,
+                cells,
+                merged: Vec::new(),
+            };
         }
         // Collapse: b becomes a, and the last node takes b's number.
         let cells: Vec<usize> = (0..rings.len())
@@ -326,7 +384,14 @@ mod tests {
                 *i = node_of[*i as usize];
             }
         }
-        (rings, node_of, n - 1, cells)
+        let merged = vec![(b, node_of[a as usize])];
+        Edit {
+            rings,
+            node_of,
+            node_count: n - 1,
+            cells,
+            merged,
+        }
     }
 
     /// Chains of random splits and collapses, each patched onto the last
@@ -339,7 +404,13 @@ mod tests {
         let mut topo = Topology::from_rings(nodes, &rings).expect("tissue");
         let (mut splits, mut collapses) = (0, 0);
         while splits + collapses < 200 {
-            let (rings, node_of, node_count, cells) = random_edit(&topo, &mut rng);
+            let Edit {
+                rings,
+                node_of,
+                node_count,
+                cells,
+                ..
+            } = random_edit(&topo, &mut rng);
             let Ok(fresh) = Topology::from_rings(node_count, &rings) else {
                 continue; // a collapse that would break the topology
             };

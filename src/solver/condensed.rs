@@ -19,7 +19,8 @@
 use super::ldl::{Ldl, ZeroPivot};
 use super::ordering::amd_order;
 use super::pattern::SymPattern;
-use crate::physics::mesh::Topology;
+use crate::physics::mesh::{NodeLists, Topology};
+use crate::physics::topology_patch::NodeChanges;
 
 /// Chains swept together.
 const LANES: usize = 8;
@@ -237,9 +238,9 @@ impl CondensedSolver {
         let junction_base = 2 * (cells + found.chains.len()) as u32;
         let slots = segment_slots(
             topo,
-            &found,
-            &junction_of,
-            &cell_of,
+            &batches,
+            &chains,
+            (&junction_of, &cell_of),
             cells as u32,
             |i, j| {
                 junction_base
@@ -264,6 +265,178 @@ impl CondensedSolver {
             ldl,
             work,
         }
+    }
+
+    /// This analysis carried over to `topo`, a patch of its topology
+    /// (`changes`), when the patch only lengthened or shortened chains within
+    /// their batches: the junctions, the chains' ends, the junction system
+    /// and its factorisation stay, and only the lanes of the chains through
+    /// the patch's nodes are laid out again. Gives the analysis back
+    /// unchanged when the patch did more (a junction made, removed or
+    /// merged, a chain made or gone, a chain longer than its batch), for
+    /// [`CondensedSolver::reusing`].
+    pub fn patched(
+        mut self: Box<Self>,
+        topo: &Topology,
+        changes: &NodeChanges,
+    ) -> Result<Box<Self>, Box<Self>> {
+        let n = topo.node_count;
+        let node_of = &changes.node_of;
+        let renamed = |i: u32| node_of[i as usize];
+        let mut junction_nodes = Vec::with_capacity(self.junction_nodes.len());
+        let mut junction_of = vec![NONE; n];
+        for (j, &old) in self.junction_nodes.iter().enumerate() {
+            // A junction collapsed into a neighbour lives on in it.
+            let merged = || changes.merged.iter().find(|m| m.0 == old).map(|m| m.1);
+            let i = match renamed(old) {
+                NONE => merged().unwrap_or(NONE),
+                i => i,
+            };
+            if i == NONE || junction_of[i as usize] != NONE {
+                // Removed, or merged with another junction.
+                return Err(self);
+            }
+            junction_of[i as usize] = j as u32;
+            junction_nodes.push(i);
+        }
+        // The lanes through the dirty nodes or a removed one, and the
+        // neighbours of every node in them or dirty (the only nodes their
+        // chains can hold now).
+        let mut lanes = Vec::new();
+        let mut node_at = vec![NONE; self.cells];
+        let mut cell_of = vec![NONE; n];
+        for &(cell, old) in &self.chain_cells {
+            match renamed(old) {
+                NONE => lanes.extend(self.lane_of(cell)),
+                i => {
+                    node_at[cell as usize] = i;
+                    cell_of[i as usize] = cell;
+                }
+            }
+        }
+        let mut marked = vec![false; n];
+        for &i in &changes.dirty {
+            marked[i as usize] = true;
+            if let Some(lane) = self.lane_of(cell_of[i as usize]) {
+                lanes.push(lane);
+            }
+        }
+        lanes.sort_unstable();
+        lanes.dedup();
+        for &(b, q) in &lanes {
+            let batch = &self.batches[b];
+            let cells = (batch.first[q]..batch.steps)
+                .map(|t| batch.start as usize + t as usize * LANES + q);
+            for cell in cells {
+                match node_at[cell] {
+                    NONE => {}
+                    i => marked[i as usize] = true,
+                }
+            }
+        }
+        let mut pairs = Vec::new();
+        for &[a, b] in &topo.segments {
+            if marked[a as usize] {
+                pairs.push((a, b));
+            }
+            if marked[b as usize] {
+                pairs.push((b, a));
+            }
+        }
+        let neighbours = NodeLists::new(n, &pairs);
+        // A dirty node must keep its kind: a junction stays one, a chain node
+        // stays a chain node (a new one joins a lane below).
+        let mut covered = vec![false; n];
+        for &i in &changes.dirty {
+            let is_junction = junction_of[i as usize] != NONE;
+            if is_junction == (neighbours.at(i).len() == 2) {
+                return Err(self);
+            }
+            covered[i as usize] = is_junction;
+        }
+        // Each lane's chain walked again through its surviving nodes.
+        let mut batches = self.batches.clone();
+        for &(b, q) in &lanes {
+            let batch = &mut batches[b];
+            let lane_cells = |t: u32| batch.start as usize + t as usize * LANES + q;
+            let start = (batch.first[q]..batch.steps)
+                .map(lane_cells)
+                .find(|&c| node_at[c] != NONE && junction_of[node_at[c] as usize] == NONE);
+            let Some(start) = start else {
+                return Err(self);
+            };
+            let Some(nodes) = walk_chain(&neighbours, &marked, &junction_of, node_at[start]) else {
+                return Err(self);
+            };
+            let ends = &self.chains[batch.chain[q] as usize];
+            let (a, b) = (
+                junction_nodes[ends.a as usize],
+                junction_nodes[ends.b as usize],
+            );
+            let (first, interior, last) = nodes;
+            let interior = match (first == a && last == b, first == b && last == a) {
+                (true, _) => interior,
+                (_, true) => interior.into_iter().rev().collect(),
+                _ => return Err(self),
+            };
+            if interior.len() > batch.steps as usize {
+                return Err(self);
+            }
+            let first_step = batch.steps - interior.len() as u32;
+            for t in 0..first_step {
+                node_at[lane_cells(t)] = NONE;
+            }
+            for (t, &i) in (first_step..).zip(&interior) {
+                node_at[lane_cells(t)] = i;
+                cell_of[i as usize] = lane_cells(t) as u32;
+                covered[i as usize] = true;
+            }
+            batch.first[q] = first_step;
+        }
+        if changes.dirty.iter().any(|&i| !covered[i as usize]) {
+            // A new chain (a split between two junctions), or a node left
+            // in a lane that was not walked.
+            return Err(self);
+        }
+        let chain_nodes = node_at.iter().filter(|&&i| i != NONE).count();
+        if chain_nodes + junction_nodes.len() != n {
+            return Err(self);
+        }
+        let (chain_cells, pads) = cells_in_order(&node_at, chain_nodes);
+        let diagonal: Vec<u32> = (0..junction_nodes.len() as u32)
+            .map(|j| self.ldl.slot(j, j))
+            .collect();
+        let junction_base = 2 * (self.cells + self.chains.len()) as u32;
+        let ldl = &self.ldl;
+        self.slots = segment_slots(
+            topo,
+            &batches,
+            &self.chains,
+            (&junction_of, &cell_of),
+            self.cells as u32,
+            |i, j| {
+                junction_base
+                    + if i == j {
+                        diagonal[i as usize]
+                    } else {
+                        ldl.slot(i, j)
+                    }
+            },
+        );
+        self.batches = batches;
+        self.chain_cells = chain_cells;
+        self.pads = pads;
+        self.junction_nodes = junction_nodes;
+        Ok(self)
+    }
+
+    /// The (batch, lane) of a chain cell ([`NONE`] for a junction: None).
+    fn lane_of(&self, cell: u32) -> Option<(usize, usize)> {
+        if cell == NONE {
+            return None;
+        }
+        let b = self.batches.partition_point(|b| b.start <= cell) - 1;
+        Some((b, (cell - self.batches[b].start) as usize % LANES))
     }
 
     /// Number of junction unknowns (nodes with other than two neighbours, and
@@ -526,14 +699,7 @@ impl Layout {
                 }
             }
         }
-        let mut chain_cells = Vec::with_capacity(found.nodes.len());
-        let mut pads = Vec::with_capacity(cells - found.nodes.len());
-        for (cell, &node) in node_at.iter().enumerate() {
-            match node {
-                NONE => pads.push(cell as u32),
-                node => chain_cells.push((cell as u32, node)),
-            }
-        }
+        let (chain_cells, pads) = cells_in_order(&node_at, found.nodes.len());
         Self {
             batches,
             cell_of,
@@ -544,43 +710,58 @@ impl Layout {
     }
 }
 
+/// The (cell, node) of every chain cell and the padding cells, in storage
+/// order, from the node in each cell (`nodes` of them; [`NONE`] for padding).
+fn cells_in_order(node_at: &[u32], nodes: usize) -> (Vec<(u32, u32)>, Vec<u32>) {
+    let mut chain_cells = Vec::with_capacity(nodes);
+    let mut pads = Vec::with_capacity(node_at.len().saturating_sub(nodes));
+    for (cell, &node) in node_at.iter().enumerate() {
+        match node {
+            NONE => pads.push(cell as u32),
+            node => chain_cells.push((cell as u32, node)),
+        }
+    }
+    (chain_cells, pads)
+}
+
 /// Per segment of `topo`, the value slots of its two ends' diagonals and of its
-/// coupling, in the value layout of [`CondensedSolver::values`] with `cells`
-/// cells; `junction_slot(i, j)` gives the slot of junction entry (i, j).
+/// coupling, in the value layout of [`Workspace::values`] with `cells` cells
+/// laid out in `batches`; `junction_slot(i, j)` gives the slot of junction
+/// entry (i, j).
 fn segment_slots(
     topo: &Topology,
-    found: &FoundChains,
-    junction_of: &[u32],
-    cell_of: &[u32],
+    batches: &[Batch],
+    chains: &[ChainEnds],
+    (junction_of, cell_of): (&[u32], &[u32]),
     cells: u32,
     junction_slot: impl Fn(u32, u32) -> u32,
 ) -> Vec<[u32; 3]> {
     let (off_base, ends_base) = (cells, 2 * cells);
-    let mut position = vec![(NONE, NONE); junction_of.len()];
-    let chains = &found.chains;
-    for (ci, c) in chains.iter().enumerate() {
-        for (j, &node) in found.nodes(c).iter().enumerate() {
-            position[node as usize] = (ci as u32, j as u32);
-        }
-    }
     let diagonal = |node: u32| match junction_of[node as usize] {
         NONE => cell_of[node as usize],
         j => junction_slot(j, j),
+    };
+    // The chain in a cell's lane, and whether the cell holds its first node.
+    let lane = |cell: u32| {
+        let batch = &batches[batches.partition_point(|b| b.start <= cell) - 1];
+        let offset = cell - batch.start;
+        let q = offset as usize % LANES;
+        (batch.chain[q], offset / LANES as u32 == batch.first[q])
     };
     let coupling = |x: u32, y: u32| match (junction_of[x as usize], junction_of[y as usize]) {
         // Neighbours in one chain: the later one's coupling (a lane's later
         // steps have the higher cells).
         (NONE, NONE) => off_base + cell_of[x as usize].max(cell_of[y as usize]),
-        (NONE, _) | (_, NONE) => {
-            let (node, end) = if junction_of[x as usize] == NONE {
-                (x, y)
+        (NONE, j) | (j, NONE) => {
+            let node = if junction_of[x as usize] == NONE {
+                x
             } else {
-                (y, x)
+                y
             };
-            let (ci, j) = position[node as usize];
+            let (chain, first) = lane(cell_of[node as usize]);
             // alpha joins the first node to a, beta the last to b.
-            let is_alpha = j == 0 && end == chains[ci as usize].a;
-            ends_base + 2 * ci + u32::from(!is_alpha)
+            let is_alpha = first && j == chains[chain as usize].a;
+            ends_base + 2 * chain + u32::from(!is_alpha)
         }
         (jx, jy) => junction_slot(jx, jy),
     };
@@ -588,6 +769,41 @@ fn segment_slots(
         .iter()
         .map(|&[x, y]| [diagonal(x), diagonal(y), coupling(x, y)])
         .collect()
+}
+
+/// The chain through chain node `u`: its end junctions (nodes with a
+/// `junction_of`) and its interior from the first end, walked through the
+/// neighbour lists of the `marked` nodes; None if the walk leaves them or
+/// meets a node that is no longer a chain node.
+fn walk_chain(
+    neighbours: &NodeLists<u32>,
+    marked: &[bool],
+    junction_of: &[u32],
+    u: u32,
+) -> Option<(u32, Vec<u32>, u32)> {
+    let [left, right] = <[u32; 2]>::try_from(neighbours.at(u)).ok()?;
+    // From `u` through `next` to the next junction.
+    let run = |mut next: u32, nodes: &mut Vec<u32>| -> Option<u32> {
+        let mut prev = u;
+        loop {
+            if junction_of[next as usize] != NONE {
+                return Some(next);
+            }
+            let nb = neighbours.at(next);
+            if !marked[next as usize] || nb.len() != 2 || next == u {
+                return None;
+            }
+            nodes.push(next);
+            let after = if nb[0] == prev { nb[1] } else { nb[0] };
+            (prev, next) = (next, after);
+        }
+    };
+    let mut back = Vec::new();
+    let first = run(left, &mut back)?;
+    let mut interior: Vec<u32> = back.into_iter().rev().collect();
+    interior.push(u);
+    let last = run(right, &mut interior)?;
+    Some((first, interior, last))
 }
 
 /// Shortest piece [`balanced_chains`] cuts a chain into.
@@ -841,6 +1057,69 @@ mod tests {
         solver.solve2(&poisoned, &mut x);
         assert!(!solver.pads.is_empty(), "the test needs padding");
         assert_eq!(solve_with(&topo, solver, 5).1, fresh);
+    }
+
+    /// Through chains of random splits and collapses, an analysis patched
+    /// from the last one solves the new system as a fresh analysis does, and
+    /// most patches apply (the others fall back to a fresh analysis).
+    #[test]
+    fn a_patched_analysis_solves_like_a_fresh_one() {
+        use crate::physics::topology_patch::tests::{Edit, random_edit};
+        let mut rng = SplitMix64(11);
+        let mut topo = grid(4, 5, 4);
+        let mut solver = CondensedSolver::new(&topo);
+        let (mut patched, mut refused) = (0, 0);
+        for seed in 0..400 {
+            let Edit {
+                rings,
+                node_of,
+                node_count: count,
+                cells,
+                merged,
+            } = random_edit(&topo, &mut rng);
+            if Topology::from_rings(count, &rings).is_err() {
+                continue; // a collapse that would break the topology
+            }
+            // Patched as remeshing does, which reorders the segments.
+            let replaced: Vec<(usize, Vec<u32>)> =
+                cells.iter().map(|&c| (c, rings[c].clone())).collect();
+            let next = topo
+                .patched(&node_of, count, &replaced)
+                .expect("patch")
+                .topo;
+            let mut dirty: Vec<u32> = cells.iter().flat_map(|&c| rings[c].clone()).collect();
+            dirty.sort_unstable();
+            dirty.dedup();
+            let changes = NodeChanges {
+                node_of,
+                dirty,
+                merged,
+            };
+            solver = match Box::new(solver).patched(&next, &changes) {
+                Ok(s) => {
+                    patched += 1;
+                    *s
+                }
+                Err(s) => {
+                    refused += 1;
+                    CondensedSolver::reusing(&next, Some(*s))
+                }
+            };
+            let (residual, x) = solve_with(&next, solver.clone(), seed);
+            let (_, fresh) = solve_with(&next, CondensedSolver::new(&next), seed);
+            assert!(residual < 1e-12, "edit {seed}: residual {residual:e}");
+            let worst = x.iter().flatten().zip(fresh.iter().flatten());
+            let worst = worst.fold(0.0f64, |m, (p, q)| m.max((p - q).abs()));
+            assert!(
+                worst < 1e-12,
+                "edit {seed}: differs from a fresh analysis by {worst:e}"
+            );
+            topo = next;
+        }
+        assert!(
+            patched > 150 && refused > 10,
+            "{patched} patched, {refused} refused"
+        );
     }
 
     #[test]

@@ -11,6 +11,7 @@ use super::pattern::SymPattern;
 use crate::physics::friction::{SegmentFriction, segment_blocks};
 use crate::physics::geometry::SegmentGeometry;
 use crate::physics::mesh::Topology;
+use crate::physics::topology_patch::NodeChanges;
 use glam::DVec2;
 
 /// How the unknowns are laid out.
@@ -106,20 +107,33 @@ impl CoupledSolver {
 impl FrictionOperator {
     /// Builds the pattern, the fill-reducing order and the symbolic factorisation.
     pub fn new(topo: &Topology, layout: Layout) -> Self {
-        Self::reusing(topo, layout, None)
+        Self::reusing(topo, layout, None, None)
     }
 
     /// [`FrictionOperator::new`] after a topology change, reusing what it can
-    /// of `previous`, the operator of the topology before (see
-    /// [`CondensedSolver::reusing`]).
-    pub fn reusing(topo: &Topology, layout: Layout, previous: Option<Self>) -> Self {
+    /// of `previous`, the operator of the topology before: its analysis
+    /// patched when the change was a patch (`changes`, see
+    /// [`CondensedSolver::patched`]), else its ordering where the pattern
+    /// allows (see [`CondensedSolver::reusing`]).
+    pub fn reusing(
+        topo: &Topology,
+        layout: Layout,
+        previous: Option<Self>,
+        changes: Option<&NodeChanges>,
+    ) -> Self {
         let solver = match layout {
             Layout::Decoupled => {
                 let previous = match previous.map(|p| p.solver) {
-                    Some(Solver::Decoupled(s)) => Some(*s),
+                    Some(Solver::Decoupled(s)) => Some(s),
                     _ => None,
                 };
-                Solver::Decoupled(Box::new(CondensedSolver::reusing(topo, previous)))
+                let solver = match (previous, changes) {
+                    (Some(previous), Some(changes)) => previous
+                        .patched(topo, changes)
+                        .unwrap_or_else(|p| Box::new(CondensedSolver::reusing(topo, Some(*p)))),
+                    (previous, _) => Box::new(CondensedSolver::reusing(topo, previous.map(|p| *p))),
+                };
+                Solver::Decoupled(solver)
             }
             Layout::Coupled => Solver::Coupled(Box::new(CoupledSolver::new(topo))),
         };

@@ -7,6 +7,7 @@ use super::implicit::ImplicitOperator;
 use super::operator::{FrictionOperator, Layout};
 use crate::physics::packed::Packed;
 use crate::physics::params::Walls;
+use crate::physics::topology_patch::NodeChanges;
 use glam::DVec2;
 
 /// Why a step failed.
@@ -34,6 +35,9 @@ pub struct Stepper {
     /// Whether `friction` belongs to an earlier topology or parameters (kept
     /// so that the next one can reuse its analysis).
     friction_stale: bool,
+    /// How the nodes changed since `friction`'s topology, when only patches
+    /// changed it (its analysis is then patched too).
+    patch: Option<NodeChanges>,
     implicit: Option<ImplicitOperator>,
     start: Vec<DVec2>,
     full: Vec<DVec2>,
@@ -61,6 +65,21 @@ impl Stepper {
     pub fn invalidate(&mut self) {
         self.friction_stale = true;
         self.implicit = None;
+        self.patch = None;
+    }
+
+    /// [`Stepper::invalidate`] after a patch of the topology (a remesh pass)
+    /// that changed the nodes as `changes` says, so that the next friction
+    /// operator can patch the last one's analysis.
+    pub fn topology_patched(&mut self, changes: NodeChanges) {
+        let patch = match (self.friction_stale, self.patch.take()) {
+            (false, _) => Some(changes),
+            (true, Some(earlier)) => earlier.then(&changes),
+            // Stale for another reason already: nothing to patch from.
+            (true, None) => None,
+        };
+        self.invalidate();
+        self.patch = patch;
     }
 
     /// Node velocities for a step of size `dt` from the evaluated state in
@@ -82,7 +101,14 @@ impl Stepper {
                         let layout = Layout::for_friction(&packed.friction);
                         let previous = slot.take();
                         self.friction_stale = false;
-                        slot.insert(FrictionOperator::reusing(&packed.topo, layout, previous))
+                        let changes = self.patch.take();
+                        let op = FrictionOperator::reusing(
+                            &packed.topo,
+                            layout,
+                            previous,
+                            changes.as_ref(),
+                        );
+                        slot.insert(op)
                     }
                 };
                 op.assemble(&packed.segs, &packed.friction);

@@ -9,7 +9,7 @@
 
 use super::engine::Engine;
 use crate::model::components::{Cell, PackedIndex, Position, Velocity};
-use crate::physics::topology_patch::REMOVED;
+use crate::physics::topology_patch::{NodeChanges, REMOVED};
 use bevy_ecs::prelude::*;
 
 /// What one remesh pass changed in the world, in the packed numbering of the
@@ -18,10 +18,9 @@ use bevy_ecs::prelude::*;
 pub struct PackedEdits {
     /// Cells whose rings changed.
     pub cells: Vec<u32>,
-    /// Nodes removed.
-    pub removed: Vec<u32>,
-    /// Nodes whose position or velocity an edit set.
-    pub moved: Vec<u32>,
+    /// Each collapse's removed node and the node it merged into (which the
+    /// collapse moved to the midpoint).
+    pub collapsed: Vec<(u32, u32)>,
     /// Nodes an edit created.
     pub added: Vec<Entity>,
     /// A collapsed segment was shared: the cells on its sides may no longer
@@ -42,12 +41,13 @@ impl PackedEdits {
 pub fn patch(world: &mut World, mut edits: PackedEdits) {
     edits.cells.sort_unstable();
     edits.cells.dedup();
-    edits.removed.sort_unstable();
+    let mut removed: Vec<u32> = edits.collapsed.iter().map(|c| c.0).collect();
+    removed.sort_unstable();
     world.resource_scope(|world, mut engine: Mut<Engine>| {
         let engine = &mut *engine;
-        let (node_of, renumbered) = renumber_nodes(world, engine, &edits);
+        let (node_of, renumbered) = renumber_nodes(world, engine, &removed, &edits.added);
         let mut node_query = world.query::<(&Position, Option<&Velocity>)>();
-        for &old in &edits.moved {
+        for &(_, old) in &edits.collapsed {
             let i = node_of[old as usize] as usize;
             let (p, v) = node_query
                 .get(world, engine.node_entities[i])
@@ -116,35 +116,45 @@ pub fn patch(world: &mut World, mut edits: PackedEdits) {
         // Keep geometry valid between a patch and the next step's geometry system.
         packed.update_geometry();
         engine.segment_entities = segment_entities;
-        engine.stepper.invalidate();
+        let mut dirty: Vec<u32> = replaced.into_iter().flat_map(|(_, ring)| ring).collect();
+        dirty.sort_unstable();
+        dirty.dedup();
+        let merged = edits
+            .collapsed
+            .iter()
+            .map(|&(b, a)| (b, node_of[a as usize]))
+            .collect();
+        engine.stepper.topology_patched(NodeChanges {
+            node_of,
+            dirty,
+            merged,
+        });
         engine.topology_generation += 1;
     });
 }
 
-/// Moves the last nodes into the removed nodes' slots and appends the added
-/// nodes, with their positions and velocities. Returns the new index of each
-/// old node ([`REMOVED`] if removed) and the new indices whose entity changed.
+/// Moves the last nodes into the `removed` nodes' slots (sorted) and appends
+/// the `added` nodes, with their positions and velocities. Returns the new
+/// index of each old node ([`REMOVED`] if removed) and the new indices whose
+/// entity changed.
 fn renumber_nodes(
     world: &mut World,
     engine: &mut Engine,
-    edits: &PackedEdits,
+    removed: &[u32],
+    added: &[Entity],
 ) -> (Vec<u32>, Vec<u32>) {
     let old_count = engine.node_entities.len();
-    let kept = old_count - edits.removed.len();
+    let kept = old_count - removed.len();
     let mut node_of: Vec<u32> = (0..old_count as u32).collect();
-    for &r in &edits.removed {
+    for &r in removed {
         node_of[r as usize] = REMOVED;
     }
     // The removed slots below `kept` take the kept nodes above it, in order.
-    let holes = edits
-        .removed
-        .iter()
-        .copied()
-        .filter(|&r| (r as usize) < kept);
+    let holes = removed.iter().copied().filter(|&r| (r as usize) < kept);
     let movers: Vec<u32> = (kept as u32..old_count as u32)
         .filter(|&i| node_of[i as usize] != REMOVED)
         .collect();
-    let mut renumbered = Vec::with_capacity(edits.removed.len() + edits.added.len());
+    let mut renumbered = Vec::with_capacity(removed.len() + added.len());
     for (hole, mover) in holes.zip(movers) {
         let (h, m) = (hole as usize, mover as usize);
         node_of[m] = hole;
@@ -157,7 +167,7 @@ fn renumber_nodes(
     engine.packed.pos.truncate(kept);
     engine.velocity.truncate(kept);
     let mut node_query = world.query::<(&Position, Option<&Velocity>)>();
-    for &e in &edits.added {
+    for &e in added {
         let (p, v) = node_query.get(world, e).expect("new node has a position");
         renumbered.push(engine.node_entities.len() as u32);
         engine.node_entities.push(e);
@@ -276,8 +286,7 @@ pub(crate) mod tests {
         edits
             .cells
             .extend(site.cells_of_b.iter().map(|&c| packed_cell(world, c)));
-        edits.removed.push(pb);
-        edits.moved.push(pa);
+        edits.collapsed.push((pb, pa));
         let before = world.resource::<Engine>().packed.pos.len();
         patch(world, edits);
 

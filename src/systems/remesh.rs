@@ -104,8 +104,7 @@ pub fn remesh(world: &mut World) {
                     touched.extend([a, b]);
                     let cells = site.cells_of_b.iter();
                     edits.cells.extend(cells.map(|&c| packed_cell(world, c)));
-                    edits.removed.push(pb);
-                    edits.moved.push(pa);
+                    edits.collapsed.push((pb, pa));
                     stats.collapses += 1;
                 }
                 Err(_) => stats.refused += 1,
