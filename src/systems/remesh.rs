@@ -11,6 +11,7 @@ use crate::model::resources::{Clock, Remeshing};
 use crate::physics::mesh::NodeLists;
 use bevy_ecs::entity::EntityHashSet;
 use bevy_ecs::prelude::*;
+use glam::DVec2;
 
 /// Counts of remesh events since the simulation started.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -40,7 +41,7 @@ const MAX_PASSES: usize = 8;
 /// is still true everywhere else.
 pub fn remesh(world: &mut World) {
     let bounds = *world.resource::<Remeshing>();
-    let (mut long, mut short) = out_of_bounds(world.resource::<Engine>(), &bounds);
+    let (mut long, mut short) = scan(world, &bounds);
     if long.is_empty() && short.is_empty() {
         return;
     }
@@ -120,7 +121,7 @@ pub fn remesh(world: &mut World) {
         if let Err(e) = crate::model::invariants::check_topology(world) {
             panic!("remeshing broke the topology: {e}");
         }
-        (long, short) = out_of_bounds(world.resource::<Engine>(), &bounds);
+        (long, short) = scan(world, &bounds);
         if long.is_empty() && short.is_empty() {
             still_out = false;
             break;
@@ -244,24 +245,97 @@ impl Incidence {
     }
 }
 
-/// Segments longer than l_long, and those shorter than l_short with their
-/// lengths (packed segment indices), from the packed positions.
-fn out_of_bounds(engine: &Engine, bounds: &Remeshing) -> (Vec<u32>, Vec<(f64, u32)>) {
+/// What the last full out-of-bounds scan leaves for the steps after it: the
+/// positions it saw and the segments then within [`NEAR`] of a bound. A
+/// segment's length changes by at most twice the largest node displacement
+/// since, so until that reaches the margin only those segments can be out
+/// of bounds, and checking them gives what a full scan would.
+#[derive(Resource, Clone, Debug, Default)]
+struct NearBounds {
+    /// The topology generation and the bounds the scan was for.
+    generation: u64,
+    bounds: Option<Remeshing>,
+    start: Vec<DVec2>,
+    /// The margin and the segments within it, ascending.
+    margin: f64,
+    near: Vec<u32>,
+}
+
+/// The margin of [`NearBounds`] as a share of l_short: nodes move about 1e-5
+/// per step in the paper's scenes, so a full scan comes every few hundred
+/// steps, and the near segments are a few percent of all.
+const NEAR: f64 = 0.25;
+
+/// The out-of-bounds segments (see [`out_of_bounds`]), from a full scan only
+/// when the nodes may have moved a segment across a bound that was not near it.
+fn scan(world: &mut World, bounds: &Remeshing) -> (Vec<u32>, Vec<(f64, u32)>) {
+    let near = world.remove_resource::<NearBounds>().unwrap_or_default();
+    let engine = world.resource::<Engine>();
+    let pos = &engine.packed.pos;
+    let same_mesh = near.generation == engine.topology_generation
+        && near.bounds == Some(*bounds)
+        && near.start.len() == pos.len();
+    let moved = if same_mesh {
+        let d2 = pos
+            .iter()
+            .zip(&near.start)
+            .map(|(p, q)| p.distance_squared(*q));
+        d2.fold(0.0, f64::max).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    // Within the margin with room for rounding.
+    if 2.0 * moved < 0.99 * near.margin {
+        let (long, short) = out_of_bounds(engine, bounds, near.near.iter().copied());
+        world.insert_resource(near);
+        return (long, short);
+    }
+    let margin = NEAR * bounds.l_short;
+    let (long, short) = out_of_bounds(engine, bounds, 0..engine.packed.topo.segments.len() as u32);
+    let (long2, short2) = (
+        (bounds.l_long - margin).max(0.0).powi(2),
+        (bounds.l_short + margin).powi(2),
+    );
+    let topo = &engine.packed.topo;
+    let near_segments = (0..topo.segments.len() as u32).filter(|&s| {
+        let [a, b] = topo.segments[s as usize];
+        let l2 = pos[a as usize].distance_squared(pos[b as usize]);
+        l2 > long2 || l2 < short2
+    });
+    let near = NearBounds {
+        generation: engine.topology_generation,
+        bounds: Some(*bounds),
+        start: pos.clone(),
+        margin,
+        near: near_segments.collect(),
+    };
+    world.insert_resource(near);
+    (long, short)
+}
+
+/// Among `segments` (ascending), those longer than l_long, and those shorter
+/// than l_short with their lengths (packed segment indices), from the packed
+/// positions.
+fn out_of_bounds(
+    engine: &Engine,
+    bounds: &Remeshing,
+    segments: impl Iterator<Item = u32>,
+) -> (Vec<u32>, Vec<(f64, u32)>) {
     let packed = &engine.packed;
     let mut long = Vec::new();
     let mut short = Vec::new();
-    // Squared lengths: this runs after every step, and a square root only
-    // for the few segments out of bounds.
+    // Squared lengths: a square root only for the few segments out of bounds.
     let (long2, short2) = (
         bounds.l_long * bounds.l_long,
         bounds.l_short * bounds.l_short,
     );
-    for (s, &[a, b]) in packed.topo.segments.iter().enumerate() {
+    for s in segments {
+        let [a, b] = packed.topo.segments[s as usize];
         let l2 = packed.pos[a as usize].distance_squared(packed.pos[b as usize]);
         if l2 > long2 {
-            long.push(s as u32);
+            long.push(s);
         } else if l2 < short2 {
-            short.push((l2.sqrt(), s as u32));
+            short.push((l2.sqrt(), s));
         }
     }
     (long, short)
@@ -305,6 +379,38 @@ mod tests {
                 sorted(scanned.segments_at_ends)
             );
         }
+    }
+
+    /// The out-of-bounds segments from the near list are those of a full
+    /// scan, at every step of a run with remesh events, and most steps need
+    /// no full scan.
+    #[test]
+    fn the_near_segments_give_what_a_full_scan_gives() {
+        let mut sim = simulation_from_scene(&default_scene()).expect("default scene builds");
+        let bounds = Remeshing {
+            l_long: 0.3,
+            l_short: 0.15,
+        };
+        sim.world_mut().insert_resource(bounds);
+        let mut near_only = 0;
+        for _ in 0..400 {
+            sim.step().expect("step");
+            let world = sim.world_mut();
+            let before = world.get_resource::<NearBounds>().map(|n| n.start.clone());
+            let from_scan = scan(world, &bounds);
+            let engine = world.resource::<Engine>();
+            let all = 0..engine.packed.topo.segments.len() as u32;
+            assert_eq!(from_scan, out_of_bounds(engine, &bounds, all));
+            if before.as_ref() == Some(&world.resource::<NearBounds>().start) {
+                near_only += 1;
+            }
+        }
+        let stats = sim.remesh_stats();
+        assert!(stats.edited_steps >= 5, "{stats:?}");
+        assert!(
+            near_only >= 200,
+            "{near_only} of 400 steps without a full scan"
+        );
     }
 
     /// Collapsing the only segment two cells share leaves them touching at
