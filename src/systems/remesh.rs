@@ -39,9 +39,9 @@ const MAX_PASSES: usize = 8;
 /// same pass moved or re-linked waits for the next pass: the cells and
 /// segments around a collapse come from the packed topology of the pass, which
 /// is still true everywhere else.
-pub fn remesh(world: &mut World) {
+pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
     let bounds = *world.resource::<Remeshing>();
-    let (mut long, mut short) = scan(world, &bounds);
+    let (mut long, mut short) = scan(world, &mut near, &bounds);
     if long.is_empty() && short.is_empty() {
         return;
     }
@@ -121,7 +121,7 @@ pub fn remesh(world: &mut World) {
         if let Err(e) = crate::model::invariants::check_topology(world) {
             panic!("remeshing broke the topology: {e}");
         }
-        (long, short) = scan(world, &bounds);
+        (long, short) = scan(world, &mut near, &bounds);
         if long.is_empty() && short.is_empty() {
             still_out = false;
             break;
@@ -250,8 +250,8 @@ impl Incidence {
 /// segment's length changes by at most twice the largest node displacement
 /// since, so until that reaches the margin only those segments can be out
 /// of bounds, and checking them gives what a full scan would.
-#[derive(Resource, Clone, Debug, Default)]
-struct NearBounds {
+#[derive(Clone, Debug, Default)]
+pub struct NearBounds {
     /// The topology generation and the bounds the scan was for.
     generation: u64,
     bounds: Option<Remeshing>,
@@ -266,10 +266,10 @@ struct NearBounds {
 /// steps, and the near segments are a few percent of all.
 const NEAR: f64 = 0.25;
 
-/// The out-of-bounds segments (see [`out_of_bounds`]), from a full scan only
-/// when the nodes may have moved a segment across a bound that was not near it.
-fn scan(world: &mut World, bounds: &Remeshing) -> (Vec<u32>, Vec<(f64, u32)>) {
-    let near = world.remove_resource::<NearBounds>().unwrap_or_default();
+/// The out-of-bounds segments (see [`out_of_bounds`]), from a full scan (which
+/// renews `near`) only when the nodes may have moved a segment across a bound
+/// that was not near it.
+fn scan(world: &World, near: &mut NearBounds, bounds: &Remeshing) -> (Vec<u32>, Vec<(f64, u32)>) {
     let engine = world.resource::<Engine>();
     let pos = &engine.packed.pos;
     let same_mesh = near.generation == engine.topology_generation
@@ -286,9 +286,7 @@ fn scan(world: &mut World, bounds: &Remeshing) -> (Vec<u32>, Vec<(f64, u32)>) {
     };
     // Within the margin with room for rounding.
     if 2.0 * moved < 0.99 * near.margin {
-        let (long, short) = out_of_bounds(engine, bounds, near.near.iter().copied());
-        world.insert_resource(near);
-        return (long, short);
+        return out_of_bounds(engine, bounds, near.near.iter().copied());
     }
     let margin = NEAR * bounds.l_short;
     let (long, short) = out_of_bounds(engine, bounds, 0..engine.packed.topo.segments.len() as u32);
@@ -302,14 +300,11 @@ fn scan(world: &mut World, bounds: &Remeshing) -> (Vec<u32>, Vec<(f64, u32)>) {
         let l2 = pos[a as usize].distance_squared(pos[b as usize]);
         l2 > long2 || l2 < short2
     });
-    let near = NearBounds {
-        generation: engine.topology_generation,
-        bounds: Some(*bounds),
-        start: pos.clone(),
-        margin,
-        near: near_segments.collect(),
-    };
-    world.insert_resource(near);
+    near.near.clear();
+    near.near.extend(near_segments);
+    near.start.clone_from(pos);
+    (near.generation, near.bounds, near.margin) =
+        (engine.topology_generation, Some(*bounds), margin);
     (long, short)
 }
 
@@ -392,16 +387,16 @@ mod tests {
             l_short: 0.15,
         };
         sim.world_mut().insert_resource(bounds);
-        let mut near_only = 0;
+        let (mut near, mut near_only) = (NearBounds::default(), 0);
         for _ in 0..400 {
             sim.step().expect("step");
             let world = sim.world_mut();
-            let before = world.get_resource::<NearBounds>().map(|n| n.start.clone());
-            let from_scan = scan(world, &bounds);
+            let before = near.start.clone();
+            let from_scan = scan(world, &mut near, &bounds);
             let engine = world.resource::<Engine>();
             let all = 0..engine.packed.topo.segments.len() as u32;
             assert_eq!(from_scan, out_of_bounds(engine, &bounds, all));
-            if before.as_ref() == Some(&world.resource::<NearBounds>().start) {
+            if before == near.start {
                 near_only += 1;
             }
         }
