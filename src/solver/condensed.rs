@@ -216,10 +216,7 @@ impl CondensedSolver {
             pads,
             cells,
         } = Layout::of(&found, n);
-        // Junction diagonals, looked up once each: most segments end at one.
-        let diagonal: Vec<u32> = (0..junction_nodes.len() as u32)
-            .map(|j| ldl.slot(j, j))
-            .collect();
+        let diagonal = junction_diagonals(&ldl, junction_nodes.len());
         let chains: Vec<ChainEnds> = found
             .chains
             .iter()
@@ -235,23 +232,13 @@ impl CondensedSolver {
             })
             .collect();
 
-        let junction_base = 2 * (cells + found.chains.len()) as u32;
         let slots = segment_slots(
             topo,
-            &batches,
-            &chains,
+            (&batches, &chains, cells),
             (&junction_of, &cell_of),
-            cells as u32,
-            |i, j| {
-                junction_base
-                    + if i == j {
-                        diagonal[i as usize]
-                    } else {
-                        ldl.slot(i, j)
-                    }
-            },
+            (&ldl, &diagonal),
         );
-        let value_count = junction_base as usize + ldl.input_len();
+        let value_count = 2 * (cells + found.chains.len()) + ldl.input_len();
         let work = work.resized(cells, value_count, junction_nodes.len(), ldl.input_len());
         Self {
             cells,
@@ -403,25 +390,12 @@ impl CondensedSolver {
             return Err(self);
         }
         let (chain_cells, pads) = cells_in_order(&node_at, chain_nodes);
-        let diagonal: Vec<u32> = (0..junction_nodes.len() as u32)
-            .map(|j| self.ldl.slot(j, j))
-            .collect();
-        let junction_base = 2 * (self.cells + self.chains.len()) as u32;
-        let ldl = &self.ldl;
+        let diagonal = junction_diagonals(&self.ldl, junction_nodes.len());
         self.slots = segment_slots(
             topo,
-            &batches,
-            &self.chains,
+            (&batches, &self.chains, self.cells),
             (&junction_of, &cell_of),
-            self.cells as u32,
-            |i, j| {
-                junction_base
-                    + if i == j {
-                        diagonal[i as usize]
-                    } else {
-                        ldl.slot(i, j)
-                    }
-            },
+            (&self.ldl, &diagonal),
         );
         self.batches = batches;
         self.chain_cells = chain_cells;
@@ -724,19 +698,33 @@ fn cells_in_order(node_at: &[u32], nodes: usize) -> (Vec<(u32, u32)>, Vec<u32>) 
     (chain_cells, pads)
 }
 
+/// The input slot of each junction's diagonal in `ldl`, looked up once each:
+/// most segments end at a junction.
+fn junction_diagonals(ldl: &Ldl, junctions: usize) -> Vec<u32> {
+    (0..junctions as u32).map(|j| ldl.slot(j, j)).collect()
+}
+
 /// Per segment of `topo`, the value slots of its two ends' diagonals and of its
-/// coupling, in the value layout of [`Workspace::values`] with `cells` cells
-/// laid out in `batches`; `junction_slot(i, j)` gives the slot of junction
-/// entry (i, j).
+/// coupling, in the value layout of [`Workspace::values`]: `cells` cells laid
+/// out in `batches` for `chains`, then the junction system of `ldl` (whose
+/// diagonal slots are `diagonal`).
 fn segment_slots(
     topo: &Topology,
-    batches: &[Batch],
-    chains: &[ChainEnds],
+    (batches, chains, cells): (&[Batch], &[ChainEnds], usize),
     (junction_of, cell_of): (&[u32], &[u32]),
-    cells: u32,
-    junction_slot: impl Fn(u32, u32) -> u32,
+    (ldl, diagonal): (&Ldl, &[u32]),
 ) -> Vec<[u32; 3]> {
+    let cells = cells as u32;
     let (off_base, ends_base) = (cells, 2 * cells);
+    let junction_base = 2 * (cells + chains.len() as u32);
+    let junction_slot = |i: u32, j: u32| {
+        junction_base
+            + if i == j {
+                diagonal[i as usize]
+            } else {
+                ldl.slot(i, j)
+            }
+    };
     let diagonal = |node: u32| match junction_of[node as usize] {
         NONE => cell_of[node as usize],
         j => junction_slot(j, j),

@@ -289,7 +289,6 @@ fn scan(world: &World, near: &mut NearBounds, bounds: &Remeshing) -> (Vec<u32>, 
         return out_of_bounds(engine, bounds, near.near.iter().copied());
     }
     let margin = NEAR * bounds.l_short;
-    let (long, short) = out_of_bounds(engine, bounds, 0..engine.packed.topo.segments.len() as u32);
     let (long2, short2) = (
         (bounds.l_long - margin).max(0.0).powi(2),
         (bounds.l_short + margin).powi(2),
@@ -305,7 +304,8 @@ fn scan(world: &World, near: &mut NearBounds, bounds: &Remeshing) -> (Vec<u32>, 
     near.start.clone_from(pos);
     (near.generation, near.bounds, near.margin) =
         (engine.topology_generation, Some(*bounds), margin);
-    (long, short)
+    // Every out-of-bounds segment is near a bound.
+    out_of_bounds(engine, bounds, near.near.iter().copied())
 }
 
 /// Among `segments` (ascending), those longer than l_long, and those shorter
