@@ -17,27 +17,34 @@ pub struct SegmentFriction {
     pub mu: f64,
 }
 
-/// Friction coefficients of every segment: those of its cell, or the mean of
-/// its two cells' for a shared segment.
+/// Friction coefficients of every segment (see [`friction_of`]).
 pub fn segment_friction(topo: &Topology, params: &[CellParams], out: &mut Vec<SegmentFriction>) {
     out.clear();
-    out.extend(topo.segment_cells.iter().map(|&[c0, c1]| {
-        let p0 = &params[c0 as usize];
-        if c1 == NO_CELL {
-            SegmentFriction {
-                eta_par: p0.eta_par,
-                eta_perp: p0.eta_perp,
-                mu: p0.mu,
-            }
-        } else {
-            let p1 = &params[c1 as usize];
-            SegmentFriction {
-                eta_par: 0.5 * (p0.eta_par + p1.eta_par),
-                eta_perp: 0.5 * (p0.eta_perp + p1.eta_perp),
-                mu: 0.5 * (p0.mu + p1.mu),
-            }
+    out.extend(
+        topo.segment_cells
+            .iter()
+            .map(|&cells| friction_of(cells, params)),
+    );
+}
+
+/// Friction coefficients of a segment between `cells`: those of its cell, or
+/// the mean of its two cells' for a shared segment.
+pub fn friction_of([c0, c1]: [u32; 2], params: &[CellParams]) -> SegmentFriction {
+    let p0 = &params[c0 as usize];
+    if c1 == NO_CELL {
+        SegmentFriction {
+            eta_par: p0.eta_par,
+            eta_perp: p0.eta_perp,
+            mu: p0.mu,
         }
-    }));
+    } else {
+        let p1 = &params[c1 as usize];
+        SegmentFriction {
+            eta_par: 0.5 * (p0.eta_par + p1.eta_par),
+            eta_perp: 0.5 * (p0.eta_perp + p1.eta_perp),
+            mu: 0.5 * (p0.mu + p1.mu),
+        }
+    }
 }
 
 /// The two distinct blocks a segment adds to M: `diag` to both of its nodes'

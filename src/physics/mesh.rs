@@ -197,15 +197,7 @@ impl Topology {
     pub(super) fn add_side(&mut self, s: usize, side: usize, c: usize) -> Result<(), String> {
         let other = self.segment_cells[s][side];
         if other != NO_CELL {
-            let [a, b] = if side == 0 {
-                self.segments[s]
-            } else {
-                [self.segments[s][1], self.segments[s][0]]
-            };
-            return Err(format!(
-                "segment {a}-{b} is traversed in the same direction by cells {other} and {c}; \
-                 adhering cells must traverse a shared boundary in opposite directions (both CCW)"
-            ));
+            return Err(same_direction(self.segments[s], side, other, c as u32));
         }
         self.segment_cells[s][side] = c as u32;
         Ok(())
@@ -240,6 +232,20 @@ impl Topology {
             }
         }
     }
+}
+
+/// The error for cells `other` and `c` on the same `side` of the segment with
+/// end nodes `nodes`.
+pub(super) fn same_direction(nodes: [u32; 2], side: usize, other: u32, c: u32) -> String {
+    let [a, b] = if side == 0 {
+        nodes
+    } else {
+        [nodes[1], nodes[0]]
+    };
+    format!(
+        "segment {a}-{b} is traversed in the same direction by cells {other} and {c}; \
+         adhering cells must traverse a shared boundary in opposite directions (both CCW)"
+    )
 }
 
 /// Checks that ring `ring` of cell `c` is a ring of at least 3 of `node_count` nodes.

@@ -8,6 +8,7 @@ use super::mesh::{NO_CELL, Topology};
 use super::params::{CellParams, InnerTension, TensionRule, Walls};
 use super::potential;
 use super::tension::{self, TensionInputs};
+use super::topology_patch::SegmentChanges;
 use glam::DVec2;
 
 /// Energy of each potential term, for observables and energy-descent checks.
@@ -113,6 +114,19 @@ impl Packed {
     /// the cell parameters changed.
     pub fn update_segment_friction(&mut self) {
         friction::segment_friction(&self.topo, &self.params, &mut self.friction);
+    }
+
+    /// Carries the segment friction coefficients through a topology patch
+    /// and recomputes those of the segments it touched.
+    pub fn patch_segment_friction(&mut self, changes: &SegmentChanges) {
+        let Some(fill) = self.friction.first().copied() else {
+            return self.update_segment_friction();
+        };
+        changes.carry(&mut self.friction, fill);
+        for &s in &changes.touched {
+            let cells = self.topo.segment_cells[s as usize];
+            self.friction[s as usize] = friction::friction_of(cells, &self.params);
+        }
     }
 
     /// Number of clusters.

@@ -1,23 +1,38 @@
-//! A [`Topology`] patched after a few cells' rings changed (a remesh event
-//! splits or collapses a handful of segments in a tissue of thousands): the
-//! untouched cells' segments and triplets are carried over, renumbered, and
-//! only the changed rings are analysed, instead of every ring as
-//! [`Topology::from_rings`] does.
+//! A [`Topology`] patched in place after a few cells' rings changed (a remesh
+//! event splits or collapses a handful of segments in a tissue of thousands).
+//! Only the changed rings are analysed, and the untouched cells' segments
+//! keep their indices, so the per-segment arrays of the packed state need
+//! patching only at the few segments that changed ([`SegmentChanges`]).
 
-use super::mesh::{NO_CELL, Topology, check_ring};
-use std::collections::HashMap;
+use super::mesh::{NO_CELL, Topology, check_ring, same_direction};
 
-/// Marks a node or segment that the patch removed.
+/// Marks a node that the patch removed.
 pub const REMOVED: u32 = u32::MAX;
 
-/// A patched topology and where the old segments went.
-#[derive(Clone, Debug)]
-pub struct Patched {
-    /// The topology after the patch.
-    pub topo: Topology,
-    /// New index of each old segment, or [`REMOVED`] for the segments of the
-    /// replaced rings (which are numbered afresh after the carried ones).
-    pub segment_of: Vec<u32>,
+/// Where a patch put the segments, for per-segment arrays to follow it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SegmentChanges {
+    /// Number of segments before the compaction (old ones and appended ones).
+    grown: usize,
+    /// Slots the compaction emptied, in order: each took the then last
+    /// segment (a swap remove).
+    emptied: Vec<u32>,
+    /// The segments of the replaced rings (new indices): new ones, and old
+    /// ones whose cells may have changed. Every other segment kept its nodes
+    /// (renumbered) and cells.
+    pub touched: Vec<u32>,
+}
+
+impl SegmentChanges {
+    /// Moves the entries of a per-segment array (one per old segment) as the
+    /// patch moved the segments. Entries of new segments are `fill`; those of
+    /// the [`touched`](Self::touched) segments may be stale.
+    pub fn carry<T: Clone>(&self, values: &mut Vec<T>, fill: T) {
+        values.resize(self.grown, fill);
+        for &slot in &self.emptied {
+            values.swap_remove(slot as usize);
+        }
+    }
 }
 
 /// How the nodes of a patched topology relate to the last one's, for
@@ -63,173 +78,346 @@ impl NodeChanges {
     }
 }
 
+/// A segment of the replaced rings after the patch.
+#[derive(Clone, Copy, Debug)]
+struct RingSegment {
+    /// Its (lower, higher) end node.
+    key: (u32, u32),
+    /// End nodes in the order that defines its tangent.
+    nodes: [u32; 2],
+    cells: [u32; 2],
+    /// Its index: an old segment's own, or [`REMOVED`] until a new one gets a slot.
+    index: u32,
+}
+
+/// Which cells a patch replaces, by cell index.
+struct Replaced {
+    /// Position of each cell's new ring in the patch's list, or [`REMOVED`];
+    /// one more entry than cells, standing for [`NO_CELL`].
+    ring_of: Vec<u32>,
+}
+
+impl Replaced {
+    fn new(cells: usize, replaced: &[(usize, Vec<u32>)]) -> Self {
+        let mut ring_of = vec![REMOVED; cells + 1];
+        for (r, &(c, _)) in replaced.iter().enumerate() {
+            ring_of[c] = r as u32;
+        }
+        Self { ring_of }
+    }
+
+    /// Whether cell `c` (or [`NO_CELL`]) has a new ring.
+    fn has(&self, c: u32) -> bool {
+        self.ring_of[(c as usize).min(self.ring_of.len() - 1)] != REMOVED
+    }
+
+    /// Whether `c` is a cell that keeps its ring.
+    fn keeps(&self, c: u32) -> bool {
+        c != NO_CELL && !self.has(c)
+    }
+}
+
+/// Renumbers the node indices in `ids` that `node_of` changes: those from
+/// `first` up (below it only removed nodes change, and `ids` has none). A
+/// branch-free test per block skips the blocks without any.
+fn renumber(ids: &mut [u32], node_of: &[u32], first: u32) {
+    for block in ids.chunks_mut(32) {
+        if block.iter().fold(false, |any, &i| any | (i >= first)) {
+            for i in block.iter_mut().filter(|i| **i >= first) {
+                *i = node_of[*i as usize];
+            }
+        }
+    }
+}
+
 impl Topology {
-    /// The topology after the rings of the cells in `replaced` were replaced
-    /// by new ones (cell index, CCW ring in new node numbers), with old node
-    /// i renumbered to `node_of[i]` ([`REMOVED`] if gone) among `node_count`
-    /// nodes.
+    /// Replaces the rings of the cells in `replaced` (cell index, CCW ring in
+    /// new node numbers), with old node i renumbered to `node_of[i]`
+    /// ([`REMOVED`] if gone) among `node_count` nodes.
     ///
     /// A replaced ring may only share segments with cells it shared them
     /// with before or with other replaced cells, as splits and collapses
-    /// guarantee; an untouched ring whose neighbour no longer matches it is an
-    /// error. The result equals [`Topology::from_rings`] of the new rings up to
+    /// guarantee; an untouched ring whose neighbour no longer matches it is
+    /// an error (and so, in debug builds, is one that holds a removed node),
+    /// and leaves the topology as it was. The result equals [`Topology::from_rings`] of the new rings up to
     /// the numbering of segments and triplets.
-    pub fn patched(
-        &self,
+    pub fn patch(
+        &mut self,
         node_of: &[u32],
         node_count: usize,
         replaced: &[(usize, Vec<u32>)],
-    ) -> Result<Patched, String> {
-        let mut ring_of = vec![REMOVED; self.cell_count()];
-        for (r, (c, ring)) in replaced.iter().enumerate() {
+    ) -> Result<SegmentChanges, String> {
+        for (c, ring) in replaced {
             check_ring(*c, ring, node_count)?;
-            ring_of[*c] = r as u32;
         }
-        let is_replaced = |c: u32| c != NO_CELL && ring_of[c as usize] != REMOVED;
-        let mut topo = Topology {
-            node_count,
-            ring_start: Vec::with_capacity(self.ring_start.len()),
-            ..Default::default()
-        };
-
-        // Segments away from the replaced rings carry over (their nodes are
-        // in untouched rings, whose check below covers them).
-        let mut segment_of = vec![REMOVED; self.segments.len()];
-        topo.segments.reserve(self.segments.len() + 8);
-        topo.segment_cells.reserve(self.segments.len() + 8);
-        for (s, (&[a, b], &cells)) in self.segments.iter().zip(&self.segment_cells).enumerate() {
-            if !(is_replaced(cells[0]) || is_replaced(cells[1])) {
-                segment_of[s] = topo.segments.len() as u32;
-                topo.segments
-                    .push([node_of[a as usize], node_of[b as usize]]);
-                topo.segment_cells.push(cells);
+        let cells = Replaced::new(self.cell_count(), replaced);
+        // Splits and collapses replace every ring at a removed node; reading
+        // every ring to check that costs as much as the rest of the patch.
+        #[cfg(debug_assertions)]
+        for c in (0..self.cell_count()).filter(|&c| cells.keeps(c as u32)) {
+            if self.ring(c).iter().any(|&i| node_of[i as usize] == REMOVED) {
+                return Err(format!(
+                    "cell {c} keeps its ring but a node of it was removed"
+                ));
             }
         }
-        // The replaced rings' segments, found by their (lower, higher) node.
-        let mut by_pair: HashMap<(u32, u32), u32> = HashMap::new();
+        let (mut ring_segments, freed) = self.ring_segments_after(&cells, node_of, replaced)?;
+        let first = (0..node_of.len())
+            .find(|&i| !matches!(node_of[i], REMOVED) && node_of[i] as usize != i)
+            .map_or(u32::MAX, |i| i as u32);
+
+        // Segments: new ones take the freed slots, then go at the end; the
+        // untouched ones are renumbered, then the replaced rings' written.
+        let mut free = freed.iter().copied();
+        for s in ring_segments.iter_mut().filter(|s| s.index == REMOVED) {
+            s.index = free.next().unwrap_or_else(|| {
+                self.segments.push([0; 2]);
+                self.segment_cells.push([NO_CELL; 2]);
+                self.segments.len() as u32 - 1
+            });
+        }
+        let grown = self.segments.len();
+        renumber(self.segments.as_flattened_mut(), node_of, first);
+        for s in &ring_segments {
+            self.segments[s.index as usize] = s.nodes;
+            self.segment_cells[s.index as usize] = s.cells;
+        }
+        // The slots left free take the last segments, the highest first.
+        let emptied: Vec<u32> = free.rev().collect();
+        let mut moves = Vec::with_capacity(emptied.len());
+        for &slot in &emptied {
+            let last = self.segments.len() as u32 - 1;
+            self.segments.swap_remove(slot as usize);
+            self.segment_cells.swap_remove(slot as usize);
+            if last != slot {
+                moves.push((last, slot, self.segment_cells[slot as usize]));
+                if let Some(s) = ring_segments.iter_mut().find(|s| s.index == last) {
+                    s.index = slot;
+                }
+            }
+        }
+        ring_segments.sort_unstable_by_key(|s| s.key);
+
+        self.patch_rings(&cells, node_of, first, replaced, &ring_segments);
+        // The untouched rings' entries of the moved segments, in the order
+        // of the moves (a segment may move twice).
+        for &(from, to, owners) in &moves {
+            for c in owners {
+                if cells.keeps(c) {
+                    let range = self.ring_range(c as usize);
+                    let entries = &mut self.ring_segments[range];
+                    entries
+                        .iter_mut()
+                        .filter(|s| **s == from)
+                        .for_each(|s| *s = to);
+                }
+            }
+        }
+        self.patch_triplets(&cells, node_of, first, replaced);
+        self.node_count = node_count;
+        Ok(SegmentChanges {
+            grown,
+            emptied,
+            touched: ring_segments.iter().map(|s| s.index).collect(),
+        })
+    }
+
+    /// The segments of the replaced rings (sorted by key): the old ones that
+    /// remain keep their index, orientation and untouched cells; and the old
+    /// segments of those rings that are gone (ascending). Only reads.
+    fn ring_segments_after(
+        &self,
+        cells: &Replaced,
+        node_of: &[u32],
+        replaced: &[(usize, Vec<u32>)],
+    ) -> Result<(Vec<RingSegment>, Vec<u32>), String> {
+        // Every directed entry of the new rings, by its (lower, higher) node.
+        let mut entries: Vec<((u32, u32), u32, u32)> = Vec::new();
         for (c, ring) in replaced {
             for (k, &a) in ring.iter().enumerate() {
                 let b = ring[(k + 1) % ring.len()];
-                let s = *by_pair.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                    topo.segments.push([a, b]);
-                    topo.segment_cells.push([NO_CELL; 2]);
-                    topo.segments.len() as u32 - 1
-                });
-                let side = usize::from(topo.segments[s as usize][0] != a);
-                topo.add_side(s as usize, side, *c)?;
+                entries.push(((a.min(b), a.max(b)), a, *c as u32));
             }
         }
-
-        // Rings, cell by cell.
-        let entries = self.ring_nodes.len() + 8 * replaced.len();
-        topo.ring_nodes.reserve(entries);
-        topo.ring_segments.reserve(entries);
-        topo.ring_forward.reserve(entries);
-        topo.ring_start.push(0);
-        for (c, &r) in ring_of.iter().enumerate() {
-            match r {
-                REMOVED => {
-                    // Copied in bulk, renumbered; then the entries whose
-                    // segment a replaced neighbour made afresh.
-                    let old = self.ring_range(c);
-                    let first = topo.ring_nodes.len();
-                    let renamed = self.ring_nodes[old.clone()]
-                        .iter()
-                        .map(|&i| node_of[i as usize]);
-                    topo.ring_nodes.extend(renamed);
-                    let segments = self.ring_segments[old.clone()].iter();
-                    topo.ring_segments
-                        .extend(segments.map(|&s| segment_of[s as usize]));
-                    topo.ring_forward
-                        .extend_from_slice(&self.ring_forward[old.clone()]);
-                    if topo.ring_nodes[first..].contains(&REMOVED) {
+        entries.sort_unstable();
+        let mut segments: Vec<RingSegment> = Vec::with_capacity(entries.len());
+        for &(key, a, _) in &entries {
+            if segments.last().is_none_or(|s| s.key != key) {
+                let b = if a == key.0 { key.1 } else { key.0 };
+                segments.push(RingSegment {
+                    key,
+                    nodes: [a, b],
+                    cells: [NO_CELL; 2],
+                    index: REMOVED,
+                });
+            }
+        }
+        // The old segments of the replaced rings: kept if their nodes still
+        // form a segment there, else freed (and then no untouched cell may
+        // hold them).
+        let mut old: Vec<u32> = replaced
+            .iter()
+            .flat_map(|&(c, _)| self.ring_segments[self.ring_range(c)].iter().copied())
+            .collect();
+        old.sort_unstable();
+        old.dedup();
+        let mut freed = Vec::new();
+        for s in old {
+            let [x, y] = self.segments[s as usize].map(|i| node_of[i as usize]);
+            let kept = (x != REMOVED && y != REMOVED)
+                .then(|| {
+                    segments
+                        .binary_search_by_key(&(x.min(y), x.max(y)), |s| s.key)
+                        .ok()
+                })
+                .flatten();
+            let old_cells = self.segment_cells[s as usize];
+            match kept {
+                Some(k) if segments[k].index != REMOVED => {
+                    return Err(format!(
+                        "segments {} and {s} both become segment {x}-{y}",
+                        segments[k].index
+                    ));
+                }
+                Some(k) => {
+                    let segment = &mut segments[k];
+                    (segment.nodes, segment.index) = ([x, y], s);
+                    segment.cells = old_cells.map(|c| if cells.keeps(c) { c } else { NO_CELL });
+                }
+                None => {
+                    if let Some(&c) = old_cells.iter().find(|&&c| cells.keeps(c)) {
                         return Err(format!(
-                            "cell {c} keeps its ring but a node of it was removed"
+                            "cell {c}'s segment {x}-{y} is no longer in its neighbour's ring"
                         ));
                     }
-                    if !topo.ring_segments[first..].contains(&REMOVED) {
-                        topo.ring_start.push(topo.ring_nodes.len() as u32);
-                        continue;
-                    }
-                    for (k, old) in (first..).zip(old) {
-                        if topo.ring_segments[k] != REMOVED {
-                            continue;
-                        }
-                        let [x, y] = self.segments[self.ring_segments[old] as usize];
-                        let (x, y) = (node_of[x as usize], node_of[y as usize]);
-                        let s = *by_pair.get(&(x.min(y), x.max(y))).ok_or_else(|| {
-                            format!(
-                                "cell {c}'s segment {x}-{y} is no longer in its neighbour's ring"
-                            )
-                        })?;
-                        let forward = topo.segments[s as usize][0] == topo.ring_nodes[k];
-                        topo.add_side(s as usize, usize::from(!forward), c)?;
-                        topo.ring_segments[k] = s;
-                        topo.ring_forward[k] = forward;
-                    }
-                }
-                r => {
-                    let ring = &replaced[r as usize].1;
-                    for (k, &a) in ring.iter().enumerate() {
-                        let b = ring[(k + 1) % ring.len()];
-                        let s = by_pair[&(a.min(b), a.max(b))];
-                        topo.ring_nodes.push(a);
-                        topo.ring_segments.push(s);
-                        topo.ring_forward.push(topo.segments[s as usize][0] == a);
-                    }
+                    freed.push(s);
                 }
             }
-            topo.ring_start.push(topo.ring_nodes.len() as u32);
         }
-        self.patch_triplets(&mut topo, &ring_of, node_of, replaced);
-        Ok(Patched { topo, segment_of })
+        for &(key, a, c) in &entries {
+            let k = segments
+                .binary_search_by_key(&key, |s| s.key)
+                .expect("every entry has its segment");
+            let segment = &mut segments[k];
+            let side = usize::from(segment.nodes[0] != a);
+            match segment.cells[side] {
+                NO_CELL => segment.cells[side] = c,
+                other => return Err(same_direction(segment.nodes, side, other, c)),
+            }
+        }
+        Ok((segments, freed))
     }
 
-    /// The bending triplets of `topo` (the patched topology): those of
-    /// untouched cells carry over; those of the replaced rings are found again,
-    /// merging with an untouched neighbour's copy of a triplet they share.
-    fn patch_triplets(
-        &self,
-        topo: &mut Topology,
-        ring_of: &[u32],
+    /// The rings after the patch: the untouched ones copied in runs and
+    /// renumbered, the replaced ones from `segments` (the replaced rings'
+    /// segments, sorted by key, with their final indices).
+    fn patch_rings(
+        &mut self,
+        cells: &Replaced,
         node_of: &[u32],
+        first: u32,
+        replaced: &[(usize, Vec<u32>)],
+        segments: &[RingSegment],
+    ) {
+        let entries = self.ring_nodes.len() + replaced.iter().map(|(_, r)| r.len()).sum::<usize>();
+        let mut ring_start = Vec::with_capacity(self.ring_start.len());
+        let mut ring_nodes = Vec::with_capacity(entries);
+        let mut ring_segments = Vec::with_capacity(entries);
+        let mut ring_forward = Vec::with_capacity(entries);
+        ring_start.push(0);
+        let mut c = 0;
+        while c < self.cell_count() {
+            let r = cells.ring_of[c];
+            if r != REMOVED {
+                let ring = &replaced[r as usize].1;
+                for (k, &a) in ring.iter().enumerate() {
+                    let b = ring[(k + 1) % ring.len()];
+                    let key = (a.min(b), a.max(b));
+                    let s = segments[segments
+                        .binary_search_by_key(&key, |s| s.key)
+                        .expect("every entry has its segment")];
+                    ring_nodes.push(a);
+                    ring_segments.push(s.index);
+                    ring_forward.push(s.nodes[0] == a);
+                }
+                ring_start.push(ring_nodes.len() as u32);
+                c += 1;
+                continue;
+            }
+            // A run of untouched rings, copied at once.
+            let end = (c..self.cell_count())
+                .find(|&d| cells.has(d as u32))
+                .unwrap_or(self.cell_count());
+            let (from, to) = (self.ring_start[c] as usize, self.ring_start[end] as usize);
+            let (at, shift) = (ring_nodes.len(), ring_nodes.len() as i64 - from as i64);
+            ring_nodes.extend_from_slice(&self.ring_nodes[from..to]);
+            renumber(&mut ring_nodes[at..], node_of, first);
+            ring_segments.extend_from_slice(&self.ring_segments[from..to]);
+            ring_forward.extend_from_slice(&self.ring_forward[from..to]);
+            let starts = self.ring_start[c + 1..=end].iter();
+            ring_start.extend(starts.map(|&s| (s as i64 + shift) as u32));
+            c = end;
+        }
+        self.ring_start = ring_start;
+        self.ring_nodes = ring_nodes;
+        self.ring_segments = ring_segments;
+        self.ring_forward = ring_forward;
+    }
+
+    /// The bending triplets after the patch: those of untouched cells stay
+    /// (renumbered); those of the replaced rings are found again, merging
+    /// with an untouched neighbour's copy of a triplet they share.
+    fn patch_triplets(
+        &mut self,
+        cells: &Replaced,
+        node_of: &[u32],
+        first: u32,
         replaced: &[(usize, Vec<u32>)],
     ) {
-        let is_replaced = |c: u32| c != NO_CELL && ring_of[c as usize] != REMOVED;
         let key = |[i, j, l]: [u32; 3]| (j, i.min(l), i.max(l));
-        // Triplets with a replaced owner, by their middle and end nodes.
-        let mut open: HashMap<(u32, u32, u32), u32> = HashMap::new();
-        topo.triplets.reserve(self.triplets.len() + 8);
-        topo.triplet_cells.reserve(self.triplets.len() + 8);
-        for (&t, &cells) in self.triplets.iter().zip(&self.triplet_cells) {
-            let [r0, r1] = cells.map(is_replaced);
-            let kept = match (r0, r1) {
-                (false, false) => cells,
-                (true, false) if cells[1] != NO_CELL => [cells[1], NO_CELL],
-                (false, true) => [cells[0], NO_CELL],
-                _ => continue,
-            };
-            // Untouched rings keep their nodes, so none was removed.
-            let renamed = t.map(|i| node_of[i as usize]);
-            if r0 || r1 {
-                open.insert(key(renamed), topo.triplets.len() as u32);
+        renumber(self.triplets.as_flattened_mut(), node_of, first);
+        // Triplets that lose a replaced owner: kept, by key, if an untouched
+        // one remains; freed otherwise.
+        let (mut open, mut freed) = (Vec::new(), Vec::new());
+        for (t, owners) in self.triplet_cells.iter_mut().enumerate() {
+            let [r0, r1] = owners.map(|c| cells.has(c));
+            if !(r0 | r1) {
+                continue;
             }
-            topo.triplets.push(renamed);
-            topo.triplet_cells.push(kept);
+            *owners = match (r0, r1) {
+                (true, false) if owners[1] != NO_CELL => [owners[1], NO_CELL],
+                (false, true) => [owners[0], NO_CELL],
+                _ => {
+                    freed.push(t as u32);
+                    continue;
+                }
+            };
+            open.push((key(self.triplets[t]), t as u32));
         }
+        open.sort_unstable();
+        let mut free = freed.into_iter();
         for (c, ring) in replaced {
             let n = ring.len();
             for k in 0..n {
                 let t = [ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]];
-                match open.get(&key(t)) {
-                    Some(&shared) => topo.triplet_cells[shared as usize][1] = *c as u32,
-                    None => {
-                        open.insert(key(t), topo.triplets.len() as u32);
-                        topo.triplets.push(t);
-                        topo.triplet_cells.push([*c as u32, NO_CELL]);
+                match open.binary_search_by_key(&key(t), |o| o.0) {
+                    Ok(o) => self.triplet_cells[open[o].1 as usize][1] = *c as u32,
+                    Err(at) => {
+                        let slot = free.next().unwrap_or_else(|| {
+                            self.triplets.push(t);
+                            self.triplet_cells.push([NO_CELL; 2]);
+                            self.triplets.len() as u32 - 1
+                        });
+                        self.triplets[slot as usize] = t;
+                        self.triplet_cells[slot as usize] = [*c as u32, NO_CELL];
+                        open.insert(at, (key(t), slot));
                     }
                 }
             }
+        }
+        for slot in free.rev() {
+            self.triplets.swap_remove(slot as usize);
+            self.triplet_cells.swap_remove(slot as usize);
         }
     }
 }
@@ -396,7 +584,8 @@ pub(crate) mod tests {
 
     /// Chains of random splits and collapses, each patched onto the last
     /// patched topology: every result equals the topology built afresh from
-    /// the same rings.
+    /// the same rings, and every segment outside the replaced rings is where
+    /// [`SegmentChanges::carry`] puts it.
     #[test]
     fn patching_matches_a_build_from_the_rings() {
         let mut rng = SplitMix64(7);
@@ -421,17 +610,24 @@ pub(crate) mod tests {
             }
             let replaced: Vec<(usize, Vec<u32>)> =
                 cells.iter().map(|&c| (c, rings[c].clone())).collect();
-            let patched = topo
-                .patched(&node_of, node_count, &replaced)
-                .expect("patch");
-            assert_eq!(canonical(&patched.topo), canonical(&fresh));
-            for (old, &new) in patched.segment_of.iter().enumerate() {
-                if new != REMOVED {
-                    let renamed = topo.segments[old].map(|i| node_of[i as usize]);
-                    assert_eq!(patched.topo.segments[new as usize], renamed);
+            // What per-segment arrays carry: each old segment's nodes
+            // (renumbered) and cells.
+            let mut carried: Vec<Option<([u32; 2], [u32; 2])>> = topo
+                .segments
+                .iter()
+                .zip(&topo.segment_cells)
+                .map(|(s, &cells)| Some((s.map(|i| node_of[i as usize]), cells)))
+                .collect();
+            let changes = topo.patch(&node_of, node_count, &replaced).expect("patch");
+            assert_eq!(canonical(&topo), canonical(&fresh));
+            changes.carry(&mut carried, None);
+            assert_eq!(carried.len(), topo.segments.len());
+            for (s, carried) in carried.iter().enumerate() {
+                if !changes.touched.contains(&(s as u32)) {
+                    let now = (topo.segments[s], topo.segment_cells[s]);
+                    assert_eq!(*carried, Some(now), "segment {s}");
                 }
             }
-            topo = patched.topo;
         }
         assert!(
             splits > 50 && collapses > 50,
@@ -444,7 +640,8 @@ pub(crate) mod tests {
     #[test]
     fn refuses_a_ring_its_neighbour_no_longer_matches() {
         let (nodes, rings) = tissue(1, 2, 1);
-        let topo = Topology::from_rings(nodes, &rings).expect("tissue");
+        let mut topo = Topology::from_rings(nodes, &rings).expect("tissue");
+        let before = topo.clone();
         let node_of: Vec<u32> = (0..nodes as u32).collect();
         // Cell 1's ring without its shared edge's middle node: cell 0 still has it.
         let shared_middle = rings[0][3];
@@ -454,8 +651,9 @@ pub(crate) mod tests {
             .filter(|&i| i != shared_middle)
             .collect();
         let err = topo
-            .patched(&node_of, nodes, &[(1, ring)])
+            .patch(&node_of, nodes, &[(1, ring)])
             .expect_err("mismatch");
         assert!(err.contains("no longer in its neighbour's ring"), "{err}");
+        assert_eq!(topo, before, "a refused patch changes nothing");
     }
 }

@@ -1071,10 +1071,8 @@ mod tests {
             // Patched as remeshing does, which reorders the segments.
             let replaced: Vec<(usize, Vec<u32>)> =
                 cells.iter().map(|&c| (c, rings[c].clone())).collect();
-            let next = topo
-                .patched(&node_of, count, &replaced)
-                .expect("patch")
-                .topo;
+            let mut next = topo.clone();
+            next.patch(&node_of, count, &replaced).expect("patch");
             let mut dirty: Vec<u32> = cells.iter().flat_map(|&c| rings[c].clone()).collect();
             dirty.sort_unstable();
             dirty.dedup();

@@ -142,12 +142,21 @@ impl DivergenceCheck {
         failure
     }
 
+    /// The largest node speed of the velocities checked last.
+    pub fn largest_speed(&self) -> f64 {
+        self.largest_square.sqrt()
+    }
+
     /// Starts the checks afresh from the current state.
     fn restart(&mut self, generation: u64, packed: &Packed, velocity: &[DVec2]) {
         self.generation = Some(generation);
         self.previous_velocity.clear();
         self.previous_velocity.extend_from_slice(velocity);
         self.previous_mean_square = mean_square(velocity);
+        self.largest_square = velocity
+            .iter()
+            .map(|v| v.length_squared())
+            .fold(0.0, f64::max);
         self.reversals.clear();
         self.reversals.resize(packed.pos.len(), 0);
         self.previous_energy = None;

@@ -63,6 +63,53 @@ pub struct Engine {
     pub error: Option<StepError>,
     /// The divergence checks run after every step.
     pub divergence: DivergenceCheck,
+    /// How far the nodes may have moved, for remeshing to skip the segments
+    /// that cannot have left their bounds.
+    pub moved: MoveBound,
+}
+
+/// A running bound on how far any node moved: the sum of each step's largest
+/// node displacement, restarted (a new epoch) whenever a step or an edit
+/// moved the nodes by an unknown amount.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MoveBound {
+    epoch: u64,
+    total: f64,
+}
+
+/// A point of a [`MoveBound`] to measure the displacement from.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MoveMark {
+    epoch: u64,
+    total: f64,
+}
+
+impl MoveBound {
+    /// Counts a move of the nodes by at most `largest`, or by an unknown amount.
+    pub fn add(&mut self, largest: Option<f64>) {
+        match largest {
+            Some(d) => self.total += d,
+            None => (self.epoch, self.total) = (self.epoch + 1, 0.0),
+        }
+    }
+
+    /// The point reached now.
+    pub fn mark(&self) -> MoveMark {
+        MoveMark {
+            epoch: self.epoch,
+            total: self.total,
+        }
+    }
+
+    /// An upper bound on any node's displacement since `mark`; infinite when
+    /// a move of unknown size came in between.
+    pub fn since(&self, mark: MoveMark) -> f64 {
+        if mark.epoch == self.epoch {
+            self.total - mark.total
+        } else {
+            f64::INFINITY
+        }
+    }
 }
 
 /// Why [`Engine::advance`] failed; the positions are at the last good state.
@@ -98,14 +145,17 @@ impl Engine {
         // A fixed step moved every node by dt v from the evaluated geometry;
         // an adaptive one re-evaluated it at its midpoint.
         let moved_for = self.stepper.tolerance.is_none().then_some(dts.0);
-        match self.divergence.check(
+        let failure = self.divergence.check(
             self.topology_generation,
             &mut self.packed,
             &self.velocity,
             walls,
             steps + 1,
             moved_for,
-        ) {
+        );
+        let largest = moved_for.map(|dt| dt * self.divergence.largest_speed());
+        self.moved.add(largest.filter(|_| failure.is_none()));
+        match failure {
             Some(d) => Err(StepFault::Divergence(d)),
             None => Ok(dts),
         }
@@ -284,6 +334,9 @@ pub fn pack(
     let engine = &mut *engine;
     for (i, p) in &nodes {
         engine.packed.pos[i.0 as usize] = p.0;
+    }
+    if !nodes.is_empty() {
+        engine.moved.add(None);
     }
     let mut params_changed = false;
     for (c, mech, tension, polarity) in &cells {

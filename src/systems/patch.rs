@@ -5,7 +5,8 @@
 //!
 //! Removed nodes' packed slots are taken by the last nodes and new nodes are
 //! appended, so only those nodes get a new [`PackedIndex`]; the untouched
-//! cells' rings, segments and triplets carry over ([`Topology::patched`](crate::physics::mesh::Topology::patched)).
+//! cells' rings, segments and triplets stay, and so do the per-segment
+//! arrays outside the edited rings ([`Topology::patch`](crate::physics::mesh::Topology::patch)).
 
 use super::engine::Engine;
 use crate::model::components::{Cell, PackedIndex, Position, Velocity};
@@ -91,31 +92,23 @@ pub fn patch(world: &mut World, mut edits: PackedEdits) {
             })
             .collect();
         let packed = &mut engine.packed;
-        let patched = packed
+        let changes = packed
             .topo
-            .patched(&node_of, packed.pos.len(), &replaced)
+            .patch(&node_of, packed.pos.len(), &replaced)
             .expect("remeshing keeps the topology valid, so the patch applies");
-
-        let mut segment_entities = vec![Entity::PLACEHOLDER; patched.topo.segments.len()];
-        for (&new, &e) in patched.segment_of.iter().zip(&engine.segment_entities) {
-            if new != REMOVED {
-                segment_entities[new as usize] = e;
-            }
-        }
+        changes.carry(&mut engine.segment_entities, Entity::PLACEHOLDER);
         for (&(c, _), cell) in replaced.iter().zip(&cells) {
-            let ring = &patched.topo.ring_segments[patched.topo.ring_range(c)];
+            let ring = &packed.topo.ring_segments[packed.topo.ring_range(c)];
             for (&s, &e) in ring.iter().zip(&cell.segments) {
-                segment_entities[s as usize] = e;
+                engine.segment_entities[s as usize] = e;
             }
         }
-        packed.topo = patched.topo;
         if edits.unlinked {
             packed.recount_clusters();
         }
-        packed.update_segment_friction();
+        packed.patch_segment_friction(&changes);
         // Keep geometry valid between a patch and the next step's geometry system.
         packed.update_geometry();
-        engine.segment_entities = segment_entities;
         let mut dirty: Vec<u32> = replaced.into_iter().flat_map(|(_, ring)| ring).collect();
         dirty.sort_unstable();
         dirty.dedup();

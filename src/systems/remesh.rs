@@ -3,7 +3,7 @@
 //! repeated until no segment is out of bounds or only refused collapses remain
 //! (docs/model.md lists the rules for the cases the paper leaves open).
 
-use super::engine::{Engine, StepError, sync_nodes_to_ecs};
+use super::engine::{Engine, MoveMark, StepError, sync_nodes_to_ecs};
 use super::patch::{PackedEdits, patch};
 use crate::model::components::{PackedCell, PackedIndex, Segment};
 use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
@@ -11,7 +11,6 @@ use crate::model::resources::{Clock, Remeshing};
 use crate::physics::mesh::NodeLists;
 use bevy_ecs::entity::EntityHashSet;
 use bevy_ecs::prelude::*;
-use glam::DVec2;
 
 /// Counts of remesh events since the simulation started.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -245,17 +244,19 @@ impl Incidence {
     }
 }
 
-/// What the last full out-of-bounds scan leaves for the steps after it: the
-/// positions it saw and the segments then within [`NEAR`] of a bound. A
-/// segment's length changes by at most twice the largest node displacement
-/// since, so until that reaches the margin only those segments can be out
-/// of bounds, and checking them gives what a full scan would.
+/// What the last full out-of-bounds scan leaves for the steps after it: when
+/// it ran (by the engine's [`MoveBound`](super::engine::MoveBound)) and the
+/// segments then within [`NEAR`] of a bound. A segment's length changes by at
+/// most twice the largest node displacement since, so until that reaches the
+/// margin only those segments can be out of bounds, and checking them gives
+/// what a full scan would.
 #[derive(Clone, Debug, Default)]
 pub struct NearBounds {
-    /// The topology generation and the bounds the scan was for.
+    /// The topology generation, bounds and node count the scan was for.
     generation: u64,
     bounds: Option<Remeshing>,
-    start: Vec<DVec2>,
+    nodes: usize,
+    mark: MoveMark,
     /// The margin and the segments within it, ascending.
     margin: f64,
     near: Vec<u32>,
@@ -274,15 +275,10 @@ fn scan(world: &World, near: &mut NearBounds, bounds: &Remeshing) -> (Vec<u32>, 
     let pos = &engine.packed.pos;
     let same_mesh = near.generation == engine.topology_generation
         && near.bounds == Some(*bounds)
-        && near.start.len() == pos.len();
-    let moved = if same_mesh {
-        let d2 = pos
-            .iter()
-            .zip(&near.start)
-            .map(|(p, q)| p.distance_squared(*q));
-        d2.fold(0.0, f64::max).sqrt()
-    } else {
-        f64::INFINITY
+        && near.nodes == pos.len();
+    let moved = match same_mesh {
+        true => engine.moved.since(near.mark),
+        false => f64::INFINITY,
     };
     // Within the margin with room for rounding.
     if 2.0 * moved < 0.99 * near.margin {
@@ -301,9 +297,19 @@ fn scan(world: &World, near: &mut NearBounds, bounds: &Remeshing) -> (Vec<u32>, 
     });
     near.near.clear();
     near.near.extend(near_segments);
-    near.start.clone_from(pos);
-    (near.generation, near.bounds, near.margin) =
-        (engine.topology_generation, Some(*bounds), margin);
+    (
+        near.generation,
+        near.bounds,
+        near.margin,
+        near.mark,
+        near.nodes,
+    ) = (
+        engine.topology_generation,
+        Some(*bounds),
+        margin,
+        engine.moved.mark(),
+        pos.len(),
+    );
     // Every out-of-bounds segment is near a bound.
     out_of_bounds(engine, bounds, near.near.iter().copied())
 }
@@ -343,6 +349,7 @@ mod tests {
     use crate::run::setup::simulation_from_scene;
     use crate::scene::default_scene;
     use crate::systems::patch::tests::assert_packed_matches_world;
+    use glam::DVec2;
 
     fn sorted(mut v: Vec<Entity>) -> Vec<Entity> {
         v.sort();
@@ -388,16 +395,27 @@ mod tests {
         };
         sim.world_mut().insert_resource(bounds);
         let (mut near, mut near_only) = (NearBounds::default(), 0);
+        let mut scanned_at = Vec::new();
         for _ in 0..400 {
             sim.step().expect("step");
             let world = sim.world_mut();
-            let before = near.start.clone();
+            let before = (near.generation, near.mark);
             let from_scan = scan(world, &mut near, &bounds);
             let engine = world.resource::<Engine>();
             let all = 0..engine.packed.topo.segments.len() as u32;
             assert_eq!(from_scan, out_of_bounds(engine, &bounds, all));
-            if before == near.start {
+            if before == (near.generation, near.mark) {
                 near_only += 1;
+                // The engine's bound holds every node's displacement since.
+                let moved = engine.packed.pos.iter().zip(&scanned_at);
+                let moved = moved.map(|(p, q): (&DVec2, &DVec2)| p.distance(*q));
+                let bound = engine.moved.since(near.mark);
+                // Up to the rounding of the position updates (the scan keeps
+                // a 1 % margin for it).
+                let largest = moved.fold(0.0, f64::max);
+                assert!(largest <= bound * (1.0 + 1e-9), "{largest} > {bound}");
+            } else {
+                scanned_at.clone_from(&engine.packed.pos);
             }
         }
         let stats = sim.remesh_stats();
