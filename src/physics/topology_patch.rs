@@ -35,10 +35,11 @@ impl SegmentChanges {
     }
 }
 
-/// How the nodes of a patched topology relate to the last one's, for
-/// structures that patch themselves too (the condensed solver's chains).
+/// How the nodes and segments of a patched topology relate to the last
+/// one's, for structures that patch themselves too (the condensed solver's
+/// chains and segment slots).
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct NodeChanges {
+pub struct TopologyChanges {
     /// New index of each old node, or [`REMOVED`].
     pub node_of: Vec<u32>,
     /// New nodes whose neighbours may have changed: every node of the
@@ -47,13 +48,15 @@ pub struct NodeChanges {
     /// Each removed node that merged into another (a collapse), with the new
     /// index of the node it merged into.
     pub merged: Vec<(u32, u32)>,
+    /// Where each patch, in order, put the segments.
+    pub segments: Vec<SegmentChanges>,
 }
 
-impl NodeChanges {
+impl TopologyChanges {
     /// The changes of this patch followed by those of `next`; None when
     /// either merged nodes (what merged into what would need the nodes'
     /// history).
-    pub fn then(self, next: &NodeChanges) -> Option<NodeChanges> {
+    pub fn then(self, next: &TopologyChanges) -> Option<TopologyChanges> {
         if !(self.merged.is_empty() && next.merged.is_empty()) {
             return None;
         }
@@ -70,10 +73,15 @@ impl NodeChanges {
             .collect();
         dirty.sort_unstable();
         dirty.dedup();
-        Some(NodeChanges {
+        Some(TopologyChanges {
             node_of: self.node_of.into_iter().map(through).collect(),
             dirty,
             merged: Vec::new(),
+            segments: self
+                .segments
+                .into_iter()
+                .chain(next.segments.iter().cloned())
+                .collect(),
         })
     }
 }

@@ -20,7 +20,7 @@ use super::ldl::{Ldl, ZeroPivot};
 use super::ordering::amd_order;
 use super::pattern::SymPattern;
 use crate::physics::mesh::{NodeLists, Topology};
-use crate::physics::topology_patch::NodeChanges;
+use crate::physics::topology_patch::TopologyChanges;
 
 /// Chains swept together.
 const LANES: usize = 8;
@@ -232,12 +232,16 @@ impl CondensedSolver {
             })
             .collect();
 
-        let slots = segment_slots(
-            topo,
-            (&batches, &chains, cells),
-            (&junction_of, &cell_of),
-            (&ldl, &diagonal),
-        );
+        let slots = SlotFinder {
+            batches: &batches,
+            chains: &chains,
+            cells: cells as u32,
+            junction_of: &junction_of,
+            cell_of: &cell_of,
+            ldl: &ldl,
+            diagonal: &diagonal,
+        }
+        .all(topo);
         let value_count = 2 * (cells + found.chains.len()) + ldl.input_len();
         let work = work.resized(cells, value_count, junction_nodes.len(), ldl.input_len());
         Self {
@@ -265,7 +269,7 @@ impl CondensedSolver {
     pub fn patched(
         mut self: Box<Self>,
         topo: &Topology,
-        changes: &NodeChanges,
+        changes: &TopologyChanges,
     ) -> Result<Box<Self>, Box<Self>> {
         let n = topo.node_count;
         let node_of = &changes.node_of;
@@ -321,13 +325,18 @@ impl CondensedSolver {
                 }
             }
         }
-        let mut pairs = Vec::new();
-        for &[a, b] in &topo.segments {
-            if marked[a as usize] {
+        // The segments at marked nodes: the only ones whose slots can change.
+        let (mut pairs, mut at_marked) = (Vec::new(), Vec::new());
+        for (s, &[a, b]) in topo.segments.iter().enumerate() {
+            let (at_a, at_b) = (marked[a as usize], marked[b as usize]);
+            if at_a {
                 pairs.push((a, b));
             }
-            if marked[b as usize] {
+            if at_b {
                 pairs.push((b, a));
+            }
+            if at_a | at_b {
+                at_marked.push(s as u32);
             }
         }
         let neighbours = NodeLists::new(n, &pairs);
@@ -390,13 +399,23 @@ impl CondensedSolver {
             return Err(self);
         }
         let (chain_cells, pads) = cells_in_order(&node_at, chain_nodes);
+        // Every other segment's ends kept their kind, cells and chain.
+        for segments in &changes.segments {
+            segments.carry(&mut self.slots, [0; 3]);
+        }
         let diagonal = junction_diagonals(&self.ldl, junction_nodes.len());
-        self.slots = segment_slots(
-            topo,
-            (&batches, &self.chains, self.cells),
-            (&junction_of, &cell_of),
-            (&self.ldl, &diagonal),
-        );
+        let finder = SlotFinder {
+            batches: &batches,
+            chains: &self.chains,
+            cells: self.cells as u32,
+            junction_of: &junction_of,
+            cell_of: &cell_of,
+            ldl: &self.ldl,
+            diagonal: &diagonal,
+        };
+        for s in at_marked {
+            self.slots[s as usize] = finder.of(topo.segments[s as usize]);
+        }
         self.batches = batches;
         self.chain_cells = chain_cells;
         self.pads = pads;
@@ -704,59 +723,69 @@ fn junction_diagonals(ldl: &Ldl, junctions: usize) -> Vec<u32> {
     (0..junctions as u32).map(|j| ldl.slot(j, j)).collect()
 }
 
-/// Per segment of `topo`, the value slots of its two ends' diagonals and of its
-/// coupling, in the value layout of [`Workspace::values`]: `cells` cells laid
-/// out in `batches` for `chains`, then the junction system of `ldl` (whose
-/// diagonal slots are `diagonal`).
-fn segment_slots(
-    topo: &Topology,
-    (batches, chains, cells): (&[Batch], &[ChainEnds], usize),
-    (junction_of, cell_of): (&[u32], &[u32]),
-    (ldl, diagonal): (&Ldl, &[u32]),
-) -> Vec<[u32; 3]> {
-    let cells = cells as u32;
-    let (off_base, ends_base) = (cells, 2 * cells);
-    let junction_base = 2 * (cells + chains.len() as u32);
-    let junction_slot = |i: u32, j: u32| {
-        junction_base
-            + if i == j {
-                diagonal[i as usize]
-            } else {
-                ldl.slot(i, j)
+/// The value slots of a segment's two ends' diagonals and of its coupling,
+/// in the value layout of [`Workspace::values`]: `cells` cells laid out in
+/// `batches` for `chains`, then the junction system of `ldl` (whose diagonal
+/// slots are `diagonal`).
+struct SlotFinder<'a> {
+    batches: &'a [Batch],
+    chains: &'a [ChainEnds],
+    cells: u32,
+    junction_of: &'a [u32],
+    cell_of: &'a [u32],
+    ldl: &'a Ldl,
+    diagonal: &'a [u32],
+}
+
+impl SlotFinder<'_> {
+    /// The slots of every segment of `topo`.
+    fn all(&self, topo: &Topology) -> Vec<[u32; 3]> {
+        topo.segments.iter().map(|&ends| self.of(ends)).collect()
+    }
+
+    /// The slots of the segment from node `x` to `y`.
+    fn of(&self, [x, y]: [u32; 2]) -> [u32; 3] {
+        let (junction_of, cell_of) = (self.junction_of, self.cell_of);
+        let (off_base, ends_base) = (self.cells, 2 * self.cells);
+        let junction_slot = |i: u32, j: u32| {
+            2 * (self.cells + self.chains.len() as u32)
+                + if i == j {
+                    self.diagonal[i as usize]
+                } else {
+                    self.ldl.slot(i, j)
+                }
+        };
+        let diagonal = |node: u32| match junction_of[node as usize] {
+            NONE => cell_of[node as usize],
+            j => junction_slot(j, j),
+        };
+        // The chain in a cell's lane, and whether the cell holds its first node.
+        let lane = |cell: u32| {
+            let batches = self.batches;
+            let batch = &batches[batches.partition_point(|b| b.start <= cell) - 1];
+            let offset = cell - batch.start;
+            let q = offset as usize % LANES;
+            (batch.chain[q], offset / LANES as u32 == batch.first[q])
+        };
+        let coupling = match (junction_of[x as usize], junction_of[y as usize]) {
+            // Neighbours in one chain: the later one's coupling (a lane's later
+            // steps have the higher cells).
+            (NONE, NONE) => off_base + cell_of[x as usize].max(cell_of[y as usize]),
+            (NONE, j) | (j, NONE) => {
+                let node = if junction_of[x as usize] == NONE {
+                    x
+                } else {
+                    y
+                };
+                let (chain, first) = lane(cell_of[node as usize]);
+                // alpha joins the first node to a, beta the last to b.
+                let is_alpha = first && j == self.chains[chain as usize].a;
+                ends_base + 2 * chain + u32::from(!is_alpha)
             }
-    };
-    let diagonal = |node: u32| match junction_of[node as usize] {
-        NONE => cell_of[node as usize],
-        j => junction_slot(j, j),
-    };
-    // The chain in a cell's lane, and whether the cell holds its first node.
-    let lane = |cell: u32| {
-        let batch = &batches[batches.partition_point(|b| b.start <= cell) - 1];
-        let offset = cell - batch.start;
-        let q = offset as usize % LANES;
-        (batch.chain[q], offset / LANES as u32 == batch.first[q])
-    };
-    let coupling = |x: u32, y: u32| match (junction_of[x as usize], junction_of[y as usize]) {
-        // Neighbours in one chain: the later one's coupling (a lane's later
-        // steps have the higher cells).
-        (NONE, NONE) => off_base + cell_of[x as usize].max(cell_of[y as usize]),
-        (NONE, j) | (j, NONE) => {
-            let node = if junction_of[x as usize] == NONE {
-                x
-            } else {
-                y
-            };
-            let (chain, first) = lane(cell_of[node as usize]);
-            // alpha joins the first node to a, beta the last to b.
-            let is_alpha = first && j == chains[chain as usize].a;
-            ends_base + 2 * chain + u32::from(!is_alpha)
-        }
-        (jx, jy) => junction_slot(jx, jy),
-    };
-    topo.segments
-        .iter()
-        .map(|&[x, y]| [diagonal(x), diagonal(y), coupling(x, y)])
-        .collect()
+            (jx, jy) => junction_slot(jx, jy),
+        };
+        [diagonal(x), diagonal(y), coupling]
+    }
 }
 
 /// The chain through chain node `u`: its end junctions (nodes with a
@@ -1072,14 +1101,15 @@ mod tests {
             let replaced: Vec<(usize, Vec<u32>)> =
                 cells.iter().map(|&c| (c, rings[c].clone())).collect();
             let mut next = topo.clone();
-            next.patch(&node_of, count, &replaced).expect("patch");
+            let segments = next.patch(&node_of, count, &replaced).expect("patch");
             let mut dirty: Vec<u32> = cells.iter().flat_map(|&c| rings[c].clone()).collect();
             dirty.sort_unstable();
             dirty.dedup();
-            let changes = NodeChanges {
+            let changes = TopologyChanges {
                 node_of,
                 dirty,
                 merged,
+                segments: vec![segments],
             };
             solver = match Box::new(solver).patched(&next, &changes) {
                 Ok(s) => {

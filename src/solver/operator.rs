@@ -11,7 +11,7 @@ use super::pattern::SymPattern;
 use crate::physics::friction::{SegmentFriction, segment_blocks};
 use crate::physics::geometry::SegmentGeometry;
 use crate::physics::mesh::Topology;
-use crate::physics::topology_patch::NodeChanges;
+use crate::physics::topology_patch::TopologyChanges;
 use glam::DVec2;
 
 /// How the unknowns are laid out.
@@ -119,7 +119,7 @@ impl FrictionOperator {
         topo: &Topology,
         layout: Layout,
         previous: Option<Self>,
-        changes: Option<&NodeChanges>,
+        changes: Option<&TopologyChanges>,
     ) -> Self {
         let solver = match layout {
             Layout::Decoupled => {

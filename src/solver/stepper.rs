@@ -7,7 +7,7 @@ use super::implicit::ImplicitOperator;
 use super::operator::{FrictionOperator, Layout};
 use crate::physics::packed::Packed;
 use crate::physics::params::Walls;
-use crate::physics::topology_patch::NodeChanges;
+use crate::physics::topology_patch::TopologyChanges;
 use glam::DVec2;
 
 /// Why a step failed.
@@ -37,7 +37,7 @@ pub struct Stepper {
     friction_stale: bool,
     /// How the nodes changed since `friction`'s topology, when only patches
     /// changed it (its analysis is then patched too).
-    patch: Option<NodeChanges>,
+    patch: Option<TopologyChanges>,
     implicit: Option<ImplicitOperator>,
     start: Vec<DVec2>,
     full: Vec<DVec2>,
@@ -71,7 +71,7 @@ impl Stepper {
     /// [`Stepper::invalidate`] after a patch of the topology (a remesh pass)
     /// that changed the nodes as `changes` says, so that the next friction
     /// operator can patch the last one's analysis.
-    pub fn topology_patched(&mut self, changes: NodeChanges) {
+    pub fn topology_patched(&mut self, changes: TopologyChanges) {
         let patch = match (self.friction_stale, self.patch.take()) {
             (false, _) => Some(changes),
             (true, Some(earlier)) => earlier.then(&changes),

@@ -10,7 +10,7 @@
 
 use super::engine::Engine;
 use crate::model::components::{Cell, PackedIndex, Position, Velocity};
-use crate::physics::topology_patch::{NodeChanges, REMOVED};
+use crate::physics::topology_patch::{REMOVED, TopologyChanges};
 use bevy_ecs::prelude::*;
 
 /// What one remesh pass changed in the world, in the packed numbering of the
@@ -117,10 +117,11 @@ pub fn patch(world: &mut World, mut edits: PackedEdits) {
             .iter()
             .map(|&(b, a)| (b, node_of[a as usize]))
             .collect();
-        engine.stepper.topology_patched(NodeChanges {
+        engine.stepper.topology_patched(TopologyChanges {
             node_of,
             dirty,
             merged,
+            segments: vec![changes],
         });
         engine.topology_generation += 1;
     });
