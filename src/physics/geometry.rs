@@ -1,6 +1,7 @@
 //! Lengths, areas, perimeters and centroids of the cell polygons.
 
 use super::mesh::Topology;
+use super::topology_patch::SegmentChanges;
 use glam::DVec2;
 
 /// Per-segment length and unit tangent (from the segment's first node to its second).
@@ -21,14 +22,35 @@ impl SegmentGeometry {
         self.length.resize(n, 0.0);
         self.tangent.resize(n, DVec2::ZERO);
         self.centre.resize(n, DVec2::ZERO);
-        for (s, &[a, b]) in topo.segments.iter().enumerate() {
-            let (pa, pb) = (pos[a as usize], pos[b as usize]);
-            let d = pb - pa;
-            let l = d.length();
-            self.length[s] = l;
-            self.tangent[s] = d * l.recip();
-            self.centre[s] = 0.5 * (pa + pb);
+        for (s, &ends) in topo.segments.iter().enumerate() {
+            self.measure(s, ends, pos);
         }
+    }
+
+    /// Carries the geometry through a topology patch (`changes`) and
+    /// recomputes that of `segments`; the others keep theirs.
+    pub fn patch(
+        &mut self,
+        changes: &SegmentChanges,
+        topo: &Topology,
+        pos: &[DVec2],
+        segments: &[u32],
+    ) {
+        changes.carry(&mut self.length, 0.0);
+        changes.carry(&mut self.tangent, DVec2::ZERO);
+        changes.carry(&mut self.centre, DVec2::ZERO);
+        for &s in segments {
+            self.measure(s as usize, topo.segments[s as usize], pos);
+        }
+    }
+
+    fn measure(&mut self, s: usize, [a, b]: [u32; 2], pos: &[DVec2]) {
+        let (pa, pb) = (pos[a as usize], pos[b as usize]);
+        let d = pb - pa;
+        let l = d.length();
+        self.length[s] = l;
+        self.tangent[s] = d * l.recip();
+        self.centre[s] = 0.5 * (pa + pb);
     }
 }
 
@@ -63,17 +85,37 @@ impl CellGeometry {
         self.perimeter.resize(n, 0.0);
         self.centroid.resize(n, DVec2::ZERO);
         for c in 0..n {
-            let range = topo.ring_range(c);
-            let ring = &topo.ring_nodes[range.clone()];
-            let (area, centroid) = polygon_area_centroid(ring.iter().map(|&i| pos[i as usize]));
-            self.area[c] = area;
-            self.centroid[c] = centroid;
-            self.perimeter[c] = topo.ring_segments[range]
-                .iter()
-                .map(|&s| segs.length[s as usize])
-                .sum();
+            let area = self.measure(c, topo, pos, segs);
             then(c, area);
         }
+    }
+
+    /// Recomputes the geometry of `cells` (after a topology patch that kept
+    /// the number of cells); segment lengths must be current.
+    pub fn update_cells(
+        &mut self,
+        cells: &[u32],
+        topo: &Topology,
+        pos: &[DVec2],
+        segs: &SegmentGeometry,
+    ) {
+        for &c in cells {
+            self.measure(c as usize, topo, pos, segs);
+        }
+    }
+
+    /// Measures cell `c`; returns its area.
+    fn measure(&mut self, c: usize, topo: &Topology, pos: &[DVec2], segs: &SegmentGeometry) -> f64 {
+        let range = topo.ring_range(c);
+        let ring = &topo.ring_nodes[range.clone()];
+        let (area, centroid) = polygon_area_centroid(ring.iter().map(|&i| pos[i as usize]));
+        self.area[c] = area;
+        self.centroid[c] = centroid;
+        self.perimeter[c] = topo.ring_segments[range]
+            .iter()
+            .map(|&s| segs.length[s as usize])
+            .sum();
+        area
     }
 }
 

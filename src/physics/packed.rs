@@ -159,6 +159,44 @@ impl Packed {
         self.update_clusters();
     }
 
+    /// Brings the geometry up to date after a topology patch (`changes`)
+    /// that moved the `moved` nodes (new indices) besides the nodes of the
+    /// edited rings: the segments the patch touched and those at `moved`
+    /// nodes, and their cells, are measured again; the others keep the
+    /// geometry of the last evaluation, as after a step without remeshing.
+    pub fn patch_geometry(&mut self, changes: &SegmentChanges, moved: &[u32]) {
+        if self.segs.length.len() != changes.before
+            || self.cells.area.len() != self.topo.cell_count()
+        {
+            return self.update_geometry();
+        }
+        let mut at_moved = vec![false; self.pos.len()];
+        for &i in moved {
+            at_moved[i as usize] = true;
+        }
+        let ends = self.topo.segments.iter();
+        let at = (0u32..)
+            .zip(ends)
+            .filter(|(_, [a, b])| at_moved[*a as usize] | at_moved[*b as usize]);
+        let segments: Vec<u32> = changes
+            .touched
+            .iter()
+            .copied()
+            .chain(at.map(|(s, _)| s))
+            .collect();
+        let mut cells: Vec<u32> = segments
+            .iter()
+            .flat_map(|&s| self.topo.segment_cells[s as usize])
+            .filter(|&c| c != NO_CELL)
+            .collect();
+        cells.sort_unstable();
+        cells.dedup();
+        self.segs.patch(changes, &self.topo, &self.pos, &segments);
+        self.cells
+            .update_cells(&cells, &self.topo, &self.pos, &self.segs);
+        self.update_clusters();
+    }
+
     /// Cluster centres and areas from the cell geometry.
     fn update_clusters(&mut self) {
         let n = self.cluster_count();

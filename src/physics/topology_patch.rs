@@ -12,6 +12,8 @@ pub const REMOVED: u32 = u32::MAX;
 /// Where a patch put the segments, for per-segment arrays to follow it.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SegmentChanges {
+    /// Number of segments before the patch.
+    pub before: usize,
     /// Number of segments before the compaction (old ones and appended ones).
     grown: usize,
     /// Slots the compaction emptied, in order: each took the then last
@@ -170,6 +172,7 @@ impl Topology {
             }
         }
         let (mut ring_segments, freed) = self.ring_segments_after(&cells, node_of, replaced)?;
+        let before = self.segments.len();
         let first = (0..node_of.len())
             .find(|&i| !matches!(node_of[i], REMOVED) && node_of[i] as usize != i)
             .map_or(u32::MAX, |i| i as u32);
@@ -224,6 +227,7 @@ impl Topology {
         self.patch_triplets(&cells, node_of, first, replaced);
         self.node_count = node_count;
         Ok(SegmentChanges {
+            before,
             grown,
             emptied,
             touched: ring_segments.iter().map(|s| s.index).collect(),

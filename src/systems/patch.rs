@@ -107,20 +107,21 @@ pub fn patch(world: &mut World, mut edits: PackedEdits) {
             packed.recount_clusters();
         }
         packed.patch_segment_friction(&changes);
-        // Keep geometry valid between a patch and the next step's geometry system.
-        packed.update_geometry();
+        // Keep the geometry valid between a patch and the next step's.
+        let merged: Vec<u32> = edits
+            .collapsed
+            .iter()
+            .map(|&(_, a)| node_of[a as usize])
+            .collect();
+        packed.patch_geometry(&changes, &merged);
         let mut dirty: Vec<u32> = replaced.into_iter().flat_map(|(_, ring)| ring).collect();
         dirty.sort_unstable();
         dirty.dedup();
-        let merged = edits
-            .collapsed
-            .iter()
-            .map(|&(b, a)| (b, node_of[a as usize]))
-            .collect();
+        let merged = edits.collapsed.iter().zip(merged);
         engine.stepper.topology_patched(TopologyChanges {
             node_of,
             dirty,
-            merged,
+            merged: merged.map(|(&(b, _), a)| (b, a)).collect(),
             segments: vec![changes],
         });
         engine.topology_generation += 1;
@@ -241,8 +242,8 @@ pub(crate) mod tests {
     }
 
     /// One pass that splits a segment and collapses another, patched: the
-    /// new node and the merged one are where the edits put them, and the
-    /// packed state is the world's.
+    /// new node and the merged one are where the edits put them, the packed
+    /// state is the world's, and its geometry is that of the positions.
     #[test]
     fn a_patched_pass_leaves_the_state_a_rebuild_reads() {
         let mut sim = simulation_from_scene(&default_scene()).expect("default scene builds");
@@ -250,17 +251,38 @@ pub(crate) mod tests {
             sim.step().expect("step");
         }
         let world = sim.world_mut();
+        // The geometry of the current positions, which the patch must keep
+        // as a full measurement would leave it.
+        world.resource_mut::<Engine>().packed.update_geometry();
         let engine = world.resource::<Engine>();
         let topo = &engine.packed.topo;
         let entity_of = |s: usize| engine.segment_entities[s];
-        // The first segment is split; the first segment away from it collapses.
-        let split = 0;
-        let collapse = (1..topo.segments.len())
-            .find(|&s| {
-                let [a, b] = topo.segments[s];
-                !topo.segments[split].contains(&a) && !topo.segments[split].contains(&b)
+        // An outer segment collapses whose kept node a is in a cell X
+        // without the removed node b: X's outer segment at a changes length
+        // though no edit touches X. The first segment away from both splits.
+        let in_ring = |c: usize, i: u32| topo.ring(c).contains(&i);
+        let index = |n: Entity| world.get::<PackedIndex>(n).expect("node").0;
+        let ends = |s: usize| {
+            world
+                .get::<Segment>(entity_of(s))
+                .expect("segment")
+                .nodes
+                .map(index)
+        };
+        let (collapse, reshaped) = (0..topo.segments.len())
+            .filter(|&s| !topo.is_shared(s))
+            .find_map(|s| {
+                let [a, b] = ends(s);
+                let x = (0..topo.cell_count()).find(|&c| in_ring(c, a) && !in_ring(c, b));
+                x.map(|x| (s, x as u32))
             })
-            .expect("a segment away from the split one");
+            .expect("an outer segment at a junction");
+        let split = (0..topo.segments.len())
+            .find(|&s| {
+                let away = !topo.segments[s].iter().any(|i| ends(collapse).contains(i));
+                away && !topo.segment_cells[s].contains(&reshaped)
+            })
+            .expect("a segment away from the collapse");
         let (split, collapse) = (entity_of(split), entity_of(collapse));
         let packed_cell = |world: &World, c: Entity| world.get::<PackedCell>(c).expect("cell").0;
         let packed_index = |world: &World, n: Entity| world.get::<PackedIndex>(n).expect("node").0;
@@ -286,5 +308,21 @@ pub(crate) mod tests {
 
         assert_eq!(world.resource::<Engine>().packed.pos.len(), before);
         assert_packed_matches_world(world);
+        let packed = &world.resource::<Engine>().packed;
+        let mut measured = packed.clone();
+        measured.update_geometry();
+        assert_eq!(packed.segs.length, measured.segs.length, "segment lengths");
+        assert_eq!(packed.segs.tangent, measured.segs.tangent, "tangents");
+        assert_eq!(packed.segs.centre, measured.segs.centre, "segment centres");
+        assert_eq!(packed.cells.area, measured.cells.area, "cell areas");
+        assert_eq!(
+            packed.cells.perimeter, measured.cells.perimeter,
+            "perimeters"
+        );
+        assert_eq!(packed.cells.centroid, measured.cells.centroid, "centroids");
+        assert_eq!(
+            packed.cluster_centre, measured.cluster_centre,
+            "cluster centres"
+        );
     }
 }
