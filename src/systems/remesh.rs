@@ -8,7 +8,7 @@ use super::patch::{PackedEdits, patch};
 use crate::model::components::{PackedCell, PackedIndex, Segment};
 use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
 use crate::model::resources::{Clock, Remeshing};
-use crate::physics::mesh::NodeLists;
+use crate::physics::mesh::NO_CELL;
 use bevy_ecs::entity::EntityHashSet;
 use bevy_ecs::prelude::*;
 
@@ -198,46 +198,54 @@ fn watch_churn(world: &mut World, edits: u64) {
     });
 }
 
-/// The cells and segments at each node of the packed topology.
+/// The cells and segments at some nodes of the packed topology.
 struct Incidence {
-    cells: NodeLists<Entity>,
-    segments: NodeLists<Entity>,
+    /// (node, cell) and (node, segment) pairs, sorted by node.
+    cells: Vec<(u32, Entity)>,
+    segments: Vec<(u32, Entity)>,
 }
 
 impl Incidence {
-    /// The cells and segments at `nodes` (packed indices); empty elsewhere.
+    /// The cells and segments at `nodes` (packed indices), in packed order;
+    /// none elsewhere. Every cell at a node has two segments there, so the
+    /// segments alone give both.
     fn at(engine: &Engine, nodes: &[u32]) -> Self {
         let topo = &engine.packed.topo;
         let mut wanted = vec![false; topo.node_count];
         for &i in nodes {
             wanted[i as usize] = true;
         }
-        let mut cells = Vec::new();
-        for (c, &e) in engine.cell_entities.iter().enumerate() {
-            let at = topo.ring(c).iter().filter(|&&n| wanted[n as usize]);
-            cells.extend(at.map(|&n| (n, e)));
+        let (mut cells, mut segments) = (Vec::new(), Vec::new());
+        for (s, &ends) in topo.segments.iter().enumerate() {
+            for n in ends.into_iter().filter(|&n| wanted[n as usize]) {
+                segments.push((n, engine.segment_entities[s]));
+                let sides = topo.segment_cells[s].into_iter().filter(|&c| c != NO_CELL);
+                cells.extend(sides.map(|c| (n, c)));
+            }
         }
-        let mut segments = Vec::new();
-        for (&ends, &e) in topo.segments.iter().zip(&engine.segment_entities) {
-            let at = ends.into_iter().filter(|&n| wanted[n as usize]);
-            segments.extend(at.map(|n| (n, e)));
-        }
+        cells.sort_unstable();
+        cells.dedup();
+        segments.sort_by_key(|&(n, _)| n);
+        let cell_entity = |(n, c): (u32, u32)| (n, engine.cell_entities[c as usize]);
         Self {
-            cells: NodeLists::new(topo.node_count, &cells),
-            segments: NodeLists::new(topo.node_count, &segments),
+            cells: cells.into_iter().map(cell_entity).collect(),
+            segments,
         }
+    }
+
+    /// The items of `pairs` at `node`.
+    fn list(pairs: &[(u32, Entity)], node: u32) -> impl Iterator<Item = Entity> + '_ {
+        let from = pairs.partition_point(|p| p.0 < node);
+        let to = pairs.partition_point(|p| p.0 <= node);
+        pairs[from..to].iter().map(|p| p.1)
     }
 
     /// The site of a collapse of segment `seg` from packed node `a` to `b`.
     fn site(&self, a: u32, b: u32, seg: Entity) -> CollapseSite {
         CollapseSite {
-            cells_of_b: self.cells.at(b).to_vec(),
-            segments_at_ends: self
-                .segments
-                .at(a)
-                .iter()
-                .chain(self.segments.at(b))
-                .copied()
+            cells_of_b: Self::list(&self.cells, b).collect(),
+            segments_at_ends: Self::list(&self.segments, a)
+                .chain(Self::list(&self.segments, b))
                 .filter(|&e| e != seg)
                 .collect(),
         }
