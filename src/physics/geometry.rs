@@ -44,6 +44,7 @@ impl SegmentGeometry {
         }
     }
 
+    #[inline(always)]
     fn measure(&mut self, s: usize, [a, b]: [u32; 2], pos: &[DVec2]) {
         let (pa, pb) = (pos[a as usize], pos[b as usize]);
         let d = pb - pa;
@@ -105,6 +106,7 @@ impl CellGeometry {
     }
 
     /// Measures cell `c`; returns its area.
+    #[inline(always)]
     fn measure(&mut self, c: usize, topo: &Topology, pos: &[DVec2], segs: &SegmentGeometry) -> f64 {
         let range = topo.ring_range(c);
         let ring = &topo.ring_nodes[range.clone()];

@@ -24,9 +24,9 @@ pub struct PackedEdits {
     pub collapsed: Vec<(u32, u32)>,
     /// Nodes an edit created.
     pub added: Vec<Entity>,
-    /// A collapsed segment was shared: the cells on its sides may no longer
-    /// share any, so the clusters are recounted.
-    pub unlinked: bool,
+    /// The cells on the two sides of each collapsed shared segment: if they
+    /// no longer share any, the clusters are recounted.
+    pub unlinked: Vec<(u32, u32)>,
 }
 
 impl PackedEdits {
@@ -103,7 +103,13 @@ pub fn patch(world: &mut World, mut edits: PackedEdits) {
                 engine.segment_entities[s as usize] = e;
             }
         }
-        if edits.unlinked {
+        let topo = &packed.topo;
+        let linked = |(c0, c1): (u32, u32)| {
+            let ring = &topo.ring_segments[topo.ring_range(c0 as usize)];
+            ring.iter()
+                .any(|&s| topo.segment_cells[s as usize].contains(&c1))
+        };
+        if !edits.unlinked.iter().all(|&cells| linked(cells)) {
             packed.recount_clusters();
         }
         packed.patch_segment_friction(&changes);
@@ -297,7 +303,11 @@ pub(crate) mod tests {
         let [a, b] = world.get::<Segment>(collapse).expect("segment").nodes;
         let (pa, pb) = (packed_index(world, a), packed_index(world, b));
         let site = CollapseSite::scan(world, collapse);
-        edits.unlinked = world.get::<Segment>(collapse).expect("segment").is_shared();
+        if let [Some(c0), Some(c1)] = world.get::<Segment>(collapse).expect("segment").cells {
+            edits
+                .unlinked
+                .push((packed_cell(world, c0), packed_cell(world, c1)));
+        }
         collapse_segment_at(world, collapse, &site).expect("collapse");
         edits
             .cells

@@ -97,10 +97,13 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
             let (pa, pb) = (packed_index(a), packed_index(b));
             let around = around.as_ref().expect("built for the short segments");
             let site = around.site(pa, pb, seg);
-            let shared = world.get::<Segment>(seg).expect("kept").is_shared();
+            let sides = match world.get::<Segment>(seg).expect("kept").cells {
+                [Some(c0), Some(c1)] => Some((packed_cell(world, c0), packed_cell(world, c1))),
+                _ => None,
+            };
             match collapse_segment_at(world, seg, &site) {
                 Ok(_) => {
-                    edits.unlinked |= shared;
+                    edits.unlinked.extend(sides);
                     touched.extend([a, b]);
                     let cells = site.cells_of_b.iter();
                     edits.cells.extend(cells.map(|&c| packed_cell(world, c)));
