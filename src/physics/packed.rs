@@ -164,11 +164,14 @@ impl Packed {
     /// edited rings: the segments the patch touched and those at `moved`
     /// nodes, and their cells, are measured again; the others keep the
     /// geometry of the last evaluation, as after a step without remeshing.
-    pub fn patch_geometry(&mut self, changes: &SegmentChanges, moved: &[u32]) {
+    /// Returns the segments measured again (all of them when the geometry
+    /// was not that of the topology before the patch).
+    pub fn patch_geometry(&mut self, changes: &SegmentChanges, moved: &[u32]) -> Vec<u32> {
         if self.segs.length.len() != changes.before
             || self.cells.area.len() != self.topo.cell_count()
         {
-            return self.update_geometry();
+            self.update_geometry();
+            return (0..self.topo.segments.len() as u32).collect();
         }
         let mut at_moved = vec![false; self.pos.len()];
         for &i in moved {
@@ -195,6 +198,7 @@ impl Packed {
         self.cells
             .update_cells(&cells, &self.topo, &self.pos, &self.segs);
         self.update_clusters();
+        segments
     }
 
     /// Cluster centres and areas from the cell geometry.

@@ -35,6 +35,22 @@ impl SegmentChanges {
             values.swap_remove(slot as usize);
         }
     }
+
+    /// The segments of `list` (old indices, ascending) that the patch kept
+    /// where it put them (ascending); those it emptied are dropped. The
+    /// [`touched`](Self::touched) ones may have changed.
+    pub fn renumber(&self, list: &mut Vec<u32>) {
+        // Each compaction step swap-removes a slot: the then last segment
+        // takes its place.
+        for (k, &slot) in self.emptied.iter().enumerate() {
+            let last = (self.grown - 1 - k) as u32;
+            list.retain(|&s| s != slot);
+            if let Some(s) = list.iter_mut().find(|s| **s == last) {
+                *s = slot;
+            }
+        }
+        list.sort_unstable();
+    }
 }
 
 /// How the nodes and segments of a patched topology relate to the last
@@ -632,8 +648,20 @@ pub(crate) mod tests {
                 .collect();
             let changes = topo.patch(&node_of, node_count, &replaced).expect("patch");
             assert_eq!(canonical(&topo), canonical(&fresh));
+            // Every other old segment, renumbered, and carried by index.
+            let mut every_other: Vec<u32> = (0..topo.segments.len() as u32).step_by(2).collect();
+            let mut old_index: Vec<Option<u32>> =
+                (0..topo.segments.len() as u32).map(Some).collect();
+            changes.renumber(&mut every_other);
+            changes.carry(&mut old_index, None);
             changes.carry(&mut carried, None);
             assert_eq!(carried.len(), topo.segments.len());
+            let where_carried: Vec<u32> = (0u32..)
+                .zip(&old_index)
+                .filter(|(_, old)| old.is_some_and(|o| o % 2 == 0))
+                .map(|(s, _)| s)
+                .collect();
+            assert_eq!(every_other, where_carried, "renumbered list");
             for (s, carried) in carried.iter().enumerate() {
                 if !changes.touched.contains(&(s as u32)) {
                     let now = (topo.segments[s], topo.segment_cells[s]);

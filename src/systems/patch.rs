@@ -10,7 +10,7 @@
 
 use super::engine::Engine;
 use crate::model::components::{Cell, PackedIndex, Position, Velocity};
-use crate::physics::topology_patch::{REMOVED, TopologyChanges};
+use crate::physics::topology_patch::{REMOVED, SegmentChanges, TopologyChanges};
 use bevy_ecs::prelude::*;
 
 /// What one remesh pass changed in the world, in the packed numbering of the
@@ -36,10 +36,20 @@ impl PackedEdits {
     }
 }
 
+/// Where a patch put the segments, and those whose nodes it moved or
+/// replaced (new indices): the only ones whose lengths it changed.
+#[derive(Clone, Debug)]
+pub struct Patched {
+    /// Where the segments went.
+    pub segments: SegmentChanges,
+    /// The segments measured again.
+    pub measured: Vec<u32>,
+}
+
 /// Patches the engine's packed state, index maps and [`PackedIndex`]
 /// components with `edits`, which the world already holds. Leaves the same
 /// state as a rebuild, up to the numbering of nodes, segments and triplets.
-pub fn patch(world: &mut World, mut edits: PackedEdits) {
+pub fn patch(world: &mut World, mut edits: PackedEdits) -> Patched {
     edits.cells.sort_unstable();
     edits.cells.dedup();
     let mut removed: Vec<u32> = edits.collapsed.iter().map(|c| c.0).collect();
@@ -119,7 +129,7 @@ pub fn patch(world: &mut World, mut edits: PackedEdits) {
             .iter()
             .map(|&(_, a)| node_of[a as usize])
             .collect();
-        packed.patch_geometry(&changes, &merged);
+        let measured = packed.patch_geometry(&changes, &merged);
         let mut dirty: Vec<u32> = replaced.into_iter().flat_map(|(_, ring)| ring).collect();
         dirty.sort_unstable();
         dirty.dedup();
@@ -128,10 +138,14 @@ pub fn patch(world: &mut World, mut edits: PackedEdits) {
             node_of,
             dirty,
             merged: merged.map(|(&(b, _), a)| (b, a)).collect(),
-            segments: vec![changes],
+            segments: vec![changes.clone()],
         });
         engine.topology_generation += 1;
-    });
+        Patched {
+            segments: changes,
+            measured,
+        }
+    })
 }
 
 /// Moves the last nodes into the `removed` nodes' slots (sorted) and appends

@@ -4,7 +4,7 @@
 //! (docs/model.md lists the rules for the cases the paper leaves open).
 
 use super::engine::{Engine, MoveMark, StepError, sync_nodes_to_ecs};
-use super::patch::{PackedEdits, patch};
+use super::patch::{PackedEdits, Patched, patch};
 use crate::model::components::{PackedCell, PackedIndex, Segment};
 use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
 use crate::model::resources::{Clock, Remeshing};
@@ -118,7 +118,8 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
             break;
         }
         changed = true;
-        patch(world, edits);
+        let patched = patch(world, edits);
+        near.follow(world.resource::<Engine>(), &patched);
         #[cfg(debug_assertions)]
         if let Err(e) = crate::model::invariants::check_topology(world) {
             panic!("remeshing broke the topology: {e}");
@@ -263,14 +264,40 @@ impl Incidence {
 /// what a full scan would.
 #[derive(Clone, Debug, Default)]
 pub struct NearBounds {
-    /// The topology generation, bounds and node count the scan was for.
+    /// The topology generation, bounds, node and segment counts the scan
+    /// (or the patches it followed) was for.
     generation: u64,
     bounds: Option<Remeshing>,
     nodes: usize,
+    segments: usize,
     mark: MoveMark,
     /// The margin and the segments within it, ascending.
     margin: f64,
     near: Vec<u32>,
+}
+
+impl NearBounds {
+    /// Follows a patch of the topology that the last full scan saw: the
+    /// near segments are renumbered as the patch moved them, and those it
+    /// measured again (new, or at moved nodes) are added, so the next scans
+    /// need not be full ones.
+    fn follow(&mut self, engine: &Engine, patched: &Patched) {
+        let up_to_date = self.generation + 1 == engine.topology_generation
+            && self.nodes != 0
+            && patched.segments.before == self.segments;
+        if !up_to_date {
+            return;
+        }
+        patched.segments.renumber(&mut self.near);
+        self.near.extend_from_slice(&patched.measured);
+        self.near.sort_unstable();
+        self.near.dedup();
+        (self.generation, self.nodes, self.segments) = (
+            engine.topology_generation,
+            engine.packed.pos.len(),
+            engine.packed.topo.segments.len(),
+        );
+    }
 }
 
 /// The margin of [`NearBounds`] as a share of l_short: nodes move about 1e-5
@@ -293,7 +320,13 @@ fn scan(world: &World, near: &mut NearBounds, bounds: &Remeshing) -> (Vec<u32>, 
     };
     // Within the margin with room for rounding.
     if 2.0 * moved < 0.99 * near.margin {
-        return out_of_bounds(engine, bounds, near.near.iter().copied());
+        let found = out_of_bounds(engine, bounds, near.near.iter().copied());
+        #[cfg(debug_assertions)]
+        {
+            let all = 0..engine.packed.topo.segments.len() as u32;
+            assert_eq!(found, out_of_bounds(engine, bounds, all), "near segments");
+        }
+        return found;
     }
     let margin = NEAR * bounds.l_short;
     let (long2, short2) = (
@@ -308,19 +341,13 @@ fn scan(world: &World, near: &mut NearBounds, bounds: &Remeshing) -> (Vec<u32>, 
     });
     near.near.clear();
     near.near.extend(near_segments);
-    (
-        near.generation,
-        near.bounds,
-        near.margin,
-        near.mark,
-        near.nodes,
-    ) = (
+    (near.generation, near.bounds, near.margin, near.mark) = (
         engine.topology_generation,
         Some(*bounds),
         margin,
         engine.moved.mark(),
-        pos.len(),
     );
+    (near.nodes, near.segments) = (pos.len(), topo.segments.len());
     // Every out-of-bounds segment is near a bound.
     out_of_bounds(engine, bounds, near.near.iter().copied())
 }
