@@ -40,17 +40,68 @@ impl SegmentChanges {
     /// where it put them (ascending); those it emptied are dropped. The
     /// [`touched`](Self::touched) ones may have changed.
     pub fn renumber(&self, list: &mut Vec<u32>) {
-        // Each compaction step swap-removes a slot: the then last segment
-        // takes its place.
+        // The compaction swap-removes each emptied slot in turn: the then
+        // last segment takes its place. `held` is what the slots it wrote
+        // hold (old indices); `dropped` the old segments it removed.
+        let mut held: Vec<(u32, u32)> = Vec::with_capacity(self.emptied.len());
+        let mut dropped = Vec::with_capacity(self.emptied.len());
+        let holder = |held: &[(u32, u32)], slot: u32| {
+            held.iter().find(|h| h.0 == slot).map_or(slot, |h| h.1)
+        };
         for (k, &slot) in self.emptied.iter().enumerate() {
             let last = (self.grown - 1 - k) as u32;
-            list.retain(|&s| s != slot);
-            if let Some(s) = list.iter_mut().find(|s| **s == last) {
-                *s = slot;
+            dropped.push(holder(&held, slot));
+            let moved = holder(&held, last);
+            held.retain(|h| h.0 != slot && h.0 != last);
+            if slot != last {
+                held.push((slot, moved));
             }
         }
-        list.sort_unstable();
+        dropped.sort_unstable();
+        let mut moved: Vec<(u32, u32)> = held.into_iter().map(|(slot, old)| (old, slot)).collect();
+        moved.sort_unstable();
+        // Unmoved segments keep their order; the few moved ones are merged in.
+        let (mut kept, mut placed) = (Vec::with_capacity(list.len()), Vec::new());
+        for &s in list.iter() {
+            if dropped.binary_search(&s).is_ok() {
+                continue;
+            }
+            match moved.binary_search_by_key(&s, |m| m.0) {
+                Ok(m) => placed.push(moved[m].1),
+                Err(_) => kept.push(s),
+            }
+        }
+        placed.sort_unstable();
+        *list = merge_sorted(&kept, &placed);
     }
+}
+
+/// The union of two ascending lists, ascending and without repeats.
+pub fn merge_sorted(a: &[u32], b: &[u32]) -> Vec<u32> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        let next = match (a.get(i), b.get(j)) {
+            (Some(&x), Some(&y)) if x <= y => {
+                i += 1;
+                j += usize::from(x == y);
+                x
+            }
+            (_, Some(&y)) => {
+                j += 1;
+                y
+            }
+            (Some(&x), None) => {
+                i += 1;
+                x
+            }
+            (None, None) => unreachable!("the loop ends first"),
+        };
+        if out.last() != Some(&next) {
+            out.push(next);
+        }
+    }
+    out
 }
 
 /// How the nodes and segments of a patched topology relate to the last
@@ -673,6 +724,13 @@ pub(crate) mod tests {
             splits > 50 && collapses > 50,
             "{splits} splits, {collapses} collapses"
         );
+    }
+
+    #[test]
+    fn merging_keeps_the_union_ascending_without_repeats() {
+        assert_eq!(merge_sorted(&[1, 3, 3, 7], &[0, 3, 8]), vec![0, 1, 3, 7, 8]);
+        assert_eq!(merge_sorted(&[], &[2]), vec![2]);
+        assert_eq!(merge_sorted(&[5], &[]), vec![5]);
     }
 
     /// An untouched ring that no longer matches its replaced neighbour is an

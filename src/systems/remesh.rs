@@ -9,6 +9,7 @@ use crate::model::components::{PackedCell, PackedIndex, Segment};
 use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
 use crate::model::resources::{Clock, Remeshing};
 use crate::physics::mesh::NO_CELL;
+use crate::physics::topology_patch::merge_sorted;
 use bevy_ecs::entity::EntityHashSet;
 use bevy_ecs::prelude::*;
 
@@ -289,9 +290,9 @@ impl NearBounds {
             return;
         }
         patched.segments.renumber(&mut self.near);
-        self.near.extend_from_slice(&patched.measured);
-        self.near.sort_unstable();
-        self.near.dedup();
+        let mut measured = patched.measured.clone();
+        measured.sort_unstable();
+        self.near = merge_sorted(&self.near, &measured);
         (self.generation, self.nodes, self.segments) = (
             engine.topology_generation,
             engine.packed.pos.len(),
