@@ -57,22 +57,21 @@ impl SegmentChanges {
                 held.push((slot, moved));
             }
         }
-        dropped.sort_unstable();
-        let mut moved: Vec<(u32, u32)> = held.into_iter().map(|(slot, old)| (old, slot)).collect();
-        moved.sort_unstable();
-        // Unmoved segments keep their order; the few moved ones are merged in.
-        let (mut kept, mut placed) = (Vec::with_capacity(list.len()), Vec::new());
-        for &s in list.iter() {
-            if dropped.binary_search(&s).is_ok() {
-                continue;
-            }
-            match moved.binary_search_by_key(&s, |m| m.0) {
-                Ok(m) => placed.push(moved[m].1),
-                Err(_) => kept.push(s),
+        // Only the last segments move, so the list changes at its end and
+        // at the few dropped entries.
+        let tail = (self.grown - self.emptied.len()) as u32;
+        let from_tail = list.split_off(list.partition_point(|&s| s < tail));
+        for d in dropped.into_iter().filter(|&d| d < tail) {
+            if let Ok(at) = list.binary_search(&d) {
+                list.remove(at);
             }
         }
-        placed.sort_unstable();
-        *list = merge_sorted(&kept, &placed);
+        for old in from_tail {
+            if let Some(&(slot, _)) = held.iter().find(|h| h.1 == old) {
+                let at = list.partition_point(|&s| s < slot);
+                list.insert(at, slot);
+            }
+        }
     }
 }
 
