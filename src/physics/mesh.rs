@@ -134,6 +134,20 @@ impl Topology {
         &self.ring_nodes[self.ring_range(c)]
     }
 
+    /// Each (node, segment) pair of the segments at the nodes flagged in `at`
+    /// (one flag per node; see [`node_flags`]), in segment order. Every cell
+    /// at a node has its two segments there, so their sides give the cells
+    /// too, without reading the rings.
+    pub fn segments_at<'a>(&'a self, at: &'a [bool]) -> impl Iterator<Item = (u32, u32)> + 'a {
+        (0u32..)
+            .zip(self.segments.iter().copied())
+            .flat_map(move |(s, ends)| {
+                ends.into_iter()
+                    .filter(|&n| at[n as usize])
+                    .map(move |n| (n, s))
+            })
+    }
+
     /// Whether segment `s` is shared by two cells (an inner boundary).
     pub fn is_shared(&self, s: usize) -> bool {
         self.segment_cells[s][0] != NO_CELL && self.segment_cells[s][1] != NO_CELL
@@ -246,6 +260,15 @@ pub(super) fn same_direction(nodes: [u32; 2], side: usize, other: u32, c: u32) -
         "segment {a}-{b} is traversed in the same direction by cells {other} and {c}; \
          adhering cells must traverse a shared boundary in opposite directions (both CCW)"
     )
+}
+
+/// One flag per node of `count`, set for `nodes`.
+pub fn node_flags(count: usize, nodes: &[u32]) -> Vec<bool> {
+    let mut flags = vec![false; count];
+    for &i in nodes {
+        flags[i as usize] = true;
+    }
+    flags
 }
 
 /// Checks that ring `ring` of cell `c` is a ring of at least 3 of `node_count` nodes.

@@ -4,7 +4,7 @@
 
 use super::friction::{self, FrictionBlocks, SegmentFriction};
 use super::geometry::{CellGeometry, SegmentGeometry};
-use super::mesh::{NO_CELL, Topology};
+use super::mesh::{NO_CELL, Topology, node_flags};
 use super::params::{CellParams, InnerTension, TensionRule, Walls};
 use super::potential;
 use super::tension::{self, TensionInputs};
@@ -173,20 +173,11 @@ impl Packed {
             self.update_geometry();
             return (0..self.topo.segments.len() as u32).collect();
         }
-        let mut at_moved = vec![false; self.pos.len()];
-        for &i in moved {
-            at_moved[i as usize] = true;
-        }
-        let ends = self.topo.segments.iter();
-        let at = (0u32..)
-            .zip(ends)
-            .filter(|(_, [a, b])| at_moved[*a as usize] | at_moved[*b as usize]);
-        let segments: Vec<u32> = changes
-            .touched
-            .iter()
-            .copied()
-            .chain(at.map(|(s, _)| s))
-            .collect();
+        let at_moved = node_flags(self.pos.len(), moved);
+        let at = self.topo.segments_at(&at_moved).map(|(_, s)| s);
+        let mut segments: Vec<u32> = changes.touched.iter().copied().chain(at).collect();
+        // A segment with both ends moved comes twice.
+        segments.dedup();
         let mut cells: Vec<u32> = segments
             .iter()
             .flat_map(|&s| self.topo.segment_cells[s as usize])

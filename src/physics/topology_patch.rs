@@ -75,34 +75,6 @@ impl SegmentChanges {
     }
 }
 
-/// The union of two ascending lists, ascending and without repeats.
-pub fn merge_sorted(a: &[u32], b: &[u32]) -> Vec<u32> {
-    let mut out = Vec::with_capacity(a.len() + b.len());
-    let (mut i, mut j) = (0, 0);
-    while i < a.len() || j < b.len() {
-        let next = match (a.get(i), b.get(j)) {
-            (Some(&x), Some(&y)) if x <= y => {
-                i += 1;
-                j += usize::from(x == y);
-                x
-            }
-            (_, Some(&y)) => {
-                j += 1;
-                y
-            }
-            (Some(&x), None) => {
-                i += 1;
-                x
-            }
-            (None, None) => unreachable!("the loop ends first"),
-        };
-        if out.last() != Some(&next) {
-            out.push(next);
-        }
-    }
-    out
-}
-
 /// How the nodes and segments of a patched topology relate to the last
 /// one's, for structures that patch themselves too (the condensed solver's
 /// chains and segment slots).
@@ -723,13 +695,6 @@ pub(crate) mod tests {
             splits > 50 && collapses > 50,
             "{splits} splits, {collapses} collapses"
         );
-    }
-
-    #[test]
-    fn merging_keeps_the_union_ascending_without_repeats() {
-        assert_eq!(merge_sorted(&[1, 3, 3, 7], &[0, 3, 8]), vec![0, 1, 3, 7, 8]);
-        assert_eq!(merge_sorted(&[], &[2]), vec![2]);
-        assert_eq!(merge_sorted(&[5], &[]), vec![5]);
     }
 
     /// An untouched ring that no longer matches its replaced neighbour is an

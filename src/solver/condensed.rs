@@ -326,17 +326,12 @@ impl CondensedSolver {
             }
         }
         // The segments at marked nodes: the only ones whose slots can change.
-        let (mut pairs, mut at_marked) = (Vec::new(), Vec::new());
-        for (s, &[a, b]) in topo.segments.iter().enumerate() {
-            let (at_a, at_b) = (marked[a as usize], marked[b as usize]);
-            if at_a {
-                pairs.push((a, b));
-            }
-            if at_b {
-                pairs.push((b, a));
-            }
-            if at_a | at_b {
-                at_marked.push(s as u32);
+        let (mut pairs, mut at_marked) = (Vec::new(), Vec::<u32>::new());
+        for (u, s) in topo.segments_at(&marked) {
+            let [a, b] = topo.segments[s as usize];
+            pairs.push((u, if u == a { b } else { a }));
+            if at_marked.last() != Some(&s) {
+                at_marked.push(s);
             }
         }
         let neighbours = NodeLists::new(n, &pairs);

@@ -77,13 +77,6 @@ pub struct MoveBound {
     total: f64,
 }
 
-/// A point of a [`MoveBound`] to measure the displacement from.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct MoveMark {
-    epoch: u64,
-    total: f64,
-}
-
 impl MoveBound {
     /// Counts a move of the nodes by at most `largest`, or by an unknown amount.
     pub fn add(&mut self, largest: Option<f64>) {
@@ -93,17 +86,10 @@ impl MoveBound {
         }
     }
 
-    /// The point reached now.
-    pub fn mark(&self) -> MoveMark {
-        MoveMark {
-            epoch: self.epoch,
-            total: self.total,
-        }
-    }
-
-    /// An upper bound on any node's displacement since `mark`; infinite when
-    /// a move of unknown size came in between.
-    pub fn since(&self, mark: MoveMark) -> f64 {
+    /// An upper bound on any node's displacement since the bound was `mark`
+    /// (a copy kept from then); infinite when a move of unknown size came in
+    /// between.
+    pub fn since(&self, mark: MoveBound) -> f64 {
         if mark.epoch == self.epoch {
             self.total - mark.total
         } else {

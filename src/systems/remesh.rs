@@ -3,13 +3,12 @@
 //! repeated until no segment is out of bounds or only refused collapses remain
 //! (docs/model.md lists the rules for the cases the paper leaves open).
 
-use super::engine::{Engine, MoveMark, StepError, sync_nodes_to_ecs};
+use super::engine::{Engine, MoveBound, StepError, sync_nodes_to_ecs};
 use super::patch::{PackedEdits, Patched, patch};
 use crate::model::components::{PackedCell, PackedIndex, Segment};
 use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
 use crate::model::resources::{Clock, Remeshing};
-use crate::physics::mesh::NO_CELL;
-use crate::physics::topology_patch::merge_sorted;
+use crate::physics::mesh::{NO_CELL, node_flags};
 use bevy_ecs::entity::EntityHashSet;
 use bevy_ecs::prelude::*;
 
@@ -216,17 +215,12 @@ impl Incidence {
     /// segments alone give both.
     fn at(engine: &Engine, nodes: &[u32]) -> Self {
         let topo = &engine.packed.topo;
-        let mut wanted = vec![false; topo.node_count];
-        for &i in nodes {
-            wanted[i as usize] = true;
-        }
+        let wanted = node_flags(topo.node_count, nodes);
         let (mut cells, mut segments) = (Vec::new(), Vec::new());
-        for (s, &ends) in topo.segments.iter().enumerate() {
-            for n in ends.into_iter().filter(|&n| wanted[n as usize]) {
-                segments.push((n, engine.segment_entities[s]));
-                let sides = topo.segment_cells[s].into_iter().filter(|&c| c != NO_CELL);
-                cells.extend(sides.map(|c| (n, c)));
-            }
+        for (n, s) in topo.segments_at(&wanted) {
+            segments.push((n, engine.segment_entities[s as usize]));
+            let sides = topo.segment_cells[s as usize].into_iter();
+            cells.extend(sides.filter(|&c| c != NO_CELL).map(|c| (n, c)));
         }
         cells.sort_unstable();
         cells.dedup();
@@ -258,7 +252,7 @@ impl Incidence {
 }
 
 /// What the last full out-of-bounds scan leaves for the steps after it: when
-/// it ran (by the engine's [`MoveBound`](super::engine::MoveBound)) and the
+/// it ran (by the engine's [`MoveBound`]) and the
 /// segments then within [`NEAR`] of a bound. A segment's length changes by at
 /// most twice the largest node displacement since, so until that reaches the
 /// margin only those segments can be out of bounds, and checking them gives
@@ -271,7 +265,7 @@ pub struct NearBounds {
     bounds: Option<Remeshing>,
     nodes: usize,
     segments: usize,
-    mark: MoveMark,
+    mark: MoveBound,
     /// The margin and the segments within it, ascending.
     margin: f64,
     near: Vec<u32>,
@@ -299,6 +293,34 @@ impl NearBounds {
             engine.packed.topo.segments.len(),
         );
     }
+}
+
+/// The union of two ascending lists, ascending and without repeats.
+fn merge_sorted(a: &[u32], b: &[u32]) -> Vec<u32> {
+    let mut out = Vec::with_capacity(a.len() + b.len());
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() || j < b.len() {
+        let next = match (a.get(i), b.get(j)) {
+            (Some(&x), Some(&y)) if x <= y => {
+                i += 1;
+                j += usize::from(x == y);
+                x
+            }
+            (_, Some(&y)) => {
+                j += 1;
+                y
+            }
+            (Some(&x), None) => {
+                i += 1;
+                x
+            }
+            (None, None) => unreachable!("the loop ends first"),
+        };
+        if out.last() != Some(&next) {
+            out.push(next);
+        }
+    }
+    out
 }
 
 /// The margin of [`NearBounds`] as a share of l_short: nodes move about 1e-5
@@ -346,7 +368,7 @@ fn scan(world: &World, near: &mut NearBounds, bounds: &Remeshing) -> (Vec<u32>, 
         engine.topology_generation,
         Some(*bounds),
         margin,
-        engine.moved.mark(),
+        engine.moved,
     );
     (near.nodes, near.segments) = (pos.len(), topo.segments.len());
     // Every out-of-bounds segment is near a bound.
@@ -393,6 +415,13 @@ mod tests {
     fn sorted(mut v: Vec<Entity>) -> Vec<Entity> {
         v.sort();
         v
+    }
+
+    #[test]
+    fn merging_keeps_the_union_ascending_without_repeats() {
+        assert_eq!(merge_sorted(&[1, 3, 3, 7], &[0, 3, 8]), vec![0, 1, 3, 7, 8]);
+        assert_eq!(merge_sorted(&[], &[2]), vec![2]);
+        assert_eq!(merge_sorted(&[5], &[]), vec![5]);
     }
 
     /// The collapse site read from the packed topology is the one a scan of
