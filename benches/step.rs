@@ -30,12 +30,13 @@
 use cellflow::model::components::{PackedIndex, Position};
 use cellflow::physics::packed::Packed;
 use cellflow::physics::params::Walls;
+use cellflow::physics::terms::{ForceTerms, Forces};
 use cellflow::run::setup::{setup_from_scene, simulation_from_scene};
 use cellflow::scene::{ExplicitCell, Geometry, Scene, default_scene};
 use cellflow::solver::operator::{FrictionOperator, Layout};
 use cellflow::solver::sparse::FrictionSolver;
 use cellflow::solver::stepper::Stepper;
-use cellflow::systems::engine::{Engine, Terms, evaluate_forces, terms_of};
+use cellflow::systems::engine::Engine;
 use cellflow::systems::simulation::Simulation;
 use criterion::{Criterion, Throughput};
 use glam::DVec2;
@@ -136,8 +137,9 @@ struct PackedCase {
     op: FrictionOperator,
     faer: FrictionSolver,
     rhs: Vec<f64>,
-    terms: Terms,
-    walls: Option<Walls>,
+    terms: ForceTerms,
+    used: Vec<bool>,
+    forces: Forces,
     velocity: Vec<DVec2>,
 }
 
@@ -149,13 +151,15 @@ impl PackedCase {
         let op = FrictionOperator::new(&packed.topo, Layout::for_friction(&packed.friction));
         let faer = FrictionSolver::new(&packed.topo).expect("symbolic factorisation");
         let n = packed.pos.len();
+        let terms = ForceTerms::builtin();
         let mut case = Self {
-            terms: terms_of(&packed),
+            used: terms.used(&packed),
+            terms,
+            forces: Forces::default(),
             packed,
             op,
             faer,
             rhs: vec![0.0; 2 * n],
-            walls: setup.walls,
             velocity: vec![DVec2::ZERO; n],
         };
         case.forces();
@@ -172,7 +176,8 @@ impl PackedCase {
 
     /// Geometry, tensions and the force terms the schedule runs for this scene.
     fn forces(&mut self) {
-        evaluate_forces(&mut self.packed, &self.terms, self.walls.as_ref());
+        self.terms
+            .evaluate_used(&mut self.packed, &mut self.forces, &self.used);
     }
 
     fn assembly(&mut self) {
@@ -184,7 +189,7 @@ impl PackedCase {
     }
 
     fn solve(&mut self) {
-        self.op.solve(&self.packed.forces, &mut self.velocity);
+        self.op.solve(&self.forces.node, &mut self.velocity);
     }
 
     /// The reference: faer's sparse Cholesky on the coupled system.
@@ -192,7 +197,7 @@ impl PackedCase {
         self.packed.update_friction_blocks();
         self.faer.assemble(&self.packed.blocks);
         self.faer.factorize().expect("SPD");
-        for (r, f) in self.rhs.chunks_exact_mut(2).zip(&self.packed.forces) {
+        for (r, f) in self.rhs.chunks_exact_mut(2).zip(&self.forces.node) {
             r[0] = f.x;
             r[1] = f.y;
         }
@@ -205,8 +210,6 @@ impl PackedCase {
 /// checks), called directly.
 struct PackedStep {
     engine: Engine,
-    terms: Terms,
-    walls: Option<Walls>,
     dt: f64,
     start: Vec<DVec2>,
     steps: u64,
@@ -221,7 +224,6 @@ impl PackedStep {
             .packed
             .clone();
         Self {
-            terms: terms_of(&packed),
             start: packed.pos.clone(),
             engine: Engine {
                 velocity: vec![DVec2::ZERO; packed.pos.len()],
@@ -229,17 +231,13 @@ impl PackedStep {
                 stepper: Stepper::new(setup.method, setup.tolerance),
                 ..Default::default()
             },
-            walls: setup.walls,
             dt: setup.dt,
             steps: 0,
         }
     }
 
     fn step(&mut self) {
-        if let Err(fault) =
-            self.engine
-                .advance(self.dt, self.steps, &self.terms, self.walls.as_ref())
-        {
+        if let Err(fault) = self.engine.advance(self.dt, self.steps) {
             panic!("the benchmark step failed: {fault:?}");
         }
         self.steps += 1;

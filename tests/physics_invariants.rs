@@ -13,8 +13,9 @@
 //! Run with `--nocapture` to see the measured errors.
 
 use cellflow::physics::friction::friction_force;
-use cellflow::physics::packed::{Energy, Packed};
+use cellflow::physics::packed::Packed;
 use cellflow::physics::params::{CellParams, InnerTension, TensionRule, Walls};
+use cellflow::physics::terms::{ForceTerms, Forces};
 use cellflow::solver::explicit::{advance, velocities};
 use cellflow::solver::sparse::FrictionSolver;
 use glam::DVec2;
@@ -242,6 +243,20 @@ const TERMS: [Term; 6] = [
     Term::All,
 ];
 
+impl Term {
+    /// The registered name of the term (None for all of them).
+    fn name(self) -> Option<&'static str> {
+        match self {
+            Term::Area => Some("area"),
+            Term::Perimeter => Some("perimeter"),
+            Term::Tension => Some("tension"),
+            Term::Bending => Some("bending"),
+            Term::Walls => Some("walls"),
+            Term::All => None,
+        }
+    }
+}
+
 /// Energy and forces of one term (or all) at the packed positions, with the tension
 /// vector `gamma` held fixed (Eq. 3's frozen gamma-hat).
 fn eval_term(
@@ -253,27 +268,22 @@ fn eval_term(
     p.update_geometry();
     p.gamma.clear();
     p.gamma.extend_from_slice(gamma);
-    p.clear_forces();
-    p.energy = Energy::default();
-    let all = term == Term::All;
-    if all || term == Term::Area {
-        p.add_area_forces();
-    }
-    if all || term == Term::Perimeter {
-        p.add_perimeter_forces();
-    }
-    if all || term == Term::Tension {
-        p.add_tension_forces();
-    }
-    if all || term == Term::Bending {
-        p.add_bending_forces();
-    }
-    if let Some(w) = walls
-        && (all || term == Term::Walls)
-    {
-        p.add_wall_forces(w);
-    }
-    (p.energy.total(), p.forces.clone())
+    p.walls = walls.copied();
+    let mut forces = vec![DVec2::ZERO; p.pos.len()];
+    let energy = ForceTerms::builtin()
+        .iter()
+        .filter(|t| term.name().is_none_or(|name| t.name() == name))
+        .map(|t| t.add_forces(p, &mut forces))
+        .sum();
+    (energy, forces)
+}
+
+/// Geometry, tensions, forces and energies of every built-in term at the
+/// packed positions.
+fn evaluate(p: &mut Packed) -> Forces {
+    let mut forces = Forces::default();
+    ForceTerms::builtin().evaluate(p, &mut forces);
+    forces
 }
 
 /// Wall positions y = +-d with some nodes beyond a wall and every node at least
@@ -299,7 +309,8 @@ fn check_gradients(label: &str, p: &mut Packed, seed: u64) {
     let h_taylor = 1e-4;
     let h_central = 1e-5;
     let walls = walls_clear_of_nodes(&base, 0.45, 10.0 * h_taylor);
-    p.evaluate(Some(&walls));
+    p.walls = Some(walls);
+    evaluate(p);
     let gamma = p.gamma.clone();
     assert!(
         gamma.windows(2).any(|w| (w[0] - w[1]).abs() > 1e-3),
@@ -411,10 +422,10 @@ fn max_abs(a: &[f64]) -> f64 {
 }
 
 /// Velocities M^-1 F through the crate's explicit-Euler path.
-fn solve_velocities(p: &mut Packed, solver: &mut FrictionSolver) -> Vec<DVec2> {
+fn solve_velocities(p: &mut Packed, forces: &Forces, solver: &mut FrictionSolver) -> Vec<DVec2> {
     p.update_friction_blocks();
     let (mut rhs, mut v) = (Vec::new(), Vec::new());
-    velocities(p, solver, &mut rhs, &mut v).unwrap();
+    velocities(p, &forces.node, solver, &mut rhs, &mut v).unwrap();
     v
 }
 
@@ -614,7 +625,7 @@ fn forces_and_torques_vanish_without_walls() {
     ];
     for (label, cfg) in cases {
         let mut p = packed_polar(&cfg, true);
-        p.evaluate(None);
+        evaluate(&mut p);
         let gamma = p.gamma.clone();
         for term in TERMS.into_iter().filter(|&t| t != Term::Walls) {
             let (_, f) = eval_term(&mut p, term, &gamma, None);
@@ -630,7 +641,11 @@ fn forces_and_torques_vanish_without_walls() {
         // Solved velocities: friction forces -M v = -F sum to zero, no torque.
         let (_, forces) = eval_term(&mut p, Term::All, &gamma, None);
         let mut solver = FrictionSolver::new(&p.topo).unwrap();
-        let v = solve_velocities(&mut p, &mut solver);
+        let evaluated = Forces {
+            node: forces.clone(),
+            energy: Vec::new(),
+        };
+        let v = solve_velocities(&mut p, &evaluated, &mut solver);
         let mut fr = vec![DVec2::ZERO; v.len()];
         friction_force(&p.topo, &p.blocks, &v, &mut fr);
         let balance = fr
@@ -667,13 +682,13 @@ fn forces_and_torques_vanish_without_walls() {
 /// against a central difference of U along v).
 fn check_descent(label: &str, mut p: Packed, dt: f64, steps: usize) {
     let mut solver = FrictionSolver::new(&p.topo).unwrap();
-    p.evaluate(None);
-    let u_start = p.energy.total();
+    let mut forces = evaluate(&mut p);
+    let u_start = forces.total_energy();
     let mut u_prev = u_start;
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for step in 0..steps {
-        let v = solve_velocities(&mut p, &mut solver);
-        let power = dot(&p.forces, &v); // = -dU/dt
+        let v = solve_velocities(&mut p, &forces, &mut solver);
+        let power = dot(&forces.node, &v); // = -dU/dt
         let mut fr = vec![DVec2::ZERO; v.len()];
         friction_force(&p.topo, &p.blocks, &v, &mut fr);
         let dissipation = -dot(&v, &fr); // v^T M v
@@ -688,12 +703,11 @@ fn check_descent(label: &str, mut p: Packed, dt: f64, steps: usize) {
             let eps = 1e-6;
             let mut u_at = |h: f64| {
                 p.pos = axpy(&base, h, &v);
-                p.evaluate(None);
-                p.energy.total()
+                evaluate(&mut p).total_energy()
             };
             let dudt = (u_at(eps) - u_at(-eps)) / (2.0 * eps);
             p.pos = base;
-            p.evaluate(None);
+            evaluate(&mut p);
             let ed = (dudt + dissipation).abs() / dissipation;
             println!(
                 "{label}: dU/dt (central diff) {dudt:.8e}, -F.v {:.8e}, -v^T M v {:.8e}; rel err {ed:.2e}, {e:.2e}",
@@ -702,8 +716,8 @@ fn check_descent(label: &str, mut p: Packed, dt: f64, steps: usize) {
             assert!(ed < 1e-7, "{label}: dU/dt {dudt} vs {}", -dissipation);
         }
         advance(&mut p.pos, &v, dt);
-        p.evaluate(None);
-        let u = p.energy.total();
+        forces = evaluate(&mut p);
+        let u = forces.total_energy();
         // The first-order decrease is dt * v^T M v; the step must realise most of it.
         let realised = (u_prev - u) / (dt * dissipation);
         (lo, hi) = (lo.min(realised), hi.max(realised));
@@ -774,8 +788,8 @@ fn sparse_solve_matches_dense() {
     let mut rng = Rng::new(77);
     let mut previous: Option<Vec<f64>> = None;
     for round in 0..3 {
-        p.evaluate(None);
-        let v = solve_velocities(&mut p, &mut solver);
+        let forces = evaluate(&mut p);
+        let v = solve_velocities(&mut p, &forces, &mut solver);
         let sparse: Vec<f64> = v.iter().flat_map(|v| [v.x, v.y]).collect();
         let m = dense_friction_matrix(&p);
         let asym = (0..m.len())
@@ -783,7 +797,7 @@ fn sparse_solve_matches_dense() {
             .map(|(i, j)| (m[i][j] - m[j][i]).abs())
             .fold(0.0, f64::max);
         assert!(asym < 1e-14, "M is not symmetric: {asym}");
-        let rhs: Vec<f64> = p.forces.iter().flat_map(|f| [f.x, f.y]).collect();
+        let rhs: Vec<f64> = forces.node.iter().flat_map(|f| [f.x, f.y]).collect();
         let dense = gauss_solve(m, rhs);
         let err = max_abs_diff(&sparse, &dense) / max_abs(&dense);
         println!("round {round}: max|v_sparse - v_dense|/max|v| {err:.2e}");

@@ -5,6 +5,7 @@
 use cellflow::physics::friction::friction_force;
 use cellflow::physics::packed::Packed;
 use cellflow::physics::params::{CellParams, InnerTension, TensionRule, Walls};
+use cellflow::physics::terms::{ForceTerms, Forces};
 use cellflow::solver::sparse::FrictionSolver;
 use glam::DVec2;
 use serde_json::Value;
@@ -77,7 +78,12 @@ fn load(name: &str) -> (Value, Packed, Walls) {
 }
 
 /// Adds one potential term's forces to a packed state.
-type AddTerm = fn(&mut Packed, &Walls);
+/// Geometry, tensions, forces and energies of every built-in term.
+fn evaluate(packed: &mut Packed) -> Forces {
+    let mut forces = Forces::default();
+    ForceTerms::builtin().evaluate(packed, &mut forces);
+    forces
+}
 
 fn assert_close(what: &str, got: f64, want: f64) {
     let tol = 1e-10 * (1.0 + want.abs());
@@ -94,7 +100,8 @@ fn assert_vectors(what: &str, got: &[DVec2], want: &[DVec2]) {
 
 fn check_file(name: &str) {
     let (v, mut packed, walls) = load(name);
-    packed.evaluate(Some(&walls));
+    packed.walls = Some(walls);
+    let forces = evaluate(&mut packed);
     let e = &v["expected"];
     for c in 0..packed.topo.cell_count() {
         assert_close("area", packed.cells.area[c], e["area"][c].as_f64().unwrap());
@@ -123,20 +130,13 @@ fn check_file(name: &str) {
         );
     }
     // Each term alone.
-    let terms: [(&str, AddTerm); 5] = [
-        ("area", |p, _| p.add_area_forces()),
-        ("perimeter", |p, _| p.add_perimeter_forces()),
-        ("tension", |p, _| p.add_tension_forces()),
-        ("bending", |p, _| p.add_bending_forces()),
-        ("walls", |p, w| p.add_wall_forces(w)),
-    ];
-    for (term, add) in terms {
-        packed.clear_forces();
-        add(&mut packed, &walls);
-        assert_vectors(term, &packed.forces, &pairs(&e["force_by_term"][term]));
+    for term in ForceTerms::builtin().iter() {
+        let mut alone = vec![DVec2::ZERO; packed.pos.len()];
+        term.add_forces(&packed, &mut alone);
+        let name = term.name();
+        assert_vectors(name, &alone, &pairs(&e["force_by_term"][name]));
     }
-    packed.evaluate(Some(&walls));
-    assert_vectors("force_total", &packed.forces, &pairs(&e["force_total"]));
+    assert_vectors("force_total", &forces.node, &pairs(&e["force_total"]));
 
     // Friction matrix column by column: M e_k = -friction_force(e_k).
     packed.update_friction_blocks();
@@ -170,7 +170,7 @@ fn check_file(name: &str) {
     let mut solver = FrictionSolver::new(&packed.topo).unwrap();
     solver.assemble(&packed.blocks);
     solver.factorize().unwrap();
-    let mut rhs: Vec<f64> = packed.forces.iter().flat_map(|f| [f.x, f.y]).collect();
+    let mut rhs: Vec<f64> = forces.node.iter().flat_map(|f| [f.x, f.y]).collect();
     solver.solve_in_place(&mut rhs);
     let v_got: Vec<DVec2> = rhs.chunks(2).map(|c| DVec2::new(c[0], c[1])).collect();
     assert_vectors("velocity", &v_got, &pairs(&e["velocity"]));
@@ -206,7 +206,8 @@ fn ldl_operator_matches_faer() {
                 }
                 packed.topology_changed();
             }
-            packed.evaluate(Some(&walls));
+            packed.walls = Some(walls);
+            let forces = evaluate(&mut packed);
             packed.update_friction_blocks();
             let layout = Layout::for_friction(&packed.friction);
             assert_eq!(layout == Layout::Decoupled, isotropic);
@@ -214,11 +215,11 @@ fn ldl_operator_matches_faer() {
             op.assemble(&packed.segs, &packed.friction);
             op.factorize().unwrap();
             let mut v = vec![DVec2::ZERO; packed.pos.len()];
-            op.solve(&packed.forces, &mut v);
+            op.solve(&forces.node, &mut v);
             let mut solver = FrictionSolver::new(&packed.topo).unwrap();
             solver.assemble(&packed.blocks);
             solver.factorize().unwrap();
-            let mut rhs: Vec<f64> = packed.forces.iter().flat_map(|f| [f.x, f.y]).collect();
+            let mut rhs: Vec<f64> = forces.node.iter().flat_map(|f| [f.x, f.y]).collect();
             solver.solve_in_place(&mut rhs);
             for (i, vi) in v.iter().enumerate() {
                 assert_close("vx", vi.x, rhs[2 * i]);

@@ -3,6 +3,7 @@
 
 use cellflow::physics::packed::Packed;
 use cellflow::physics::params::{CellParams, InnerTension, TensionRule, Walls};
+use cellflow::physics::terms::{ForceTerms, Forces};
 use cellflow::render::colour::{self, Rgb};
 use cellflow::render::{
     Camera, RenderError, RenderOptions, View, fit_view, grid_spacing, render, render_png, save_png,
@@ -35,7 +36,7 @@ fn two_cells() -> Packed {
         InnerTension::Total { gamma_b: 2.0 },
     )
     .expect("valid rings");
-    packed.evaluate(None);
+    ForceTerms::builtin().evaluate(&mut packed, &mut Forces::default());
     packed
 }
 

@@ -82,7 +82,11 @@ fn bending_zig_zag_is_detected_and_implicit_handles_it() {
     let base = scene("fig2d_elongated_cell.ron");
     let limit = with(base.clone(), Method::Explicit, 1e-4).explicit_limit();
     println!("{limit:?}");
-    assert!(limit.bending < limit.tension, "bending binds: {limit:?}");
+    let closed = |term: &str| limit.closed_forms[term];
+    assert!(
+        closed("bending") < closed("tension"),
+        "bending binds: {limit:?}"
+    );
     let dt = 1.5 * limit.power_iteration;
     let explicit = run(&mut with(base.clone(), Method::Explicit, dt), 1.0);
     let message = explicit.expect_err("explicit above the bending limit must be detected");

@@ -80,7 +80,7 @@ pub fn fig4c(ctx: &Context) -> Result<Finding, String> {
         let g = table.text(r, "inner_tension.gamma_b").unwrap_or("");
         let scene = load(&dir.join(format!("runs/{r:05}/final.ron"))).map_err(|e| e.to_string())?;
         let sim = simulation_from_scene(&scene).map_err(|e| e.to_string())?;
-        let packed = packed_now(&sim, &scene);
+        let packed = packed_now(&sim);
         let name = format!("{case}_gb{g}.png");
         let opts = RenderOptions {
             width: 400,

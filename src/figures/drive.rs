@@ -25,11 +25,9 @@ pub fn drive(scene: &Scene, mut on_sample: impl FnMut(&Simulation)) -> Result<Si
     Ok(sim)
 }
 
-/// The packed state of `sim` with current geometry, tensions and forces.
-pub fn packed_now(sim: &Simulation, scene: &Scene) -> Packed {
-    let mut p = sim.engine().packed.clone();
-    p.evaluate(scene.walls.as_ref());
-    p
+/// The packed state of `sim` with current geometry and tensions.
+pub fn packed_now(sim: &Simulation) -> Packed {
+    sim.evaluated_state().packed
 }
 
 /// A stored state (a run's `final.ron`) one step on: its packed state and the
@@ -41,7 +39,7 @@ pub fn state_with_velocity(path: &Path) -> Result<(Scene, Packed, Vec<DVec2>), S
     scene.remesh = None;
     scene.expectations.clear();
     let sim = drive(&scene, |_| {})?;
-    let packed = packed_now(&sim, &scene);
+    let packed = packed_now(&sim);
     let vel = sim.engine().velocity.clone();
     Ok((scene, packed, vel))
 }

@@ -67,7 +67,7 @@ pub fn fig2d(ctx: &Context) -> Result<Finding, String> {
         let Some(row) = sample_row(sim) else { return };
         let t = row[0];
         rows.push(row);
-        if let Err(e) = movie.offer(t, &packed_now(sim, &scene)) {
+        if let Err(e) = movie.offer(t, &packed_now(sim)) {
             movie_err.get_or_insert(e);
         }
     })?;

@@ -135,7 +135,7 @@ pub fn movies(ctx: &Context) -> Result<Finding, String> {
                 let mut movie = MovieWriter::new(&scene, every);
                 let mut err = None;
                 drive(&scene, |sim| {
-                    if let Err(e) = movie.offer(sim.time(), &packed_now(sim, &scene)) {
+                    if let Err(e) = movie.offer(sim.time(), &packed_now(sim)) {
                         err.get_or_insert(e);
                     }
                 })?;

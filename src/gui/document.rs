@@ -90,11 +90,12 @@ impl Document {
     pub fn refresh(&mut self) {
         let world = self.sim.world_mut();
         rebuild(world);
-        let walls = world.get_resource::<WallsRes>().map(|w| w.0);
-        world
-            .resource_mut::<Engine>()
-            .packed
-            .evaluate(walls.as_ref());
+        world.resource_scope(|_, mut engine: Mut<Engine>| {
+            let engine = &mut *engine;
+            engine
+                .terms
+                .evaluate(&mut engine.packed, &mut engine.forces);
+        });
     }
 
     fn rebuild_from(&mut self, scene: Scene) -> Result<(), SceneError> {

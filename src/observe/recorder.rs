@@ -134,7 +134,7 @@ fn sample_into(
     recorder.system.push(SystemSample {
         t,
         steps: clock.steps,
-        energy: engine.packed.energy.total(),
+        energy: engine.forces.total_energy(),
         segment_length: (
             lengths.iter().copied().fold(f64::INFINITY, f64::min),
             lengths.iter().copied().fold(0.0, f64::max),

@@ -2,7 +2,7 @@
 
 use super::mesh::Topology;
 use super::topology_patch::SegmentChanges;
-use glam::DVec2;
+use glam::{DMat2, DVec2};
 
 /// Per-segment length and unit tangent (from the segment's first node to its second).
 #[derive(Clone, Debug, Default)]
@@ -177,4 +177,9 @@ pub fn signed_area(ring: &[u32], pos: &[DVec2]) -> f64 {
         twice += a.perp_dot(b);
     }
     0.5 * twice
+}
+
+/// The projector I - t t^T onto the normal of the unit vector `t`.
+pub fn normal_projector(t: DVec2) -> DMat2 {
+    DMat2::IDENTITY - DMat2::from_cols(t * t.x, t * t.y)
 }

@@ -159,7 +159,7 @@ impl Topology {
     ///
     /// Returns an error naming the problem if a directed pair appears twice or a
     /// pair is used by more than two rings.
-    pub fn from_rings(node_count: usize, rings: &[Vec<u32>]) -> Result<Self, String> {
+    pub fn from_rings(node_count: usize, rings: &[Vec<u32>]) -> Result<Self, MeshError> {
         let entries: usize = rings.iter().map(Vec::len).sum();
         // Segments number between half the ring entries (all shared) and all.
         let mut topo = Topology {
@@ -208,7 +208,7 @@ impl Topology {
     }
 
     /// Records cell `c` on `side` of segment `s`, which must be free there.
-    pub(super) fn add_side(&mut self, s: usize, side: usize, c: usize) -> Result<(), String> {
+    pub(super) fn add_side(&mut self, s: usize, side: usize, c: usize) -> Result<(), MeshError> {
         let other = self.segment_cells[s][side];
         if other != NO_CELL {
             return Err(same_direction(self.segments[s], side, other, c as u32));
@@ -248,18 +248,85 @@ impl Topology {
     }
 }
 
+/// Why rings of packed node indices do not make a valid topology.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum MeshError {
+    /// A ring has fewer than three nodes.
+    #[error("cell {cell} has {nodes} nodes; a cell needs at least 3")]
+    TooFewNodes {
+        /// Packed cell index.
+        cell: usize,
+        /// Nodes of its ring.
+        nodes: usize,
+    },
+    /// A ring refers to a node index beyond the node count.
+    #[error("cell {cell} refers to node index {node} beyond {nodes} nodes")]
+    NodeOutOfRange {
+        /// Packed cell index.
+        cell: usize,
+        /// The node index.
+        node: u32,
+        /// Number of nodes.
+        nodes: usize,
+    },
+    /// A ring repeats a node consecutively.
+    #[error("cell {cell} repeats node {node} consecutively")]
+    RepeatedNode {
+        /// Packed cell index.
+        cell: usize,
+        /// The node index.
+        node: u32,
+    },
+    /// Two rings traverse a segment in the same direction.
+    #[error(
+        "segment {}-{} is traversed in the same direction by cells {} and {}; \
+         adhering cells must traverse a shared boundary in opposite directions (both CCW)",
+        nodes[0], nodes[1], cells[0], cells[1]
+    )]
+    SameDirection {
+        /// The segment's end nodes in the direction both traverse it.
+        nodes: [u32; 2],
+        /// The two cells.
+        cells: [u32; 2],
+    },
+    /// A patch kept a cell's ring although one of its nodes was removed.
+    #[error("cell {cell} keeps its ring but a node of it was removed")]
+    RemovedNodeKept {
+        /// Packed cell index.
+        cell: usize,
+    },
+    /// A patch would make two segments one.
+    #[error("segments {first} and {second} both become segment {}-{}", nodes[0], nodes[1])]
+    SegmentsMerge {
+        /// The two old segments.
+        first: u32,
+        /// The second of them.
+        second: u32,
+        /// The end nodes of the segment both would become.
+        nodes: [u32; 2],
+    },
+    /// A patch removed a segment that a kept ring still uses.
+    #[error("cell {cell}'s segment {}-{} is no longer in its neighbour's ring", nodes[0], nodes[1])]
+    LostFromNeighbour {
+        /// The kept cell.
+        cell: u32,
+        /// The segment's end nodes.
+        nodes: [u32; 2],
+    },
+}
+
 /// The error for cells `other` and `c` on the same `side` of the segment with
 /// end nodes `nodes`.
-pub(super) fn same_direction(nodes: [u32; 2], side: usize, other: u32, c: u32) -> String {
-    let [a, b] = if side == 0 {
+pub(super) fn same_direction(nodes: [u32; 2], side: usize, other: u32, c: u32) -> MeshError {
+    let nodes = if side == 0 {
         nodes
     } else {
         [nodes[1], nodes[0]]
     };
-    format!(
-        "segment {a}-{b} is traversed in the same direction by cells {other} and {c}; \
-         adhering cells must traverse a shared boundary in opposite directions (both CCW)"
-    )
+    MeshError::SameDirection {
+        nodes,
+        cells: [other, c],
+    }
 }
 
 /// One flag per node of `count`, set for `nodes`.
@@ -272,22 +339,24 @@ pub fn node_flags(count: usize, nodes: &[u32]) -> Vec<bool> {
 }
 
 /// Checks that ring `ring` of cell `c` is a ring of at least 3 of `node_count` nodes.
-pub(super) fn check_ring(c: usize, ring: &[u32], node_count: usize) -> Result<(), String> {
+pub(super) fn check_ring(c: usize, ring: &[u32], node_count: usize) -> Result<(), MeshError> {
     if ring.len() < 3 {
-        return Err(format!(
-            "cell {c} has {} nodes; a cell needs at least 3",
-            ring.len()
-        ));
+        return Err(MeshError::TooFewNodes {
+            cell: c,
+            nodes: ring.len(),
+        });
     }
     for (k, &a) in ring.iter().enumerate() {
         let b = ring[(k + 1) % ring.len()];
         if a as usize >= node_count {
-            return Err(format!(
-                "cell {c} refers to node index {a} beyond {node_count} nodes"
-            ));
+            return Err(MeshError::NodeOutOfRange {
+                cell: c,
+                node: a,
+                nodes: node_count,
+            });
         }
         if a == b {
-            return Err(format!("cell {c} repeats node {a} consecutively"));
+            return Err(MeshError::RepeatedNode { cell: c, node: a });
         }
     }
     Ok(())

@@ -1,5 +1,6 @@
-//! Pure math on packed arrays: geometry, potential terms and their gradients,
-//! tension rules and friction-operator blocks. Knows nothing of the ECS or UI.
+//! Pure math on packed arrays: geometry, the terms of the potential (forces,
+//! stiffness, stability limits), tension rules and friction-operator blocks.
+//! Knows nothing of the ECS or UI.
 
 pub mod crossing;
 pub mod friction;
@@ -8,7 +9,6 @@ pub mod kinematics;
 pub mod mesh;
 pub mod packed;
 pub mod params;
-pub mod potential;
-pub mod stiffness;
 pub mod tension;
+pub mod terms;
 pub mod topology_patch;

@@ -1,37 +1,15 @@
-//! The packed state of one step: positions, topology, per-cell parameters and the
-//! workspaces the kernels fill. The ECS systems fill and read it; tests and
+//! The packed state of one step: positions, topology, per-cell parameters and
+//! what an evaluation measures from them (geometry, tensions). The step
+//! schedule's systems fill and read it; force terms read it; tests and
 //! benchmarks drive it directly.
 
 use super::friction::{self, FrictionBlocks, SegmentFriction};
 use super::geometry::{CellGeometry, SegmentGeometry};
-use super::mesh::{NO_CELL, Topology, node_flags};
+use super::mesh::{MeshError, NO_CELL, Topology, node_flags};
 use super::params::{CellParams, InnerTension, TensionRule, Walls};
-use super::potential;
-use super::tension::{self, TensionInputs};
+use super::tension::{self, TensionFamily};
 use super::topology_patch::SegmentChanges;
 use glam::DVec2;
-
-/// Energy of each potential term, for observables and energy-descent checks.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Energy {
-    /// K/2 (A - A0)^2 summed over cells.
-    pub area: f64,
-    /// Kp/2 (L - L0)^2 summed over cells.
-    pub perimeter: f64,
-    /// sum gamma l with the current tensions.
-    pub tension: f64,
-    /// Bending energy.
-    pub bending: f64,
-    /// Wall potential.
-    pub walls: f64,
-}
-
-impl Energy {
-    /// Total potential U.
-    pub fn total(&self) -> f64 {
-        self.area + self.perimeter + self.tension + self.bending + self.walls
-    }
-}
 
 /// Packed arrays of the whole system for one step.
 #[derive(Clone, Debug, Default)]
@@ -47,7 +25,9 @@ pub struct Packed {
     /// Polarity angle of each cell (state; the rotational rule ignores it).
     pub polarity: Vec<f64>,
     /// Convention for shared segments.
-    pub inner: Option<InnerTension>,
+    pub inner: InnerTension,
+    /// The channel walls, if the scene has them.
+    pub walls: Option<Walls>,
     /// Cluster (connected group of adhering cells) of each cell.
     pub cluster_of: Vec<u32>,
     /// Segment lengths, tangents and centres.
@@ -64,10 +44,6 @@ pub struct Packed {
     pub polarity_dir: Vec<DVec2>,
     /// Tension of each segment.
     pub gamma: Vec<f64>,
-    /// Total force on each node.
-    pub forces: Vec<DVec2>,
-    /// Energy of each term from the last force evaluation.
-    pub energy: Energy,
     /// Friction coefficients of each segment (change only with topology or parameters).
     pub friction: Vec<SegmentFriction>,
     /// Friction blocks of each segment.
@@ -83,7 +59,7 @@ impl Packed {
         rules: Vec<TensionRule>,
         polarity: Vec<f64>,
         inner: InnerTension,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, MeshError> {
         let topo = Topology::from_rings(pos.len(), rings)?;
         let mut packed = Self {
             topo,
@@ -91,7 +67,8 @@ impl Packed {
             params,
             rules,
             polarity,
-            inner: Some(inner),
+            inner,
+            walls: None,
             ..Default::default()
         };
         packed.topology_changed();
@@ -145,20 +122,6 @@ impl Packed {
         self.update_clusters();
     }
 
-    /// [`Packed::update_geometry`] and the area forces (added into the
-    /// cleared force accumulator) in one pass over the rings: each cell's
-    /// area force is added right after its area is computed.
-    pub fn update_geometry_and_area_forces(&mut self) {
-        self.segs.update(&self.topo, &self.pos);
-        let (topo, pos, params, forces) = (&self.topo, &self.pos, &self.params, &mut self.forces);
-        let mut energy = 0.0;
-        self.cells.update_then(topo, pos, &self.segs, |c, area| {
-            energy += potential::cell_area(topo.ring(c), pos, area, &params[c], forces);
-        });
-        self.energy.area = energy;
-        self.update_clusters();
-    }
-
     /// Brings the geometry up to date after a topology patch (`changes`)
     /// that moved the `moved` nodes (new indices) besides the nodes of the
     /// edited rings: the segments the patch touched and those at `moved`
@@ -209,90 +172,74 @@ impl Packed {
         }
     }
 
-    /// Evaluates the tension rules into `gamma`; geometry must be current.
+    /// Evaluates the tension rules into `gamma` (every family, then the
+    /// inner-boundary convention); geometry must be current. The step
+    /// schedule runs the same pieces as one system each.
     pub fn update_tensions(&mut self) {
-        self.phi.clear();
-        self.polarity_dir.clear();
-        for c in 0..self.topo.cell_count() {
+        self.reset_tensions();
+        for family in TensionFamily::ALL {
+            self.add_family_tensions(family);
+        }
+        self.apply_inner_tension();
+    }
+
+    /// Zeroes the tensions and sizes the per-cell polarity arrays, before the
+    /// rule families add what their cells contribute.
+    pub fn reset_tensions(&mut self) {
+        self.gamma.clear();
+        self.gamma.resize(self.topo.segments.len(), 0.0);
+        let cells = self.topo.cell_count();
+        self.phi.resize(cells, 0.0);
+        self.polarity_dir.resize(cells, DVec2::X);
+    }
+
+    /// Whether some cell's rule belongs to `family`.
+    pub fn uses_family(&self, family: TensionFamily) -> bool {
+        self.rules.iter().any(|r| TensionFamily::of(r) == family)
+    }
+
+    /// Adds what the cells whose rules belong to `family` contribute to the
+    /// tensions of their segments, and records their effective polarity. A
+    /// segment shared by two cells gets the sum of both sides, unless the
+    /// inner-boundary convention fixes it ([`Packed::apply_inner_tension`]).
+    pub fn add_family_tensions(&mut self, family: TensionFamily) {
+        let fixed_inner = self.inner != InnerTension::SumOfRules;
+        let topo = &self.topo;
+        for c in 0..topo.cell_count() {
+            let rule = &self.rules[c];
+            if TensionFamily::of(rule) != family {
+                continue;
+            }
             let centre = self.cells.centroid[c];
             let cluster = self.cluster_centre[self.cluster_of[c] as usize];
-            let phi =
-                tension::effective_polarity(&self.rules[c], self.polarity[c], centre, cluster);
-            self.phi.push(phi);
-            self.polarity_dir.push(DVec2::from_angle(phi));
+            let phi = tension::effective_polarity(rule, self.polarity[c], centre, cluster);
+            let dir = DVec2::from_angle(phi);
+            self.phi[c] = phi;
+            self.polarity_dir[c] = dir;
+            for &s in &topo.ring_segments[topo.ring_range(c)] {
+                let s = s as usize;
+                if fixed_inner && topo.is_shared(s) {
+                    continue;
+                }
+                let d = self.segs.centre[s] - centre;
+                let cos_rel = d.dot(dir) / d.length();
+                self.gamma[s] += tension::rule_tension(rule, cos_rel);
+            }
         }
-        let inputs = TensionInputs {
-            rules: &self.rules,
-            polarity_dir: &self.polarity_dir,
-            inner: self.inner.unwrap_or(InnerTension::SumOfRules),
+    }
+
+    /// Gives every shared segment the tension the inner-boundary convention
+    /// fixes (`Total`: gamma_b, `PerSide`: 2 gamma_b); nothing for `SumOfRules`.
+    pub fn apply_inner_tension(&mut self) {
+        let value = match self.inner {
+            InnerTension::SumOfRules => return,
+            InnerTension::Total { gamma_b } => gamma_b,
+            InnerTension::PerSide { gamma_b } => 2.0 * gamma_b,
         };
-        tension::segment_tensions(
-            &self.topo,
-            &self.segs,
-            &self.cells,
-            &inputs,
-            &mut self.gamma,
-        );
-    }
-
-    /// Clears the force accumulator.
-    pub fn clear_forces(&mut self) {
-        self.forces.clear();
-        self.forces.resize(self.pos.len(), DVec2::ZERO);
-    }
-
-    /// Adds the area forces.
-    pub fn add_area_forces(&mut self) {
-        self.energy.area = potential::area(
-            &self.topo,
-            &self.pos,
-            &self.cells,
-            &self.params,
-            &mut self.forces,
-        );
-    }
-
-    /// Adds the perimeter forces.
-    pub fn add_perimeter_forces(&mut self) {
-        self.energy.perimeter = potential::perimeter(
-            &self.topo,
-            &self.cells,
-            &self.segs,
-            &self.params,
-            &mut self.forces,
-        );
-    }
-
-    /// Adds the tension forces with the current (frozen) tensions.
-    pub fn add_tension_forces(&mut self) {
-        self.energy.tension =
-            potential::tension(&self.topo, &self.segs, &self.gamma, &mut self.forces);
-    }
-
-    /// Adds the bending forces.
-    pub fn add_bending_forces(&mut self) {
-        self.energy.bending =
-            potential::bending(&self.topo, &self.pos, &self.params, &mut self.forces);
-    }
-
-    /// Adds the wall forces.
-    pub fn add_wall_forces(&mut self, walls: &Walls) {
-        self.energy.walls = potential::walls(&self.pos, walls, &mut self.forces);
-    }
-
-    /// Geometry, tensions and every force term in one call (tests, benchmarks,
-    /// the GUI's inspector); the step schedule runs the same pieces as systems.
-    pub fn evaluate(&mut self, walls: Option<&Walls>) {
-        self.update_geometry();
-        self.update_tensions();
-        self.clear_forces();
-        self.energy = Energy::default();
-        self.add_area_forces();
-        self.add_perimeter_forces();
-        self.add_tension_forces();
-        self.add_bending_forces();
-        if let Some(w) = walls {
-            self.add_wall_forces(w);
+        for (g, &[c0, c1]) in self.gamma.iter_mut().zip(&self.topo.segment_cells) {
+            if c0 != NO_CELL && c1 != NO_CELL {
+                *g = value;
+            }
         }
     }
 

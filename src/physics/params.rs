@@ -105,10 +105,11 @@ impl TensionRule {
 
 /// What tension a segment shared by two cells carries (MODEL.md section 4: the
 /// paper's gamma_b is ambiguous, so the convention is explicit).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum InnerTension {
     /// The sum of what each cell's tension rule gives the segment.
+    #[default]
     SumOfRules,
     /// A fixed total tension gamma_b on every shared segment.
     Total {

@@ -1,11 +1,38 @@
-//! The tension rules (gamma-hat, MODEL.md section 4): per-segment surface tension
-//! from where each segment sits on its cell(s).
+//! The tension rules (gamma-hat, MODEL.md section 4): what a cell's rule gives
+//! a segment from where the segment sits on the cell, grouped in families.
 
-use super::geometry::{CellGeometry, SegmentGeometry};
-use super::mesh::{NO_CELL, Topology};
-use super::params::{InnerTension, TensionRule};
+use super::params::TensionRule;
 use glam::DVec2;
 use std::f64::consts::PI;
+
+/// The families of tension rules. The rules of a family share one formula,
+/// and the step schedule evaluates each family used by some cell with its own
+/// system (`Packed::add_family_tensions`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TensionFamily {
+    /// The same tension everywhere (`Constant`).
+    Uniform,
+    /// gamma0 - a cos(theta - phi) (`Polar`, `Rotational`, `Aligning`).
+    Cosine,
+    /// Rising linearly with |theta - phi| from front to rear (`LinearGradient`).
+    Gradient,
+}
+
+impl TensionFamily {
+    /// Every family, in the order the step schedule evaluates them.
+    pub const ALL: [Self; 3] = [Self::Uniform, Self::Cosine, Self::Gradient];
+
+    /// The family of `rule`.
+    pub fn of(rule: &TensionRule) -> Self {
+        match rule {
+            TensionRule::Constant { .. } => Self::Uniform,
+            TensionRule::Polar { .. }
+            | TensionRule::Rotational { .. }
+            | TensionRule::Aligning { .. } => Self::Cosine,
+            TensionRule::LinearGradient { .. } => Self::Gradient,
+        }
+    }
+}
 
 /// What a cell's tension rule gives a segment whose centre lies in direction
 /// `cos_rel` = cos(theta - phi) from the cell centre, relative to the cell's
@@ -37,47 +64,5 @@ pub fn effective_polarity(
             to_cluster.y.atan2(to_cluster.x) - 0.5 * PI
         }
         _ => polarity,
-    }
-}
-
-/// Everything the tension rules read, per cell.
-pub struct TensionInputs<'a> {
-    /// Tension rule of each cell.
-    pub rules: &'a [TensionRule],
-    /// Unit vector of each cell's effective polarity (see [`effective_polarity`]).
-    pub polarity_dir: &'a [DVec2],
-    /// Convention for segments shared by two cells.
-    pub inner: InnerTension,
-}
-
-/// Computes gamma-hat for every segment. A segment shared by two cells gets the
-/// sum of what each side contributes, or the fixed inner tension of the scene.
-pub fn segment_tensions(
-    topo: &Topology,
-    segs: &SegmentGeometry,
-    cells: &CellGeometry,
-    inputs: &TensionInputs,
-    gamma: &mut Vec<f64>,
-) {
-    gamma.clear();
-    gamma.resize(topo.segments.len(), 0.0);
-    let side_value = |c: u32, s: usize| {
-        let c = c as usize;
-        let d = segs.centre[s] - cells.centroid[c];
-        let cos_rel = d.dot(inputs.polarity_dir[c]) / d.length();
-        rule_tension(&inputs.rules[c], cos_rel)
-    };
-    for (s, g) in gamma.iter_mut().enumerate() {
-        let [c0, c1] = topo.segment_cells[s];
-        let shared = c0 != NO_CELL && c1 != NO_CELL;
-        *g = match (shared, inputs.inner) {
-            (true, InnerTension::Total { gamma_b }) => gamma_b,
-            (true, InnerTension::PerSide { gamma_b }) => 2.0 * gamma_b,
-            _ => [c0, c1]
-                .into_iter()
-                .filter(|&c| c != NO_CELL)
-                .map(|c| side_value(c, s))
-                .sum(),
-        };
     }
 }

@@ -4,7 +4,7 @@
 //! keep their indices, so the per-segment arrays of the packed state need
 //! patching only at the few segments that changed ([`SegmentChanges`]).
 
-use super::mesh::{NO_CELL, Topology, check_ring, same_direction};
+use super::mesh::{MeshError, NO_CELL, Topology, check_ring, same_direction};
 
 /// Marks a node that the patch removed.
 pub const REMOVED: u32 = u32::MAX;
@@ -194,7 +194,7 @@ impl Topology {
         node_of: &[u32],
         node_count: usize,
         replaced: &[(usize, Vec<u32>)],
-    ) -> Result<SegmentChanges, String> {
+    ) -> Result<SegmentChanges, MeshError> {
         for (c, ring) in replaced {
             check_ring(*c, ring, node_count)?;
         }
@@ -204,9 +204,7 @@ impl Topology {
         #[cfg(debug_assertions)]
         for c in (0..self.cell_count()).filter(|&c| cells.keeps(c as u32)) {
             if self.ring(c).iter().any(|&i| node_of[i as usize] == REMOVED) {
-                return Err(format!(
-                    "cell {c} keeps its ring but a node of it was removed"
-                ));
+                return Err(MeshError::RemovedNodeKept { cell: c });
             }
         }
         let (mut ring_segments, freed) = self.ring_segments_after(&cells, node_of, replaced)?;
@@ -280,7 +278,7 @@ impl Topology {
         cells: &Replaced,
         node_of: &[u32],
         replaced: &[(usize, Vec<u32>)],
-    ) -> Result<(Vec<RingSegment>, Vec<u32>), String> {
+    ) -> Result<(Vec<RingSegment>, Vec<u32>), MeshError> {
         // Every directed entry of the new rings, by its (lower, higher) node.
         let mut entries: Vec<((u32, u32), u32, u32)> = Vec::new();
         for (c, ring) in replaced {
@@ -324,10 +322,11 @@ impl Topology {
             let old_cells = self.segment_cells[s as usize];
             match kept {
                 Some(k) if segments[k].index != REMOVED => {
-                    return Err(format!(
-                        "segments {} and {s} both become segment {x}-{y}",
-                        segments[k].index
-                    ));
+                    return Err(MeshError::SegmentsMerge {
+                        first: segments[k].index,
+                        second: s,
+                        nodes: [x, y],
+                    });
                 }
                 Some(k) => {
                     let segment = &mut segments[k];
@@ -336,9 +335,10 @@ impl Topology {
                 }
                 None => {
                     if let Some(&c) = old_cells.iter().find(|&&c| cells.keeps(c)) {
-                        return Err(format!(
-                            "cell {c}'s segment {x}-{y} is no longer in its neighbour's ring"
-                        ));
+                        return Err(MeshError::LostFromNeighbour {
+                            cell: c,
+                            nodes: [x, y],
+                        });
                     }
                     freed.push(s);
                 }
@@ -715,7 +715,10 @@ pub(crate) mod tests {
         let err = topo
             .patch(&node_of, nodes, &[(1, ring)])
             .expect_err("mismatch");
-        assert!(err.contains("no longer in its neighbour's ring"), "{err}");
+        assert!(
+            matches!(err, MeshError::LostFromNeighbour { cell: 0, .. }),
+            "{err}"
+        );
         assert_eq!(topo, before, "a refused patch changes nothing");
     }
 }

@@ -72,23 +72,21 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
     let dt = scene.integrator.dt;
     if scene.integrator.method == Method::Explicit
         && scene.integrator.tolerance.is_none()
-        && dt
-            > explicit_limit
-                .worst_case
-                .min(explicit_limit.power_iteration)
+        && dt > explicit_limit.estimate()
     {
+        let closed_forms: Vec<String> = explicit_limit
+            .closed_forms
+            .iter()
+            .map(|(term, limit)| format!("{term} {limit:.2e}"))
+            .collect();
+        let closed_forms = closed_forms.join(", ");
         eprintln!(
             "warning: dt = {dt:e} exceeds the explicit stability limit estimate {:.2e} \
-             (power iteration {:.2e}; closed forms: tension {:.2e}, bending {:.2e}, area {:.2e}, \
-             at l_short {:.2e}); the run may diverge or oscillate: lower dt or set \
-             integrator.method: Implicit",
-            explicit_limit
-                .worst_case
-                .min(explicit_limit.power_iteration),
+             (power iteration {:.2e}; closed forms: {}, at l_short {:.2e}); the run may \
+             diverge or oscillate: lower dt or set integrator.method: Implicit",
+            explicit_limit.estimate(),
             explicit_limit.power_iteration,
-            explicit_limit.tension,
-            explicit_limit.bending,
-            explicit_limit.area,
+            closed_forms,
             explicit_limit.worst_case
         );
     }
@@ -137,7 +135,7 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
             }
             if let (Some(v), Some(dir)) = (vtk.as_mut(), &opts.vtk)
                 && samples > v.written()
-                && let Err(e) = write_vtk(v, s, scene)
+                && let Err(e) = write_vtk(v, s)
             {
                 io_error.get_or_insert(RunError::Io {
                     path: dir.clone(),
@@ -221,13 +219,8 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
 }
 
 /// One ParaView sample of the current state (cell ids from the last recorded sample).
-fn write_vtk(
-    v: &mut crate::vtk::VtkWriter,
-    sim: &Simulation,
-    scene: &Scene,
-) -> std::io::Result<()> {
-    let mut packed = sim.engine().packed.clone();
-    packed.evaluate(scene.walls.as_ref());
+fn write_vtk(v: &mut crate::vtk::VtkWriter, sim: &Simulation) -> std::io::Result<()> {
+    let packed = sim.evaluated_state().packed;
     let cells = packed.topo.cell_count();
     let rec = &sim.recorder().cells;
     let ids: Vec<u32> = rec[rec.len().saturating_sub(cells)..]
@@ -282,8 +275,7 @@ impl FrameWriter {
 
     fn write(&mut self, sim: &Simulation) -> Result<(), RunError> {
         let Some(dir) = &self.dir else { return Ok(()) };
-        let mut packed = sim.engine().packed.clone();
-        packed.evaluate(self.walls.as_ref());
+        let packed = sim.evaluated_state().packed;
         let opts = RenderOptions::default();
         let aspect = opts.width as f64 / opts.height as f64;
         let (centre, fitted) = fit_view(&packed, self.walls.as_ref(), 1.0, aspect);

@@ -63,7 +63,7 @@ impl BuiltScene {
     /// The segment topology (shared boundaries become single shared segments).
     pub fn topology(&self) -> Result<Topology, SceneError> {
         Topology::from_rings(self.nodes.len(), &self.rings())
-            .map_err(|e| SceneError::at("geometry", e))
+            .map_err(|e| SceneError::at("geometry", e.to_string()))
     }
 
     /// Signed area of cell `c` (by index; positive for CCW rings).
@@ -131,7 +131,8 @@ impl Scene {
             .iter()
             .map(|r| r.iter().map(|&i| i as u32).collect())
             .collect();
-        Topology::from_rings(nodes.len(), &rings32).map_err(|e| SceneError::at("geometry", e))?;
+        Topology::from_rings(nodes.len(), &rings32)
+            .map_err(|e| SceneError::at("geometry", e.to_string()))?;
 
         // Overrides.
         let id_list = || {

@@ -8,7 +8,6 @@
 use crate::physics::crossing::CrossingFinder;
 use crate::physics::geometry::signed_area;
 use crate::physics::packed::Packed;
-use crate::physics::params::{TensionRule, Walls};
 use glam::DVec2;
 
 /// Consecutive sharp velocity reversals of one node that mark an unstable step.
@@ -102,6 +101,10 @@ impl DivergenceCheck {
     /// checks restart from the current state and find nothing. On a
     /// divergence, `packed.pos` is restored to the last good positions.
     ///
+    /// `energy`: Some(U) of the state the step started from when the
+    /// dynamics is a gradient flow (every tension constant, every force term
+    /// a potential), so that U must not rise; None otherwise.
+    ///
     /// `moved_for`: Some(dt) when every node moved by dt times its velocity
     /// from the state whose geometry `packed.cells` holds (a fixed step); the
     /// cells that such a move cannot have turned inside out are then not
@@ -111,7 +114,7 @@ impl DivergenceCheck {
         generation: u64,
         packed: &mut Packed,
         velocity: &[DVec2],
-        walls: Option<&Walls>,
+        energy: Option<f64>,
         step: u64,
         moved_for: Option<f64>,
     ) -> Option<Divergence> {
@@ -120,7 +123,7 @@ impl DivergenceCheck {
             self.restart(generation, packed, velocity);
             return None;
         }
-        let reversal = self.reversal(packed, velocity, walls);
+        let reversal = self.reversal(packed, velocity);
         let largest_move = moved_for.map(|dt| dt * self.largest_square.sqrt());
         let failure = inverted_cell(packed, largest_move)
             .or(reversal)
@@ -129,7 +132,7 @@ impl DivergenceCheck {
                     .then(|| self.crossing(packed))
                     .flatten()
             })
-            .or_else(|| self.energy_rise(packed));
+            .or_else(|| self.energy_rise(energy));
         match failure {
             Some(_) => {
                 packed.pos.copy_from_slice(&self.checkpoint);
@@ -169,12 +172,8 @@ impl DivergenceCheck {
     /// is not small against the rms velocity of the previous step) and reports
     /// a node that reversed on `REVERSALS_TO_FAIL` consecutive steps. Keeps
     /// `velocity` as the previous velocity of the next check, in the same pass.
-    fn reversal(
-        &mut self,
-        packed: &Packed,
-        velocity: &[DVec2],
-        walls: Option<&Walls>,
-    ) -> Option<Divergence> {
+    fn reversal(&mut self, packed: &Packed, velocity: &[DVec2]) -> Option<Divergence> {
+        let walls = packed.walls.as_ref();
         let floor = 0.01 * self.previous_mean_square;
         let (mut sum_square, mut largest_square) = (0.0, 0.0f64);
         // A node chattering across a wall's kink (a force that switches on and
@@ -242,21 +241,15 @@ impl DivergenceCheck {
         })
     }
 
-    /// A rise of the energy (of the state the step started from) when every
-    /// tension is constant, so that the dynamics is a gradient flow.
-    fn energy_rise(&mut self, packed: &Packed) -> Option<Divergence> {
-        let energy = packed.energy.total();
-        let previous = self.previous_energy.replace(energy)?;
-        let must_fall = packed
-            .rules
-            .iter()
-            .all(|r| matches!(r, TensionRule::Constant { .. }));
-        (must_fall && energy > previous + 1e-10 * previous.abs().max(1.0)).then_some(
-            Divergence::EnergyRise {
-                from: previous,
-                to: energy,
-            },
-        )
+    /// A rise of the energy (of the state the step started from) of a
+    /// gradient flow.
+    fn energy_rise(&mut self, energy: Option<f64>) -> Option<Divergence> {
+        let previous = std::mem::replace(&mut self.previous_energy, energy)?;
+        let energy = energy?;
+        (energy > previous + 1e-10 * previous.abs().max(1.0)).then_some(Divergence::EnergyRise {
+            from: previous,
+            to: energy,
+        })
     }
 }
 
@@ -287,7 +280,7 @@ fn inverted_cell(packed: &Packed, largest_move: Option<f64>) -> Option<Divergenc
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::params::{CellParams, InnerTension};
+    use crate::physics::params::{CellParams, InnerTension, TensionRule};
 
     /// A regular 12-gon cell of radius 1 with constant tension.
     fn ring() -> Packed {

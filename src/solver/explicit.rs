@@ -5,10 +5,11 @@ use super::sparse::{FrictionSolver, SolveError};
 use crate::physics::packed::Packed;
 use glam::DVec2;
 
-/// Node velocities rdot = M^-1 F from the current forces and friction blocks.
-/// `rhs` is a reusable buffer of twice the node count.
+/// Node velocities rdot = M^-1 F from `forces` and the friction blocks of
+/// `packed`. `rhs` is a reusable buffer of twice the node count.
 pub fn velocities(
     packed: &Packed,
+    forces: &[DVec2],
     solver: &mut FrictionSolver,
     rhs: &mut Vec<f64>,
     out: &mut Vec<DVec2>,
@@ -16,7 +17,7 @@ pub fn velocities(
     solver.assemble(&packed.blocks);
     solver.factorize()?;
     rhs.clear();
-    rhs.extend(packed.forces.iter().flat_map(|f| [f.x, f.y]));
+    rhs.extend(forces.iter().flat_map(|f| [f.x, f.y]));
     solver.solve_in_place(rhs);
     out.clear();
     out.extend(rhs.chunks_exact(2).map(|c| DVec2::new(c[0], c[1])));

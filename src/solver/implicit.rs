@@ -1,5 +1,5 @@
 //! The linearly implicit Euler step (M + dt H+) dr = dt F, with H+ the PSD
-//! stiffness of `physics::stiffness`. The rank-one area and perimeter terms
+//! stiffness the force terms supply (`physics::terms`). Rank-one terms
 //! k g g^T are not assembled as dense per-cell blocks; each becomes one extra
 //! unknown s = k g^T dr of a bordered, quasi-definite system
 //!
@@ -14,29 +14,26 @@ use super::ldl::{Ldl, ZeroPivot};
 use super::ordering::amd_order;
 use super::pattern::SymPattern;
 use crate::physics::friction::segment_blocks;
+use crate::physics::geometry::normal_projector;
 use crate::physics::packed::Packed;
-use crate::physics::params::Walls;
-use crate::physics::stiffness::{
-    area_gradient, bending_blocks, normal_projector, perimeter_gradient, segment_line_stiffness,
-    triplet_kappa,
-};
+use crate::physics::terms::{ForceTerms, StiffnessPattern, StiffnessSink};
 use glam::{DMat2, DVec2};
 
-/// Which rank-one term a border unknown carries.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum BorderKind {
-    Area,
-    Perimeter,
-}
-
-/// One bordered unknown: its cell, its term and the slots of its couplings.
+/// One bordered unknown: its cell and the slots of its couplings.
 #[derive(Clone, Debug)]
 struct Border {
-    cell: usize,
-    kind: BorderKind,
+    cell: u32,
     /// Slots of (border row, node dof) and (node dof, border row) per ring node and axis.
     slots: Vec<[u32; 4]>,
     diag: u32,
+}
+
+/// The couplings one registered term declared, with their value slots.
+#[derive(Clone, Debug, Default)]
+struct TermSlots {
+    /// Each declared triplet and the slots of its 3x3 blocks.
+    triplets: Vec<(u32, [[[u32; 4]; 3]; 3])>,
+    borders: Vec<Border>,
 }
 
 /// Marks the mirrored orientation of an off-diagonal entry, which the
@@ -72,27 +69,24 @@ fn add_block(values: &mut [f64], slots: &[u32; 4], m: DMat2) {
     add(values, slots[3], m.y_axis.y);
 }
 
-/// Bordered operator M + dt H+ for one topology and set of active terms.
+/// Bordered operator M + dt H+ for one topology and set of coefficients.
 #[derive(Clone, Debug)]
 pub struct ImplicitOperator {
-    nodes: usize,
     values: Vec<f64>,
     segment_slots: Vec<[[u32; 4]; 4]>,
-    /// Slot of each node's (y, y) diagonal entry, for the wall stiffness.
-    node_yy: Vec<u32>,
-    triplets: Vec<(usize, [[[u32; 4]; 3]; 3])>,
-    borders: Vec<Border>,
+    /// Slots of each node's diagonal block.
+    node_slots: Vec<[u32; 4]>,
+    /// What each registered term declared (registration order).
+    terms: Vec<TermSlots>,
     ldl: Ldl,
     rhs: Vec<f64>,
-    line: Vec<f64>,
-    grad: Vec<DVec2>,
 }
 
 impl ImplicitOperator {
-    /// Builds the pattern (node blocks, bending couplings of triplets with
-    /// kappa > 0, one border unknown per cell with K > 0 and per cell with Kp > 0)
-    /// and its symbolic factorisation.
-    pub fn new(packed: &Packed) -> Self {
+    /// Builds the pattern (node blocks and segments, plus the bending
+    /// triplets and the rank-one borders the terms declare) and its symbolic
+    /// factorisation.
+    pub fn new(packed: &Packed, terms: &ForceTerms) -> Self {
         let topo = &packed.topo;
         let nodes = topo.node_count;
         let mut pairs: Vec<(u32, u32)> = Vec::new();
@@ -108,36 +102,31 @@ impl ImplicitOperator {
         for &[a, b] in &topo.segments {
             node_pair(a, b, &mut pairs);
         }
-        let bent: Vec<usize> = (0..topo.triplets.len())
-            .filter(|&t| triplet_kappa(topo, packed, t) > 0.0)
+        let declared: Vec<StiffnessPattern> = terms
+            .iter()
+            .map(|term| {
+                let mut pattern = StiffnessPattern::default();
+                term.declare_stiffness(packed, &mut pattern);
+                pattern
+            })
             .collect();
-        for &t in &bent {
-            let [i, _, k] = topo.triplets[t];
+        for &t in declared.iter().flat_map(|d| &d.triplets) {
+            let [i, _, k] = topo.triplets[t as usize];
             node_pair(i, k, &mut pairs);
         }
-        let mut border_specs = Vec::new();
-        for (c, p) in packed.params.iter().enumerate() {
-            if p.k > 0.0 {
-                border_specs.push((c, BorderKind::Area));
-            }
-            if p.kp > 0.0 {
-                border_specs.push((c, BorderKind::Perimeter));
-            }
-        }
-        for (b, &(c, _)) in border_specs.iter().enumerate() {
-            let row = (2 * nodes + b) as u32;
-            for &n in topo.ring(c) {
+        let mut row = 2 * nodes as u32;
+        for &c in declared.iter().flat_map(|d| &d.borders) {
+            for &n in topo.ring(c as usize) {
                 pairs.push((row, 2 * n));
                 pairs.push((row, 2 * n + 1));
             }
+            row += 1;
         }
-        let dim = 2 * nodes + border_specs.len();
+        let dim = row as usize;
         let pattern = SymPattern::from_pairs(dim, pairs);
         let perm = amd_order(&pattern.col_ptr, &pattern.row_idx);
         let ldl = Ldl::new(&pattern, perm);
-        let node_yy = (0..nodes as u32)
-            .map(|i| ldl.slot(2 * i + 1, 2 * i + 1))
-            .collect();
+        let node_slots = (0..nodes as u32).map(|i| block_slots(&ldl, i, i)).collect();
         let segment_slots = topo
             .segments
             .iter()
@@ -150,150 +139,100 @@ impl ImplicitOperator {
                 ]
             })
             .collect();
-        let triplets = bent
+        let mut row = 2 * nodes as u32;
+        let terms = declared
             .into_iter()
-            .map(|t| {
-                let nodes3 = topo.triplets[t];
-                let mut slots = [[[0u32; 4]; 3]; 3];
-                for a in 0..3 {
-                    for b in 0..3 {
-                        slots[a][b] = block_slots(&ldl, nodes3[a], nodes3[b]);
-                    }
-                }
-                (t, slots)
-            })
-            .collect();
-        let borders = border_specs
-            .iter()
-            .enumerate()
-            .map(|(b, &(cell, kind))| {
-                let row = (2 * nodes + b) as u32;
-                let slots = topo
-                    .ring(cell)
-                    .iter()
-                    .map(|&n| {
-                        [
-                            entry_slot(&ldl, row, 2 * n),
-                            entry_slot(&ldl, 2 * n, row),
-                            entry_slot(&ldl, row, 2 * n + 1),
-                            entry_slot(&ldl, 2 * n + 1, row),
-                        ]
+            .map(|d| {
+                let triplets = d
+                    .triplets
+                    .into_iter()
+                    .map(|t| {
+                        let nodes3 = topo.triplets[t as usize];
+                        let mut slots = [[[0u32; 4]; 3]; 3];
+                        for a in 0..3 {
+                            for b in 0..3 {
+                                slots[a][b] = block_slots(&ldl, nodes3[a], nodes3[b]);
+                            }
+                        }
+                        (t, slots)
                     })
                     .collect();
-                Border {
-                    cell,
-                    kind,
-                    slots,
-                    diag: ldl.slot(row, row),
-                }
+                let borders = d
+                    .borders
+                    .into_iter()
+                    .map(|cell| {
+                        let slots = topo
+                            .ring(cell as usize)
+                            .iter()
+                            .map(|&n| {
+                                [
+                                    entry_slot(&ldl, row, 2 * n),
+                                    entry_slot(&ldl, 2 * n, row),
+                                    entry_slot(&ldl, row, 2 * n + 1),
+                                    entry_slot(&ldl, 2 * n + 1, row),
+                                ]
+                            })
+                            .collect();
+                        let border = Border {
+                            cell,
+                            slots,
+                            diag: ldl.slot(row, row),
+                        };
+                        row += 1;
+                        border
+                    })
+                    .collect();
+                TermSlots { triplets, borders }
             })
             .collect();
         Self {
-            nodes,
             values: vec![0.0; ldl.input_len()],
             segment_slots,
-            node_yy,
-            triplets,
-            borders,
+            node_slots,
+            terms,
             ldl,
             rhs: vec![0.0; dim],
-            line: Vec::new(),
-            grad: Vec::new(),
         }
     }
 
-    /// Whether this operator's structure still fits `packed` (same topology size
-    /// and the same cells with area, perimeter and bending terms).
-    pub fn fits(&self, packed: &Packed) -> bool {
-        let borders = packed
-            .params
-            .iter()
-            .map(|p| (p.k > 0.0) as usize + (p.kp > 0.0) as usize)
-            .sum::<usize>();
-        let bent = (0..packed.topo.triplets.len())
-            .filter(|&t| triplet_kappa(&packed.topo, packed, t) > 0.0)
-            .count();
-        self.nodes == packed.topo.node_count
-            && self.borders.len() == borders
-            && self.triplets.len() == bent
-    }
-
     /// Assembles M + dt H+ from the packed state (tensions and geometry must be
-    /// current) and factorises it.
-    ///
-    /// The wall potential is piecewise linear, so its Hessian vanishes and a
-    /// large step would throw nodes far across a wall and back. Nodes within
-    /// delta (a quarter of the shortest segment) of a wall get the stiffness
-    /// w / delta of the wall smoothed over that width, which bounds their
-    /// excursion beyond the wall by about delta.
+    /// current), each term adding its stiffness, and factorises it.
     pub fn factorize(
         &mut self,
         packed: &Packed,
         dt: f64,
-        walls: Option<&Walls>,
+        terms: &ForceTerms,
     ) -> Result<(), ZeroPivot> {
         self.values.iter_mut().for_each(|v| *v = 0.0);
-        if let Some(w) = walls {
-            let delta = 0.25
-                * packed
-                    .segs
-                    .length
-                    .iter()
-                    .copied()
-                    .fold(f64::INFINITY, f64::min);
-            for (p, &slot) in packed.pos.iter().zip(&self.node_yy) {
-                if p.y.abs() > w.d - delta {
-                    self.values[slot as usize] += dt * w.w / delta;
-                }
-            }
-        }
-        segment_line_stiffness(packed, &mut self.line);
         for (s, slots) in self.segment_slots.iter().enumerate() {
             let b = segment_blocks(
                 packed.segs.length[s],
                 packed.segs.tangent[s],
                 &packed.friction[s],
             );
-            let stiff = (dt * self.line[s]) * normal_projector(packed.segs.tangent[s]);
-            add_block(&mut self.values, &slots[0], b.diag + stiff);
-            add_block(&mut self.values, &slots[1], b.diag + stiff);
-            add_block(&mut self.values, &slots[2], b.off - stiff);
-            add_block(&mut self.values, &slots[3], b.off - stiff);
+            add_block(&mut self.values, &slots[0], b.diag);
+            add_block(&mut self.values, &slots[1], b.diag);
+            add_block(&mut self.values, &slots[2], b.off);
+            add_block(&mut self.values, &slots[3], b.off);
         }
-        for (t, slots) in &self.triplets {
-            let [i, j, k] = packed.topo.triplets[*t];
-            let kappa = triplet_kappa(&packed.topo, packed, *t);
-            let blocks = bending_blocks(
-                packed.pos[i as usize],
-                packed.pos[j as usize],
-                packed.pos[k as usize],
-                kappa,
-            );
-            for a in 0..3 {
-                for b in 0..3 {
-                    add_block(&mut self.values, &slots[a][b], dt * blocks[a][b]);
-                }
-            }
-        }
-        for border in &self.borders {
-            let p = &packed.params[border.cell];
-            let k = match border.kind {
-                BorderKind::Area => {
-                    area_gradient(packed, border.cell, &mut self.grad);
-                    p.k
-                }
-                BorderKind::Perimeter => {
-                    perimeter_gradient(packed, border.cell, &mut self.grad);
-                    p.kp
-                }
+        for (term, declared) in terms.iter().zip(&self.terms) {
+            let mut assembly = Assembly {
+                values: &mut self.values,
+                segment_slots: &self.segment_slots,
+                node_slots: &self.node_slots,
+                tangent: &packed.segs.tangent,
+                declared,
+                dt,
+                triplets: 0,
+                borders: 0,
             };
-            for (g, s) in self.grad.iter().zip(&border.slots) {
-                add(&mut self.values, s[0], dt * g.x);
-                add(&mut self.values, s[1], dt * g.x);
-                add(&mut self.values, s[2], dt * g.y);
-                add(&mut self.values, s[3], dt * g.y);
-            }
-            self.values[border.diag as usize] -= dt / k;
+            term.add_stiffness(packed, &mut assembly);
+            assert_eq!(
+                (assembly.triplets, assembly.borders),
+                (declared.triplets.len(), declared.borders.len()),
+                "the {} term gave other stiffness couplings than it declared",
+                term.name()
+            );
         }
         self.ldl.factorize(&self.values)
     }
@@ -310,5 +249,62 @@ impl ImplicitOperator {
         for (v, r) in velocity.iter_mut().zip(self.rhs.chunks_exact(2)) {
             *v = DVec2::new(r[0], r[1]) / dt;
         }
+    }
+}
+
+/// A term's stiffness written into the operator's values, scaled by dt.
+struct Assembly<'a> {
+    values: &'a mut [f64],
+    segment_slots: &'a [[[u32; 4]; 4]],
+    node_slots: &'a [[u32; 4]],
+    tangent: &'a [DVec2],
+    declared: &'a TermSlots,
+    dt: f64,
+    /// The declared triplets and borders given so far.
+    triplets: usize,
+    borders: usize,
+}
+
+impl StiffnessSink for Assembly<'_> {
+    fn is_step(&self) -> bool {
+        true
+    }
+
+    fn node(&mut self, i: u32, block: DMat2) {
+        add_block(self.values, &self.node_slots[i as usize], self.dt * block);
+    }
+
+    fn segment_line(&mut self, s: u32, c: f64) {
+        let stiff = (self.dt * c) * normal_projector(self.tangent[s as usize]);
+        let slots = &self.segment_slots[s as usize];
+        add_block(self.values, &slots[0], stiff);
+        add_block(self.values, &slots[1], stiff);
+        add_block(self.values, &slots[2], -stiff);
+        add_block(self.values, &slots[3], -stiff);
+    }
+
+    fn triplet(&mut self, t: u32, blocks: &[[DMat2; 3]; 3]) {
+        let (declared, slots) = &self.declared.triplets[self.triplets];
+        assert_eq!(*declared, t, "triplets must come in the order declared");
+        for a in 0..3 {
+            for b in 0..3 {
+                add_block(self.values, &slots[a][b], self.dt * blocks[a][b]);
+            }
+        }
+        self.triplets += 1;
+    }
+
+    fn rank_one(&mut self, cell: u32, k: f64, gradient: &mut dyn Iterator<Item = DVec2>) {
+        let border = &self.declared.borders[self.borders];
+        assert_eq!(border.cell, cell, "borders must come in the order declared");
+        let dt = self.dt;
+        for (g, s) in gradient.zip(&border.slots) {
+            add(self.values, s[0], dt * g.x);
+            add(self.values, s[1], dt * g.x);
+            add(self.values, s[2], dt * g.y);
+            add(self.values, s[3], dt * g.y);
+        }
+        self.values[border.diag as usize] -= dt / k;
+        self.borders += 1;
     }
 }

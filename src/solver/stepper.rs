@@ -6,7 +6,7 @@ use super::Method;
 use super::implicit::ImplicitOperator;
 use super::operator::{FrictionOperator, Layout};
 use crate::physics::packed::Packed;
-use crate::physics::params::Walls;
+use crate::physics::terms::{ForceTerms, Forces};
 use crate::physics::topology_patch::TopologyChanges;
 use glam::DVec2;
 
@@ -43,8 +43,6 @@ pub struct Stepper {
     full: Vec<DVec2>,
     /// Steps rejected by the adaptive controller so far.
     pub rejected: u64,
-    /// The scene's walls, which the implicit operator stiffens against.
-    pub walls: Option<Walls>,
 }
 
 /// Smallest step the adaptive controller tries before giving up.
@@ -83,11 +81,14 @@ impl Stepper {
     }
 
     /// Node velocities for a step of size `dt` from the evaluated state in
-    /// `packed` (geometry and forces current): M^-1 F for explicit Euler,
-    /// dr / dt of the linearly implicit step otherwise.
+    /// `packed` and `forces` (geometry, tensions and forces current): M^-1 F
+    /// for explicit Euler, dr / dt of the linearly implicit step (with the
+    /// stiffness of `terms`) otherwise.
     pub fn velocity(
         &mut self,
         packed: &Packed,
+        forces: &Forces,
+        terms: &ForceTerms,
         dt: f64,
         out: &mut [DVec2],
     ) -> Result<(), StepFailure> {
@@ -114,16 +115,15 @@ impl Stepper {
                 op.assemble(&packed.segs, &packed.friction);
                 op.factorize()
                     .map_err(|_| StepFailure::Factorisation("friction"))?;
-                op.solve(&packed.forces, out);
+                op.solve(&forces.node, out);
             }
             Method::Implicit => {
-                let op = match &mut self.implicit {
-                    Some(op) if op.fits(packed) => op,
-                    slot => slot.insert(ImplicitOperator::new(packed)),
-                };
-                op.factorize(packed, dt, self.walls.as_ref())
+                let op = self
+                    .implicit
+                    .get_or_insert_with(|| ImplicitOperator::new(packed, terms));
+                op.factorize(packed, dt, terms)
                     .map_err(|_| StepFailure::Factorisation("implicit"))?;
-                op.solve(&packed.forces, dt, out);
+                op.solve(&forces.node, dt, out);
             }
         }
         // One branch-free pass (it vectorises); the search runs only on failure.
@@ -145,13 +145,15 @@ impl Stepper {
     pub fn step(
         &mut self,
         packed: &mut Packed,
+        forces: &mut Forces,
+        terms: &ForceTerms,
         dt: f64,
         velocity: &mut Vec<DVec2>,
-        mut evaluate: impl FnMut(&mut Packed),
+        mut evaluate: impl FnMut(&mut Packed, &mut Forces),
     ) -> Result<(f64, f64), StepFailure> {
         velocity.resize(packed.pos.len(), DVec2::ZERO);
         let Some(tol) = self.tolerance else {
-            self.velocity(packed, dt, velocity)?;
+            self.velocity(packed, forces, terms, dt, velocity)?;
             advance(&mut packed.pos, velocity, dt);
             return Ok((dt, dt));
         };
@@ -162,10 +164,10 @@ impl Stepper {
         loop {
             if !evaluated_at_start {
                 packed.pos.copy_from_slice(&self.start);
-                evaluate(packed);
+                evaluate(packed, forces);
             }
             // Full step.
-            self.velocity(packed, dt, velocity)?;
+            self.velocity(packed, forces, terms, dt, velocity)?;
             self.full.clear();
             self.full.extend(
                 self.start
@@ -175,11 +177,11 @@ impl Stepper {
             );
             // Two half steps.
             if self.method == Method::Implicit {
-                self.velocity(packed, 0.5 * dt, velocity)?;
+                self.velocity(packed, forces, terms, 0.5 * dt, velocity)?;
             }
             advance(&mut packed.pos, velocity, 0.5 * dt);
-            evaluate(packed);
-            self.velocity(packed, 0.5 * dt, velocity)?;
+            evaluate(packed, forces);
+            self.velocity(packed, forces, terms, 0.5 * dt, velocity)?;
             advance(&mut packed.pos, velocity, 0.5 * dt);
             let err = packed
                 .pos

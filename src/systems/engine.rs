@@ -4,27 +4,15 @@
 use crate::model::components::{
     Cell, Mechanics, PackedCell, PackedIndex, Polarity, Position, Tension, Velocity,
 };
-use crate::model::resources::InnerTensionRes;
+use crate::model::resources::{InnerTensionRes, WallsRes};
 use crate::physics::packed::Packed;
-use crate::physics::params::{InnerTension, Walls};
+use crate::physics::params::{InnerTension, TensionRule};
+use crate::physics::terms::{ForceTerms, Forces};
 use crate::solver::Method;
 use crate::solver::divergence::{Divergence, DivergenceCheck};
 use crate::solver::stepper::{StepFailure, Stepper};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
-
-/// Which optional potential terms any cell uses; systems of unused terms do not run.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Terms {
-    /// Some cell has K > 0.
-    pub area: bool,
-    /// Some cell has Kp > 0.
-    pub perimeter: bool,
-    /// Some cell has kappa > 0.
-    pub bending: bool,
-    /// Some cell's polarity follows its velocity.
-    pub aligning: bool,
-}
 
 /// A step that could not be completed; the state is left at the last good step.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -43,6 +31,10 @@ pub struct StepError {
 pub struct Engine {
     /// The packed arrays the kernels work on.
     pub packed: Packed,
+    /// The forces and energies of the last evaluation.
+    pub forces: Forces,
+    /// The registered force terms.
+    pub terms: ForceTerms,
     /// Node velocities of the last step, by packed index.
     pub velocity: Vec<DVec2>,
     /// The time integrator and its operators for the current topology.
@@ -112,20 +104,20 @@ impl Engine {
     /// used terms, integrate (explicit, implicit or adaptive), then run the
     /// divergence checks. `steps` counts the steps taken before this one.
     /// Returns (dt taken, dt proposed for the next step).
-    pub fn advance(
-        &mut self,
-        dt: f64,
-        steps: u64,
-        terms: &Terms,
-        walls: Option<&Walls>,
-    ) -> Result<(f64, f64), StepFault> {
-        evaluate_forces(&mut self.packed, terms, walls);
-        self.stepper.walls = walls.copied();
+    pub fn advance(&mut self, dt: f64, steps: u64) -> Result<(f64, f64), StepFault> {
+        let terms = &self.terms;
+        terms.evaluate(&mut self.packed, &mut self.forces);
+        let energy = self.gradient_flow().then(|| self.forces.total_energy());
         let dts = self
             .stepper
-            .step(&mut self.packed, dt, &mut self.velocity, |p| {
-                evaluate_forces(p, terms, walls)
-            })
+            .step(
+                &mut self.packed,
+                &mut self.forces,
+                terms,
+                dt,
+                &mut self.velocity,
+                |p, f| terms.evaluate(p, f),
+            )
             .map_err(StepFault::Integrator)?;
         self.ecs_stale = true;
         // A fixed step moved every node by dt v from the evaluated geometry;
@@ -135,7 +127,7 @@ impl Engine {
             self.topology_generation,
             &mut self.packed,
             &self.velocity,
-            walls,
+            energy,
             steps + 1,
             moved_for,
         );
@@ -145,6 +137,13 @@ impl Engine {
             Some(d) => Err(StepFault::Divergence(d)),
             None => Ok(dts),
         }
+    }
+
+    /// Whether the dynamics is a gradient flow of the energy: every tension
+    /// constant and every used force term a potential.
+    pub fn gradient_flow(&self) -> bool {
+        let constant = |r: &TensionRule| matches!(r, TensionRule::Constant { .. });
+        self.packed.rules.iter().all(constant) && self.terms.all_potentials(&self.packed)
     }
 
     /// What to change after a failed step with the current method.
@@ -211,6 +210,7 @@ pub fn rebuild(world: &mut World) {
         .map_or(InnerTension::SumOfRules, |r| r.0);
     let mut packed = Packed::new(pos, &rings, params, rules, polarity, inner)
         .expect("ECS topology passed the invariants, so the packed index builds");
+    packed.walls = world.get_resource::<WallsRes>().map(|w| w.0);
     // Keep geometry valid between a rebuild and the next step's geometry system.
     packed.update_geometry();
     // Cell rings list their segments in the packed rings' order.
@@ -219,8 +219,6 @@ pub fn rebuild(world: &mut World) {
         segment_entities[s as usize] = e;
     }
 
-    let terms = terms_of(&packed);
-    world.insert_resource(terms);
     let cell_entities: Vec<Entity> = cells.iter().map(|&(_, e)| e).collect();
     set_indices(world, &cell_entities, PackedCell);
     let mut engine = world.get_resource_or_insert_with(Engine::default);
@@ -256,44 +254,6 @@ fn set_indices<C: Component<Mutability = bevy_ecs::component::Mutable> + Partial
     }
 }
 
-/// Geometry, tensions and the force terms `terms` marks as used (with walls if
-/// any): a step's evaluation, and the re-evaluation an adaptive step needs at
-/// its midpoint. The friction operator is assembled from the geometry by the
-/// integrator itself.
-pub fn evaluate_forces(packed: &mut Packed, terms: &Terms, walls: Option<&Walls>) {
-    packed.clear_forces();
-    packed.energy = Default::default();
-    if terms.area {
-        packed.update_geometry_and_area_forces();
-    } else {
-        packed.update_geometry();
-    }
-    packed.update_tensions();
-    packed.add_tension_forces();
-    if terms.perimeter {
-        packed.add_perimeter_forces();
-    }
-    if terms.bending {
-        packed.add_bending_forces();
-    }
-    if let Some(w) = walls {
-        packed.add_wall_forces(w);
-    }
-}
-
-/// Which optional terms the packed cells use.
-pub fn terms_of(packed: &Packed) -> Terms {
-    Terms {
-        area: packed.params.iter().any(|p| p.k != 0.0),
-        perimeter: packed.params.iter().any(|p| p.kp != 0.0),
-        bending: packed.params.iter().any(|p| p.kappa != 0.0),
-        aligning: packed
-            .rules
-            .iter()
-            .any(|r| matches!(r, crate::physics::params::TensionRule::Aligning { .. })),
-    }
-}
-
 /// The cell data `pack` copies when it changed.
 type EditedCell = (
     &'static PackedCell,
@@ -312,10 +272,10 @@ type EditedCellFilter = Or<(Changed<Mechanics>, Changed<Tension>, Changed<Polari
 /// the world may have been edited since the last one.
 pub fn pack(
     mut engine: ResMut<Engine>,
-    mut terms: ResMut<Terms>,
     nodes: Query<(&PackedIndex, &Position), Changed<Position>>,
     cells: Query<EditedCell, EditedCellFilter>,
     inner: Option<Res<InnerTensionRes>>,
+    walls: Option<Res<WallsRes>>,
 ) {
     let engine = &mut *engine;
     for (i, p) in &nodes {
@@ -336,14 +296,15 @@ pub fn pack(
     }
     if params_changed {
         engine.packed.update_segment_friction();
-        terms.set_if_neq(terms_of(&engine.packed));
         engine.stepper.invalidate();
     }
     if let Some(inner) = inner
         && inner.is_changed()
     {
-        engine.packed.inner = Some(inner.0);
+        engine.packed.inner = inner.0;
     }
+    // Walls come and go as a resource, which change detection does not see.
+    engine.packed.walls = walls.map(|w| w.0);
 }
 
 /// Writes the packed positions and velocities back into the ECS if they are

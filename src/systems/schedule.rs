@@ -5,12 +5,13 @@
 //! terms it does not use are skipped inside `advance` by
 //! [`Terms`](super::engine::Terms).
 
-use super::engine::Terms;
+use super::engine::Engine;
 use super::polarity::align_polarity;
 use super::remesh::remesh;
 use super::step::{advance, step_succeeded};
 use crate::model::resources::Remeshing;
 use crate::observe::recorder::{record, sample_due};
+use crate::physics::params::TensionRule;
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{
     LogLevel, ScheduleBuildError, ScheduleBuildSettings, ScheduleLabel, SingleThreadedExecutor,
@@ -43,7 +44,12 @@ impl StepFeatures {
     /// caught up with the last edits, which set [`Terms`]).
     pub fn of(world: &World) -> Self {
         Self {
-            aligning: world.get_resource::<Terms>().is_some_and(|t| t.aligning),
+            aligning: world.get_resource::<Engine>().is_some_and(|e| {
+                e.packed
+                    .rules
+                    .iter()
+                    .any(|r| matches!(r, TensionRule::Aligning { .. }))
+            }),
             remeshing: world.contains_resource::<Remeshing>(),
         }
     }

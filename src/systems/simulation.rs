@@ -1,14 +1,16 @@
 //! `Simulation`: a World holding one scene's cell network and the step schedule
 //! that advances it. The CLI, the tests and the editor all drive this.
 
-use super::engine::{Engine, StepError, Terms, evaluate_forces, pack, rebuild, sync_to_ecs};
+use super::engine::{Engine, StepError, pack, rebuild, sync_to_ecs};
 use super::remesh::RemeshStats;
 use super::schedule::{StepFeatures, step_schedule};
 use crate::model::edit::{CellSpawn, spawn_network};
 use crate::model::invariants::{TopologyError, check_topology};
 use crate::model::resources::{Clock, IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
 use crate::observe::recorder::Recorder;
+use crate::physics::packed::Packed;
 use crate::physics::params::{InnerTension, Walls};
+use crate::physics::terms::Forces;
 use crate::random::SplitMix64;
 use crate::solver::Method;
 use crate::solver::stability::{ExplicitLimit, explicit_limit};
@@ -41,6 +43,16 @@ pub struct Setup {
     pub seed: u64,
     /// Time between recorded samples.
     pub sample_interval: f64,
+}
+
+/// A copy of a simulation's state with its geometry, tensions and forces
+/// evaluated at the current positions.
+#[derive(Clone, Debug)]
+pub struct EvaluatedState {
+    /// Positions, topology, coefficients, geometry and tensions.
+    pub packed: Packed,
+    /// Forces and energies.
+    pub forces: Forces,
 }
 
 /// One running simulation.
@@ -209,15 +221,21 @@ impl Simulation {
         check_topology(self.world_mut())
     }
 
+    /// A copy of the current state evaluated: geometry, tensions, forces and
+    /// energies of the current positions.
+    pub fn evaluated_state(&self) -> EvaluatedState {
+        let engine = self.engine();
+        let (mut packed, mut forces) = (engine.packed.clone(), engine.forces.clone());
+        engine.terms.evaluate(&mut packed, &mut forces);
+        EvaluatedState { packed, forces }
+    }
+
     /// Estimates the explicit Euler stability limit of the current state (power
     /// iteration on M^-1 H+ and the closed forms per term).
     pub fn explicit_limit(&self) -> ExplicitLimit {
-        let mut packed = self.engine().packed.clone();
-        let terms = *self.world.resource::<Terms>();
-        let walls = self.world.get_resource::<WallsRes>().map(|w| w.0);
-        evaluate_forces(&mut packed, &terms, walls.as_ref());
+        let state = self.evaluated_state();
         let l_short = self.world.get_resource::<Remeshing>().map(|r| r.l_short);
-        explicit_limit(&packed, 60, l_short)
+        explicit_limit(&state.packed, &self.engine().terms, 60, l_short)
     }
 
     /// Switches the integrator for the next steps (live edits in the editor).

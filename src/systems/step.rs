@@ -1,23 +1,17 @@
 //! The system that advances the simulation by one step, and the run
 //! condition of the stages after it.
 
-use super::engine::{Engine, StepError, StepFault, Terms};
-use crate::model::resources::{Clock, WallsRes};
+use super::engine::{Engine, StepError, StepFault};
+use crate::model::resources::Clock;
 use bevy_ecs::prelude::*;
 
 /// Takes one step with the scene's integrator ([`Engine::advance`]: the used
 /// terms, the integrator, the divergence checks). A failed step leaves the
 /// state at the last good step and records a [`StepError`] that names the
 /// step, the cell and what to change.
-pub fn advance(
-    mut engine: ResMut<Engine>,
-    mut clock: ResMut<Clock>,
-    terms: Res<Terms>,
-    walls: Option<Res<WallsRes>>,
-) {
+pub fn advance(mut engine: ResMut<Engine>, mut clock: ResMut<Clock>) {
     let engine = &mut *engine;
-    let walls = walls.as_ref().map(|w| &w.0);
-    match engine.advance(clock.dt, clock.steps, &terms, walls) {
+    match engine.advance(clock.dt, clock.steps) {
         Ok((taken, next)) => {
             clock.t += taken;
             clock.dt = next;
