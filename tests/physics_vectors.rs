@@ -1,6 +1,6 @@
-//! The physics kernels against independent numbers (`shared/vectors/`):
-//! geometry, per-segment tension, forces per term, the friction matrix and
-//! the velocities M^-1 F, to about 1e-10.
+//! The physics kernels against independent numbers (`tests/data/vectors/`,
+//! described in its README): geometry, per-segment tension, forces per term,
+//! the friction matrix and the velocities M^-1 F, to about 1e-10.
 
 use cellflow::physics::friction::friction_force;
 use cellflow::physics::packed::Packed;
@@ -11,7 +11,7 @@ use serde_json::Value;
 use std::path::PathBuf;
 
 fn vectors_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/vectors")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/vectors")
 }
 
 fn pairs(v: &Value) -> Vec<DVec2> {
@@ -23,8 +23,9 @@ fn pairs(v: &Value) -> Vec<DVec2> {
 }
 
 fn load(name: &str) -> (Value, Packed, Walls) {
-    let text = std::fs::read_to_string(vectors_dir().join(name))
-        .expect("shared/vectors is beside the repository");
+    let path = vectors_dir().join(name);
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
     let v: Value = serde_json::from_str(&text).unwrap();
     let pos = pairs(&v["nodes"]);
     let rings: Vec<Vec<u32>> = v["cells"]
