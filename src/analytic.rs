@@ -1,4 +1,4 @@
-//! The paper's analytical results (MODEL.md section 6), as references for
+//! The paper's analytical results (docs/model.md section 6), as references for
 //! tests, scene expectations and plots.
 
 use std::f64::consts::PI;
@@ -149,7 +149,7 @@ mod tests {
 
     #[test]
     fn eq6_matches_the_independent_quadrature() {
-        // MODEL.md section 8 lists Eq. 6 for a = 0.2 as 0.4999 / 0.3383 / 0.2371.
+        // docs/model.md section 8 lists Eq. 6 for a = 0.2 as 0.4999 / 0.3383 / 0.2371.
         for (d, v) in [(0.5, 0.4999), (0.7, 0.3383), (0.9, 0.2371)] {
             let got = walls_speed(d, 0.2, 1.0, PI);
             assert!((got - v).abs() < 6e-4, "d = {d}: {got} vs {v}");

@@ -1,7 +1,7 @@
 //! Cluster scenes: cells stay attached and migrate towards +x, the Eq. 13
 //! cluster turns counter-clockwise, and 10^4 steps of every cluster scene keep
 //! the topology valid with every segment within [l_short, l_long] after each
-//! remesh, including the degenerate inner-boundary collapse of MODEL.md section 4.
+//! remesh, including the degenerate inner-boundary collapse of docs/model.md section 10.
 
 mod common;
 
@@ -90,7 +90,7 @@ fn ten_thousand_steps_of_every_cluster_scene_keep_the_topology_valid() {
 
 #[test]
 fn per_side_gamma_b_one_collapses_an_inner_boundary_safely() {
-    // MODEL.md section 4: with gamma_b = 1 per side, the quadrant N = 4 migration
+    // docs/model.md section 10: with gamma_b = 1 per side, the quadrant N = 4 migration
     // layout shrinks an inner boundary between two junctions to nothing.
     let mut s = scene("fig4_cluster_n4.ron");
     s.inner_tension = InnerTension::PerSide { gamma_b: 1.0 };

@@ -1,4 +1,4 @@
-//! Physics invariants of the kernels (MODEL.md sections 1-3), measured rather than
+//! Physics invariants of the kernels (docs/model.md sections 1-3), measured rather than
 //! compared with stored numbers:
 //!
 //! 1. every force term is minus the gradient of its energy (gamma frozen);

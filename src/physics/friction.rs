@@ -1,4 +1,4 @@
-//! The friction operator M of the dissipation function W (Eq. 1, MODEL.md
+//! The friction operator M of the dissipation function W (Eq. 1, docs/model.md
 //! section 2), as 2x2 blocks per segment.
 
 use super::geometry::SegmentGeometry;

@@ -1,4 +1,4 @@
-//! Parameter types of the model (MODEL.md sections 2-4), shared by the kernels,
+//! Parameter types of the model (docs/model.md sections 2-4), shared by the kernels,
 //! the ECS and the scene format.
 
 use serde::{Deserialize, Serialize};
@@ -43,7 +43,7 @@ impl Default for CellParams {
 }
 
 /// How a cell's surface tension gamma-hat depends on where a segment sits on the cell
-/// (MODEL.md section 4). Angles are in radians; the polarity angle is per cell state.
+/// (docs/model.md section 4). Angles are in radians; the polarity angle is per cell state.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum TensionRule {
@@ -103,7 +103,7 @@ impl TensionRule {
     }
 }
 
-/// What tension a segment shared by two cells carries (MODEL.md section 4: the
+/// What tension a segment shared by two cells carries (docs/model.md section 4: the
 /// paper's gamma_b is ambiguous, so the convention is explicit).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

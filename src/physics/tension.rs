@@ -1,4 +1,4 @@
-//! The tension rules (gamma-hat, MODEL.md section 4): per-segment surface tension
+//! The tension rules (gamma-hat, docs/model.md section 4): per-segment surface tension
 //! from where each segment sits on its cell(s).
 
 use super::geometry::{CellGeometry, SegmentGeometry};

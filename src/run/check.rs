@@ -135,7 +135,7 @@ fn relative(what: &str, measured: f64, expected: f64, tolerance: f64) -> Outcome
     }
 }
 
-/// A run's measured value against an analytical result (MODEL.md section 6).
+/// A run's measured value against an analytical result (docs/model.md section 6).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Measured {
     /// A steady speed: the least-squares slope of the first cell's centroid x

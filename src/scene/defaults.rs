@@ -7,7 +7,7 @@ use super::format::{
 };
 
 /// The built-in default: a small migrating cluster of four cells (quadrants of a
-/// disc), with the Fig. 4 parameters of MODEL.md section 7 (mu 0, polar rule
+/// disc), with the Fig. 4 parameters of docs/model.md section 7 (mu 0, polar rule
 /// gamma0 1 a 0.1, K 100, remesh 0.6/0.08) and inner boundaries of total tension
 /// gamma_b 0.5, run to t = 5.
 pub fn default_scene() -> Scene {

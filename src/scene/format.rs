@@ -81,7 +81,7 @@ pub fn default_tension() -> TensionRule {
     }
 }
 
-/// Remeshing lengths (MODEL.md section 5): a segment longer than `l_long` is split
+/// Remeshing lengths (docs/model.md section 5): a segment longer than `l_long` is split
 /// at its midpoint, one shorter than `l_short` collapses to its midpoint.
 /// Valid only with `0 < l_short` and `l_long > 2 l_short`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -430,7 +430,7 @@ pub enum Expectation {
     SegmentLengths,
 }
 
-/// Analytical results of MODEL.md section 6.
+/// Analytical results of docs/model.md section 6.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Reference {
     /// r(t) of a shrinking circle with constant tension (Sec. 3.1, Fig. 1C).
