@@ -1,5 +1,5 @@
-//! The tension rules (gamma-hat, MODEL.md section 4): what a cell's rule gives
-//! a segment from where the segment sits on the cell, grouped in families.
+//! The tension rules (gamma-hat, docs/model.md section 4): what a cell's rule
+//! gives a segment from where the segment sits on the cell, grouped in families.
 
 use super::params::TensionRule;
 use glam::DVec2;
