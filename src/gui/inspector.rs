@@ -6,7 +6,7 @@
 use super::canvas::cell_entity;
 use super::document::Document;
 use crate::model::components::Polarity;
-use crate::physics::params::{InnerTension, TensionRule, Walls};
+use crate::physics::params::{CellParams, InnerTension, TensionRule, Walls};
 use crate::scene::{Remesh, SceneError};
 use crate::solver::Method;
 use egui::{DragValue, Ui};
@@ -33,20 +33,16 @@ fn number(ui: &mut Ui, label: &str, value: f64, speed: f64) -> Option<f64> {
     (changed && v != value).then_some(v)
 }
 
-fn rule_fields(rule: &TensionRule) -> Vec<(&'static str, f64)> {
-    match *rule {
-        TensionRule::Constant { gamma } => vec![("gamma", gamma)],
-        TensionRule::Polar { gamma0, a } | TensionRule::Rotational { gamma0, a } => {
-            vec![("gamma0", gamma0), ("a", a)]
+/// The coefficient editor of both panels, in the order of
+/// [`CellParams::COEFFICIENTS`]; returns the name and new value of an edited one.
+fn coefficients_ui(ui: &mut Ui, p: &CellParams) -> Option<(&'static str, f64)> {
+    let mut edit = None;
+    for c in CellParams::COEFFICIENTS {
+        if let Some(v) = number(ui, c.label, (c.get)(p), c.drag_speed) {
+            edit = Some((c.name, v));
         }
-        TensionRule::LinearGradient { front, rear } => vec![("front", front), ("rear", rear)],
-        TensionRule::Aligning {
-            gamma0,
-            a,
-            tau,
-            noise,
-        } => vec![("gamma0", gamma0), ("a", a), ("tau", tau), ("noise", noise)],
     }
+    edit
 }
 
 fn rule_name(rule: &TensionRule) -> &'static str {
@@ -106,9 +102,9 @@ fn rule_ui(
             }
         });
     let mut field = None;
-    for (name, v) in rule_fields(rule) {
-        if let Some(v) = number(ui, name, v, 0.01) {
-            field = Some((format!("tension.{name}"), v));
+    for (f, v) in rule.fields() {
+        if let Some(v) = number(ui, f.name, v, 0.01) {
+            field = Some((format!("tension.{}", f.name), v));
         }
     }
     (kind, field)
@@ -126,23 +122,9 @@ impl Inspector {
     pub fn scene_ui(&mut self, ui: &mut Ui, doc: &mut Document) {
         let s = doc.scene.clone();
         ui.heading("Scene");
-        let p = s.params;
-        let coefficients = [
-            ("eta_par", p.eta_par, 0.01),
-            ("eta_perp", p.eta_perp, 0.01),
-            ("mu", p.mu, 0.01),
-            ("K", p.k, 1.0),
-            ("A0", p.a0, 0.01),
-            ("Kp", p.kp, 0.1),
-            ("L0", p.l0, 0.01),
-            ("kappa", p.kappa, 0.01),
-        ];
-        let keys = ["eta_par", "eta_perp", "mu", "k", "a0", "kp", "l0", "kappa"];
-        for ((label, v, speed), key) in coefficients.into_iter().zip(keys) {
-            if let Some(v) = number(ui, label, v, speed) {
-                let r = doc.set_param(&format!("params.{key}"), &v.to_string());
-                self.report(r);
-            }
+        if let Some((name, v)) = coefficients_ui(ui, &s.params) {
+            let r = doc.set_param(&format!("params.{name}"), &v.to_string());
+            self.report(r);
         }
         let (kind, field) = rule_ui(ui, "scene_rule", &s.tension);
         if let Some(rule) = kind {
@@ -260,22 +242,10 @@ impl Inspector {
         let o = s.cells.iter().find(|o| o.id == first);
         let p = o.map_or(s.params, |o| o.apply(s.params));
         let rule = o.and_then(|o| o.tension).unwrap_or(s.tension);
-        let fields = [
-            ("A0", "a0", p.a0, 0.01),
-            ("L0", "l0", p.l0, 0.01),
-            ("K", "k", p.k, 1.0),
-            ("Kp", "kp", p.kp, 0.1),
-            ("kappa", "kappa", p.kappa, 0.01),
-            ("mu", "mu", p.mu, 0.01),
-            ("eta_par", "eta_par", p.eta_par, 0.01),
-            ("eta_perp", "eta_perp", p.eta_perp, 0.01),
-        ];
-        for (label, key, v, speed) in fields {
-            if let Some(v) = number(ui, label, v, speed) {
-                for &id in selected {
-                    let r = doc.set_cell_param(id, key, &v.to_string());
-                    self.report(r);
-                }
+        if let Some((name, v)) = coefficients_ui(ui, &p) {
+            for &id in selected {
+                let r = doc.set_cell_param(id, name, &v.to_string());
+                self.report(r);
             }
         }
         let (kind, field) = rule_ui(ui, "cell_rule", &rule);

@@ -1,46 +1,127 @@
 //! Parameter types of the model (MODEL.md sections 2-4), shared by the kernels,
 //! the ECS and the scene format.
 
+use std::f64::consts::PI;
+
 use serde::{Deserialize, Serialize};
 
-/// Mechanical and friction coefficients of one cell, after the scene's global
-/// defaults and per-cell overrides are resolved.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CellParams {
-    /// Substrate friction per unit length for motion along a segment.
-    pub eta_par: f64,
-    /// Substrate friction per unit length for motion across a segment.
-    pub eta_perp: f64,
-    /// Internal viscosity of a segment against stretching.
-    pub mu: f64,
-    /// Area stiffness K.
-    pub k: f64,
-    /// Preferred area A0.
-    pub a0: f64,
-    /// Perimeter stiffness Kp.
-    pub kp: f64,
-    /// Preferred perimeter L0.
-    pub l0: f64,
-    /// Bending rigidity kappa.
-    pub kappa: f64,
+/// What a number of the model must satisfy to be valid (checked by
+/// `scene::validate`, which words the errors).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ValueRule {
+    /// Any finite number.
+    Finite,
+    /// A finite number >= 0.
+    NonNegative,
+    /// A finite number > 0.
+    Positive,
 }
 
-impl Default for CellParams {
-    /// The paper's units: eta = 1, A0 = pi (radius 1), everything else off.
-    fn default() -> Self {
-        Self {
-            eta_par: 1.0,
-            eta_perp: 1.0,
-            mu: 0.0,
-            k: 0.0,
-            a0: std::f64::consts::PI,
-            kp: 0.0,
-            l0: 0.0,
-            kappa: 0.0,
-        }
-    }
+/// One coefficient of [`CellParams`], for the code that treats them all alike
+/// (validation, per-cell overrides, the editor). The kernels read the fields
+/// directly.
+#[derive(Clone, Copy, Debug)]
+pub struct Coefficient {
+    /// Field name in [`CellParams`], in scene files and in `--set` paths.
+    pub name: &'static str,
+    /// What a valid value satisfies.
+    pub valid: ValueRule,
+    /// A valid value, suggested by the help of an error.
+    pub example: &'static str,
+    /// Label in the editor (the paper's symbol).
+    pub label: &'static str,
+    /// Change per pixel when the value is dragged in the editor.
+    pub drag_speed: f64,
+    /// Reads the coefficient from a parameter set.
+    pub get: fn(&CellParams) -> f64,
 }
+
+/// The table of cell coefficients, the one place they are listed.
+/// `cell_coefficients!(generate)` calls the macro `generate!` with one entry per
+/// coefficient, in declaration order:
+///
+/// ```text
+/// /// Doc text of the field.
+/// name { default: <expr>, valid: <ValueRule variant>, example: "<valid value>",
+///        label: "<editor label>", drag_speed: <number> },
+/// ```
+///
+/// This module generates [`CellParams`] (with its `Default`) and
+/// [`CellParams::COEFFICIENTS`] from it; `scene::format` generates the optional
+/// fields of `CellOverride`. docs/scene-format.md documents the same table.
+macro_rules! cell_coefficients {
+    ($generate:ident) => {
+        $generate! {
+            /// Substrate friction per unit length for motion along a segment.
+            eta_par { default: 1.0, valid: Positive, example: "1.0", label: "eta_par", drag_speed: 0.01 },
+            /// Substrate friction per unit length for motion across a segment.
+            eta_perp { default: 1.0, valid: Positive, example: "1.0", label: "eta_perp", drag_speed: 0.01 },
+            /// Internal viscosity of a segment against stretching.
+            mu { default: 0.0, valid: NonNegative, example: "0.0", label: "mu", drag_speed: 0.01 },
+            /// Area stiffness K.
+            k { default: 0.0, valid: NonNegative, example: "100.0", label: "K", drag_speed: 1.0 },
+            /// Preferred area A0 (also the cell area of a `Cluster` geometry).
+            a0 { default: PI, valid: Positive, example: "3.141592653589793", label: "A0", drag_speed: 0.01 },
+            /// Perimeter stiffness Kp.
+            kp { default: 0.0, valid: NonNegative, example: "0.0", label: "Kp", drag_speed: 0.1 },
+            /// Preferred perimeter L0.
+            l0 { default: 0.0, valid: NonNegative, example: "0.0", label: "L0", drag_speed: 0.01 },
+            /// Bending rigidity kappa.
+            kappa { default: 0.0, valid: NonNegative, example: "0.0", label: "kappa", drag_speed: 0.01 },
+        }
+    };
+}
+pub(crate) use cell_coefficients;
+
+/// Generates [`CellParams`] and its descriptors from the `cell_coefficients` table.
+macro_rules! define_cell_params {
+    ($(
+        $(#[doc = $doc:literal])+
+        $name:ident {
+            default: $default:expr,
+            valid: $valid:ident,
+            example: $example:literal,
+            label: $label:literal,
+            drag_speed: $drag_speed:literal $(,)?
+        }
+    ),+ $(,)?) => {
+        /// Mechanical and friction coefficients of one cell, after the scene's global
+        /// defaults and per-cell overrides are resolved.
+        #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct CellParams {
+            $(
+                $(#[doc = $doc])+
+                pub $name: f64,
+            )+
+        }
+
+        impl Default for CellParams {
+            /// The paper's units: eta = 1, A0 = pi (radius 1), everything else off.
+            fn default() -> Self {
+                Self {
+                    $($name: $default,)+
+                }
+            }
+        }
+
+        impl CellParams {
+            /// Every coefficient, in declaration order (friction, area, perimeter,
+            /// bending).
+            pub const COEFFICIENTS: &[Coefficient] = &[
+                $(Coefficient {
+                    name: stringify!($name),
+                    valid: ValueRule::$valid,
+                    example: $example,
+                    label: $label,
+                    drag_speed: $drag_speed,
+                    get: |p| p.$name,
+                },)+
+            ];
+        }
+    };
+}
+cell_coefficients!(define_cell_params);
 
 /// How a cell's surface tension gamma-hat depends on where a segment sits on the cell
 /// (MODEL.md section 4). Angles are in radians; the polarity angle is per cell state.
@@ -101,6 +182,53 @@ impl TensionRule {
     pub fn uses_cluster_centre(&self) -> bool {
         matches!(self, Self::Rotational { .. })
     }
+
+    /// The numbers of the active variant with their fields, in declaration order,
+    /// for the code that treats them alike (validation, the editor).
+    pub fn fields(&self) -> Vec<(TensionField, f64)> {
+        const fn field(
+            name: &'static str,
+            valid: ValueRule,
+            example: &'static str,
+        ) -> TensionField {
+            TensionField {
+                name,
+                valid,
+                example,
+            }
+        }
+        const GAMMA: TensionField = field("gamma", ValueRule::Finite, "1.0");
+        const GAMMA0: TensionField = field("gamma0", ValueRule::Finite, "1.0");
+        const A: TensionField = field("a", ValueRule::Finite, "0.1");
+        const FRONT: TensionField = field("front", ValueRule::Finite, "0.8");
+        const REAR: TensionField = field("rear", ValueRule::Finite, "1.2");
+        const TAU: TensionField = field("tau", ValueRule::Positive, "1.0");
+        const NOISE: TensionField = field("noise", ValueRule::NonNegative, "0.0");
+        match *self {
+            Self::Constant { gamma } => vec![(GAMMA, gamma)],
+            Self::Polar { gamma0, a } | Self::Rotational { gamma0, a } => {
+                vec![(GAMMA0, gamma0), (A, a)]
+            }
+            Self::LinearGradient { front, rear } => vec![(FRONT, front), (REAR, rear)],
+            Self::Aligning {
+                gamma0,
+                a,
+                tau,
+                noise,
+            } => vec![(GAMMA0, gamma0), (A, a), (TAU, tau), (NOISE, noise)],
+        }
+    }
+}
+
+/// One number of a [`TensionRule`] variant, as [`TensionRule::fields`] lists it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TensionField {
+    /// Field name in the variant, in scene files and in `--set` paths.
+    pub name: &'static str,
+    /// What a valid value satisfies.
+    pub valid: ValueRule,
+    /// A valid value, suggested by the help of an error.
+    pub example: &'static str,
 }
 
 /// What tension a segment shared by two cells carries (MODEL.md section 4: the
@@ -136,4 +264,64 @@ pub struct Walls {
 
 fn default_wall_strength() -> f64 {
     1.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coefficients_name_and_read_every_field() {
+        let p = CellParams {
+            eta_par: 1.5,
+            eta_perp: 2.5,
+            mu: 3.5,
+            k: 4.5,
+            a0: 5.5,
+            kp: 6.5,
+            l0: 7.5,
+            kappa: 8.5,
+        };
+        let json = serde_json::to_value(p).unwrap();
+        let fields = json.as_object().unwrap();
+        assert_eq!(fields.len(), CellParams::COEFFICIENTS.len());
+        for c in CellParams::COEFFICIENTS {
+            assert_eq!(fields[c.name].as_f64(), Some((c.get)(&p)), "{}", c.name);
+        }
+    }
+
+    #[test]
+    fn tension_fields_name_and_read_every_field() {
+        let rules = [
+            TensionRule::Constant { gamma: 1.5 },
+            TensionRule::Polar {
+                gamma0: 1.5,
+                a: 2.5,
+            },
+            TensionRule::Rotational {
+                gamma0: 1.5,
+                a: 2.5,
+            },
+            TensionRule::LinearGradient {
+                front: 1.5,
+                rear: 2.5,
+            },
+            TensionRule::Aligning {
+                gamma0: 1.5,
+                a: 2.5,
+                tau: 3.5,
+                noise: 4.5,
+            },
+        ];
+        for rule in rules {
+            let json = serde_json::to_value(rule).unwrap();
+            let (variant, fields) = json.as_object().unwrap().iter().next().unwrap();
+            let fields = fields.as_object().unwrap();
+            let listed = rule.fields();
+            assert_eq!(fields.len(), listed.len(), "{variant}");
+            for (f, v) in listed {
+                assert_eq!(fields[f.name].as_f64(), Some(v), "{variant}.{}", f.name);
+            }
+        }
+    }
 }

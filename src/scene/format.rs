@@ -5,7 +5,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::physics::params::{CellParams, InnerTension, TensionRule, Walls};
+use crate::physics::params::{
+    CellParams, Coefficient, InnerTension, TensionRule, Walls, cell_coefficients,
+};
 
 /// The scene format version this crate reads and writes.
 pub const FORMAT_VERSION: u32 = 1;
@@ -293,73 +295,51 @@ pub struct ExplicitCell {
     pub nodes: Vec<u32>,
 }
 
-/// Per-cell overrides of the scene defaults; `None` keeps the default.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct CellOverride {
-    /// Id of the cell to override.
-    pub id: u32,
-    /// Override of [`CellParams::eta_par`].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub eta_par: Option<f64>,
-    /// Override of [`CellParams::eta_perp`].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub eta_perp: Option<f64>,
-    /// Override of [`CellParams::mu`].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub mu: Option<f64>,
-    /// Override of [`CellParams::k`].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub k: Option<f64>,
-    /// Override of [`CellParams::a0`].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub a0: Option<f64>,
-    /// Override of [`CellParams::kp`].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub kp: Option<f64>,
-    /// Override of [`CellParams::l0`].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub l0: Option<f64>,
-    /// Override of [`CellParams::kappa`].
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub kappa: Option<f64>,
-    /// Override of the tension rule.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub tension: Option<TensionRule>,
-    /// Override of the initial polarity angle (radians).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub polarity: Option<f64>,
-}
-
-impl CellOverride {
-    /// Applies the coefficient overrides to `base`.
-    pub fn apply(&self, base: CellParams) -> CellParams {
-        CellParams {
-            eta_par: self.eta_par.unwrap_or(base.eta_par),
-            eta_perp: self.eta_perp.unwrap_or(base.eta_perp),
-            mu: self.mu.unwrap_or(base.mu),
-            k: self.k.unwrap_or(base.k),
-            a0: self.a0.unwrap_or(base.a0),
-            kp: self.kp.unwrap_or(base.kp),
-            l0: self.l0.unwrap_or(base.l0),
-            kappa: self.kappa.unwrap_or(base.kappa),
+/// Generates [`CellOverride`] from the `cell_coefficients` table: one optional
+/// field per coefficient, between `id` and the tension and polarity overrides.
+macro_rules! define_cell_override {
+    ($($(#[doc = $doc:literal])+ $name:ident { $($description:tt)* }),+ $(,)?) => {
+        /// Per-cell overrides of the scene defaults; `None` keeps the default.
+        #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct CellOverride {
+            /// Id of the cell to override.
+            pub id: u32,
+            $(
+                #[doc = concat!("Override of [`CellParams::", stringify!($name), "`].")]
+                #[serde(skip_serializing_if = "Option::is_none")]
+                pub $name: Option<f64>,
+            )+
+            /// Override of the tension rule.
+            #[serde(skip_serializing_if = "Option::is_none")]
+            pub tension: Option<TensionRule>,
+            /// Override of the initial polarity angle (radians).
+            #[serde(skip_serializing_if = "Option::is_none")]
+            pub polarity: Option<f64>,
         }
-    }
 
-    /// The coefficient overrides as (field name, value) pairs, in declaration order.
-    pub fn coefficient_overrides(&self) -> [(&'static str, Option<f64>); 8] {
-        [
-            ("eta_par", self.eta_par),
-            ("eta_perp", self.eta_perp),
-            ("mu", self.mu),
-            ("k", self.k),
-            ("a0", self.a0),
-            ("kp", self.kp),
-            ("l0", self.l0),
-            ("kappa", self.kappa),
-        ]
-    }
+        impl CellOverride {
+            /// Applies the coefficient overrides to `base`.
+            pub fn apply(&self, base: CellParams) -> CellParams {
+                CellParams {
+                    $($name: self.$name.unwrap_or(base.$name),)+
+                }
+            }
+
+            /// The coefficients this override sets, with their values, in the
+            /// order of [`CellParams::COEFFICIENTS`].
+            pub fn coefficient_overrides(
+                &self,
+            ) -> impl Iterator<Item = (&'static Coefficient, f64)> + use<> {
+                CellParams::COEFFICIENTS
+                    .iter()
+                    .zip([$(self.$name),+])
+                    .filter_map(|(c, v)| v.map(|v| (c, v)))
+            }
+        }
+    };
 }
+cell_coefficients!(define_cell_override);
 
 fn neg_inf() -> f64 {
     f64::NEG_INFINITY
@@ -439,4 +419,40 @@ pub enum Reference {
     Eq5,
     /// Speed of a cell between walls (Eq. 6).
     Eq6,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_override_of_each_coefficient_reads_applies_and_writes_back() {
+        let base = CellParams::default();
+        for c in CellParams::COEFFICIENTS {
+            let text = format!("(id: 3, {}: Some(7.5))", c.name);
+            let o: CellOverride = ron::from_str(&text).unwrap();
+            let set: Vec<_> = o
+                .coefficient_overrides()
+                .map(|(c, v)| (c.name, v))
+                .collect();
+            assert_eq!(set, [(c.name, 7.5)]);
+            let p = o.apply(base);
+            for other in CellParams::COEFFICIENTS {
+                let want = if other.name == c.name {
+                    7.5
+                } else {
+                    (other.get)(&base)
+                };
+                assert_eq!(
+                    (other.get)(&p),
+                    want,
+                    "{} after overriding {}",
+                    other.name,
+                    c.name
+                );
+            }
+            let written = ron::to_string(&o).unwrap();
+            assert_eq!(written, text.replace(' ', ""));
+        }
+    }
 }

@@ -1,24 +1,16 @@
 //! Checks of the scalar values of a scene (coefficients, run settings, remesh
 //! lengths, overrides, expectations). Geometry is checked by the builder.
 
-use crate::physics::params::{CellParams, InnerTension, TensionRule};
+use crate::physics::params::{CellParams, InnerTension, TensionRule, ValueRule};
 
 use super::error::SceneError;
 use super::format::{Expectation, FORMAT_VERSION, Scene};
 
-/// What a number must satisfy.
-#[derive(Clone, Copy)]
-enum Rule {
-    Finite,
-    NonNegative,
-    Positive,
-}
-
-fn check(path: &str, v: f64, rule: Rule, example: &str) -> Result<(), SceneError> {
+fn check(path: &str, v: f64, rule: ValueRule, example: &str) -> Result<(), SceneError> {
     let (ok, what) = match rule {
-        Rule::Finite => (v.is_finite(), "a finite number"),
-        Rule::NonNegative => (v.is_finite() && v >= 0.0, "a finite number >= 0"),
-        Rule::Positive => (v.is_finite() && v > 0.0, "a finite number > 0"),
+        ValueRule::Finite => (v.is_finite(), "a finite number"),
+        ValueRule::NonNegative => (v.is_finite() && v >= 0.0, "a finite number >= 0"),
+        ValueRule::Positive => (v.is_finite() && v > 0.0, "a finite number > 0"),
     };
     if ok {
         return Ok(());
@@ -32,42 +24,23 @@ fn check(path: &str, v: f64, rule: Rule, example: &str) -> Result<(), SceneError
 
 /// Checks every coefficient of `p`, reporting paths under `prefix` (e.g. `params`).
 pub(crate) fn check_params(prefix: &str, p: &CellParams) -> Result<(), SceneError> {
-    let path = |f: &str| format!("{prefix}.{f}");
-    check(&path("eta_par"), p.eta_par, Rule::Positive, "1.0")?;
-    check(&path("eta_perp"), p.eta_perp, Rule::Positive, "1.0")?;
-    check(&path("mu"), p.mu, Rule::NonNegative, "0.0")?;
-    check(&path("k"), p.k, Rule::NonNegative, "100.0")?;
-    check(&path("a0"), p.a0, Rule::Positive, "3.141592653589793")?;
-    check(&path("kp"), p.kp, Rule::NonNegative, "0.0")?;
-    check(&path("l0"), p.l0, Rule::NonNegative, "0.0")?;
-    check(&path("kappa"), p.kappa, Rule::NonNegative, "0.0")
+    for c in CellParams::COEFFICIENTS {
+        check(
+            &format!("{prefix}.{}", c.name),
+            (c.get)(p),
+            c.valid,
+            c.example,
+        )?;
+    }
+    Ok(())
 }
 
 /// Checks the values of a tension rule, reporting paths under `prefix`.
 pub(crate) fn check_tension(prefix: &str, t: &TensionRule) -> Result<(), SceneError> {
-    let path = |f: &str| format!("{prefix}.{f}");
-    match *t {
-        TensionRule::Constant { gamma } => check(&path("gamma"), gamma, Rule::Finite, "1.0"),
-        TensionRule::Polar { gamma0, a } | TensionRule::Rotational { gamma0, a } => {
-            check(&path("gamma0"), gamma0, Rule::Finite, "1.0")?;
-            check(&path("a"), a, Rule::Finite, "0.1")
-        }
-        TensionRule::LinearGradient { front, rear } => {
-            check(&path("front"), front, Rule::Finite, "0.8")?;
-            check(&path("rear"), rear, Rule::Finite, "1.2")
-        }
-        TensionRule::Aligning {
-            gamma0,
-            a,
-            tau,
-            noise,
-        } => {
-            check(&path("gamma0"), gamma0, Rule::Finite, "1.0")?;
-            check(&path("a"), a, Rule::Finite, "0.1")?;
-            check(&path("tau"), tau, Rule::Positive, "1.0")?;
-            check(&path("noise"), noise, Rule::NonNegative, "0.0")
-        }
+    for (f, v) in t.fields() {
+        check(&format!("{prefix}.{}", f.name), v, f.valid, f.example)?;
     }
+    Ok(())
 }
 
 /// Checks everything about `scene` except its geometry and the ids it names.
@@ -87,20 +60,20 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
     }
     check_params("params", &scene.params)?;
     check_tension("tension", &scene.tension)?;
-    check("polarity", scene.polarity, Rule::Finite, "0.0")?;
+    check("polarity", scene.polarity, ValueRule::Finite, "0.0")?;
     match scene.inner_tension {
         InnerTension::SumOfRules => {}
         InnerTension::Total { gamma_b } | InnerTension::PerSide { gamma_b } => {
-            check("inner_tension.gamma_b", gamma_b, Rule::Finite, "0.5")?;
+            check("inner_tension.gamma_b", gamma_b, ValueRule::Finite, "0.5")?;
         }
     }
     if let Some(w) = &scene.walls {
-        check("walls.d", w.d, Rule::Positive, "0.7")?;
-        check("walls.w", w.w, Rule::NonNegative, "1.0")?;
+        check("walls.d", w.d, ValueRule::Positive, "0.7")?;
+        check("walls.w", w.w, ValueRule::NonNegative, "1.0")?;
     }
     if let Some(r) = &scene.remesh {
-        check("remesh.l_short", r.l_short, Rule::Positive, "0.12")?;
-        check("remesh.l_long", r.l_long, Rule::Positive, "0.31")?;
+        check("remesh.l_short", r.l_short, ValueRule::Positive, "0.12")?;
+        check("remesh.l_long", r.l_long, ValueRule::Positive, "0.31")?;
         if r.l_short >= r.l_long {
             return Err(SceneError::at(
                 "remesh.l_short",
@@ -127,16 +100,21 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
             )));
         }
     }
-    check("integrator.dt", scene.integrator.dt, Rule::Positive, "1e-4")?;
+    check(
+        "integrator.dt",
+        scene.integrator.dt,
+        ValueRule::Positive,
+        "1e-4",
+    )?;
     if let Some(tol) = scene.integrator.tolerance {
-        check("integrator.tolerance", tol, Rule::Positive, "1e-4")?;
+        check("integrator.tolerance", tol, ValueRule::Positive, "1e-4")?;
     }
     if let Some(acc) = scene.integrator.accuracy {
         super::accuracy::validate(&scene.integrator, acc)?;
     }
     let run = &scene.run;
-    check("run.start_time", run.start_time, Rule::Finite, "0.0")?;
-    check("run.t_end", run.t_end, Rule::NonNegative, "10.0")?;
+    check("run.start_time", run.start_time, ValueRule::Finite, "0.0")?;
+    check("run.t_end", run.t_end, ValueRule::NonNegative, "10.0")?;
     if run.t_end < run.start_time {
         return Err(SceneError::at(
             "run.t_end",
@@ -150,11 +128,11 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
     check(
         "run.sample_interval",
         run.sample_interval,
-        Rule::Positive,
+        ValueRule::Positive,
         "0.1",
     )?;
     if let Some(m) = run.measure_from {
-        check("run.measure_from", m, Rule::Finite, "5.0")?;
+        check("run.measure_from", m, ValueRule::Finite, "5.0")?;
         if m < run.start_time || m > run.t_end {
             return Err(SceneError::at(
                 "run.measure_from",
@@ -167,28 +145,19 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
         }
     }
     for (i, o) in scene.cells.iter().enumerate() {
-        for (name, v) in o.coefficient_overrides() {
-            if let Some(v) = v {
-                let mut p = CellParams::default();
-                // Check the one overridden value with the rule of its field.
-                match name {
-                    "eta_par" => p.eta_par = v,
-                    "eta_perp" => p.eta_perp = v,
-                    "mu" => p.mu = v,
-                    "k" => p.k = v,
-                    "a0" => p.a0 = v,
-                    "kp" => p.kp = v,
-                    "l0" => p.l0 = v,
-                    _ => p.kappa = v,
-                }
-                check_params(&format!("cells[{i}]"), &p)?;
-            }
+        for (c, v) in o.coefficient_overrides() {
+            check(&format!("cells[{i}].{}", c.name), v, c.valid, c.example)?;
         }
         if let Some(t) = &o.tension {
             check_tension(&format!("cells[{i}].tension"), t)?;
         }
         if let Some(phi) = o.polarity {
-            check(&format!("cells[{i}].polarity"), phi, Rule::Finite, "0.0")?;
+            check(
+                &format!("cells[{i}].polarity"),
+                phi,
+                ValueRule::Finite,
+                "0.0",
+            )?;
         }
     }
     for (i, e) in scene.expectations.iter().enumerate() {
@@ -214,7 +183,7 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
                 }
             }
             Expectation::Analytic { tolerance, .. } => {
-                check(&path("tolerance"), tolerance, Rule::Positive, "0.05")?;
+                check(&path("tolerance"), tolerance, ValueRule::Positive, "0.05")?;
             }
             Expectation::SegmentLengths => {
                 if scene.remesh.is_none() {
