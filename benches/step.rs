@@ -33,10 +33,10 @@ use cellflow::physics::params::Walls;
 use cellflow::physics::terms::{ForceTerms, Forces};
 use cellflow::run::setup::{setup_from_scene, simulation_from_scene};
 use cellflow::scene::{ExplicitCell, Geometry, Scene, default_scene};
+use cellflow::solver::divergence::DivergenceCheck;
 use cellflow::solver::operator::{FrictionOperator, Layout};
 use cellflow::solver::sparse::FrictionSolver;
-use cellflow::solver::stepper::Stepper;
-use cellflow::systems::engine::Engine;
+use cellflow::solver::stepper::{StepHost, StepParts, Stepper};
 use cellflow::systems::simulation::Simulation;
 use criterion::{Criterion, Throughput};
 use glam::DVec2;
@@ -147,7 +147,7 @@ impl PackedCase {
     fn new(scene: &Scene) -> Self {
         let setup = setup_from_scene(scene).expect("scene builds");
         let sim = Simulation::new(&setup).expect("valid topology");
-        let packed = sim.engine().packed.clone();
+        let packed = sim.packed().state.clone();
         let op = FrictionOperator::new(&packed.topo, Layout::for_friction(&packed.friction));
         let faer = FrictionSolver::new(&packed.topo).expect("symbolic factorisation");
         let n = packed.pos.len();
@@ -205,11 +205,40 @@ impl PackedCase {
     }
 }
 
-/// The whole step on the packed arrays without the ECS: the engine the
-/// schedule's `advance` system drives (used terms, integrator, divergence
-/// checks), called directly.
+/// The packed state a step works on, as a [`StepHost`] whose evaluation
+/// calls the used kernels in sequence.
+struct PackedHost {
+    packed: Packed,
+    forces: Forces,
+    terms: ForceTerms,
+    used: Vec<bool>,
+    velocity: Vec<DVec2>,
+}
+
+impl StepHost for PackedHost {
+    fn parts(&mut self) -> StepParts<'_> {
+        StepParts {
+            packed: &mut self.packed,
+            forces: &self.forces,
+            terms: &self.terms,
+            velocity: &mut self.velocity,
+        }
+    }
+
+    fn evaluate(&mut self) {
+        self.terms
+            .evaluate_used(&mut self.packed, &mut self.forces, &self.used);
+    }
+}
+
+/// The whole step on the packed arrays without the ECS: the kernels the
+/// schedule's systems run (the evaluation of the used terms, the integrator,
+/// the divergence checks), called in sequence.
 struct PackedStep {
-    engine: Engine,
+    host: PackedHost,
+    stepper: Stepper,
+    divergence: DivergenceCheck,
+    generation: u64,
     dt: f64,
     start: Vec<DVec2>,
     steps: u64,
@@ -218,33 +247,51 @@ struct PackedStep {
 impl PackedStep {
     fn new(scene: &Scene) -> Self {
         let setup = setup_from_scene(scene).expect("scene builds");
-        let packed = Simulation::new(&setup)
-            .expect("valid topology")
-            .engine()
-            .packed
-            .clone();
+        let sim = Simulation::new(&setup).expect("valid topology");
+        let packed = sim.packed().state.clone();
+        let terms = ForceTerms::builtin();
         Self {
             start: packed.pos.clone(),
-            engine: Engine {
+            host: PackedHost {
                 velocity: vec![DVec2::ZERO; packed.pos.len()],
+                used: terms.used(&packed),
+                terms,
+                forces: Forces::default(),
                 packed,
-                stepper: Stepper::new(setup.method, setup.tolerance),
-                ..Default::default()
             },
+            stepper: Stepper::new(setup.method, setup.tolerance),
+            divergence: DivergenceCheck::default(),
+            generation: 0,
             dt: setup.dt,
             steps: 0,
         }
     }
 
     fn step(&mut self) {
-        if let Err(fault) = self.engine.advance(self.dt, self.steps) {
-            panic!("the benchmark step failed: {fault:?}");
+        self.host.evaluate();
+        let (dt, _) = match self.stepper.step(&mut self.host, self.dt) {
+            Ok(taken) => taken,
+            Err(failed) => panic!("the benchmark step failed: {failed:?}"),
+        };
+        let host = &mut self.host;
+        let fixed = self.stepper.tolerance.is_none().then_some(dt);
+        // The benchmark scenes' polar rule is not a gradient flow: no energy check.
+        let failed = self.divergence.check(
+            self.generation,
+            &mut host.packed,
+            &host.velocity,
+            None,
+            self.steps + 1,
+            fixed,
+        );
+        if let Some(failed) = failed {
+            panic!("the benchmark step diverged: {failed:?}");
         }
         self.steps += 1;
         if self.steps.is_multiple_of(RESET_EVERY) {
-            self.engine.packed.pos.copy_from_slice(&self.start);
+            host.packed.pos.copy_from_slice(&self.start);
             // Restart the divergence checks, as a rebuild would.
-            self.engine.topology_generation += 1;
+            self.generation += 1;
         }
     }
 }
@@ -272,7 +319,7 @@ impl EcsCase {
     fn new(scene: &Scene) -> Self {
         let scene = without_remeshing(scene);
         let sim = simulation_from_scene(&scene).expect("scene builds");
-        let start = sim.engine().packed.pos.clone();
+        let start = sim.packed().state.pos.clone();
         Self {
             scene,
             sim,
@@ -323,11 +370,11 @@ fn remeshing_run(scene: &Scene) -> RemeshRun {
     let mut fastest: Option<RemeshRun> = None;
     for _ in 0..3 {
         let mut sim = simulation_from_scene(scene).expect("scene builds");
-        let steps = steps_for(sim.engine().packed.pos.len()).max(REMESH_RUN_STEPS);
+        let steps = steps_for(sim.packed().state.pos.len()).max(REMESH_RUN_STEPS);
         let mut node_steps = 0;
         let t = Instant::now();
         for _ in 0..steps {
-            node_steps += sim.engine().packed.pos.len();
+            node_steps += sim.packed().state.pos.len();
             if let Err(e) = sim.step() {
                 println!("WARNING: {}, remeshing run: step failed: {e}", scene.name);
                 break;

@@ -49,7 +49,7 @@ fn trace(
     let mut next = 0.0;
     sim.run_until(t_end, |s| {
         if s.time() >= next {
-            let p = &s.engine().packed;
+            let p = &s.packed().state;
             let area: f64 = p.cells.area.iter().sum();
             let cx: f64 = p
                 .cells

@@ -56,7 +56,7 @@ fn soak(mut s: Scene, steps: u64) {
                 .unwrap_or_else(|e| panic!("{} step {step}: {e}", s.name));
             last = stats;
         }
-        let p = &sim.engine().packed;
+        let p = &sim.packed().state;
         for &[a, b] in &p.topo.segments {
             let l = p.pos[a as usize].distance(p.pos[b as usize]);
             assert!(

@@ -31,7 +31,7 @@ fn speed_error(a: f64, mu: f64, mesh_scale: f64) -> f64 {
     let mut sim = Simulation::new(&setup).unwrap();
     let v = steady_velocity(&mut sim, 3.0, 15.0);
     // R from the actual area (K = 100 keeps it within ~0.1% of A0).
-    let radius = (sim.engine().packed.cells.area[0] / std::f64::consts::PI).sqrt();
+    let radius = (sim.packed().state.cells.area[0] / std::f64::consts::PI).sqrt();
     let expected = round_cell_speed(a, radius, 1.0, mu);
     assert!(
         v.y.abs() < 1e-3 * expected.max(1e-3) + 1e-4,

@@ -47,7 +47,7 @@ fn polygon_setup(dt: f64, remesh: Option<Remeshing>) -> Setup {
 
 /// Mean distance of the nodes from the cell centroid.
 fn node_radius(sim: &Simulation) -> f64 {
-    let p = &sim.engine().packed;
+    let p = &sim.packed().state;
     let c = cellflow::physics::geometry::polygon_area_centroid(p.pos.iter().copied()).1;
     p.pos.iter().map(|q| q.distance(c)).sum::<f64>() / p.pos.len() as f64
 }

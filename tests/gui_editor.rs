@@ -178,7 +178,7 @@ fn changing_mu_while_running_applies_to_the_next_steps() {
     let app = h.state_mut();
     let t1 = app.doc.sim.time();
     assert!(t1 > t0, "kept running without a restart: {t0} -> {t1}");
-    let packed = &app.doc.sim.engine().packed;
+    let packed = &app.doc.sim.packed().state;
     assert!(packed.params.iter().all(|p| p.mu == 0.25));
     // An invalid value is refused with the scene's message, nothing changes.
     let err = app.doc.set_param("params.mu", "-1").unwrap_err();

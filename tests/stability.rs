@@ -19,9 +19,9 @@ fn with(mut s: Scene, method: Method, dt: f64) -> Simulation {
 
 /// Runs to `t_end`; Err carries the guard's message.
 fn run(sim: &mut Simulation, t_end: f64) -> Result<f64, String> {
-    let x0 = sim.engine().packed.cells.centroid[0].x;
+    let x0 = sim.packed().state.cells.centroid[0].x;
     sim.run_until(t_end, |_| {}).map_err(|e| e.to_string())?;
-    Ok((sim.engine().packed.cells.centroid[0].x - x0) / t_end)
+    Ok((sim.packed().state.cells.centroid[0].x - x0) / t_end)
 }
 
 #[test]
@@ -132,7 +132,7 @@ fn implicit_with_walls_stays_bounded_at_large_dt() {
     for dt in [1e-2, 3e-2] {
         let mut sim = with(base.clone(), Method::Implicit, dt);
         let v = run(&mut sim, 4.0).unwrap();
-        let nodes = sim.engine().packed.pos.len();
+        let nodes = sim.packed().state.pos.len();
         println!("walls, implicit dt {dt}: speed {v:.4} vs {reference:.4}, {nodes} nodes");
         assert!(nodes < 200, "the mesh stays bounded: {nodes} nodes");
         assert!((v / reference - 1.0).abs() < 0.15);

@@ -40,6 +40,6 @@ pub fn state_with_velocity(path: &Path) -> Result<(Scene, Packed, Vec<DVec2>), S
     scene.expectations.clear();
     let sim = drive(&scene, |_| {})?;
     let packed = packed_now(&sim);
-    let vel = sim.engine().velocity.clone();
+    let vel = sim.packed().velocity.to_vec();
     Ok((scene, packed, vel))
 }

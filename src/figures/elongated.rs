@@ -27,7 +27,7 @@ const COLUMNS: [&str; 7] = ["t", "cx", "cy", "vx", "vy", "speed", "long_axis_deg
 /// long-axis angle in degrees), if a sample was recorded.
 fn sample_row(sim: &Simulation) -> Option<Vec<f64>> {
     let c = sim.recorder().cells.last()?;
-    let p = &sim.engine().packed;
+    let p = &sim.packed().state;
     let ring: Vec<DVec2> = p.topo.ring(0).iter().map(|&i| p.pos[i as usize]).collect();
     Some(vec![
         c.t,

@@ -151,12 +151,12 @@ pub fn eq11(ctx: &Context) -> Result<Finding, String> {
     let (mut samples, mut skipped) = (0usize, 0usize);
     let mut area = 0.0;
     let mut sim = crate::run::setup::simulation_from_scene(&scene).map_err(|e| e.to_string())?;
-    let mut generation = sim.engine().topology_generation;
+    let mut generation = sim.packed().topology_generation;
     let mut last_remesh = f64::NEG_INFINITY;
     let mut next_sample = t_from;
     let mut rates = vec![];
     sim.run_until(t_end, |sim| {
-        let e = sim.engine();
+        let e = sim.packed();
         let t = sim.time();
         if e.topology_generation != generation {
             generation = e.topology_generation;
@@ -166,13 +166,13 @@ pub fn eq11(ctx: &Context) -> Result<Finding, String> {
             return;
         }
         next_sample += 0.05;
-        if t - last_remesh < 0.01 || e.velocity.len() != e.packed.pos.len() {
+        if t - last_remesh < 0.01 || e.velocity.len() != e.state.pos.len() {
             skipped += 1;
             return;
         }
         samples += 1;
-        let p = &e.packed;
-        length_rates(&p.topo, &p.segs, &e.velocity, &mut rates);
+        let p = e.state;
+        length_rates(&p.topo, &p.segs, e.velocity, &mut rates);
         let centre = p.cells.centroid[0];
         area += p.cells.area[0];
         for (s, &rate) in rates.iter().enumerate() {

@@ -257,7 +257,7 @@ impl EditorApp {
             tension_range: None,
         };
         let walls = self.doc.scene.walls;
-        if let Err(e) = save_png(&path, &self.doc.sim.engine().packed, walls.as_ref(), &opts) {
+        if let Err(e) = save_png(&path, self.doc.sim.packed().state, walls.as_ref(), &opts) {
             self.file_error = Some(format!("cannot export the canvas:\n{e}"));
         }
     }

@@ -67,7 +67,7 @@ impl Canvas<'_> {
         let rect = response.rect;
         let pic = Picture::of(self.doc);
         if *fit {
-            let packed = &self.doc.sim.engine().packed;
+            let packed = &self.doc.sim.packed().state;
             self.view.fit(rect, packed, pic.walls.as_ref());
             *fit = false;
         }

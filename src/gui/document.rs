@@ -6,7 +6,7 @@
 
 use super::history::History;
 use crate::model::components::{Cell, Mechanics, Tension};
-use crate::model::resources::{Clock, InnerTensionRes, Remeshing, WallsRes};
+use crate::model::resources::{InnerTensionRes, Remeshing, WallsRes};
 use crate::observe::recorder::Recorder;
 use crate::run::setup::{simulation_from_scene, state_as_scene};
 use crate::scene::{CellOverride, Scene, SceneError, save_atomic};
@@ -202,7 +202,7 @@ impl Document {
             }
         }
         let integrator = scene.integrator.resolve(scene);
-        world.resource_mut::<Clock>().dt = integrator.dt;
+        world.resource_mut::<Engine>().clock.dt = integrator.dt;
         world.resource_mut::<Recorder>().interval = scene.run.sample_interval;
         self.sim
             .set_integrator(integrator.method, integrator.tolerance);

@@ -22,17 +22,6 @@ pub struct Remeshing {
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct InnerTensionRes(pub InnerTension);
 
-/// Simulated time and step counter.
-#[derive(Resource, Clone, Copy, Debug, PartialEq)]
-pub struct Clock {
-    /// Simulated time.
-    pub t: f64,
-    /// Time step.
-    pub dt: f64,
-    /// Steps taken since the simulation was built.
-    pub steps: u64,
-}
-
 /// Next free stable ids for nodes and cells created by remeshing or editing.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct IdCounter {

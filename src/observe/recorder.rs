@@ -1,9 +1,8 @@
 //! Periodic recording of observables during a run (the `observe` system).
 
 use super::measures::{ClusterMotion, cell_velocities, cluster_motion, turnover_velocities};
-use crate::model::resources::Clock;
 use crate::systems::engine::Engine;
-use crate::systems::step::step_succeeded;
+use crate::systems::integrate::step_succeeded;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
@@ -79,15 +78,17 @@ pub struct Recorder {
 
 /// Run condition: the last step succeeded and the clock has reached the next
 /// sample time.
-pub fn sample_due(engine: Res<Engine>, recorder: Option<Res<Recorder>>, clock: Res<Clock>) -> bool {
-    step_succeeded(engine) && recorder.is_some_and(|r| clock.t >= r.next - 1e-6 * clock.dt)
+pub fn sample_due(engine: Res<Engine>, recorder: Res<Recorder>) -> bool {
+    let clock = engine.clock;
+    clock.t >= recorder.next - 1e-6 * clock.dt && step_succeeded(engine)
 }
 
 /// Records one sample of every cell, cluster and the system.
-pub fn record(mut engine: ResMut<Engine>, clock: Res<Clock>, mut recorder: ResMut<Recorder>) {
+pub fn record(mut engine: ResMut<Engine>, mut recorder: ResMut<Recorder>) {
     // Geometry after the step (and any remeshing) for consistent samples; the
     // next step's geometry system recomputes the same from the same positions.
     engine.packed.update_geometry();
+    let clock = engine.clock;
     sample_into(&engine.packed, &engine, &clock, &mut recorder);
     recorder.next += recorder.interval;
     while recorder.next <= clock.t {
@@ -98,7 +99,7 @@ pub fn record(mut engine: ResMut<Engine>, clock: Res<Clock>, mut recorder: ResMu
 fn sample_into(
     packed: &crate::physics::packed::Packed,
     engine: &Engine,
-    clock: &Clock,
+    clock: &crate::systems::engine::Clock,
     recorder: &mut Recorder,
 ) {
     let vel = &engine.velocity;

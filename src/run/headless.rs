@@ -155,7 +155,7 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
                 last_flush = Instant::now();
             }
         });
-        let nodes = sim.engine().packed.pos.len();
+        let nodes = sim.packed().state.pos.len();
         if let Some(max) = opts.max_nodes
             && nodes > max
         {
@@ -227,11 +227,11 @@ fn write_vtk(v: &mut crate::vtk::VtkWriter, sim: &Simulation) -> std::io::Result
         .iter()
         .map(|c| c.cell)
         .collect();
-    v.write(sim.time(), &packed, &sim.engine().velocity, &ids)
+    v.write(sim.time(), &packed, sim.packed().velocity, &ids)
 }
 
 fn initial_radii(sim: &Simulation) -> Vec<f64> {
-    let p = &sim.engine().packed;
+    let p = &sim.packed().state;
     (0..p.topo.cell_count())
         .map(|c| mean_radius(p, c))
         .collect()

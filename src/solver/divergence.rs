@@ -5,6 +5,7 @@
 //! where the dynamics must lower it. Non-finite values are caught earlier, by
 //! the integrator. On detection the positions go back to the last good state.
 
+use super::failure::{Failed, FailureSite, StepFailure};
 use crate::physics::crossing::CrossingFinder;
 use crate::physics::geometry::signed_area;
 use crate::physics::packed::Packed;
@@ -15,66 +16,6 @@ const REVERSALS_TO_FAIL: u8 = 4;
 
 /// Steps between two searches for crossing segments (an O(n log n) grid search).
 const CROSSING_CHECK_EVERY: u64 = 100;
-
-/// What went wrong, with packed cell and node indices.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Divergence {
-    /// A cell's signed area became zero, negative or NaN.
-    Inverted {
-        /// Packed cell index.
-        cell: usize,
-        /// Its signed area.
-        area: f64,
-    },
-    /// A node's velocity reversed sharply on several consecutive steps.
-    Reversal {
-        /// A packed cell containing the node.
-        cell: usize,
-        /// Packed node index.
-        node: usize,
-        /// The node's position.
-        at: DVec2,
-    },
-    /// Two segments cross.
-    Crossing {
-        /// Packed cells of the two segments.
-        cells: [usize; 2],
-    },
-    /// The energy rose although every tension is constant.
-    EnergyRise {
-        /// Energy of the previous step.
-        from: f64,
-        /// Energy of this step.
-        to: f64,
-    },
-}
-
-impl Divergence {
-    /// A message for the user, with cells named by `cell_id` and ending in
-    /// `change` (what to change).
-    pub fn describe(&self, cell_id: impl Fn(usize) -> u32, change: &str) -> String {
-        match *self {
-            Self::Inverted { cell, area } => format!(
-                "cell {} turned inside out (area {area:.3e}); {change}",
-                cell_id(cell)
-            ),
-            Self::Reversal { cell, node, at } => format!(
-                "node velocities reverse every step near cell {} (node index {node} at ({:.4}, {:.4})): the time step exceeds the stability limit; {change}",
-                cell_id(cell),
-                at.x,
-                at.y
-            ),
-            Self::Crossing { cells: [a, b] } => format!(
-                "segments of cells {} and {} cross (a cell folded over itself or two cells overlap); {change}",
-                cell_id(a),
-                cell_id(b)
-            ),
-            Self::EnergyRise { from, to } => format!(
-                "the energy rose from {from:.6e} to {to:.6e} although the tension is constant; {change}"
-            ),
-        }
-    }
-}
 
 /// State of the divergence checks across steps: the previous velocities and
 /// energy, a reversal count per node and the last good positions.
@@ -117,7 +58,7 @@ impl DivergenceCheck {
         energy: Option<f64>,
         step: u64,
         moved_for: Option<f64>,
-    ) -> Option<Divergence> {
+    ) -> Option<Failed> {
         let n = packed.pos.len();
         if self.generation != Some(generation) || self.reversals.len() != n {
             self.restart(generation, packed, velocity);
@@ -172,7 +113,7 @@ impl DivergenceCheck {
     /// is not small against the rms velocity of the previous step) and reports
     /// a node that reversed on `REVERSALS_TO_FAIL` consecutive steps. Keeps
     /// `velocity` as the previous velocity of the next check, in the same pass.
-    fn reversal(&mut self, packed: &Packed, velocity: &[DVec2]) -> Option<Divergence> {
+    fn reversal(&mut self, packed: &Packed, velocity: &[DVec2]) -> Option<Failed> {
         let walls = packed.walls.as_ref();
         let floor = 0.01 * self.previous_mean_square;
         let (mut sum_square, mut largest_square) = (0.0, 0.0f64);
@@ -215,15 +156,16 @@ impl DivergenceCheck {
         let cell = (0..packed.topo.cell_count())
             .find(|&c| packed.topo.ring(c).contains(&(node as u32)))
             .unwrap_or(0);
-        Some(Divergence::Reversal {
-            cell,
-            node,
-            at: packed.pos[node],
-        })
+        Some((
+            StepFailure::Reversal {
+                at: packed.pos[node],
+            },
+            FailureSite::node(cell, node),
+        ))
     }
 
     /// The first pair of crossing segments, if any.
-    fn crossing(&mut self, packed: &Packed) -> Option<Divergence> {
+    fn crossing(&mut self, packed: &Packed) -> Option<Failed> {
         let bin = packed
             .segs
             .length
@@ -236,20 +178,24 @@ impl DivergenceCheck {
             .first_crossing(&packed.topo, &packed.pos, bin)?;
         let [ca, _] = packed.topo.segment_cells[a as usize];
         let [cb, _] = packed.topo.segment_cells[b as usize];
-        Some(Divergence::Crossing {
-            cells: [ca as usize, cb as usize],
-        })
+        let site = FailureSite {
+            cells: [Some(ca as usize), Some(cb as usize)],
+            node: None,
+        };
+        Some((StepFailure::Crossing, site))
     }
 
     /// A rise of the energy (of the state the step started from) of a
     /// gradient flow.
-    fn energy_rise(&mut self, energy: Option<f64>) -> Option<Divergence> {
+    fn energy_rise(&mut self, energy: Option<f64>) -> Option<Failed> {
         let previous = std::mem::replace(&mut self.previous_energy, energy)?;
         let energy = energy?;
-        (energy > previous + 1e-10 * previous.abs().max(1.0)).then_some(Divergence::EnergyRise {
+        let failure = StepFailure::EnergyRise {
             from: previous,
             to: energy,
-        })
+        };
+        (energy > previous + 1e-10 * previous.abs().max(1.0))
+            .then_some((failure, FailureSite::default()))
     }
 }
 
@@ -263,7 +209,7 @@ fn mean_square(velocity: &[DVec2]) -> f64 {
 /// A and perimeter P whose n nodes each moved at most d changed its area by
 /// at most d P + n d^2 / 2, so it is measured again only when that bound
 /// reaches half its area.
-fn inverted_cell(packed: &Packed, largest_move: Option<f64>) -> Option<Divergence> {
+fn inverted_cell(packed: &Packed, largest_move: Option<f64>) -> Option<Failed> {
     (0..packed.topo.cell_count()).find_map(|cell| {
         let ring = packed.topo.ring(cell);
         if let Some(d) = largest_move {
@@ -273,7 +219,8 @@ fn inverted_cell(packed: &Packed, largest_move: Option<f64>) -> Option<Divergenc
             }
         }
         let area = signed_area(ring, &packed.pos);
-        (area.is_nan() || area <= 0.0).then_some(Divergence::Inverted { cell, area })
+        (area.is_nan() || area <= 0.0)
+            .then_some((StepFailure::Inverted { area }, FailureSite::cell(cell)))
     })
 }
 
@@ -309,7 +256,7 @@ mod tests {
         packed.pos.iter_mut().for_each(|p| p.x = -p.x);
         let found = check.check(0, &mut packed, &velocity, None, 2, None);
         assert!(
-            matches!(found, Some(Divergence::Inverted { cell: 0, area }) if area < 0.0),
+            matches!(found, Some((StepFailure::Inverted { area }, site)) if area < 0.0 && site == FailureSite::cell(0)),
             "{found:?}"
         );
         assert_eq!(packed.pos, good);
@@ -340,7 +287,7 @@ mod tests {
         }
         let found = check.check(0, &mut packed, &velocity, None, 2, Some(1.0));
         assert!(
-            matches!(found, Some(Divergence::Inverted { cell: 0, .. })),
+            matches!(found, Some((StepFailure::Inverted { .. }, site)) if site == FailureSite::cell(0)),
             "{found:?}"
         );
         assert_eq!(packed.pos, start);
@@ -364,11 +311,7 @@ mod tests {
         assert!(
             matches!(
                 found,
-                Some(Divergence::Reversal {
-                    cell: 0,
-                    node: 3,
-                    ..
-                })
+                Some((StepFailure::Reversal { .. }, site)) if site == FailureSite::node(0, 3)
             ),
             "{found:?}"
         );

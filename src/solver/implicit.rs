@@ -196,13 +196,8 @@ impl ImplicitOperator {
     }
 
     /// Assembles M + dt H+ from the packed state (tensions and geometry must be
-    /// current), each term adding its stiffness, and factorises it.
-    pub fn factorize(
-        &mut self,
-        packed: &Packed,
-        dt: f64,
-        terms: &ForceTerms,
-    ) -> Result<(), ZeroPivot> {
+    /// current), each term adding its stiffness.
+    pub fn assemble(&mut self, packed: &Packed, dt: f64, terms: &ForceTerms) {
         self.values.iter_mut().for_each(|v| *v = 0.0);
         for (s, slots) in self.segment_slots.iter().enumerate() {
             let b = segment_blocks(
@@ -234,6 +229,10 @@ impl ImplicitOperator {
                 term.name()
             );
         }
+    }
+
+    /// Factorises the assembled operator.
+    pub fn factorize(&mut self) -> Result<(), ZeroPivot> {
         self.ldl.factorize(&self.values)
     }
 

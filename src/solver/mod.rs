@@ -4,6 +4,7 @@
 pub mod condensed;
 pub mod divergence;
 pub mod explicit;
+pub mod failure;
 pub mod implicit;
 pub mod ldl;
 pub mod operator;

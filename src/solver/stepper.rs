@@ -3,26 +3,13 @@
 //! Operators are built lazily for the current topology and reused.
 
 use super::Method;
+use super::failure::{Failed, FailureSite, StepFailure};
 use super::implicit::ImplicitOperator;
 use super::operator::{FrictionOperator, Layout};
 use crate::physics::packed::Packed;
 use crate::physics::terms::{ForceTerms, Forces};
 use crate::physics::topology_patch::TopologyChanges;
 use glam::DVec2;
-
-/// Why a step failed.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum StepFailure {
-    /// The linear system was singular or not positive definite.
-    #[error("the {0} system could not be factorised (degenerate or non-finite geometry)")]
-    Factorisation(&'static str),
-    /// A velocity came out non-finite.
-    #[error("non-finite velocity at node index {0}")]
-    NonFinite(usize),
-    /// The adaptive controller could not meet its tolerance even at the smallest step.
-    #[error("the adaptive step fell below {0:e} without meeting the tolerance")]
-    StepTooSmall(f64),
-}
 
 /// Settings and reusable state of the time integrator.
 #[derive(Clone, Debug, Default)]
@@ -80,18 +67,12 @@ impl Stepper {
         self.patch = patch;
     }
 
-    /// Node velocities for a step of size `dt` from the evaluated state in
-    /// `packed` and `forces` (geometry, tensions and forces current): M^-1 F
-    /// for explicit Euler, dr / dt of the linearly implicit step (with the
-    /// stiffness of `terms`) otherwise.
-    pub fn velocity(
-        &mut self,
-        packed: &Packed,
-        forces: &Forces,
-        terms: &ForceTerms,
-        dt: f64,
-        out: &mut [DVec2],
-    ) -> Result<(), StepFailure> {
+    /// Builds the operator of the current method for `packed` if it is out
+    /// of date, and assembles it for a step of size `dt` from the evaluated
+    /// state (geometry and tensions current): the friction operator M for
+    /// explicit Euler, M + dt H+ (with the stiffness of `terms`) for the
+    /// linearly implicit step.
+    pub fn assemble(&mut self, packed: &Packed, terms: &ForceTerms, dt: f64) {
         match self.method {
             Method::Explicit => {
                 // The layout follows the friction coefficients, which change only
@@ -113,16 +94,35 @@ impl Stepper {
                     }
                 };
                 op.assemble(&packed.segs, &packed.friction);
-                op.factorize()
-                    .map_err(|_| StepFailure::Factorisation("friction"))?;
-                op.solve(&forces.node, out);
             }
             Method::Implicit => {
                 let op = self
                     .implicit
                     .get_or_insert_with(|| ImplicitOperator::new(packed, terms));
-                op.factorize(packed, dt, terms)
-                    .map_err(|_| StepFailure::Factorisation("implicit"))?;
+                op.assemble(packed, dt, terms);
+            }
+        }
+    }
+
+    /// Node velocities for a step of size `dt` with the assembled operator
+    /// and `forces`: M^-1 F for explicit Euler, dr / dt of the linearly
+    /// implicit step otherwise.
+    pub fn solve(&mut self, forces: &Forces, dt: f64, out: &mut [DVec2]) -> Result<(), Failed> {
+        let unfactorised = |system| {
+            (
+                StepFailure::Factorisation { system },
+                FailureSite::default(),
+            )
+        };
+        match self.method {
+            Method::Explicit => {
+                let op = self.friction.as_mut().expect("assembled before solving");
+                op.factorize().map_err(|_| unfactorised("friction"))?;
+                op.solve(&forces.node, out);
+            }
+            Method::Implicit => {
+                let op = self.implicit.as_mut().expect("assembled before solving");
+                op.factorize().map_err(|_| unfactorised("implicit"))?;
                 op.solve(&forces.node, dt, out);
             }
         }
@@ -131,59 +131,75 @@ impl Stepper {
             return Ok(());
         }
         match out.iter().position(|v| !v.is_finite()) {
-            Some(bad) => Err(StepFailure::NonFinite(bad)),
+            Some(bad) => Err((
+                StepFailure::NonFinite,
+                FailureSite {
+                    node: Some(bad),
+                    ..Default::default()
+                },
+            )),
             None => Ok(()),
         }
     }
 
-    /// Advances `packed.pos` by one step from the evaluated state. With a
-    /// tolerance, the step is taken twice as two halves (re-evaluating the state
-    /// with `evaluate` at the midpoint); the halves are kept when they agree with
-    /// the full step within the tolerance, else dt shrinks and the step is
-    /// retried. Returns (dt taken, dt proposed for the next step); `velocity`
-    /// holds the mean velocity of the step taken.
-    pub fn step(
+    /// [`Stepper::assemble`] then [`Stepper::solve`].
+    pub fn velocity(
         &mut self,
-        packed: &mut Packed,
-        forces: &mut Forces,
+        packed: &Packed,
+        forces: &Forces,
         terms: &ForceTerms,
         dt: f64,
-        velocity: &mut Vec<DVec2>,
-        mut evaluate: impl FnMut(&mut Packed, &mut Forces),
-    ) -> Result<(f64, f64), StepFailure> {
-        velocity.resize(packed.pos.len(), DVec2::ZERO);
+        out: &mut [DVec2],
+    ) -> Result<(), Failed> {
+        self.assemble(packed, terms, dt);
+        self.solve(forces, dt, out)
+    }
+
+    /// Advances the positions of `host` by one step from its evaluated
+    /// state. With a tolerance, the step is taken twice as two halves
+    /// (re-evaluating the state through the host at the midpoint); the halves
+    /// are kept when they agree with the full step within the tolerance, else
+    /// dt shrinks and the step is retried. Returns (dt taken, dt proposed for
+    /// the next step); the host's velocity holds the mean velocity of the step
+    /// taken.
+    pub fn step(&mut self, host: &mut impl StepHost, dt: f64) -> Result<(f64, f64), Failed> {
+        let parts = host.parts();
+        parts.velocity.resize(parts.packed.pos.len(), DVec2::ZERO);
         let Some(tol) = self.tolerance else {
-            self.velocity(packed, forces, terms, dt, velocity)?;
-            advance(&mut packed.pos, velocity, dt);
+            self.velocity(parts.packed, parts.forces, parts.terms, dt, parts.velocity)?;
+            advance(&mut parts.packed.pos, parts.velocity, dt);
             return Ok((dt, dt));
         };
         self.start.clear();
-        self.start.extend_from_slice(&packed.pos);
+        self.start.extend_from_slice(&parts.packed.pos);
         let mut dt = dt;
         let mut evaluated_at_start = true;
         loop {
             if !evaluated_at_start {
-                packed.pos.copy_from_slice(&self.start);
-                evaluate(packed, forces);
+                host.parts().packed.pos.copy_from_slice(&self.start);
+                host.evaluate();
             }
             // Full step.
-            self.velocity(packed, forces, terms, dt, velocity)?;
+            let p = host.parts();
+            self.velocity(p.packed, p.forces, p.terms, dt, p.velocity)?;
             self.full.clear();
             self.full.extend(
                 self.start
                     .iter()
-                    .zip(velocity.iter())
-                    .map(|(p, v)| *p + dt * *v),
+                    .zip(p.velocity.iter())
+                    .map(|(r, v)| *r + dt * *v),
             );
             // Two half steps.
             if self.method == Method::Implicit {
-                self.velocity(packed, forces, terms, 0.5 * dt, velocity)?;
+                self.velocity(p.packed, p.forces, p.terms, 0.5 * dt, p.velocity)?;
             }
-            advance(&mut packed.pos, velocity, 0.5 * dt);
-            evaluate(packed, forces);
-            self.velocity(packed, forces, terms, 0.5 * dt, velocity)?;
-            advance(&mut packed.pos, velocity, 0.5 * dt);
-            let err = packed
+            advance(&mut p.packed.pos, p.velocity, 0.5 * dt);
+            host.evaluate();
+            let p = host.parts();
+            self.velocity(p.packed, p.forces, p.terms, 0.5 * dt, p.velocity)?;
+            advance(&mut p.packed.pos, p.velocity, 0.5 * dt);
+            let err = p
+                .packed
                 .pos
                 .iter()
                 .zip(&self.full)
@@ -197,20 +213,45 @@ impl Stepper {
                 2.0
             };
             if err <= tol {
-                for ((v, p), s) in velocity.iter_mut().zip(&packed.pos).zip(&self.start) {
-                    *v = (*p - *s) / dt;
+                let moved = p.velocity.iter_mut().zip(&p.packed.pos).zip(&self.start);
+                for ((v, r), s) in moved {
+                    *v = (*r - *s) / dt;
                 }
                 return Ok((dt, dt * factor.clamp(0.2, 2.0)));
             }
             self.rejected += 1;
             dt *= factor.clamp(0.1, 0.9);
             if dt < DT_MIN {
-                packed.pos.copy_from_slice(&self.start);
-                return Err(StepFailure::StepTooSmall(DT_MIN));
+                p.packed.pos.copy_from_slice(&self.start);
+                let failure = StepFailure::StepTooSmall { dt_min: DT_MIN };
+                return Err((failure, FailureSite::default()));
             }
             evaluated_at_start = false;
         }
     }
+}
+
+/// What a step works on: the evaluated state and force terms of the host
+/// (the step schedule's world, or packed arrays driven directly), and how to
+/// evaluate it again.
+pub trait StepHost {
+    /// The state, its forces, the force terms and the node velocities.
+    fn parts(&mut self) -> StepParts<'_>;
+
+    /// Evaluates geometry, tensions and forces at the current positions.
+    fn evaluate(&mut self);
+}
+
+/// The parts of a [`StepHost`] a step reads and writes.
+pub struct StepParts<'a> {
+    /// Positions (advanced by the step), topology, geometry and tensions.
+    pub packed: &'a mut Packed,
+    /// Forces of the last evaluation.
+    pub forces: &'a Forces,
+    /// The force terms (their stiffness for the implicit step).
+    pub terms: &'a ForceTerms,
+    /// Node velocities of the step.
+    pub velocity: &'a mut Vec<DVec2>,
 }
 
 /// Moves every node by dt times its velocity.

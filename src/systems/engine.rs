@@ -1,6 +1,15 @@
-//! The `Engine` resource: the packed arrays, the solver and the index maps
-//! between packed indices and entities. Rebuilt only when the topology changes.
+//! The `Engine` resource: the hot data of a step, grouped by job (the packed
+//! state, the force accumulator and terms, the integrator, the divergence
+//! checks, the index maps between packed indices and entities), and the
+//! adapters between it and the ECS (`rebuild`, `pack`, `sync_to_ecs`).
+//!
+//! Every system of the step borrows this one resource: bevy fetches each
+//! resource a system names at every run (about 10 ns apiece), and a step of a
+//! small scene is about a microsecond, so the hot data is not spread over
+//! several resources. Systems still own one job each and touch only their
+//! part of it.
 
+use super::integrate::Taken;
 use crate::model::components::{
     Cell, Mechanics, PackedCell, PackedIndex, Polarity, Position, Tension, Velocity,
 };
@@ -9,55 +18,64 @@ use crate::physics::packed::Packed;
 use crate::physics::params::{InnerTension, TensionRule};
 use crate::physics::terms::{ForceTerms, Forces};
 use crate::solver::Method;
-use crate::solver::divergence::{Divergence, DivergenceCheck};
-use crate::solver::stepper::{StepFailure, Stepper};
+use crate::solver::divergence::DivergenceCheck;
+use crate::solver::failure::{Failed, StepError};
+use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-/// A step that could not be completed; the state is left at the last good step.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("step {step} (t = {t}): {message}")]
-pub struct StepError {
-    /// Index of the failed step.
-    pub step: u64,
-    /// Simulated time at the start of the failed step.
+/// Simulated time and step counter.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Clock {
+    /// Simulated time.
     pub t: f64,
-    /// What went wrong and what to change.
-    pub message: String,
+    /// Time step (the next step's, when adaptive).
+    pub dt: f64,
+    /// Steps taken since the simulation was built.
+    pub steps: u64,
 }
 
-/// Packed state, solver and index maps.
+/// Packed state, force terms, integrator, checks and index maps.
 #[derive(Resource, Default)]
 pub struct Engine {
+    /// Simulated time, time step and steps taken.
+    pub(crate) clock: Clock,
     /// The packed arrays the kernels work on.
-    pub packed: Packed,
+    pub(crate) packed: Packed,
     /// The forces and energies of the last evaluation.
-    pub forces: Forces,
+    pub(crate) forces: Forces,
     /// The registered force terms.
-    pub terms: ForceTerms,
+    pub(crate) terms: ForceTerms,
     /// Node velocities of the last step, by packed index.
-    pub velocity: Vec<DVec2>,
+    pub(crate) velocity: Vec<DVec2>,
     /// The time integrator and its operators for the current topology.
-    pub stepper: Stepper,
-    /// Node entity of each packed index.
-    pub node_entities: Vec<Entity>,
-    /// Cell entity of each packed cell index (sorted by cell id).
-    pub cell_entities: Vec<Entity>,
-    /// Segment entity of each packed segment index.
-    pub segment_entities: Vec<Entity>,
-    /// Cell id of each packed cell index (ascending), for messages.
-    pub cell_ids: Vec<u32>,
-    /// Incremented at every rebuild of the packed index.
-    pub topology_generation: u64,
-    /// Whether the ECS positions and velocities lag the packed ones (see [`sync_to_ecs`]).
-    pub ecs_stale: bool,
-    /// Set when a step failed; cleared by the caller.
-    pub error: Option<StepError>,
+    pub(crate) stepper: Stepper,
+    /// The step the integrator took, for the divergence checks to accept
+    /// (committing it to the clock) or reject.
+    pub(crate) taken: Option<Taken>,
     /// The divergence checks run after every step.
-    pub divergence: DivergenceCheck,
+    pub(crate) divergence: DivergenceCheck,
+    /// Whether the dynamics is a gradient flow (every tension constant,
+    /// every used force term a potential), so that the energy must fall.
+    pub(crate) gradient_flow: bool,
     /// How far the nodes may have moved, for remeshing to skip the segments
     /// that cannot have left their bounds.
-    pub moved: MoveBound,
+    pub(crate) moved: MoveBound,
+    /// Set when a step failed; taken by the simulation, which locates it
+    /// by stable ids ([`Engine::locate`]).
+    pub(crate) failure: Option<FailedStep>,
+    /// Node entity of each packed index.
+    pub(crate) node_entities: Vec<Entity>,
+    /// Cell entity of each packed cell index (sorted by cell id).
+    pub(crate) cell_entities: Vec<Entity>,
+    /// Segment entity of each packed segment index.
+    pub(crate) segment_entities: Vec<Entity>,
+    /// Cell id of each packed cell index (ascending).
+    pub(crate) cell_ids: Vec<u32>,
+    /// Incremented at every rebuild or patch of the packed index.
+    pub(crate) topology_generation: u64,
+    /// Whether the ECS positions and velocities lag the packed ones (see [`sync_to_ecs`]).
+    pub(crate) ecs_stale: bool,
 }
 
 /// A running bound on how far any node moved: the sum of each step's largest
@@ -90,64 +108,16 @@ impl MoveBound {
     }
 }
 
-/// Why [`Engine::advance`] failed; the positions are at the last good state.
-#[derive(Clone, Debug, PartialEq)]
-pub enum StepFault {
-    /// The integrator could not take the step.
-    Integrator(StepFailure),
-    /// The step was taken but the divergence checks rejected it.
-    Divergence(Divergence),
-}
-
 impl Engine {
-    /// One step on the packed arrays, as the schedule runs it: evaluate the
-    /// used terms, integrate (explicit, implicit or adaptive), then run the
-    /// divergence checks. `steps` counts the steps taken before this one.
-    /// Returns (dt taken, dt proposed for the next step).
-    pub fn advance(&mut self, dt: f64, steps: u64) -> Result<(f64, f64), StepFault> {
-        let terms = &self.terms;
-        terms.evaluate(&mut self.packed, &mut self.forces);
-        let energy = self.gradient_flow().then(|| self.forces.total_energy());
-        let dts = self
-            .stepper
-            .step(
-                &mut self.packed,
-                &mut self.forces,
-                terms,
-                dt,
-                &mut self.velocity,
-                |p, f| terms.evaluate(p, f),
-            )
-            .map_err(StepFault::Integrator)?;
-        self.ecs_stale = true;
-        // A fixed step moved every node by dt v from the evaluated geometry;
-        // an adaptive one re-evaluated it at its midpoint.
-        let moved_for = self.stepper.tolerance.is_none().then_some(dts.0);
-        let failure = self.divergence.check(
-            self.topology_generation,
-            &mut self.packed,
-            &self.velocity,
-            energy,
-            steps + 1,
-            moved_for,
-        );
-        let largest = moved_for.map(|dt| dt * self.divergence.largest_speed());
-        self.moved.add(largest.filter(|_| failure.is_none()));
-        match failure {
-            Some(d) => Err(StepFault::Divergence(d)),
-            None => Ok(dts),
-        }
-    }
-
     /// Whether the dynamics is a gradient flow of the energy: every tension
     /// constant and every used force term a potential.
-    pub fn gradient_flow(&self) -> bool {
+    pub(crate) fn is_gradient_flow(&self) -> bool {
         let constant = |r: &TensionRule| matches!(r, TensionRule::Constant { .. });
         self.packed.rules.iter().all(constant) && self.terms.all_potentials(&self.packed)
     }
 
     /// What to change after a failed step with the current method.
-    pub fn advice(&self) -> &'static str {
+    pub(crate) fn remedy(&self) -> &'static str {
         match self.stepper.method {
             Method::Explicit => {
                 "reduce dt or use the implicit integrator (integrator.method: Implicit)"
@@ -155,6 +125,47 @@ impl Engine {
             Method::Implicit => "reduce dt or check the geometry",
         }
     }
+
+    /// Records the failure of the step `clock` was about to take; the state
+    /// must be at the last good step.
+    pub(crate) fn fail(&mut self, failed: Failed) {
+        let clock = self.clock;
+        self.failure = Some(FailedStep {
+            failed,
+            step: clock.steps,
+            t: clock.t,
+            dt: clock.dt,
+        });
+    }
+
+    /// The user's error for `failed`: its cells and node by stable ids
+    /// (`node_id` gives a node entity's), and the remedy.
+    pub(crate) fn locate(&self, failed: &FailedStep, node_id: impl Fn(Entity) -> u32) -> StepError {
+        let (failure, site) = failed.failed;
+        let cells = site.cells.iter().flatten();
+        StepError {
+            step: failed.step,
+            t: failed.t,
+            dt: failed.dt,
+            failure,
+            cells: cells.map(|&c| self.cell_ids[c]).collect(),
+            node: site.node.map(|n| node_id(self.node_entities[n])),
+            remedy: self.remedy(),
+        }
+    }
+}
+
+/// A step that failed, in packed indices, with the clock it started from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FailedStep {
+    /// What went wrong and where.
+    pub(crate) failed: Failed,
+    /// Index of the step.
+    pub(crate) step: u64,
+    /// Time at its start.
+    pub(crate) t: f64,
+    /// The step size tried.
+    pub(crate) dt: f64,
 }
 
 /// Rebuilds the packed topology, parameters and solver from the ECS. Every
@@ -224,6 +235,8 @@ pub fn rebuild(world: &mut World) {
     let mut engine = world.get_resource_or_insert_with(Engine::default);
     engine.velocity = velocity;
     engine.packed = packed;
+    let (nodes, terms) = (engine.packed.pos.len(), engine.terms.len());
+    engine.forces.reset(nodes, terms);
     engine.stepper.invalidate();
     engine.topology_generation += 1;
     engine.node_entities = node_entities;

@@ -4,7 +4,7 @@
 
 use super::engine::Engine;
 use crate::model::components::Polarity;
-use crate::model::resources::{Clock, Rng};
+use crate::model::resources::Rng;
 use crate::physics::kinematics::centroid_velocity;
 use crate::physics::params::TensionRule;
 use bevy_ecs::prelude::*;
@@ -14,11 +14,11 @@ use bevy_ecs::prelude::*;
 /// detection, since the packed value is already current).
 pub fn align_polarity(
     mut engine: ResMut<Engine>,
-    clock: Res<Clock>,
     mut rng: ResMut<Rng>,
     mut cells: Query<&mut Polarity>,
 ) {
     let engine = &mut *engine;
+    let dt = engine.clock.dt;
     let packed = &mut engine.packed;
     for c in 0..packed.rules.len() {
         let rule = packed.rules[c];
@@ -36,11 +36,11 @@ pub fn align_polarity(
             0.0
         };
         let kick = if noise > 0.0 {
-            (2.0 * noise * clock.dt).sqrt() * rng.0.normal()
+            (2.0 * noise * dt).sqrt() * rng.0.normal()
         } else {
             0.0
         };
-        let phi = phi + drift * clock.dt + kick;
+        let phi = phi + drift * dt + kick;
         polarity.bypass_change_detection().0 = phi;
         packed.polarity[c] = phi;
     }

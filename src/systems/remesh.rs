@@ -3,12 +3,13 @@
 //! repeated until no segment is out of bounds or only refused collapses remain
 //! (docs/model.md lists the rules for the cases the paper leaves open).
 
-use super::engine::{Engine, MoveBound, StepError, sync_nodes_to_ecs};
+use super::engine::{Engine, FailedStep, MoveBound, sync_nodes_to_ecs};
 use super::patch::{PackedEdits, Patched, patch};
 use crate::model::components::{PackedCell, PackedIndex, Segment};
 use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
-use crate::model::resources::{Clock, Remeshing};
+use crate::model::resources::Remeshing;
 use crate::physics::mesh::{NO_CELL, node_flags};
+use crate::solver::failure::{FailureSite, StepFailure};
 use bevy_ecs::entity::EntityHashSet;
 use bevy_ecs::prelude::*;
 
@@ -164,9 +165,9 @@ struct ChurnWatch {
 }
 
 /// Counts `edits` of the step just taken towards [`ChurnWatch`] and fails the
-/// step (see [`Engine::error`]) when remeshing churns.
+/// step when remeshing churns.
 fn watch_churn(world: &mut World, edits: u64) {
-    let step = world.resource::<Clock>().steps;
+    let step = world.resource::<Engine>().clock.steps;
     let segments = world.resource::<Engine>().packed.topo.segments.len() as u64;
     let mut watch = *world.get_resource_or_insert_with(ChurnWatch::default);
     if watch.streak > 0 && step == watch.last_step + 1 {
@@ -186,19 +187,17 @@ fn watch_churn(world: &mut World, edits: u64) {
     if watch.streak < CHURN_STEPS || (watch.edits as f64) < CHURN_SHARE * watch.segments as f64 {
         return;
     }
-    let t = world.resource::<Clock>().t;
-    let mut engine = world.resource_mut::<Engine>();
-    let message = format!(
-        "remeshing edited the mesh in each of the last {} steps, {:.0} % of its segments per step: \
-         nodes oscillate from step to step and remeshing keeps replacing them; {}",
-        watch.streak,
-        100.0 * watch.edits as f64 / watch.segments as f64,
-        engine.advice()
-    );
-    engine.error = Some(StepError {
-        step: step - 1,
-        t,
-        message,
+    let clock = world.resource::<Engine>().clock;
+    let failure = StepFailure::RemeshChurn {
+        steps: watch.streak,
+        share: watch.edits as f64 / watch.segments as f64,
+    };
+    // The step itself was accepted; the run stops after it.
+    world.resource_mut::<Engine>().failure = Some(FailedStep {
+        failed: (failure, FailureSite::default()),
+        step: clock.steps - 1,
+        t: clock.t,
+        dt: clock.dt,
     });
 }
 

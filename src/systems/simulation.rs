@@ -1,18 +1,20 @@
 //! `Simulation`: a World holding one scene's cell network and the step schedule
 //! that advances it. The CLI, the tests and the editor all drive this.
 
-use super::engine::{Engine, StepError, pack, rebuild, sync_to_ecs};
+use super::engine::{Clock, Engine, pack, rebuild, sync_to_ecs};
 use super::remesh::RemeshStats;
-use super::schedule::{StepFeatures, step_schedule};
+use super::schedule::{StepFeatures, StepSchedule, evaluation_schedule, step_schedule};
+use crate::model::components::NodeId;
 use crate::model::edit::{CellSpawn, spawn_network};
 use crate::model::invariants::{TopologyError, check_topology};
-use crate::model::resources::{Clock, IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
+use crate::model::resources::{IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
 use crate::observe::recorder::Recorder;
 use crate::physics::packed::Packed;
 use crate::physics::params::{InnerTension, Walls};
 use crate::physics::terms::Forces;
 use crate::random::SplitMix64;
 use crate::solver::Method;
+use crate::solver::failure::StepError;
 use crate::solver::stability::{ExplicitLimit, explicit_limit};
 use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
@@ -55,6 +57,22 @@ pub struct EvaluatedState {
     pub forces: Forces,
 }
 
+/// A read-only view of a simulation's packed arrays.
+#[derive(Clone, Copy, Debug)]
+pub struct PackedView<'a> {
+    /// Positions, topology, coefficients, and the geometry and tensions of
+    /// the last evaluation (the start of the last step, or the last sample).
+    pub state: &'a Packed,
+    /// Node velocities of the last step.
+    pub velocity: &'a [DVec2],
+    /// Forces and energies of the last evaluation.
+    pub forces: &'a Forces,
+    /// The stable id of each packed cell.
+    pub cell_ids: &'a [u32],
+    /// Changes whenever the packed topology does.
+    pub topology_generation: u64,
+}
+
 /// One running simulation.
 pub struct Simulation {
     world: World,
@@ -89,11 +107,6 @@ impl Simulation {
         if let Some(remesh) = setup.remesh {
             world.insert_resource(remesh);
         }
-        world.insert_resource(Clock {
-            t: setup.t0,
-            dt: setup.dt,
-            steps: 0,
-        });
         world.insert_resource(Rng(SplitMix64(setup.seed)));
         world.insert_resource(RemeshStats::default());
         world.insert_resource(Recorder {
@@ -102,16 +115,44 @@ impl Simulation {
             ..Default::default()
         });
         rebuild(&mut world);
-        world.resource_mut::<Engine>().stepper = Stepper::new(setup.method, setup.tolerance);
+        let mut engine = world.resource_mut::<Engine>();
+        engine.stepper = Stepper::new(setup.method, setup.tolerance);
+        engine.clock = Clock {
+            t: setup.t0,
+            dt: setup.dt,
+            steps: 0,
+        };
         let features = StepFeatures::of(&world);
-        let schedule = step_schedule(features, &mut world)
-            .map_err(|e| TopologyError(format!("schedule: {e}")))?;
-        Ok(Self {
+        let mut sim = Self {
             world,
-            schedule,
+            schedule: Schedule::new(StepSchedule),
             features,
             pending: PendingEdits::default(),
-        })
+        };
+        sim.install_schedules(true);
+        Ok(sim)
+    }
+
+    /// Builds the step schedule (and the evaluation sub-schedule, when the
+    /// integrator evaluates more than once per step) for the features the
+    /// scene uses now, unless they are those of the current one; `force`
+    /// builds them anyway.
+    fn install_schedules(&mut self, force: bool) {
+        let features = StepFeatures::of(&self.world);
+        let terms = self.world.resource::<Engine>().terms.clone();
+        let mut engine = self.world.resource_mut::<Engine>();
+        engine.gradient_flow = engine.is_gradient_flow();
+        if features == self.features && !force {
+            return;
+        }
+        self.schedule = step_schedule(&features, &terms, &mut self.world)
+            .expect("every combination of step features builds (tested)");
+        if features.adaptive {
+            let evaluation = evaluation_schedule(&features, &terms, &mut self.world)
+                .expect("every combination of step features builds (tested)");
+            self.world.add_schedule(evaluation);
+        }
+        self.features = features;
     }
 
     /// Advances by one step; on failure the state stays at the last good step.
@@ -121,11 +162,13 @@ impl Simulation {
         }
         self.schedule.run(&mut self.world);
         // Read before writing: a good step leaves the engine untouched here.
-        if self.world.resource::<Engine>().error.is_none() {
+        if self.world.resource::<Engine>().failure.is_none() {
             return Ok(());
         }
-        let error = self.world.resource_mut::<Engine>().error.take();
-        error.map_or(Ok(()), Err)
+        let failed = self.world.resource_mut::<Engine>().failure.take();
+        let engine = self.world.resource::<Engine>();
+        let node_id = |e: Entity| self.world.get::<NodeId>(e).map_or(u32::MAX, |id| id.0);
+        failed.map_or(Ok(()), |f| Err(engine.locate(&f, node_id)))
     }
 
     /// Steps until the simulated time reaches `t_end`, calling `progress` after
@@ -144,21 +187,35 @@ impl Simulation {
 
     /// Simulated time.
     pub fn time(&self) -> f64 {
-        self.world.resource::<Clock>().t
+        self.engine().clock.t
     }
 
     /// Time step.
     pub fn dt(&self) -> f64 {
-        self.world.resource::<Clock>().dt
+        self.engine().clock.dt
     }
 
     /// Steps taken.
     pub fn steps(&self) -> u64 {
-        self.world.resource::<Clock>().steps
+        self.engine().clock.steps
     }
 
-    /// The packed state, solver and velocities.
-    pub fn engine(&self) -> &Engine {
+    /// The packed arrays of the current state, for kernels, renderers and
+    /// benchmarks. Packed indices change whenever the topology does (every
+    /// remesh event renumbers some nodes and segments); the node and cell
+    /// ids of the facade's reads do not.
+    pub fn packed(&self) -> PackedView<'_> {
+        let engine = self.engine();
+        PackedView {
+            state: &engine.packed,
+            velocity: &engine.velocity,
+            forces: &engine.forces,
+            cell_ids: &engine.cell_ids,
+            topology_generation: engine.topology_generation,
+        }
+    }
+
+    pub(crate) fn engine(&self) -> &Engine {
         self.world.resource::<Engine>()
     }
 
@@ -208,12 +265,7 @@ impl Simulation {
         self.world
             .run_system_cached(pack)
             .expect("pack's resources exist after a rebuild");
-        let features = StepFeatures::of(&self.world);
-        if features != self.features {
-            self.schedule = step_schedule(features, &mut self.world)
-                .expect("every combination of step features builds (tested)");
-            self.features = features;
-        }
+        self.install_schedules(false);
     }
 
     /// Runs the topology check on the current state.
@@ -243,6 +295,7 @@ impl Simulation {
         let mut engine = self.world.resource_mut::<Engine>();
         if engine.stepper.method != method || engine.stepper.tolerance != tolerance {
             engine.stepper = Stepper::new(method, tolerance);
+            self.pending.world = true;
         }
     }
 }

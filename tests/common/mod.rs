@@ -82,7 +82,7 @@ pub fn steady_velocity(sim: &mut Simulation, t_from: f64, t_to: f64) -> DVec2 {
     sim.run_until(t_to, |s| {
         count += 1;
         if count.is_multiple_of(100) {
-            let c = s.engine().packed.cells.centroid[0];
+            let c = s.packed().state.cells.centroid[0];
             t.push(s.time());
             x.push(c.x);
             y.push(c.y);
