@@ -32,7 +32,7 @@ use cellflow::physics::packed::Packed;
 use cellflow::physics::params::Walls;
 use cellflow::run::setup::{setup_from_scene, simulation_from_scene};
 use cellflow::scene::{ExplicitCell, Geometry, Scene, default_scene};
-use cellflow::solver::operator::{FrictionOperator, Layout};
+use cellflow::solver::operator::{FrictionOperator, Unknowns};
 use cellflow::solver::sparse::FrictionSolver;
 use cellflow::solver::stepper::Stepper;
 use cellflow::systems::engine::{Engine, Terms, evaluate_forces, terms_of};
@@ -146,7 +146,7 @@ impl PackedCase {
         let setup = setup_from_scene(scene).expect("scene builds");
         let sim = Simulation::new(&setup).expect("valid topology");
         let packed = sim.engine().packed.clone();
-        let op = FrictionOperator::new(&packed.topo, Layout::for_friction(&packed.friction));
+        let op = FrictionOperator::new(&packed.topo, Unknowns::for_friction(&packed.friction));
         let faer = FrictionSolver::new(&packed.topo).expect("symbolic factorisation");
         let n = packed.pos.len();
         let mut case = Self {

@@ -195,7 +195,7 @@ fn two_cells_inner_total() {
 /// Cholesky, coupled (anisotropic friction, mu > 0) and decoupled (isotropic, mu = 0).
 #[test]
 fn ldl_operator_matches_faer() {
-    use cellflow::solver::operator::{FrictionOperator, Layout};
+    use cellflow::solver::operator::{FrictionOperator, Unknowns};
     for name in ["one_cell_all_terms.json", "two_cells_sum_of_sides.json"] {
         for isotropic in [false, true] {
             let (_, mut packed, walls) = load(name);
@@ -208,8 +208,8 @@ fn ldl_operator_matches_faer() {
             }
             packed.evaluate(Some(&walls));
             packed.update_friction_blocks();
-            let layout = Layout::for_friction(&packed.friction);
-            assert_eq!(layout == Layout::Decoupled, isotropic);
+            let layout = Unknowns::for_friction(&packed.friction);
+            assert_eq!(layout == Unknowns::Decoupled, isotropic);
             let mut op = FrictionOperator::new(&packed.topo, layout);
             op.assemble(&packed.segs, &packed.friction);
             op.factorize().unwrap();

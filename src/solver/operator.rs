@@ -14,17 +14,18 @@ use crate::physics::mesh::Topology;
 use crate::physics::topology_patch::TopologyChanges;
 use glam::DVec2;
 
-/// How the unknowns are laid out.
+/// How the friction operator's unknowns are laid out: one scalar per node
+/// (x and y solved separately) or two per node.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Layout {
+pub enum Unknowns {
     /// M = A (x) I2: one scalar unknown per node, solved for x and y separately.
     Decoupled,
     /// Two unknowns per node (x, y interleaved).
     Coupled,
 }
 
-impl Layout {
-    /// The layout the friction coefficients allow: decoupled when every segment
+impl Unknowns {
+    /// The unknowns the friction coefficients allow: decoupled when every segment
     /// is isotropic and has no internal viscosity.
     pub fn for_friction(friction: &[SegmentFriction]) -> Self {
         if friction
@@ -106,8 +107,8 @@ impl CoupledSolver {
 
 impl FrictionOperator {
     /// Builds the pattern, the fill-reducing order and the symbolic factorisation.
-    pub fn new(topo: &Topology, layout: Layout) -> Self {
-        Self::reusing(topo, layout, None, None)
+    pub fn new(topo: &Topology, unknowns: Unknowns) -> Self {
+        Self::reusing(topo, unknowns, None, None)
     }
 
     /// [`FrictionOperator::new`] after a topology change, reusing what it can
@@ -117,12 +118,12 @@ impl FrictionOperator {
     /// allows (see [`CondensedSolver::reusing`]).
     pub fn reusing(
         topo: &Topology,
-        layout: Layout,
+        unknowns: Unknowns,
         previous: Option<Self>,
         changes: Option<&TopologyChanges>,
     ) -> Self {
-        let solver = match layout {
-            Layout::Decoupled => {
+        let solver = match unknowns {
+            Unknowns::Decoupled => {
                 let previous = match previous.map(|p| p.solver) {
                     Some(Solver::Decoupled(s)) => Some(s),
                     _ => None,
@@ -135,7 +136,7 @@ impl FrictionOperator {
                 };
                 Solver::Decoupled(solver)
             }
-            Layout::Coupled => Solver::Coupled(Box::new(CoupledSolver::new(topo))),
+            Unknowns::Coupled => Solver::Coupled(Box::new(CoupledSolver::new(topo))),
         };
         Self {
             nodes: topo.node_count,
@@ -148,11 +149,11 @@ impl FrictionOperator {
         self.nodes
     }
 
-    /// The layout of this operator.
-    pub fn layout(&self) -> Layout {
+    /// The unknowns of this operator.
+    pub fn unknowns(&self) -> Unknowns {
         match self.solver {
-            Solver::Decoupled(_) => Layout::Decoupled,
-            Solver::Coupled(_) => Layout::Coupled,
+            Solver::Decoupled(_) => Unknowns::Decoupled,
+            Solver::Coupled(_) => Unknowns::Coupled,
         }
     }
 

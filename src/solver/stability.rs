@@ -2,7 +2,7 @@
 //! estimated at run time by power iteration, with the closed forms of each
 //! term for comparison.
 
-use super::operator::{FrictionOperator, Layout};
+use super::operator::{FrictionOperator, Unknowns};
 use crate::physics::packed::Packed;
 use crate::physics::stiffness::{StiffnessWork, stiffness_matvec};
 use glam::DVec2;
@@ -35,7 +35,7 @@ impl ExplicitLimit {
 /// `l_short` when remeshing lets segments shrink to it.
 pub fn explicit_limit(packed: &Packed, iterations: usize, l_short: Option<f64>) -> ExplicitLimit {
     let n = packed.pos.len();
-    let mut op = FrictionOperator::new(&packed.topo, Layout::for_friction(&packed.friction));
+    let mut op = FrictionOperator::new(&packed.topo, Unknowns::for_friction(&packed.friction));
     op.assemble(&packed.segs, &packed.friction);
     let lambda = if op.factorize().is_ok() {
         let mut x: Vec<DVec2> = (0..n)

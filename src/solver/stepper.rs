@@ -4,7 +4,7 @@
 
 use super::Method;
 use super::implicit::ImplicitOperator;
-use super::operator::{FrictionOperator, Layout};
+use super::operator::{FrictionOperator, Unknowns};
 use crate::physics::packed::Packed;
 use crate::physics::params::Walls;
 use crate::physics::topology_patch::TopologyChanges;
@@ -98,7 +98,7 @@ impl Stepper {
                 let op = match &mut self.friction {
                     Some(op) if !self.friction_stale && op.nodes() == packed.pos.len() => op,
                     slot => {
-                        let layout = Layout::for_friction(&packed.friction);
+                        let layout = Unknowns::for_friction(&packed.friction);
                         let previous = slot.take();
                         self.friction_stale = false;
                         let changes = self.patch.take();
