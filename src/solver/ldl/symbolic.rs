@@ -1,0 +1,292 @@
+//! The symbolic phase of [`Ldl`], run once per sparsity pattern and
+//! ordering: the elimination tree, the row pattern of every row of L with the
+//! slot of each entry, the runs of nested columns stored as dense panels
+//! (supernodes), and the chains of sparse columns a row follows as runs. It
+//! records the whole elimination schedule, so that the numeric phase is
+//! straight loops over precomputed indices, and sizes every numeric buffer,
+//! so that refactorising and solving allocate nothing.
+
+use super::{Group, Ldl, MAX_PANEL_WIDTH, NONE, RowItem, Supernode};
+use crate::solver::pattern::SymPattern;
+
+/// Narrowest run of nested columns stored as a dense panel; narrower runs gain
+/// less from the dense loops than the panel bookkeeping costs.
+const MIN_PANEL_WIDTH: usize = 3;
+
+impl Ldl {
+    /// Symbolic analysis of the pattern under the fill-reducing permutation
+    /// `perm` (new index -> old index).
+    pub fn new(pattern: &SymPattern, perm: Vec<u32>) -> Self {
+        let (col_ptr, row_idx) = (&pattern.col_ptr, &pattern.row_idx);
+        let n = pattern.dim();
+        let mut pinv = vec![0u32; n];
+        for (k, &p) in perm.iter().enumerate() {
+            pinv[p as usize] = k as u32;
+        }
+        // Entries of A feeding each permuted row, and the elimination tree.
+        let mut a_start = vec![0u32];
+        let mut a_col = Vec::new();
+        let mut parent = vec![NONE; n];
+        let mut l_nz = vec![0u32; n];
+        let mut flag = vec![NONE; n];
+        for k in 0..n {
+            flag[k] = k as u32;
+            let kk = perm[k] as usize;
+            for p in col_ptr[kk] as usize..col_ptr[kk + 1] as usize {
+                let mut i = pinv[row_idx[p] as usize] as usize;
+                if i <= k {
+                    a_col.push(i as u32);
+                }
+                while i < k && flag[i] != k as u32 {
+                    if parent[i] == NONE {
+                        parent[i] = k as u32;
+                    }
+                    l_nz[i] += 1;
+                    flag[i] = k as u32;
+                    i = parent[i] as usize;
+                }
+            }
+            let row = a_start[k] as usize..;
+            a_col[row].sort_unstable();
+            a_start.push(a_col.len() as u32);
+        }
+        let mut l_ptr = vec![0u32; n + 1];
+        for k in 0..n {
+            l_ptr[k + 1] = l_ptr[k] + l_nz[k];
+        }
+        // Row patterns (the reach of each row's entries in the elimination
+        // tree) with the slot of every entry in the columns of L.
+        let mut rows: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
+        let mut l_idx = vec![0u32; l_ptr[n] as usize];
+        let mut filled = vec![0u32; n];
+        flag.iter_mut().for_each(|f| *f = NONE);
+        for k in 0..n {
+            flag[k] = k as u32;
+            for &i in &a_col[a_start[k] as usize..a_start[k + 1] as usize] {
+                let mut i = i as usize;
+                while flag[i] != k as u32 {
+                    flag[i] = k as u32;
+                    let slot = l_ptr[i] + filled[i];
+                    filled[i] += 1;
+                    l_idx[slot as usize] = k as u32;
+                    rows[k].push((i as u32, slot));
+                    i = parent[i] as usize;
+                }
+            }
+            // Ascending columns are a topological order of the row's subtree.
+            rows[k].sort_unstable();
+        }
+        let (groups, supernodes, panel_rows, supernode_of) =
+            find_supernodes(&parent, &l_ptr, &l_idx);
+        let (row_start, row_items, runs) = row_items(
+            &rows,
+            (&a_start, &a_col),
+            &l_ptr,
+            &l_idx,
+            &supernodes,
+            &panel_rows,
+            &supernode_of,
+        );
+        let simple = (0..n)
+            .map(|k| {
+                let items = &row_items[row_start[k] as usize..row_start[k + 1] as usize];
+                items.len() + 1 == (a_start[k + 1] - a_start[k]) as usize
+                    && items.iter().all(|item| {
+                        matches!(*item, RowItem::Column { col, slot } if slot == l_ptr[col as usize])
+                    })
+            })
+            .collect();
+        let panel_len = supernodes
+            .last()
+            .map_or(0, |s| s.below_row(s.rows as usize));
+        let nnz = l_idx.len();
+        Self {
+            n,
+            perm,
+            pinv,
+            a_start,
+            a_col,
+            row_start,
+            row_items,
+            runs,
+            simple,
+            groups,
+            l_ptr,
+            l_idx,
+            l_val: vec![0.0; nnz],
+            supernodes,
+            panel_rows,
+            panel_val: vec![0.0; panel_len],
+            inv_d: vec![0.0; n],
+            y: vec![0.0; n],
+            work: vec![[0.0; 2]; n],
+            work1: vec![[0.0; 1]; n],
+        }
+    }
+}
+
+/// The items of every row of the factorisation (see [`RowItem`]) from the row
+/// patterns `rows` ((column, slot) pairs, ascending): sparse columns, chains of
+/// them followed as runs, and one item per supernode. Returns the row starts,
+/// the items and the runs' (column, slot) pairs.
+fn row_items(
+    rows: &[Vec<(u32, u32)>],
+    (a_start, a_col): (&[u32], &[u32]),
+    l_ptr: &[u32],
+    l_idx: &[u32],
+    supernodes: &[Supernode],
+    panel_rows: &[u32],
+    supernode_of: &[u32],
+) -> (Vec<u32>, Vec<RowItem>, Vec<(u32, u32)>) {
+    // The row whose run last took each column.
+    let mut taken = vec![NONE; rows.len()];
+    let mut row_start = vec![0u32];
+    let mut row_items = Vec::new();
+    let mut runs = Vec::new();
+    let chain = Chain {
+        rows,
+        l_ptr,
+        l_idx,
+        supernode_of,
+    };
+    for (k, row) in rows.iter().enumerate() {
+        let mut last_sn = NONE;
+        for &(i, slot) in row {
+            match supernode_of[i as usize] {
+                NONE if taken[i as usize] == k as u32 => {}
+                NONE => {
+                    let entries = &a_col[a_start[k] as usize..a_start[k + 1] as usize];
+                    let first = (i, slot);
+                    row_items.push(chain.follow(k, row, entries, first, &mut taken, &mut runs));
+                }
+                sn if sn == last_sn => {}
+                sn => {
+                    last_sn = sn;
+                    let s = &supernodes[sn as usize];
+                    let below = if s.columns().contains(&k) {
+                        NONE
+                    } else {
+                        let r = &panel_rows[s.rows_start as usize..][..s.rows as usize];
+                        r.binary_search(&(k as u32))
+                            .expect("a row reached from a supernode is below it")
+                            as u32
+                    };
+                    row_items.push(RowItem::Panel { sn, below });
+                }
+            }
+        }
+        row_start.push(row_items.len() as u32);
+    }
+    (row_start, row_items, runs)
+}
+
+/// What following a chain of sparse columns in a row needs to read.
+struct Chain<'a> {
+    rows: &'a [Vec<(u32, u32)>],
+    l_ptr: &'a [u32],
+    l_idx: &'a [u32],
+    supernode_of: &'a [u32],
+}
+
+impl Chain<'_> {
+    /// The item for sparse column `first` (with its slot) of row `k`: a
+    /// [`RowItem::Run`] when the column's only row before k is a sparse column
+    /// whose own row holds just this column and which is not among row k's
+    /// `entries` of A, and so on, else a [`RowItem::Column`]. Marks the columns
+    /// it takes in `taken`.
+    fn follow(
+        &self,
+        k: usize,
+        row: &[(u32, u32)],
+        entries: &[u32],
+        first: (u32, u32),
+        taken: &mut [u32],
+        runs: &mut Vec<(u32, u32)>,
+    ) -> RowItem {
+        let start = runs.len();
+        let (mut col, mut slot) = first;
+        runs.push(first);
+        while slot == self.l_ptr[col as usize] + 1 {
+            let next = self.l_idx[self.l_ptr[col as usize] as usize];
+            let next_row = &self.rows[next as usize];
+            if self.supernode_of[next as usize] != NONE
+                || next_row.len() != 1
+                || next_row[0].0 != col
+                || entries.binary_search(&next).is_ok()
+            {
+                break;
+            }
+            (col, slot) = row[row.partition_point(|&(c, _)| c < next)];
+            taken[col as usize] = k as u32;
+            runs.push((col, slot));
+        }
+        if runs.len() - start == 1 {
+            runs.pop();
+            return RowItem::Column {
+                col: first.0,
+                slot: first.1,
+            };
+        }
+        RowItem::Run {
+            start: start as u32,
+            len: (runs.len() - start) as u32,
+        }
+    }
+}
+
+/// Splits the columns of L into runs stored as dense panels (supernodes of at
+/// least [`MIN_PANEL_WIDTH`] columns, each column's rows being the next column
+/// and that column's rows) and runs of sparse columns. Returns the groups in
+/// column order, the supernodes, their rows below (concatenated) and the
+/// supernode of each column ([`NONE`] for a sparse one).
+fn find_supernodes(
+    parent: &[u32],
+    l_ptr: &[u32],
+    l_idx: &[u32],
+) -> (Vec<Group>, Vec<Supernode>, Vec<u32>, Vec<u32>) {
+    let n = parent.len();
+    let count = |c: usize| l_ptr[c + 1] - l_ptr[c];
+    let mut groups = Vec::new();
+    let mut supernodes: Vec<Supernode> = Vec::new();
+    let mut panel_rows = Vec::new();
+    let mut supernode_of = vec![NONE; n];
+    let mut sparse_start = 0;
+    let mut val_start = 0;
+    let mut f = 0;
+    while f < n {
+        let mut end = f + 1;
+        while end < n
+            && end - f < MAX_PANEL_WIDTH
+            && parent[end - 1] == end as u32
+            && count(end - 1) == count(end) + 1
+        {
+            end += 1;
+        }
+        if end - f < MIN_PANEL_WIDTH {
+            f = end;
+            continue;
+        }
+        if sparse_start < f {
+            groups.push(Group::Columns(sparse_start as u32, f as u32));
+        }
+        let below = &l_idx[l_ptr[end - 1] as usize..l_ptr[end] as usize];
+        let s = Supernode {
+            first: f as u32,
+            width: (end - f) as u32,
+            rows_start: panel_rows.len() as u32,
+            rows: below.len() as u32,
+            val_start,
+        };
+        panel_rows.extend_from_slice(below);
+        val_start = s.below_row(below.len()) as u32;
+        groups.push(Group::Panel(supernodes.len() as u32));
+        supernode_of[f..end].fill(supernodes.len() as u32);
+        supernodes.push(s);
+        sparse_start = end;
+        f = end;
+    }
+    if sparse_start < n {
+        groups.push(Group::Columns(sparse_start as u32, n as u32));
+    }
+    (groups, supernodes, panel_rows, supernode_of)
+}
