@@ -34,7 +34,7 @@ use cellflow::physics::terms::{ForceTerms, Forces};
 use cellflow::run::setup::{setup_from_scene, simulation_from_scene};
 use cellflow::scene::{ExplicitCell, Geometry, Scene, default_scene};
 use cellflow::solver::divergence::DivergenceCheck;
-use cellflow::solver::operator::{FrictionOperator, Layout};
+use cellflow::solver::operator::{FrictionOperator, Unknowns};
 use cellflow::solver::sparse::FrictionSolver;
 use cellflow::solver::stepper::{StepHost, StepParts, Stepper};
 use cellflow::systems::simulation::Simulation;
@@ -148,7 +148,7 @@ impl PackedCase {
         let setup = setup_from_scene(scene).expect("scene builds");
         let sim = Simulation::new(&setup).expect("valid topology");
         let packed = sim.packed().state.clone();
-        let op = FrictionOperator::new(&packed.topo, Layout::for_friction(&packed.friction));
+        let op = FrictionOperator::new(&packed.topo, Unknowns::for_friction(&packed.friction));
         let faer = FrictionSolver::new(&packed.topo).expect("symbolic factorisation");
         let n = packed.pos.len();
         let terms = ForceTerms::builtin();

@@ -2,7 +2,7 @@
 //! estimated at run time by power iteration, with each force term's closed
 //! form for comparison.
 
-use super::operator::{FrictionOperator, Layout};
+use super::operator::{FrictionOperator, Unknowns};
 use crate::physics::packed::Packed;
 use crate::physics::terms::{ForceTerms, LimitScale, StiffnessSink};
 use glam::{DMat2, DVec2};
@@ -49,7 +49,7 @@ pub fn explicit_limit(
     l_short: Option<f64>,
 ) -> ExplicitLimit {
     let n = packed.pos.len();
-    let mut op = FrictionOperator::new(&packed.topo, Layout::for_friction(&packed.friction));
+    let mut op = FrictionOperator::new(&packed.topo, Unknowns::for_friction(&packed.friction));
     op.assemble(&packed.segs, &packed.friction);
     let lambda = if op.factorize().is_ok() {
         let mut x: Vec<DVec2> = (0..n)
