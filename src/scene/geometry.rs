@@ -374,6 +374,99 @@ fn annulus_offset(inner: usize, m: usize) -> f64 {
     best.1
 }
 
+/// What every cluster layout is given: the disc to fill and the node spacing.
+#[derive(Clone, Copy)]
+struct Disc {
+    /// Number of cells.
+    cells: usize,
+    /// Centre of the disc.
+    centre: DVec2,
+    /// Radius of the disc whose area is `cells * a0`.
+    radius: f64,
+    /// The scene's rotation of the layout.
+    rotation: f64,
+    /// Preferred cell area.
+    a0: f64,
+    /// Target segment length.
+    sl: f64,
+}
+
+impl Disc {
+    /// Angle of the first cut: +y, turned by the rotation.
+    fn first_cut(&self) -> f64 {
+        self.rotation + FRAC_PI_2
+    }
+}
+
+/// The error for a segment length above `limit`, the size of the smallest part
+/// of the layout (described by `what`, which includes the value).
+fn segment_at_most(sl: f64, limit: f64, what: &str) -> Result<(), SceneError> {
+    if sl > limit {
+        return Err(SceneError::at(
+            "geometry.segment_length",
+            format!("segment_length {sl} is larger than {what}"),
+        )
+        .help(format!("use a segment_length below {limit:.4}")));
+    }
+    Ok(())
+}
+
+/// Angle of vertex `k` of `m` equally spaced ones, the first at `start`.
+fn spaced_angle(start: f64, k: usize, m: usize) -> f64 {
+    start + TAU * k as f64 / m as f64
+}
+
+impl Graph {
+    /// `m` vertices equally spaced on the circle (centre, radius), the first at
+    /// angle `start`.
+    fn rim(&mut self, centre: DVec2, radius: f64, start: f64, m: usize) -> Vec<usize> {
+        (0..m)
+            .map(|k| self.vertex(centre + radius * DVec2::from_angle(spaced_angle(start, k, m))))
+            .collect()
+    }
+
+    /// The CCW arcs joining consecutive vertices of a [`Graph::rim`] made with the
+    /// same circle and `start`: arc k runs from `rim[k]` to `rim[k + 1]`.
+    fn rim_arcs(
+        &mut self,
+        rim: &[usize],
+        centre: DVec2,
+        radius: f64,
+        start: f64,
+        sl: f64,
+    ) -> Vec<usize> {
+        let m = rim.len();
+        (0..m)
+            .map(|k| {
+                let t0 = spaced_angle(start, k, m);
+                self.arc(
+                    rim[k],
+                    rim[(k + 1) % m],
+                    centre,
+                    radius,
+                    t0,
+                    t0 + TAU / m as f64,
+                    sl,
+                    1,
+                )
+            })
+            .collect()
+    }
+}
+
+/// The edges of wedge `k`, bounded by two spokes and an arc: out along
+/// `spokes[k]`, along `arcs[k]`, back along `spokes[k + 1]`.
+fn wedge(spokes: &[usize], arcs: &[usize], k: usize) -> Vec<(usize, bool)> {
+    vec![
+        (spokes[k], true),
+        (arcs[k], true),
+        (spokes[(k + 1) % spokes.len()], false),
+    ]
+}
+
+/// Builds a cluster of `cells` cells of preferred area `a0` filling a disc
+/// centred at `c`, cut as `layout` says, scaled so that the total area is
+/// exactly `cells * a0`.
 fn cluster(
     cells: u32,
     sl: f64,
@@ -383,257 +476,286 @@ fn cluster(
     a0: f64,
 ) -> Result<Generated, SceneError> {
     let n = cells as usize;
-    let radius = (n as f64 * a0 / PI).sqrt();
-    let base = rotation + FRAC_PI_2;
+    let disc = Disc {
+        cells: n,
+        centre: c,
+        radius: (n as f64 * a0 / PI).sqrt(),
+        rotation,
+        a0,
+        sl,
+    };
     let mut g = Graph::default();
-    let mut rings = Vec::new();
-    match layout {
-        Layout::Sectors => {
-            if sl > radius {
-                return Err(SceneError::at(
-                    "geometry.segment_length",
-                    format!("segment_length {sl} is larger than the cluster radius {radius:.4}"),
-                )
-                .help(format!("use a segment_length below {radius:.4}")));
-            }
-            if n == 1 {
-                let p = g.vertex(c + radius * DVec2::from_angle(base));
-                let e = g.arc(p, p, c, radius, base, base + TAU, sl, 3);
-                rings.push(g.ring(&[(e, true)]));
-            } else {
-                let centre = g.vertex(c);
-                let angles: Vec<f64> = (0..n).map(|k| base + TAU * k as f64 / n as f64).collect();
-                let rim: Vec<usize> = angles
-                    .iter()
-                    .map(|&t| g.vertex(c + radius * DVec2::from_angle(t)))
-                    .collect();
-                let radial: Vec<usize> = rim.iter().map(|&p| g.line(centre, p, sl)).collect();
-                let arcs: Vec<usize> = (0..n)
-                    .map(|k| {
-                        let t0 = angles[k];
-                        g.arc(
-                            rim[k],
-                            rim[(k + 1) % n],
-                            c,
-                            radius,
-                            t0,
-                            t0 + TAU / n as f64,
-                            sl,
-                            1,
-                        )
-                    })
-                    .collect();
-                for k in 0..n {
-                    rings.push(g.ring(&[
-                        (radial[k], true),
-                        (arcs[k], true),
-                        (radial[(k + 1) % n], false),
-                    ]));
-                }
-            }
-        }
-        Layout::Rings { inner } => {
-            let inner = inner as usize;
-            if inner == 0 || inner + 2 > n {
-                return Err(SceneError::at(
-                    "geometry.layout.inner",
-                    format!(
-                        "inner = {inner} with cells = {n}: the central disc needs at least one cell and the annulus at least two"
-                    ),
-                )
-                .help(format!(
-                    "write an inner between 1 and {}",
-                    n.saturating_sub(2).max(1)
-                )));
-            }
-            let m = n - inner;
-            let r1 = (inner as f64 * a0 / PI).sqrt();
-            let min_size = r1.min(radius - r1);
-            if sl > min_size {
-                return Err(SceneError::at(
-                    "geometry.segment_length",
-                    format!(
-                        "segment_length {sl} is larger than the central disc radius or the annulus width ({min_size:.4})"
-                    ),
-                )
-                .help(format!("use a segment_length below {min_size:.4}")));
-            }
-            let offset = annulus_offset(inner, m);
-            // Vertices on the inner circle: central cuts (kind 0) and annulus cuts (kind 1).
-            let mut on_inner: Vec<(f64, usize, usize)> = Vec::new(); // (angle - base, kind, index)
-            if inner > 1 {
-                for k in 0..inner {
-                    on_inner.push((TAU * k as f64 / inner as f64, 0, k));
-                }
-            }
-            for j in 0..m {
-                on_inner.push((offset + TAU * j as f64 / m as f64, 1, j));
-            }
-            on_inner.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let verts: Vec<usize> = on_inner
-                .iter()
-                .map(|&(t, _, _)| g.vertex(c + r1 * DVec2::from_angle(base + t)))
-                .collect();
-            let q = on_inner.len();
-            // Inner-circle arcs between consecutive vertices (arc i leaves vertex i).
-            let inner_arcs: Vec<usize> = (0..q)
-                .map(|i| {
-                    let t0 = on_inner[i].0;
-                    let mut t1 = on_inner[(i + 1) % q].0;
-                    if t1 <= t0 {
-                        t1 += TAU;
-                    }
-                    g.arc(
-                        verts[i],
-                        verts[(i + 1) % q],
-                        c,
-                        r1,
-                        base + t0,
-                        base + t1,
-                        sl,
-                        if q == 1 { 3 } else { 1 },
-                    )
-                })
-                .collect();
-            let slot = |kind: usize, idx: usize| {
-                on_inner
-                    .iter()
-                    .position(|&(_, k, i)| k == kind && i == idx)
-                    .unwrap_or(0)
-            };
-            // Central cells.
-            if inner == 1 {
-                rings.push(g.ring(&inner_arcs.iter().map(|&e| (e, true)).collect::<Vec<_>>()));
-            } else {
-                let centre = g.vertex(c);
-                let spokes: Vec<usize> = (0..inner)
-                    .map(|k| g.line(centre, verts[slot(0, k)], sl))
-                    .collect();
-                for k in 0..inner {
-                    let (s0, s1) = (slot(0, k), slot(0, (k + 1) % inner));
-                    let mut parts = vec![(spokes[k], true)];
-                    let mut i = s0;
-                    while i != s1 {
-                        parts.push((inner_arcs[i], true));
-                        i = (i + 1) % q;
-                    }
-                    parts.push((spokes[(k + 1) % inner], false));
-                    rings.push(g.ring(&parts));
-                }
-            }
-            // Annulus cells.
-            let outer: Vec<usize> = (0..m)
-                .map(|j| {
-                    let t = base + offset + TAU * j as f64 / m as f64;
-                    g.vertex(c + radius * DVec2::from_angle(t))
-                })
-                .collect();
-            let radial: Vec<usize> = (0..m)
-                .map(|j| g.line(verts[slot(1, j)], outer[j], sl))
-                .collect();
-            let outer_arcs: Vec<usize> = (0..m)
-                .map(|j| {
-                    let t0 = base + offset + TAU * j as f64 / m as f64;
-                    g.arc(
-                        outer[j],
-                        outer[(j + 1) % m],
-                        c,
-                        radius,
-                        t0,
-                        t0 + TAU / m as f64,
-                        sl,
-                        1,
-                    )
-                })
-                .collect();
-            for j in 0..m {
-                let (s0, s1) = (slot(1, j), slot(1, (j + 1) % m));
-                let mut parts = vec![
-                    (radial[j], true),
-                    (outer_arcs[j], true),
-                    (radial[(j + 1) % m], false),
-                ];
-                // Back along the inner circle, clockwise from s1 to s0.
-                let mut i = s1;
-                while i != s0 {
-                    let prev = (i + q - 1) % q;
-                    parts.push((inner_arcs[prev], false));
-                    i = prev;
-                }
-                rings.push(g.ring(&parts));
-            }
-        }
-        Layout::Voronoi { seed, relax } => {
-            if n > 1000 {
-                return Err(SceneError::at(
-                    "geometry.cells",
-                    format!("{n} cells is more than the Voronoi layout supports (1000)"),
-                )
-                .help("use fewer cells, or an Explicit geometry"));
-            }
-            let cell_r = (a0 / PI).sqrt();
-            if sl > cell_r {
-                return Err(SceneError::at(
-                    "geometry.segment_length",
-                    format!(
-                        "segment_length {sl} is larger than the radius of one cell's area ({cell_r:.4})"
-                    ),
-                )
-                .help(format!("use a segment_length below {cell_r:.4}")));
-            }
-            let t = voronoi::tiling(n, radius, seed, relax, rotation, sl)
-                .map_err(|e| SceneError::at("geometry.layout", e))?;
-            let verts: Vec<usize> = t.vertices.iter().map(|&v| g.vertex(c + v)).collect();
-            let mut cuts: HashMap<(usize, usize), usize> = HashMap::new();
-            for corners in &t.cells {
-                let m = corners.len();
-                let mut parts = Vec::with_capacity(m);
-                for k in 0..m {
-                    let (u, side) = corners[k];
-                    let v = corners[(k + 1) % m].0;
-                    match side {
-                        voronoi::Side::Cut => {
-                            let key = (u.min(v), u.max(v));
-                            let e = *cuts
-                                .entry(key)
-                                .or_insert_with(|| g.line(verts[key.0], verts[key.1], sl));
-                            parts.push((e, u == key.0));
-                        }
-                        voronoi::Side::Arc => {
-                            let t0 = t.vertices[u].to_angle();
-                            let mut t1 = t.vertices[v].to_angle();
-                            if t1 <= t0 + 1e-12 {
-                                t1 += TAU;
-                            }
-                            parts.push((g.arc(verts[u], verts[v], c, radius, t0, t1, sl, 2), true));
-                        }
-                    }
-                }
-                let ring = g.ring(&parts);
-                if ring.len() < 3 {
-                    return Err(SceneError::at(
-                        "geometry.segment_length",
-                        format!(
-                            "a Voronoi cell gets only {} nodes at segment_length {sl}",
-                            ring.len()
-                        ),
-                    )
-                    .help("use a smaller segment_length"));
-                }
-                rings.push(ring);
-            }
-        }
-    }
-    // Rescale about the centre so the polygons' total area is exactly n a0.
-    let total: f64 = rings.iter().map(|r| ring_area(&g.nodes, r)).sum();
-    if total > 0.0 {
-        let s = (n as f64 * a0 / total).sqrt();
-        for p in &mut g.nodes {
-            *p = c + (*p - c) * s;
-        }
-    }
+    let rings = match layout {
+        Layout::Sectors => sectors_layout(&mut g, &disc)?,
+        Layout::Rings { inner } => rings_layout(&mut g, &disc, inner as usize)?,
+        Layout::Voronoi { seed, relax } => voronoi_layout(&mut g, &disc, seed, relax)?,
+    };
+    scale_to_area(&mut g.nodes, &rings, c, n as f64 * a0);
     Ok(Generated {
         nodes: g.nodes,
         rings,
     })
+}
+
+/// Scales `nodes` about `c` so that the rings' total area is exactly `target`
+/// (the discretised arcs cut a little off the disc).
+fn scale_to_area(nodes: &mut [DVec2], rings: &[Vec<usize>], c: DVec2, target: f64) {
+    let total: f64 = rings.iter().map(|r| ring_area(nodes, r)).sum();
+    if total > 0.0 {
+        let s = (target / total).sqrt();
+        for p in nodes {
+            *p = c + (*p - c) * s;
+        }
+    }
+}
+
+/// [`Layout::Sectors`]: equal sectors meeting at the centre (one round cell when
+/// there is a single cell).
+fn sectors_layout(g: &mut Graph, d: &Disc) -> Result<Vec<Vec<usize>>, SceneError> {
+    let (c, radius, sl, n) = (d.centre, d.radius, d.sl, d.cells);
+    segment_at_most(sl, radius, &format!("the cluster radius {radius:.4}"))?;
+    let base = d.first_cut();
+    if n == 1 {
+        let p = g.vertex(c + radius * DVec2::from_angle(base));
+        let e = g.arc(p, p, c, radius, base, base + TAU, sl, 3);
+        return Ok(vec![g.ring(&[(e, true)])]);
+    }
+    let centre = g.vertex(c);
+    let rim = g.rim(c, radius, base, n);
+    let spokes: Vec<usize> = rim.iter().map(|&p| g.line(centre, p, sl)).collect();
+    let arcs = g.rim_arcs(&rim, c, radius, base, sl);
+    Ok((0..n).map(|k| g.ring(&wedge(&spokes, &arcs, k))).collect())
+}
+
+/// Which cut of a [`Layout::Rings`] cluster meets the inner circle at a vertex.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Cut {
+    /// The cut between central cells k - 1 and k.
+    Central(usize),
+    /// The cut between annulus cells j - 1 and j.
+    Annulus(usize),
+}
+
+/// The circle between the central disc and the annulus of a [`Layout::Rings`]
+/// cluster: the vertices where cuts meet it, sorted by angle, and the arcs
+/// between consecutive ones (arc i leaves vertex i).
+struct InnerCircle {
+    /// The cut at each vertex.
+    cuts: Vec<Cut>,
+    /// Graph vertex of each.
+    verts: Vec<usize>,
+    /// Graph edge of each arc.
+    arcs: Vec<usize>,
+}
+
+impl InnerCircle {
+    /// Puts the vertices and arcs of the circle of radius `r1` into `g`: the
+    /// `inner` central cuts (none for a single central cell) and the `m` annulus
+    /// cuts turned by `offset`.
+    fn new(g: &mut Graph, d: &Disc, r1: f64, inner: usize, m: usize, offset: f64) -> Self {
+        let base = d.first_cut();
+        // (angle from the first cut, cut)
+        let mut on_circle: Vec<(f64, Cut)> = Vec::new();
+        if inner > 1 {
+            for k in 0..inner {
+                on_circle.push((spaced_angle(0.0, k, inner), Cut::Central(k)));
+            }
+        }
+        for j in 0..m {
+            on_circle.push((spaced_angle(offset, j, m), Cut::Annulus(j)));
+        }
+        on_circle.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let verts: Vec<usize> = on_circle
+            .iter()
+            .map(|&(t, _)| g.vertex(d.centre + r1 * DVec2::from_angle(base + t)))
+            .collect();
+        let q = on_circle.len();
+        let arcs = (0..q)
+            .map(|i| {
+                let t0 = on_circle[i].0;
+                let mut t1 = on_circle[(i + 1) % q].0;
+                if t1 <= t0 {
+                    t1 += TAU;
+                }
+                g.arc(
+                    verts[i],
+                    verts[(i + 1) % q],
+                    d.centre,
+                    r1,
+                    base + t0,
+                    base + t1,
+                    d.sl,
+                    if q == 1 { 3 } else { 1 },
+                )
+            })
+            .collect();
+        Self {
+            cuts: on_circle.into_iter().map(|(_, cut)| cut).collect(),
+            verts,
+            arcs,
+        }
+    }
+
+    /// Index of the vertex where `cut` meets the circle.
+    fn slot(&self, cut: Cut) -> usize {
+        self.cuts.iter().position(|&c| c == cut).unwrap_or(0)
+    }
+
+    /// The graph vertex where `cut` meets the circle.
+    fn vertex(&self, cut: Cut) -> usize {
+        self.verts[self.slot(cut)]
+    }
+
+    /// The arcs CCW from the vertex of `from` to that of `to`, taken forwards.
+    fn ccw(&self, from: Cut, to: Cut) -> Vec<(usize, bool)> {
+        let (mut i, end) = (self.slot(from), self.slot(to));
+        let mut parts = Vec::new();
+        while i != end {
+            parts.push((self.arcs[i], true));
+            i = (i + 1) % self.arcs.len();
+        }
+        parts
+    }
+
+    /// The arcs clockwise from the vertex of `from` to that of `to`, taken
+    /// backwards.
+    fn cw(&self, from: Cut, to: Cut) -> Vec<(usize, bool)> {
+        let q = self.arcs.len();
+        let (mut i, end) = (self.slot(from), self.slot(to));
+        let mut parts = Vec::new();
+        while i != end {
+            let prev = (i + q - 1) % q;
+            parts.push((self.arcs[prev], false));
+            i = prev;
+        }
+        parts
+    }
+}
+
+/// [`Layout::Rings`]: a central disc of `inner` sectors and an annulus of the
+/// other cells, its cuts turned by [`annulus_offset`] away from the central ones.
+fn rings_layout(g: &mut Graph, d: &Disc, inner: usize) -> Result<Vec<Vec<usize>>, SceneError> {
+    let (c, radius, sl, n) = (d.centre, d.radius, d.sl, d.cells);
+    if inner == 0 || inner + 2 > n {
+        return Err(SceneError::at(
+            "geometry.layout.inner",
+            format!(
+                "inner = {inner} with cells = {n}: the central disc needs at least one cell and the annulus at least two"
+            ),
+        )
+        .help(format!(
+            "write an inner between 1 and {}",
+            n.saturating_sub(2).max(1)
+        )));
+    }
+    let m = n - inner;
+    let r1 = (inner as f64 * d.a0 / PI).sqrt();
+    let min_size = r1.min(radius - r1);
+    segment_at_most(
+        sl,
+        min_size,
+        &format!("the central disc radius or the annulus width ({min_size:.4})"),
+    )?;
+    let offset = annulus_offset(inner, m);
+    let circle = InnerCircle::new(g, d, r1, inner, m, offset);
+    let mut rings = Vec::with_capacity(n);
+    // Central cells.
+    if inner == 1 {
+        let all: Vec<(usize, bool)> = circle.arcs.iter().map(|&e| (e, true)).collect();
+        rings.push(g.ring(&all));
+    } else {
+        let centre = g.vertex(c);
+        let spokes: Vec<usize> = (0..inner)
+            .map(|k| g.line(centre, circle.vertex(Cut::Central(k)), sl))
+            .collect();
+        for k in 0..inner {
+            let next = (k + 1) % inner;
+            let mut parts = vec![(spokes[k], true)];
+            parts.extend(circle.ccw(Cut::Central(k), Cut::Central(next)));
+            parts.push((spokes[next], false));
+            rings.push(g.ring(&parts));
+        }
+    }
+    // Annulus cells.
+    let start = d.first_cut() + offset;
+    let outer = g.rim(c, radius, start, m);
+    let radial: Vec<usize> = (0..m)
+        .map(|j| g.line(circle.vertex(Cut::Annulus(j)), outer[j], sl))
+        .collect();
+    let outer_arcs = g.rim_arcs(&outer, c, radius, start, sl);
+    for j in 0..m {
+        let mut parts = wedge(&radial, &outer_arcs, j);
+        // Back along the inner circle, clockwise from cut j + 1 to cut j.
+        parts.extend(circle.cw(Cut::Annulus((j + 1) % m), Cut::Annulus(j)));
+        rings.push(g.ring(&parts));
+    }
+    Ok(rings)
+}
+
+/// [`Layout::Voronoi`]: the (relaxed) Voronoi regions of random seed points,
+/// clipped to the disc; cells sharing a cut share its nodes.
+fn voronoi_layout(
+    g: &mut Graph,
+    d: &Disc,
+    seed: u64,
+    relax: u32,
+) -> Result<Vec<Vec<usize>>, SceneError> {
+    let (c, radius, sl, n) = (d.centre, d.radius, d.sl, d.cells);
+    if n > 1000 {
+        return Err(SceneError::at(
+            "geometry.cells",
+            format!("{n} cells is more than the Voronoi layout supports (1000)"),
+        )
+        .help("use fewer cells, or an Explicit geometry"));
+    }
+    let cell_r = (d.a0 / PI).sqrt();
+    segment_at_most(
+        sl,
+        cell_r,
+        &format!("the radius of one cell's area ({cell_r:.4})"),
+    )?;
+    let t = voronoi::tiling(n, radius, seed, relax, d.rotation, sl)
+        .map_err(|e| SceneError::at("geometry.layout", e))?;
+    let verts: Vec<usize> = t.vertices.iter().map(|&v| g.vertex(c + v)).collect();
+    // The edge of each cut, by its (smaller, larger) vertex pair, made once.
+    let mut cuts: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut rings = Vec::with_capacity(t.cells.len());
+    for corners in &t.cells {
+        let m = corners.len();
+        let mut parts = Vec::with_capacity(m);
+        for k in 0..m {
+            let (u, side) = corners[k];
+            let v = corners[(k + 1) % m].0;
+            match side {
+                voronoi::Side::Cut => {
+                    let key = (u.min(v), u.max(v));
+                    let e = *cuts
+                        .entry(key)
+                        .or_insert_with(|| g.line(verts[key.0], verts[key.1], sl));
+                    parts.push((e, u == key.0));
+                }
+                voronoi::Side::Arc => {
+                    let t0 = t.vertices[u].to_angle();
+                    let mut t1 = t.vertices[v].to_angle();
+                    if t1 <= t0 + 1e-12 {
+                        t1 += TAU;
+                    }
+                    parts.push((g.arc(verts[u], verts[v], c, radius, t0, t1, sl, 2), true));
+                }
+            }
+        }
+        let ring = g.ring(&parts);
+        if ring.len() < 3 {
+            return Err(SceneError::at(
+                "geometry.segment_length",
+                format!(
+                    "a Voronoi cell gets only {} nodes at segment_length {sl}",
+                    ring.len()
+                ),
+            )
+            .help("use a smaller segment_length"));
+        }
+        rings.push(ring);
+    }
+    Ok(rings)
 }
