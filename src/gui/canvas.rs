@@ -81,6 +81,9 @@ impl Canvas<'_> {
         rect
     }
 
+    /// Ages the message, zooms and pans the view, then hands the pointer to the
+    /// active tool; Escape drops the outline being drawn and Delete deletes the
+    /// selected cells.
     fn input(&mut self, ui: &Ui, r: &egui::Response, rect: Rect, pic: &Picture) {
         let (scroll, zoom, space, shift, enter, escape, dt) = ui.input(|i| {
             (
@@ -93,12 +96,65 @@ impl Canvas<'_> {
                 i.stable_dt,
             )
         });
+        self.age_message(dt);
+        if self.navigate(r, rect, zoom, scroll, space) {
+            return;
+        }
+        let view = *self.view;
+        let pointer = r.interact_pointer_pos().or(r.hover_pos());
+        let g = Gesture {
+            response: r,
+            rect,
+            view,
+            px: 1.0 / view.scale(rect),
+            pointer,
+            origin: ui.input(|i| i.pointer.press_origin()),
+            at: pointer.unwrap_or(rect.center()),
+            shift,
+            enter,
+            seg_len: self.doc.segment_length(),
+        };
+        match self.tools.tool {
+            Tool::Select => self.select_input(&g, pic),
+            Tool::DrawPolygon => self.polygon_input(&g),
+            Tool::DrawFreehand => self.freehand_input(&g),
+            Tool::Stamp => self.stamp_input(&g),
+            Tool::Delete => self.delete_input(&g, pic),
+            Tool::Polarity => self.polarity_input(&g, pic),
+        }
+        if escape {
+            self.tools.outline.clear();
+        }
+        if ui.input(|i| i.key_pressed(Key::Delete))
+            && !self.tools.cells.is_empty()
+            && !ui.ctx().egui_wants_keyboard_input()
+        {
+            self.delete_selected(g.at);
+        }
+    }
+
+    /// Counts the shown message down by `dt` seconds and drops it when its time
+    /// is up.
+    fn age_message(&mut self, dt: f32) {
         if let Some((_, _, left)) = &mut self.tools.message {
             *left -= dt.min(0.1);
             if *left <= 0.0 {
                 self.tools.message = None;
             }
         }
+    }
+
+    /// Zooms about the pointer (wheel, pinch) and pans (middle or right drag,
+    /// or left drag with Space held); returns whether the view is being panned,
+    /// in which case no tool sees the pointer.
+    fn navigate(
+        &mut self,
+        r: &egui::Response,
+        rect: Rect,
+        zoom: f32,
+        scroll: f32,
+        space: bool,
+    ) -> bool {
         if r.hovered()
             && let Some(pos) = r.hover_pos()
         {
@@ -112,177 +168,165 @@ impl Canvas<'_> {
             || (space && r.dragged_by(PointerButton::Primary));
         if panning {
             self.view.pan(rect, r.drag_delta());
-            return;
         }
-        let view = *self.view;
-        let to_model = |p: Pos2| view.to_model(rect, p);
-        let px = 1.0 / self.view.scale(rect);
-        let pointer = r.interact_pointer_pos().or(r.hover_pos());
-        let origin = ui.input(|i| i.pointer.press_origin());
-        let seg_len = self.doc.segment_length();
-        let at = pointer.unwrap_or(rect.center());
-        match self.tools.tool {
-            Tool::Select => {
-                if r.drag_started_by(PointerButton::Primary)
-                    && let Some(o) = origin
-                {
-                    if self.select_at(pic, to_model(o), 6.0 * px, true, shift) {
-                        self.doc.begin_drag();
-                    } else {
-                        self.tools.box_start = Some(o);
-                    }
-                }
-                if r.dragged_by(PointerButton::Primary) && self.doc.dragging() {
-                    let d = r.drag_delta();
-                    let delta = DVec2::new(d.x as f64 * px, -d.y as f64 * px);
-                    let (cells, nodes) = (self.tools.cells.clone(), self.tools.nodes.clone());
-                    self.doc
-                        .drag(|world| move_selection(world, &cells, &nodes, delta));
-                }
-                if r.drag_stopped() {
-                    if self.doc.dragging() {
-                        if let Err(e) = self.doc.end_drag() {
-                            self.tools.say(format!("move undone: {e}"), at);
-                        }
-                    } else if let (Some(start), Some(end)) = (self.tools.box_start.take(), pointer)
-                    {
-                        let b = Rect::from_two_pos(start, end);
-                        if !shift {
-                            self.tools.clear_selection();
-                        }
-                        for c in &pic.cells {
-                            if b.contains(self.view.to_screen(rect, c.centroid)) {
-                                self.tools.cells.insert(c.id);
-                            }
-                        }
-                    }
-                }
-                if r.clicked_by(PointerButton::Primary)
-                    && let Some(p) = pointer
-                    && !self.select_at(pic, to_model(p), 6.0 * px, false, shift)
-                    && !shift
-                {
-                    self.tools.clear_selection();
-                }
-            }
-            Tool::DrawPolygon => {
-                if r.clicked_by(PointerButton::Primary)
-                    && let Some(p) = pointer
-                {
-                    let close = self.tools.outline.len() >= 3
-                        && self.view.to_screen(rect, self.tools.outline[0]).distance(p) < 10.0;
-                    if close {
-                        self.finish_outline(at, seg_len);
-                    } else {
-                        self.tools.outline.push(to_model(p));
-                    }
-                }
-                if enter && !self.tools.outline.is_empty() {
-                    self.finish_outline(at, seg_len);
-                }
-            }
-            Tool::DrawFreehand => {
-                if r.drag_started_by(PointerButton::Primary)
-                    && let Some(o) = origin
-                {
-                    self.tools.outline = vec![to_model(o)];
-                }
-                if r.dragged_by(PointerButton::Primary)
-                    && let Some(p) = pointer
-                {
-                    let m = to_model(p);
-                    if self
-                        .tools
-                        .outline
-                        .last()
-                        .is_none_or(|q| q.distance(m) > 0.25 * seg_len)
-                    {
-                        self.tools.outline.push(m);
-                    }
-                }
-                if r.drag_stopped() && !self.tools.outline.is_empty() {
-                    self.finish_outline(at, seg_len);
-                }
-            }
-            Tool::Stamp => {
-                if r.clicked_by(PointerButton::Primary)
-                    && let Some(p) = pointer
-                {
-                    self.stamp(to_model(p), at, seg_len);
-                }
-            }
-            Tool::Delete => {
-                if r.clicked_by(PointerButton::Primary)
-                    && let Some(p) = pointer
-                {
-                    match pic.cell_at(to_model(p)).map(|c| c.id) {
-                        Some(id) => {
-                            let result = self.doc.edit_world(|world| {
-                                let e = cell_entity(world, id).ok_or("no such cell")?;
-                                delete_cell(world, e).map_err(|e| e.to_string())
-                            });
-                            if let Err(e) = result {
-                                self.tools.say(e, at);
-                            }
-                            self.tools.cells.remove(&id);
-                        }
-                        None => self.tools.say("click inside a cell to delete it", at),
-                    }
-                }
-            }
-            Tool::Polarity => {
-                if r.drag_started_by(PointerButton::Primary)
-                    && let Some(o) = origin
-                {
-                    self.tools.polarity_cell = pic.cell_at(to_model(o)).map(|c| c.id);
-                    if self.tools.polarity_cell.is_some() {
-                        self.doc.begin_drag();
-                    }
-                }
-                if let (Some(id), Some(p)) = (self.tools.polarity_cell, pointer)
-                    && r.dragged_by(PointerButton::Primary)
-                    && let Some(c) = pic.cells.iter().find(|c| c.id == id)
-                {
-                    let d = to_model(p) - c.centroid;
-                    let angle = d.y.atan2(d.x);
-                    self.doc.drag(|world| {
-                        if let Some(e) = cell_entity(world, id) {
-                            world.entity_mut(e).insert(Polarity(angle));
-                        }
-                    });
-                }
-                if r.drag_stopped()
-                    && self.tools.polarity_cell.take().is_some()
-                    && let Err(e) = self.doc.end_drag()
-                {
-                    self.tools.say(e, at);
-                }
+        panning
+    }
+
+    /// Select: a click selects what is under the pointer (node, segment, cell;
+    /// Shift adds), a drag from a selected item moves the selection, a drag from
+    /// empty space selects the cells in a box.
+    fn select_input(&mut self, g: &Gesture, pic: &Picture) {
+        let r = g.response;
+        let radius = 6.0 * g.px;
+        if let Some(o) = g.drag_start() {
+            if self.select_at(pic, g.to_model(o), radius, true, g.shift) {
+                self.doc.begin_drag();
+            } else {
+                self.tools.box_start = Some(o);
             }
         }
-        if escape {
-            self.tools.outline.clear();
+        if r.dragged_by(PointerButton::Primary) && self.doc.dragging() {
+            let d = r.drag_delta();
+            let delta = DVec2::new(d.x as f64 * g.px, -d.y as f64 * g.px);
+            let (cells, nodes) = (self.tools.cells.clone(), self.tools.nodes.clone());
+            self.doc
+                .drag(|world| move_selection(world, &cells, &nodes, delta));
         }
-        if ui.input(|i| i.key_pressed(Key::Delete))
-            && !self.tools.cells.is_empty()
-            && !ui.ctx().egui_wants_keyboard_input()
+        if r.drag_stopped() {
+            if self.doc.dragging() {
+                if let Err(e) = self.doc.end_drag() {
+                    self.tools.say(format!("move undone: {e}"), g.at);
+                }
+            } else if let (Some(start), Some(end)) = (self.tools.box_start.take(), g.pointer) {
+                self.select_in_box(g, pic, Rect::from_two_pos(start, end));
+            }
+        }
+        if let Some(p) = g.click()
+            && !self.select_at(pic, g.to_model(p), radius, false, g.shift)
+            && !g.shift
         {
-            let ids: Vec<u32> = std::mem::take(&mut self.tools.cells).into_iter().collect();
-            let result = self.doc.edit_world(|world| {
-                for id in ids {
-                    let e = cell_entity(world, id).ok_or("no such cell")?;
-                    delete_cell(world, e).map_err(|e| e.to_string())?;
-                }
-                Ok(())
-            });
-            if let Err(e) = result {
-                self.tools.say(e, at);
+            self.tools.clear_selection();
+        }
+    }
+
+    /// Selects the cells whose centroids lie in the screen rectangle `b`
+    /// (replacing the selection unless Shift is held).
+    fn select_in_box(&mut self, g: &Gesture, pic: &Picture, b: Rect) {
+        if !g.shift {
+            self.tools.clear_selection();
+        }
+        for c in &pic.cells {
+            if b.contains(g.to_screen(c.centroid)) {
+                self.tools.cells.insert(c.id);
             }
         }
     }
 
-    /// Selects what is under `p` (node, then segment, then cell); returns
-    /// whether something was hit. `keep` leaves an already selected item's
-    /// selection as it is (start of a drag).
+    /// Draw polygon: each click adds a vertex; a click near the first vertex (of
+    /// three or more) or Enter closes the outline into a cell.
+    fn polygon_input(&mut self, g: &Gesture) {
+        if let Some(p) = g.click() {
+            let close = self.tools.outline.len() >= 3
+                && g.to_screen(self.tools.outline[0]).distance(p) < 10.0;
+            if close {
+                self.finish_outline(g.at, g.seg_len);
+            } else {
+                self.tools.outline.push(g.to_model(p));
+            }
+        }
+        if g.enter && !self.tools.outline.is_empty() {
+            self.finish_outline(g.at, g.seg_len);
+        }
+    }
+
+    /// Draw freehand: a drag traces an outline (a point every quarter segment
+    /// length) that becomes a cell when the button is released.
+    fn freehand_input(&mut self, g: &Gesture) {
+        if let Some(o) = g.drag_start() {
+            self.tools.outline = vec![g.to_model(o)];
+        }
+        if let Some(p) = g.dragged_to() {
+            let m = g.to_model(p);
+            if self
+                .tools
+                .outline
+                .last()
+                .is_none_or(|q| q.distance(m) > 0.25 * g.seg_len)
+            {
+                self.tools.outline.push(m);
+            }
+        }
+        if g.response.drag_stopped() && !self.tools.outline.is_empty() {
+            self.finish_outline(g.at, g.seg_len);
+        }
+    }
+
+    /// Stamp: a click places the chosen preset there.
+    fn stamp_input(&mut self, g: &Gesture) {
+        if let Some(p) = g.click() {
+            self.stamp(g.to_model(p), g.at, g.seg_len);
+        }
+    }
+
+    /// Delete: a click deletes the cell under the pointer.
+    fn delete_input(&mut self, g: &Gesture, pic: &Picture) {
+        let Some(p) = g.click() else {
+            return;
+        };
+        match pic.cell_at(g.to_model(p)).map(|c| c.id) {
+            Some(id) => {
+                if let Err(e) = self.doc.edit_world(|world| delete_by_id(world, id)) {
+                    self.tools.say(e, g.at);
+                }
+                self.tools.cells.remove(&id);
+            }
+            None => self.tools.say("click inside a cell to delete it", g.at),
+        }
+    }
+
+    /// Polarity: a drag from inside a cell points its polarity from its
+    /// centroid towards the pointer.
+    fn polarity_input(&mut self, g: &Gesture, pic: &Picture) {
+        if let Some(o) = g.drag_start() {
+            self.tools.polarity_cell = pic.cell_at(g.to_model(o)).map(|c| c.id);
+            if self.tools.polarity_cell.is_some() {
+                self.doc.begin_drag();
+            }
+        }
+        if let (Some(id), Some(p)) = (self.tools.polarity_cell, g.pointer)
+            && g.response.dragged_by(PointerButton::Primary)
+            && let Some(c) = pic.cells.iter().find(|c| c.id == id)
+        {
+            let d = g.to_model(p) - c.centroid;
+            let angle = d.y.atan2(d.x);
+            self.doc.drag(|world| {
+                if let Some(e) = cell_entity(world, id) {
+                    world.entity_mut(e).insert(Polarity(angle));
+                }
+            });
+        }
+        if g.response.drag_stopped()
+            && self.tools.polarity_cell.take().is_some()
+            && let Err(e) = self.doc.end_drag()
+        {
+            self.tools.say(e, g.at);
+        }
+    }
+
+    /// Deletes the selected cells in one edit (the Delete key); a failure is
+    /// shown at `at`.
+    fn delete_selected(&mut self, at: Pos2) {
+        let ids: Vec<u32> = std::mem::take(&mut self.tools.cells).into_iter().collect();
+        let result = self.doc.edit_world(|world| {
+            for id in ids {
+                delete_by_id(world, id)?;
+            }
+            Ok(())
+        });
+        if let Err(e) = result {
+            self.tools.say(e, at);
+        }
+    }
     fn select_at(&mut self, pic: &Picture, p: DVec2, radius: f64, keep: bool, add: bool) -> bool {
         let t = &mut *self.tools;
         if let Some(i) = pic.node_near(p, radius) {
@@ -362,144 +406,95 @@ impl Canvas<'_> {
         }
     }
 
+    /// Paints, back to front: background, grid, walls, cells, segments,
+    /// selection, overlays, the tool previews, the scale and colour bars and the
+    /// message.
     fn paint(&self, ui: &Ui, painter: &egui::Painter, rect: Rect, pic: &Picture) {
-        let view = *self.view;
-        let to = |p: DVec2| view.to_screen(rect, p);
-        let scale = view.scale(rect) as f32;
+        let screen = Screen {
+            view: *self.view,
+            rect,
+        };
+        let scale = screen.scale();
         if self.paint_background {
             painter.rect_filled(rect, 0.0, c32(colour::BACKGROUND));
         }
-        // Grid: one-pixel lines on pixel boundaries, as plain quads (no
-        // anti-aliasing needed, and a software renderer pays per triangle).
-        let cam = view.camera(rect);
-        let spacing = grid_spacing(2.0 * view.half_width);
-        let (lo, hi) = (cam.min(), cam.max());
-        let mut grid = Mesh::default();
-        let line = |a: Pos2, b: Pos2| Rect::from_two_pos(a.round(), b.round() + Vec2::splat(1.0));
-        let mut x = (lo.x / spacing).floor() * spacing;
-        while x <= hi.x {
-            let sx = to(DVec2::new(x, 0.0)).x;
-            grid.add_colored_rect(
-                line(Pos2::new(sx, rect.min.y), Pos2::new(sx, rect.max.y - 1.0)),
-                c32(colour::GRID),
-            );
-            x += spacing;
-        }
-        let mut y = (lo.y / spacing).floor() * spacing;
-        while y <= hi.y {
-            let sy = to(DVec2::new(0.0, y)).y;
-            grid.add_colored_rect(
-                line(Pos2::new(rect.min.x, sy), Pos2::new(rect.max.x - 1.0, sy)),
-                c32(colour::GRID),
-            );
-            y += spacing;
-        }
-        painter.add(Shape::mesh(grid));
-        // Walls.
+        paint_grid(painter, &screen);
         if let Some(w) = pic.walls {
-            let top = to(DVec2::new(0.0, w.d)).y;
-            let bottom = to(DVec2::new(0.0, -w.d)).y;
-            let wall = c32(colour::WALL);
-            let above = Rect::from_min_max(rect.min, Pos2::new(rect.max.x, top.max(rect.min.y)));
-            let below = Rect::from_min_max(Pos2::new(rect.min.x, bottom.min(rect.max.y)), rect.max);
-            painter.rect_filled(above, 0.0, wall);
-            painter.rect_filled(below, 0.0, wall);
-            let edge = Stroke::new(2.0, c32(colour::WALL_EDGE));
-            painter.hline(rect.x_range(), top, edge);
-            painter.hline(rect.x_range(), bottom, edge);
+            paint_walls(painter, &screen, w.d);
         }
-        // Cells.
-        for (c, cell) in pic.cells.iter().enumerate() {
-            let pts: Vec<Pos2> = cell.ring.iter().map(|&i| to(pic.pos[i as usize])).collect();
-            painter.add(Shape::mesh(fill_mesh(&pts, c32(colour::cell_colour(c)))));
-        }
-        // Segments by tension.
+        paint_cells(painter, &screen, pic);
         let width = (0.04 * scale).clamp(1.0, 4.0);
-        for (s, &[a, b]) in pic.segments.iter().enumerate() {
-            let t = pic
-                .gamma
-                .get(s)
-                .map_or(0.5, |&g| colour::tension_t(g, pic.range));
-            painter.line_segment(
-                [to(pic.pos[a as usize]), to(pic.pos[b as usize])],
-                Stroke::new(width, c32(colour::tension_colour(t))),
-            );
-        }
-        let ink = c32(colour::INK);
-        // Selection.
+        paint_segments(painter, &screen, pic, width);
+        self.paint_selection(painter, &screen, pic, width);
+        self.paint_overlays(painter, &screen, pic);
+        self.paint_tool_previews(ui, painter, &screen);
+        scale_bar(painter, rect, scale);
+        colour_bar(painter, rect, pic.range);
+        self.paint_message(painter);
+    }
+
+    /// The selected cells' outlines and the selected nodes, in orange, with
+    /// lines 2 px wider than the segments (`width`).
+    fn paint_selection(&self, painter: &egui::Painter, screen: &Screen, pic: &Picture, width: f32) {
         let sel = Stroke::new(width + 2.0, Color32::from_rgb(255, 140, 0));
         for cell in pic
             .cells
             .iter()
             .filter(|c| self.tools.cells.contains(&c.id))
         {
-            let pts: Vec<Pos2> = cell.ring.iter().map(|&i| to(pic.pos[i as usize])).collect();
+            let pts: Vec<Pos2> = cell
+                .ring
+                .iter()
+                .map(|&i| screen.pos(pic.pos[i as usize]))
+                .collect();
             painter.add(Shape::closed_line(pts, sel));
         }
         for (i, id) in pic.node_ids.iter().enumerate() {
             if self.tools.nodes.contains(id) {
-                painter.circle_filled(to(pic.pos[i]), 5.0, sel.color);
+                painter.circle_filled(screen.pos(pic.pos[i]), 5.0, sel.color);
             }
         }
+    }
+
+    /// The overlays that are switched on: node dots, node velocity arrows,
+    /// polarity and cell velocity arrows, cluster centres with their rotation.
+    fn paint_overlays(&self, painter: &egui::Painter, screen: &Screen, pic: &Picture) {
         let o = self.overlays;
+        let ink = c32(colour::INK);
         if o.nodes {
-            let r = (0.05 * scale).clamp(1.5, 4.0);
+            let r = (0.05 * screen.scale()).clamp(1.5, 4.0);
             for &p in &pic.pos {
-                painter.circle_filled(to(p), r, ink);
+                painter.circle_filled(screen.pos(p), r, ink);
             }
         }
         if o.node_velocities {
             let k = velocity_scale(&pic.velocity);
             for (p, v) in pic.pos.iter().zip(&pic.velocity) {
-                let d = to(*p + k * *v) - to(*p);
-                painter.arrow(to(*p), d, Stroke::new(1.0, Color32::from_rgb(0, 120, 0)));
-            }
-        }
-        for cell in &pic.cells {
-            let r = (cell.area.abs() / std::f64::consts::PI).sqrt();
-            if o.polarity {
-                let tip = cell.centroid + 0.6 * r * DVec2::from_angle(cell.phi);
+                let d = screen.pos(*p + k * *v) - screen.pos(*p);
                 painter.arrow(
-                    to(cell.centroid),
-                    to(tip) - to(cell.centroid),
-                    Stroke::new(2.0, ink),
+                    screen.pos(*p),
+                    d,
+                    Stroke::new(1.0, Color32::from_rgb(0, 120, 0)),
                 );
             }
-            if o.cell_velocities {
-                let v = cell.velocity;
-                let speed = v.length();
-                if speed > 0.0 {
-                    let tip = cell.centroid + (0.8 * r * (speed / (speed + 0.05))) * v / speed;
-                    let s = Stroke::new(2.0, Color32::from_rgb(0, 150, 0));
-                    painter.arrow(to(cell.centroid), to(tip) - to(cell.centroid), s);
-                }
-            }
+        }
+        if o.polarity || o.cell_velocities {
+            paint_cell_arrows(painter, screen, pic, o.polarity, o.cell_velocities);
         }
         if o.cluster {
             for &(centre, omega) in &pic.clusters {
-                let c = to(centre);
-                painter.circle_stroke(c, 5.0, Stroke::new(2.0, ink));
-                if omega.abs() > 1e-9 {
-                    let rad = 18.0;
-                    let n = 16;
-                    let sweep = (omega.signum() * 1.5 * std::f64::consts::PI) as f32;
-                    let pts: Vec<Pos2> = (0..=n)
-                        .map(|k| {
-                            let a = sweep * k as f32 / n as f32;
-                            c + rad * Vec2::new(a.cos(), -a.sin())
-                        })
-                        .collect();
-                    let end = pts[n];
-                    let prev = pts[n - 1];
-                    painter.add(Shape::line(pts, Stroke::new(2.0, ink)));
-                    painter.arrow(prev, (end - prev) * 2.0, Stroke::new(2.0, ink));
-                }
+                paint_cluster_marker(painter, screen.pos(centre), omega);
             }
         }
-        // Outline being drawn.
+    }
+
+    /// What the active tool is making: the outline being drawn (to the pointer)
+    /// and the selection box.
+    fn paint_tool_previews(&self, ui: &Ui, painter: &egui::Painter, screen: &Screen) {
+        let hover = ui.input(|i| i.pointer.hover_pos());
         if !self.tools.outline.is_empty() {
-            let mut pts: Vec<Pos2> = self.tools.outline.iter().map(|&p| to(p)).collect();
-            if let Some(h) = ui.input(|i| i.pointer.hover_pos()) {
+            let mut pts: Vec<Pos2> = self.tools.outline.iter().map(|&p| screen.pos(p)).collect();
+            if let Some(h) = hover {
                 pts.push(h);
             }
             let s = Stroke::new(2.0, Color32::from_rgb(0, 90, 200));
@@ -508,18 +503,18 @@ impl Canvas<'_> {
                 painter.circle_filled(*p, 3.0, s.color);
             }
         }
-        if let (Some(start), Some(now)) =
-            (self.tools.box_start, ui.input(|i| i.pointer.hover_pos()))
-        {
+        if let (Some(start), Some(now)) = (self.tools.box_start, hover) {
             painter.rect_stroke(
                 Rect::from_two_pos(start, now),
                 0.0,
-                Stroke::new(1.0, ink),
+                Stroke::new(1.0, c32(colour::INK)),
                 egui::StrokeKind::Inside,
             );
         }
-        scale_bar(painter, rect, scale);
-        colour_bar(painter, rect, pic.range);
+    }
+
+    /// The tool message, if any, beside the point where it was given.
+    fn paint_message(&self, painter: &egui::Painter) {
         if let Some((text, at, _)) = &self.tools.message {
             let galley = painter.layout_no_wrap(
                 text.clone(),
@@ -532,6 +527,211 @@ impl Canvas<'_> {
             painter.galley(pos, galley, Color32::from_rgb(160, 0, 0));
         }
     }
+}
+
+/// What the pointer and keys did this frame, as the tool handlers need it.
+struct Gesture<'r> {
+    /// The canvas's response.
+    response: &'r egui::Response,
+    /// The canvas rectangle.
+    rect: Rect,
+    /// The view.
+    view: View,
+    /// Model units per screen pixel.
+    px: f64,
+    /// The pointer (interacting, else hovering), if any.
+    pointer: Option<Pos2>,
+    /// Where the current press began.
+    origin: Option<Pos2>,
+    /// Where a message is shown: the pointer, else the canvas centre.
+    at: Pos2,
+    /// Shift is held (add to the selection).
+    shift: bool,
+    /// Enter was pressed (close the outline).
+    enter: bool,
+    /// Segment length of new cells.
+    seg_len: f64,
+}
+
+impl Gesture<'_> {
+    /// A screen point in model coordinates.
+    fn to_model(&self, p: Pos2) -> DVec2 {
+        self.view.to_model(self.rect, p)
+    }
+
+    /// A model point on the screen.
+    fn to_screen(&self, p: DVec2) -> Pos2 {
+        self.view.to_screen(self.rect, p)
+    }
+
+    /// Where the primary button clicked, if it did.
+    fn click(&self) -> Option<Pos2> {
+        self.pointer
+            .filter(|_| self.response.clicked_by(PointerButton::Primary))
+    }
+
+    /// Where a primary-button drag started, if one started this frame.
+    fn drag_start(&self) -> Option<Pos2> {
+        self.origin
+            .filter(|_| self.response.drag_started_by(PointerButton::Primary))
+    }
+
+    /// Where the pointer is while the primary button drags.
+    fn dragged_to(&self) -> Option<Pos2> {
+        self.pointer
+            .filter(|_| self.response.dragged_by(PointerButton::Primary))
+    }
+}
+
+/// The model-to-screen mapping of one frame.
+struct Screen {
+    /// The view.
+    view: View,
+    /// The canvas rectangle.
+    rect: Rect,
+}
+
+impl Screen {
+    /// A model point on the screen.
+    fn pos(&self, p: DVec2) -> Pos2 {
+        self.view.to_screen(self.rect, p)
+    }
+
+    /// Pixels per model unit.
+    fn scale(&self) -> f32 {
+        self.view.scale(self.rect) as f32
+    }
+}
+
+/// The grid: one-pixel lines on pixel boundaries, as plain quads (no
+/// anti-aliasing needed, and a software renderer pays per triangle).
+fn paint_grid(painter: &egui::Painter, screen: &Screen) {
+    let (view, rect) = (screen.view, screen.rect);
+    let cam = view.camera(rect);
+    let spacing = grid_spacing(2.0 * view.half_width);
+    let (lo, hi) = (cam.min(), cam.max());
+    let mut grid = Mesh::default();
+    let line = |a: Pos2, b: Pos2| Rect::from_two_pos(a.round(), b.round() + Vec2::splat(1.0));
+    let mut x = (lo.x / spacing).floor() * spacing;
+    while x <= hi.x {
+        let sx = screen.pos(DVec2::new(x, 0.0)).x;
+        grid.add_colored_rect(
+            line(Pos2::new(sx, rect.min.y), Pos2::new(sx, rect.max.y - 1.0)),
+            c32(colour::GRID),
+        );
+        x += spacing;
+    }
+    let mut y = (lo.y / spacing).floor() * spacing;
+    while y <= hi.y {
+        let sy = screen.pos(DVec2::new(0.0, y)).y;
+        grid.add_colored_rect(
+            line(Pos2::new(rect.min.x, sy), Pos2::new(rect.max.x - 1.0, sy)),
+            c32(colour::GRID),
+        );
+        y += spacing;
+    }
+    painter.add(Shape::mesh(grid));
+}
+
+/// The walls at y = +-`d`: filled outside, with an edge line.
+fn paint_walls(painter: &egui::Painter, screen: &Screen, d: f64) {
+    let rect = screen.rect;
+    let top = screen.pos(DVec2::new(0.0, d)).y;
+    let bottom = screen.pos(DVec2::new(0.0, -d)).y;
+    let wall = c32(colour::WALL);
+    let above = Rect::from_min_max(rect.min, Pos2::new(rect.max.x, top.max(rect.min.y)));
+    let below = Rect::from_min_max(Pos2::new(rect.min.x, bottom.min(rect.max.y)), rect.max);
+    painter.rect_filled(above, 0.0, wall);
+    painter.rect_filled(below, 0.0, wall);
+    let edge = Stroke::new(2.0, c32(colour::WALL_EDGE));
+    painter.hline(rect.x_range(), top, edge);
+    painter.hline(rect.x_range(), bottom, edge);
+}
+
+/// The cells, filled in the renderer's cell colours.
+fn paint_cells(painter: &egui::Painter, screen: &Screen, pic: &Picture) {
+    for (c, cell) in pic.cells.iter().enumerate() {
+        let pts: Vec<Pos2> = cell
+            .ring
+            .iter()
+            .map(|&i| screen.pos(pic.pos[i as usize]))
+            .collect();
+        painter.add(Shape::mesh(fill_mesh(&pts, c32(colour::cell_colour(c)))));
+    }
+}
+
+/// The segments, `width` px wide, coloured by tension.
+fn paint_segments(painter: &egui::Painter, screen: &Screen, pic: &Picture, width: f32) {
+    for (s, &[a, b]) in pic.segments.iter().enumerate() {
+        let t = pic
+            .gamma
+            .get(s)
+            .map_or(0.5, |&g| colour::tension_t(g, pic.range));
+        painter.line_segment(
+            [
+                screen.pos(pic.pos[a as usize]),
+                screen.pos(pic.pos[b as usize]),
+            ],
+            Stroke::new(width, c32(colour::tension_colour(t))),
+        );
+    }
+}
+
+/// Per cell, from its centroid: the polarity arrow and the velocity arrow (its
+/// length saturating with speed), each if asked for.
+fn paint_cell_arrows(
+    painter: &egui::Painter,
+    screen: &Screen,
+    pic: &Picture,
+    polarity: bool,
+    velocity: bool,
+) {
+    let ink = c32(colour::INK);
+    for cell in &pic.cells {
+        let r = (cell.area.abs() / std::f64::consts::PI).sqrt();
+        let from = screen.pos(cell.centroid);
+        if polarity {
+            let tip = cell.centroid + 0.6 * r * DVec2::from_angle(cell.phi);
+            painter.arrow(from, screen.pos(tip) - from, Stroke::new(2.0, ink));
+        }
+        if velocity {
+            let v = cell.velocity;
+            let speed = v.length();
+            if speed > 0.0 {
+                let tip = cell.centroid + (0.8 * r * (speed / (speed + 0.05))) * v / speed;
+                let s = Stroke::new(2.0, Color32::from_rgb(0, 150, 0));
+                painter.arrow(from, screen.pos(tip) - from, s);
+            }
+        }
+    }
+}
+
+/// A cluster centre at `c` (screen) and, if it turns, an arrowed arc in the
+/// sense of its angular velocity `omega`.
+fn paint_cluster_marker(painter: &egui::Painter, c: Pos2, omega: f64) {
+    let ink = c32(colour::INK);
+    painter.circle_stroke(c, 5.0, Stroke::new(2.0, ink));
+    if omega.abs() > 1e-9 {
+        let rad = 18.0;
+        let n = 16;
+        let sweep = (omega.signum() * 1.5 * std::f64::consts::PI) as f32;
+        let pts: Vec<Pos2> = (0..=n)
+            .map(|k| {
+                let a = sweep * k as f32 / n as f32;
+                c + rad * Vec2::new(a.cos(), -a.sin())
+            })
+            .collect();
+        let end = pts[n];
+        let prev = pts[n - 1];
+        painter.add(Shape::line(pts, Stroke::new(2.0, ink)));
+        painter.arrow(prev, (end - prev) * 2.0, Stroke::new(2.0, ink));
+    }
+}
+
+/// Deletes the cell with stable id `id`.
+fn delete_by_id(world: &mut bevy_ecs::world::World, id: u32) -> Result<(), String> {
+    let e = cell_entity(world, id).ok_or("no such cell")?;
+    delete_cell(world, e).map_err(|e| e.to_string())
 }
 
 /// Model seconds of velocity drawn per model unit: the fastest node gets an
