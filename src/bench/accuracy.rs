@@ -18,9 +18,10 @@
 //! CSV and left out of the charts.
 
 use crate::analytic::regular_polygon_radius;
+use crate::figures::FigureError;
 use crate::figures::plot::{Chart, Kind, Series};
 use crate::physics::params::TensionRule;
-use crate::run::check::{Measured, measure, radius_error};
+use crate::run::check::{MeasureError, Measured, measure, radius_error};
 use crate::run::headless::{RunOptions, run_scene};
 use crate::scene::{Geometry, Method, Reference, Scene, parse};
 use std::fmt::Write as _;
@@ -319,11 +320,11 @@ pub fn run_setting(s: &Setting, config: &Config) -> Vec<Row> {
     }
     let wall_s = median(walls);
     let steps = report.summary.steps;
-    let row = |scene_name, m: Result<Measured, String>| {
+    let row = |scene_name, m: Result<Measured, MeasureError>| {
         let (measured, error, failure) = match m {
             Ok(m @ Measured::Speed { measured, .. }) => (measured, m.error(), None),
             Ok(m @ Measured::Radius { worst, .. }) => (worst, m.error(), None),
-            Err(e) => (f64::NAN, f64::NAN, Some(e)),
+            Err(e) => (f64::NAN, f64::NAN, Some(e.to_string())),
         };
         Row {
             scene: scene_name,
@@ -479,7 +480,7 @@ const FLOOR: f64 = 1e-7;
 /// Writes `accuracy_<scene>.svg` and `.png` into `dir`: log10 |error| against
 /// log10 wall time, one series per method and mesh, failed settings left out
 /// (counted in the legend).
-pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<String>, String> {
+pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<String>, FigureError> {
     let mut stems = vec![];
     for scene in scene_names(rows) {
         let mut chart = Chart::new(

@@ -2,6 +2,7 @@
 //! [`cellflow::bench::accuracy`], written as CSV, charts and a Markdown table.
 
 use cellflow::bench::accuracy::{self, Config};
+use cellflow::figures::FigureError;
 use clap::Subcommand;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -71,7 +72,7 @@ fn accuracy_cmd(quick: bool, out: Option<PathBuf>) -> ExitCode {
     });
     let write = |name: &str, text: String| {
         let path = out.join(name);
-        std::fs::write(&path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+        std::fs::write(&path, text).map_err(|source| FigureError::Write { path, source })
     };
     let result = write("accuracy.csv", accuracy::csv(&rows))
         .and_then(|_| write("accuracy.md", accuracy::markdown(&rows)))

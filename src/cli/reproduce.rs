@@ -1,7 +1,7 @@
 //! `cellflow reproduce`: every figure of the paper (CSV, SVG, PNG, GIFs) and a
 //! Markdown summary of the numbers.
 
-use cellflow::figures::{Context, Mode, reproduce};
+use cellflow::figures::{Context, FigureError, Mode, reproduce};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -20,7 +20,7 @@ pub fn run(full: bool, out: Option<PathBuf>, only: &[String], jobs: Option<usize
     ctx.verbose = true;
     let started = std::time::Instant::now();
     let results = reproduce(&ctx, only);
-    let failed: Vec<&String> = results.iter().filter_map(|r| r.as_ref().err()).collect();
+    let failed: Vec<&FigureError> = results.iter().filter_map(|r| r.as_ref().err()).collect();
     for e in &failed {
         eprintln!("error: {e}");
     }

@@ -3,7 +3,9 @@
 //! the sweep half of `cellflow check`.
 
 use cellflow::run::check::Outcome;
-use cellflow::sweep::{RunnerOptions, Shard, SweepSpec, evaluate, merge_tables, run_jobs};
+use cellflow::sweep::{
+    RunnerOptions, Shard, SweepError, SweepSpec, evaluate, merge_tables, run_jobs,
+};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -56,8 +58,8 @@ pub fn sweep(args: &[PathBuf], opts: &SweepArgs) -> ExitCode {
     }
 }
 
-fn load(path: &Path, quick: bool) -> Result<SweepSpec, String> {
-    let spec = SweepSpec::load(path).map_err(|e| e.to_string())?;
+fn load(path: &Path, quick: bool) -> Result<SweepSpec, SweepError> {
+    let spec = SweepSpec::load(path)?;
     let mut spec = if quick { spec.quick_variant() } else { spec };
     if spec.name.is_empty() {
         spec.name = path
@@ -80,8 +82,8 @@ fn run(
     out: &Path,
     shard: Shard,
     jobs: Option<usize>,
-) -> Result<Vec<Outcome>, String> {
-    let all = spec.jobs().map_err(|e| e.to_string())?;
+) -> Result<Vec<Outcome>, SweepError> {
+    let all = spec.jobs()?;
     let swept = spec.swept_paths();
     let opts = RunnerOptions {
         out: out.to_path_buf(),
@@ -89,7 +91,7 @@ fn run(
         threads: jobs,
         progress: std::io::stderr().is_terminal(),
     };
-    let (table, counts) = run_jobs(&all, &swept, &opts).map_err(|e| e.to_string())?;
+    let (table, counts) = run_jobs(&all, &swept, &opts)?;
     eprintln!(
         "{}: {} run(s) of {} in shard {shard}: {} computed, {} already done, {} failed; table {}",
         spec.name,
@@ -128,8 +130,10 @@ fn merge(dirs: &[PathBuf], out: Option<&Path>) -> ExitCode {
     }
     let path = out.map_or_else(|| dirs[0].join("results.csv"), Path::to_path_buf);
     match merge_tables(dirs).and_then(|t| {
-        t.write(&path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        t.write(&path).map_err(|source| SweepError::Io {
+            path: path.clone(),
+            source,
+        })?;
         Ok(t)
     }) {
         Ok(t) => {

@@ -3,6 +3,7 @@
 //! seeds: how many end rotating, and which way.
 
 use super::context::{Context, Finding, write_csv};
+use super::error::FigureError;
 use crate::scene::{CellOverride, load};
 use crate::sweep::{Job, RunnerOptions, Shard, run_jobs};
 
@@ -25,8 +26,8 @@ fn polarities(seed: u64, n: usize) -> Vec<f64> {
 const ROTATING: f64 = 0.01;
 
 /// The velocity-alignment statistics.
-pub fn alignment(ctx: &Context) -> Result<Finding, String> {
-    let base = load(&ctx.scene_path("velocity_alignment.ron")).map_err(|e| e.to_string())?;
+pub fn alignment(ctx: &Context) -> Result<Finding, FigureError> {
+    let base = load(&ctx.scene_path("velocity_alignment.ron"))?;
     let (seeds, t_end) = if ctx.mode == super::Mode::Quick {
         (20, 30.0)
     } else {
@@ -67,7 +68,7 @@ pub fn alignment(ctx: &Context) -> Result<Finding, String> {
         threads: ctx.threads,
         progress: false,
     };
-    let (table, _) = run_jobs(&jobs, &swept, &opts).map_err(|e| e.to_string())?;
+    let (table, _) = run_jobs(&jobs, &swept, &opts)?;
     let out = ctx.dir("alignment")?;
     let (mut ccw, mut cw, mut other, mut detached) = (0, 0, 0, 0);
     let mut rows = vec![];

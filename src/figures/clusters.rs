@@ -3,13 +3,14 @@
 
 use super::context::{Context, Finding, write_csv};
 use super::drive::packed_now;
+use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
 use crate::render::{RenderOptions, save_png};
 use crate::run::setup::simulation_from_scene;
 use crate::scene::load;
 
 /// Fig. 4B.
-pub fn fig4b(ctx: &Context) -> Result<Finding, String> {
+pub fn fig4b(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, _) = ctx.sweep("fig4b_clusters.sweep.ron")?;
     let out = ctx.dir("fig4b")?;
     let mut chart = Chart {
@@ -71,15 +72,15 @@ pub fn fig4b(ctx: &Context) -> Result<Finding, String> {
 }
 
 /// Fig. 4C: the final state of every Fig. 4B run as a PNG.
-pub fn fig4c(ctx: &Context) -> Result<Finding, String> {
+pub fn fig4c(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, dir) = ctx.sweep("fig4b_clusters.sweep.ron")?;
     let out = ctx.dir("fig4c")?;
     let mut files = vec![];
     for r in 0..table.rows.len() {
         let case = table.text(r, "case").unwrap_or("");
         let g = table.text(r, "inner_tension.gamma_b").unwrap_or("");
-        let scene = load(&dir.join(format!("runs/{r:05}/final.ron"))).map_err(|e| e.to_string())?;
-        let sim = simulation_from_scene(&scene).map_err(|e| e.to_string())?;
+        let scene = load(&dir.join(format!("runs/{r:05}/final.ron")))?;
+        let sim = simulation_from_scene(&scene)?;
         let packed = packed_now(&sim, &scene);
         let name = format!("{case}_gb{g}.png");
         let opts = RenderOptions {
@@ -87,8 +88,7 @@ pub fn fig4c(ctx: &Context) -> Result<Finding, String> {
             height: 300,
             ..RenderOptions::default()
         };
-        save_png(out.join(&name), &packed, scene.walls.as_ref(), &opts)
-            .map_err(|e| e.to_string())?;
+        save_png(out.join(&name), &packed, scene.walls.as_ref(), &opts)?;
         files.push(format!("fig4c/{name}"));
     }
     Ok(Finding {

@@ -2,6 +2,7 @@
 //! callback at every recorded sample, and the state (with node velocities) at
 //! the end of a finished run.
 
+use super::error::FigureError;
 use crate::physics::packed::Packed;
 use crate::run::setup::simulation_from_scene;
 use crate::scene::{Scene, load};
@@ -11,8 +12,11 @@ use std::path::Path;
 
 /// Runs `scene` to its `run.t_end`, calling `on_sample` after every step that
 /// recorded a sample. Returns the simulation at the end.
-pub fn drive(scene: &Scene, mut on_sample: impl FnMut(&Simulation)) -> Result<Simulation, String> {
-    let mut sim = simulation_from_scene(scene).map_err(|e| e.to_string())?;
+pub fn drive(
+    scene: &Scene,
+    mut on_sample: impl FnMut(&Simulation),
+) -> Result<Simulation, FigureError> {
+    let mut sim = simulation_from_scene(scene)?;
     let mut seen = 0;
     sim.run_until(scene.run.t_end, |s| {
         let n = s.recorder().system.len();
@@ -21,7 +25,10 @@ pub fn drive(scene: &Scene, mut on_sample: impl FnMut(&Simulation)) -> Result<Si
             on_sample(s);
         }
     })
-    .map_err(|e| e.to_string())?;
+    .map_err(|source| FigureError::Run {
+        scene: scene.name.clone(),
+        source,
+    })?;
     Ok(sim)
 }
 
@@ -35,8 +42,8 @@ pub fn packed_now(sim: &Simulation, scene: &Scene) -> Packed {
 /// A stored state (a run's `final.ron`) one step on: its packed state and the
 /// node velocities of that step. Remeshing is off for that step, so the
 /// velocities belong to the nodes of the returned state.
-pub fn state_with_velocity(path: &Path) -> Result<(Scene, Packed, Vec<DVec2>), String> {
-    let mut scene = load(path).map_err(|e| e.to_string())?;
+pub fn state_with_velocity(path: &Path) -> Result<(Scene, Packed, Vec<DVec2>), FigureError> {
+    let mut scene = load(path)?;
     scene.run.t_end = scene.run.start_time + scene.integrator.dt;
     scene.remesh = None;
     scene.expectations.clear();

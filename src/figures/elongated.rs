@@ -3,6 +3,7 @@
 
 use super::context::{Context, Finding, write_csv};
 use super::drive::{drive, packed_now};
+use super::error::FigureError;
 use super::movies::MovieWriter;
 use super::plot::{Chart, Kind, Series};
 use super::shape::long_axis_angle;
@@ -41,7 +42,7 @@ fn sample_row(sim: &Simulation) -> Option<Vec<f64>> {
 }
 
 /// The tilted start: the same ellipse with its long axis `tilt_deg` off y.
-fn tilted_rows(scene: &crate::scene::Scene, tilt_deg: f64) -> Result<Vec<Vec<f64>>, String> {
+fn tilted_rows(scene: &crate::scene::Scene, tilt_deg: f64) -> Result<Vec<Vec<f64>>, FigureError> {
     let mut s = scene.clone();
     if let crate::scene::Geometry::Ellipse { angle, .. } = &mut s.geometry {
         *angle += tilt_deg.to_radians();
@@ -56,24 +57,18 @@ fn tilted_rows(scene: &crate::scene::Scene, tilt_deg: f64) -> Result<Vec<Vec<f64
 }
 
 /// Fig. 2D.
-pub fn fig2d(ctx: &Context) -> Result<Finding, String> {
-    let mut scene = load(&ctx.scene_path("fig2d_elongated_cell.ron")).map_err(|e| e.to_string())?;
+pub fn fig2d(ctx: &Context) -> Result<Finding, FigureError> {
+    let mut scene = load(&ctx.scene_path("fig2d_elongated_cell.ron"))?;
     scene.run.t_end = T_END;
     let out = ctx.dir("fig2d")?;
     let mut rows: Vec<Vec<f64>> = vec![];
     let mut movie = MovieWriter::new(&scene, 2.5);
-    let mut movie_err = None;
     drive(&scene, |sim| {
         let Some(row) = sample_row(sim) else { return };
         let t = row[0];
         rows.push(row);
-        if let Err(e) = movie.offer(t, &packed_now(sim, &scene)) {
-            movie_err.get_or_insert(e);
-        }
+        movie.offer(t, &packed_now(sim, &scene));
     })?;
-    if let Some(e) = movie_err {
-        return Err(e);
-    }
     movie.save(&out.join("fig2d_movie.gif"))?;
     write_csv(&out.join("fig2d.csv"), &COLUMNS, &rows)?;
     let col = |k: usize| rows.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();

@@ -2,6 +2,7 @@
 //! paper does not give: the same N and gamma_b from different layouts.
 
 use super::context::{Context, Finding, write_csv};
+use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
 use crate::scene::{Geometry, Layout, load};
 use crate::sweep::{Job, RunnerOptions, Shard, run_jobs};
@@ -67,8 +68,8 @@ fn layout_list(seeds: u64) -> Vec<(String, u32, Layout, f64)> {
 }
 
 /// The layout study.
-pub fn layouts_figure(ctx: &Context) -> Result<Finding, String> {
-    let base = load(&ctx.scene_path("fig4_cluster_n4.ron")).map_err(|e| e.to_string())?;
+pub fn layouts_figure(ctx: &Context) -> Result<Finding, FigureError> {
+    let base = load(&ctx.scene_path("fig4_cluster_n4.ron"))?;
     let gammas: &[f64] = if ctx.mode == super::Mode::Quick {
         &[0.2, 1.0]
     } else {
@@ -92,10 +93,11 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, String> {
                 layout: *layout,
             };
             scene.run.t_end = t_end;
-            scene
-                .set("inner_tension.gamma_b", &g.to_string())
-                .map_err(|e| e.to_string())?;
-            scene.validate().map_err(|e| format!("{label}: {e}"))?;
+            scene.set("inner_tension.gamma_b", &g.to_string())?;
+            scene.validate().map_err(|source| FigureError::Layout {
+                layout: label.clone(),
+                source: Box::new(source),
+            })?;
             jobs.push(Job {
                 index: jobs.len(),
                 case: label.clone(),
@@ -114,7 +116,7 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, String> {
         threads: ctx.threads,
         progress: false,
     };
-    let (table, _) = run_jobs(&jobs, &swept, &opts).map_err(|e| e.to_string())?;
+    let (table, _) = run_jobs(&jobs, &swept, &opts)?;
     let out = ctx.dir("layouts")?;
     let mut chart = Chart {
         y_from_zero: true,
@@ -212,6 +214,6 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, String> {
 }
 
 /// `layouts` as a figure function.
-pub fn layouts(ctx: &Context) -> Result<Finding, String> {
+pub fn layouts(ctx: &Context) -> Result<Finding, FigureError> {
     layouts_figure(ctx)
 }

@@ -4,15 +4,17 @@
 //! `cellflow reproduce` calls [`reproduce`].
 //!
 //! Submodules, one job each: [`context`] (output folders, quick/full mode,
-//! running the sweeps of `sweeps/`), [`plot`] (charts), [`gif`] (movie
-//! encoder), [`shape`] (long-axis angle), [`drive`] (per-sample callbacks and
-//! end states with velocities), and one module per group of figures.
+//! running the sweeps of `sweeps/`), [`error`] (what kept a figure from being
+//! made), [`plot`] (charts), [`gif`] (movie encoder), [`shape`] (long-axis
+//! angle), [`drive`] (per-sample callbacks and end states with velocities), and
+//! one module per group of figures.
 
 pub mod alignment;
 pub mod clusters;
 pub mod context;
 pub mod drive;
 pub mod elongated;
+pub mod error;
 pub mod gif;
 pub mod layouts;
 pub mod movies;
@@ -24,9 +26,10 @@ pub mod shrinking;
 pub mod walls;
 
 pub use context::{Context, Finding, Mode};
+pub use error::FigureError;
 
 /// Every figure, in the paper's order: (name, function).
-pub type FigureFn = fn(&Context) -> Result<Finding, String>;
+pub type FigureFn = fn(&Context) -> Result<Finding, FigureError>;
 
 /// The figures `cellflow reproduce` makes.
 pub const FIGURES: [(&str, FigureFn); 14] = [
@@ -48,14 +51,17 @@ pub const FIGURES: [(&str, FigureFn); 14] = [
 
 /// Makes the figures whose names are in `only` (all when empty), writes
 /// `summary.md` in the output folder and returns the findings.
-pub fn reproduce(ctx: &Context, only: &[String]) -> Vec<Result<Finding, String>> {
+pub fn reproduce(ctx: &Context, only: &[String]) -> Vec<Result<Finding, FigureError>> {
     let mut out = Vec::new();
     for (name, f) in FIGURES {
         if !only.is_empty() && !only.iter().any(|o| o.eq_ignore_ascii_case(name)) {
             continue;
         }
         let started = std::time::Instant::now();
-        let r = f(ctx).map_err(|e| format!("{name}: {e}"));
+        let r = f(ctx).map_err(|e| FigureError::Figure {
+            figure: name,
+            source: Box::new(e),
+        });
         ctx.say(&format!(
             "{name}: {} in {:.1} s",
             if r.is_ok() { "done" } else { "FAILED" },

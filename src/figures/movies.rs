@@ -3,6 +3,7 @@
 
 use super::context::{Context, Finding};
 use super::drive::{drive, packed_now};
+use super::error::FigureError;
 use super::gif::{Frame, write_gif};
 use crate::physics::packed::Packed;
 use crate::physics::params::Walls;
@@ -36,9 +37,9 @@ impl MovieWriter {
     }
 
     /// Renders a frame if one is due at time `t`.
-    pub fn offer(&mut self, t: f64, packed: &Packed) -> Result<(), String> {
+    pub fn offer(&mut self, t: f64, packed: &Packed) {
         if t + 1e-9 < self.next {
-            return Ok(());
+            return;
         }
         self.next += self.every;
         let aspect = WIDTH as f64 / HEIGHT as f64;
@@ -56,7 +57,6 @@ impl MovieWriter {
             height: HEIGHT as u16,
             rgba: pix.data().to_vec(),
         });
-        Ok(())
     }
 
     /// Number of frames so far.
@@ -70,10 +70,14 @@ impl MovieWriter {
     }
 
     /// Writes the GIF (10 frames per second) and, with ffmpeg on the PATH, an MP4 next to it.
-    pub fn save(&self, path: &Path) -> Result<(), String> {
-        let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    pub fn save(&self, path: &Path) -> Result<(), FigureError> {
+        let write_error = |source| FigureError::Write {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = std::fs::File::create(path).map_err(write_error)?;
         let mut w = std::io::BufWriter::new(file);
-        write_gif(&mut w, &self.frames, 10).map_err(|e| format!("{}: {e}", path.display()))?;
+        write_gif(&mut w, &self.frames, 10).map_err(write_error)?;
         drop(w);
         if ffmpeg_available() {
             let mp4 = path.with_extension("mp4");
@@ -121,27 +125,21 @@ const MOVIES: [(&str, &str, f64, f64, f64); 6] = [
 ];
 
 /// Renders every movie setup (the Fig. 2D movie comes with that figure).
-pub fn movies(ctx: &Context) -> Result<Finding, String> {
+pub fn movies(ctx: &Context) -> Result<Finding, FigureError> {
     let out = ctx.dir("movies")?;
     let quick = ctx.mode == super::Mode::Quick;
-    let results: Vec<Result<String, String>> = {
+    let results: Vec<Result<String, FigureError>> = {
         use rayon::prelude::*;
         MOVIES
             .par_iter()
             .map(|&(stem, file, tq, tf, every)| {
-                let mut scene = load(&ctx.scene_path(file)).map_err(|e| e.to_string())?;
+                let mut scene = load(&ctx.scene_path(file))?;
                 scene.run.t_end = if quick { tq } else { tf };
                 scene.run.sample_interval = scene.run.sample_interval.min(every);
                 let mut movie = MovieWriter::new(&scene, every);
-                let mut err = None;
                 drive(&scene, |sim| {
-                    if let Err(e) = movie.offer(sim.time(), &packed_now(sim, &scene)) {
-                        err.get_or_insert(e);
-                    }
+                    movie.offer(sim.time(), &packed_now(sim, &scene))
                 })?;
-                if let Some(e) = err {
-                    return Err(e);
-                }
                 movie.save(&out.join(format!("{stem}.gif")))?;
                 Ok(format!(
                     "- `movies/{stem}.gif`: {file}, t = 0..{}, {} frames",

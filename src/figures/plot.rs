@@ -1,5 +1,6 @@
 //! Line, dashed, marker and arrow charts written as SVG and PNG with plotters.
 
+use super::error::FigureError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -113,12 +114,27 @@ impl Chart {
     }
 
     /// Writes `stem.svg` and `stem.png`.
-    pub fn save(&self, stem: &Path) -> Result<(), String> {
+    pub fn save(&self, stem: &Path) -> Result<(), FigureError> {
         register_font();
         let svg = stem.with_extension("svg");
         let png = stem.with_extension("png");
-        self.draw(SVGBackend::new(&svg, SIZE).into_drawing_area())?;
+        self.draw(SVGBackend::new(&svg, SIZE).into_drawing_area())
+            .map_err(|e| self.plot_error(&svg, e))?;
         self.draw(BitMapBackend::new(&png, SIZE).into_drawing_area())
+            .map_err(|e| self.plot_error(&png, e))
+    }
+
+    /// The error of drawing this chart into `path`.
+    fn plot_error(
+        &self,
+        path: &Path,
+        source: impl std::error::Error + Send + Sync + 'static,
+    ) -> FigureError {
+        FigureError::Plot {
+            title: self.title.clone(),
+            path: path.to_path_buf(),
+            source: Box::new(source),
+        }
     }
 
     fn ranges(&self) -> ((f64, f64), (f64, f64)) {
@@ -166,35 +182,33 @@ impl Chart {
         (xr, yr)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String>
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
     where
         DB::ErrorType: 'static,
     {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| format!("plot {}: {e:?}", self.title);
-        root.fill(&WHITE).map_err(e)?;
+        root.fill(&WHITE)?;
         let ((x0, x1), (y0, y1)) = self.ranges();
         let mut chart = ChartBuilder::on(&root)
             .caption(&self.title, ("sans-serif", 20))
             .margin(14)
             .x_label_area_size(42)
             .y_label_area_size(64)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(e)?;
+            .build_cartesian_2d(x0..x1, y0..y1)?;
         chart
             .configure_mesh()
             .x_desc(&self.x_label)
             .y_desc(&self.y_label)
             .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(e)?;
+            .draw()?;
         for (k, pts) in &self.paths {
             let c = colour(*k);
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    pts.clone(),
-                    c.stroke_width(1),
-                )))
-                .map_err(e)?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                pts.clone(),
+                c.stroke_width(1),
+            )))?;
         }
         let mut legend = false;
         for s in &self.series {
@@ -209,13 +223,10 @@ impl Chart {
                     chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))
                 }
                 Kind::LineMarkers => {
-                    chart
-                        .draw_series(LineSeries::new(pts.clone(), c.stroke_width(1)))
-                        .map_err(e)?;
+                    chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(1)))?;
                     chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))
                 }
-            }
-            .map_err(e)?;
+            }?;
             if !s.label.is_empty() {
                 legend = true;
                 anno.label(&s.label).legend(move |(x, y)| {
@@ -230,9 +241,8 @@ impl Chart {
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
                 .position(SeriesLabelPosition::UpperRight)
-                .draw()
-                .map_err(e)?;
+                .draw()?;
         }
-        root.present().map_err(e)
+        root.present()
     }
 }

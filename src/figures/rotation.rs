@@ -4,12 +4,13 @@
 
 use super::context::{Context, Finding, write_csv};
 use super::drive::state_with_velocity;
+use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
 use crate::observe::measures::{cell_velocities, cluster_motion};
 use crate::physics::mesh::NO_CELL;
 
 /// Fig. 5C and S1.
-pub fn fig5c(ctx: &Context) -> Result<Finding, String> {
+pub fn fig5c(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, _) = ctx.sweep("fig5c_rotation.sweep.ron")?;
     let out = ctx.dir("fig5c")?;
     let mut rows = vec![];
@@ -88,7 +89,7 @@ pub fn fig5c(ctx: &Context) -> Result<Finding, String> {
 }
 
 /// Figs. 5D and 5E for gamma_b = 0.2 and 1.0 (per side).
-pub fn fig5de(ctx: &Context) -> Result<Finding, String> {
+pub fn fig5de(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, dir) = ctx.sweep("fig5c_rotation.sweep.ron")?;
     let out = ctx.dir("fig5de")?;
     let mut torque = Chart::new(

@@ -1,7 +1,8 @@
 //! Figs. 2B and 2C (steady speed of the round cell against a and mu, with
 //! Eq. 5) and the Eq. 11 / Eq. 12.1 turnover checks.
 
-use super::context::{Context, Finding, pct, write_csv};
+use super::context::{Context, Finding, pct, sweep_number, write_csv};
+use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
 use crate::analytic::round_cell_speed;
 use crate::physics::kinematics::length_rates;
@@ -24,7 +25,7 @@ fn speed_figure(
     label: &str,
     title: &str,
     claim: &str,
-) -> Result<Finding, String> {
+) -> Result<Finding, FigureError> {
     let (_, table, _) = ctx.sweep(spec)?;
     let out = ctx.dir(name)?;
     let mut rows = vec![];
@@ -36,8 +37,8 @@ fn speed_figure(
         "|---|---|---|---|---|".into(),
     ];
     for r in 0..table.rows.len() {
-        let x = table.number(r, path).ok_or("missing swept column")?;
-        let vx = table.number(r, "vx").ok_or("missing vx")?;
+        let x = sweep_number(&table, r, path)?;
+        let vx = sweep_number(&table, r, "vx")?;
         let turn = table.number(r, "turnover_vx").unwrap_or(f64::NAN);
         let (a, mu) = if path == "tension.a" {
             (x, 0.0)
@@ -85,7 +86,7 @@ fn speed_figure(
 }
 
 /// Fig. 2B: speed against a (mu 0).
-pub fn fig2b(ctx: &Context) -> Result<Finding, String> {
+pub fn fig2b(ctx: &Context) -> Result<Finding, FigureError> {
     speed_figure(
         ctx,
         "fig2b_speed_vs_a.sweep.ron",
@@ -98,7 +99,7 @@ pub fn fig2b(ctx: &Context) -> Result<Finding, String> {
 }
 
 /// Fig. 2C: speed against mu (a 0.1).
-pub fn fig2c(ctx: &Context) -> Result<Finding, String> {
+pub fn fig2c(ctx: &Context) -> Result<Finding, FigureError> {
     speed_figure(
         ctx,
         "fig2c_speed_vs_mu.sweep.ron",
@@ -112,7 +113,7 @@ pub fn fig2c(ctx: &Context) -> Result<Finding, String> {
 
 /// Eq. 11 (turnover integral against the measured velocity, from the Fig. 2B
 /// sweep) and J along the surface against Eq. 12.1 (a = 0.1, mu = 0).
-pub fn eq11(ctx: &Context) -> Result<Finding, String> {
+pub fn eq11(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, _) = ctx.sweep("fig2b_speed_vs_a.sweep.ron")?;
     let out = ctx.dir("eq11")?;
     let mut lines = vec![
@@ -134,10 +135,9 @@ pub fn eq11(ctx: &Context) -> Result<Finding, String> {
     // (t 8..t_end) in bins of the angle of the segment centre about the cell
     // centroid, measured from +x (the direction of motion); samples taken within
     // 0.01 of a remesh event (new nodes start with zero velocity) are skipped.
-    let mut scene =
-        crate::scene::load(&ctx.scene_path("fig2a_round_cell.ron")).map_err(|e| e.to_string())?;
+    let mut scene = crate::scene::load(&ctx.scene_path("fig2a_round_cell.ron"))?;
     scene.expectations.clear();
-    scene.set("tension.a", "0.1").map_err(|e| e.to_string())?;
+    scene.set("tension.a", "0.1")?;
     let t_end = if ctx.mode == super::Mode::Quick {
         60.0
     } else {
@@ -150,7 +150,7 @@ pub fn eq11(ctx: &Context) -> Result<Finding, String> {
     let mut weight = [0.0f64; BINS];
     let (mut samples, mut skipped) = (0usize, 0usize);
     let mut area = 0.0;
-    let mut sim = crate::run::setup::simulation_from_scene(&scene).map_err(|e| e.to_string())?;
+    let mut sim = crate::run::setup::simulation_from_scene(&scene)?;
     let mut generation = sim.engine().topology_generation;
     let mut last_remesh = f64::NEG_INFINITY;
     let mut next_sample = t_from;
@@ -190,7 +190,10 @@ pub fn eq11(ctx: &Context) -> Result<Finding, String> {
             weight[b] += l;
         }
     })
-    .map_err(|e| e.to_string())?;
+    .map_err(|source| FigureError::Run {
+        scene: scene.name.clone(),
+        source,
+    })?;
     let big_r = (area / samples.max(1) as f64 / std::f64::consts::PI).sqrt();
     let amp = 2.0 * 0.1 / (big_r * big_r);
     let mut rows = vec![];

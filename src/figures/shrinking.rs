@@ -1,12 +1,13 @@
 //! Fig. 1C: radius of the shrinking 40-gon against the Lambert-W solution and
 //! the exact ODE of the discrete 40-gon.
 
-use super::context::{Context, Finding, csv_column, pct, write_csv};
+use super::context::{Context, Finding, csv_column, pct, sweep_number, write_csv};
+use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
 use crate::analytic::{regular_polygon_radius, shrinking_circle_radius};
 
 /// Fig. 1C for mu = 0, 0.1, 0.5.
-pub fn fig1c(ctx: &Context) -> Result<Finding, String> {
+pub fn fig1c(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, dir) = ctx.sweep("fig1c_shrinking_circle.sweep.ron")?;
     let out = ctx.dir("fig1c")?;
     let mut chart = Chart::new("Fig. 1C: shrinking circle", "t", "r(t)");
@@ -16,7 +17,7 @@ pub fn fig1c(ctx: &Context) -> Result<Finding, String> {
         "|---|---|---|---|---|---|---|".to_string(),
     ];
     for r in 0..table.rows.len() {
-        let mu = table.number(r, "params.mu").ok_or("no mu column")?;
+        let mu = sweep_number(&table, r, "params.mu")?;
         let run = dir.join(format!("runs/{:05}/timeseries.csv", r));
         let t = csv_column(&run, "t")?;
         let rad = csv_column(&run, "radius")?;
@@ -38,7 +39,10 @@ pub fn fig1c(ctx: &Context) -> Result<Finding, String> {
         let k = t
             .iter()
             .position(|&x| (x - 0.4).abs() < 1e-6)
-            .ok_or("no sample at t = 0.4")?;
+            .ok_or_else(|| FigureError::NoSample {
+                path: run.clone(),
+                t: 0.4,
+            })?;
         let (ours, exact) = (rad[k], lw(0.4));
         let ngon = regular_polygon_radius(0.4, 1.0, 40, 1.0, 1.0, mu);
         lines.push(format!(

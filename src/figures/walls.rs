@@ -2,6 +2,7 @@
 //! terms) and Fig. S2 (the same with the linear-gradient rule).
 
 use super::context::{Context, Finding, pct, write_csv};
+use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
 use crate::analytic::{walls_speed, walls_speed_terms};
 use crate::sweep::Table;
@@ -16,7 +17,7 @@ fn points(table: &Table) -> Vec<(f64, f64)> {
 }
 
 /// Fig. 3B.
-pub fn fig3b(ctx: &Context) -> Result<Finding, String> {
+pub fn fig3b(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, _) = ctx.sweep("fig3b_walls.sweep.ron")?;
     let out = ctx.dir("fig3b")?;
     let sim = points(&table);
@@ -78,7 +79,7 @@ pub fn fig3b(ctx: &Context) -> Result<Finding, String> {
 }
 
 /// Fig. S2.
-pub fn figs2(ctx: &Context) -> Result<Finding, String> {
+pub fn figs2(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, _) = ctx.sweep("figS2_walls_gradient.sweep.ron")?;
     let out = ctx.dir("figS2")?;
     let sim = points(&table);

@@ -206,25 +206,45 @@ pub fn radius_error(scene: &Scene, report: &RunReport, exact: impl Fn(f64) -> f6
     }
 }
 
+/// Why an analytical reference does not apply to a scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum MeasureError {
+    /// The run has no cell to measure.
+    #[error("no cell")]
+    NoCell,
+    /// The analytical results are for isotropic friction.
+    #[error("the analytic results assume isotropic friction (eta_par = eta_perp)")]
+    AnisotropicFriction,
+    /// Eq. 5 is for the Polar tension rule.
+    #[error("Eq. 5 needs the Polar tension rule")]
+    Eq5NeedsPolar,
+    /// Eq. 6 is for the Polar tension rule between walls.
+    #[error("Eq. 6 needs the Polar tension rule and walls")]
+    Eq6NeedsPolarAndWalls,
+    /// The shrinking circle is for a constant tension.
+    #[error("the shrinking circle needs the Constant tension rule")]
+    ShrinkingCircleNeedsConstant,
+}
+
 /// The measured value of `reference` on a run of `scene` and its analytical
 /// value; `Err` says why the reference does not apply to the scene.
 pub fn measure(
     scene: &Scene,
     report: &RunReport,
     reference: Reference,
-) -> Result<Measured, String> {
+) -> Result<Measured, MeasureError> {
     let Some(cell) = report.summary.cells.first() else {
-        return Err("no cell".into());
+        return Err(MeasureError::NoCell);
     };
     let p = scene.params;
     let eta = p.eta_par;
     if p.eta_par != p.eta_perp {
-        return Err("the analytic results assume isotropic friction (eta_par = eta_perp)".into());
+        return Err(MeasureError::AnisotropicFriction);
     }
     match reference {
         Reference::Eq5 => {
             let TensionRule::Polar { a, .. } = scene.tension else {
-                return Err("Eq. 5 needs the Polar tension rule".into());
+                return Err(MeasureError::Eq5NeedsPolar);
             };
             let radius = (cell.final_area / std::f64::consts::PI).sqrt();
             Ok(Measured::Speed {
@@ -234,7 +254,7 @@ pub fn measure(
         }
         Reference::Eq6 => {
             let (TensionRule::Polar { a, .. }, Some(walls)) = (scene.tension, scene.walls) else {
-                return Err("Eq. 6 needs the Polar tension rule and walls".into());
+                return Err(MeasureError::Eq6NeedsPolarAndWalls);
             };
             Ok(Measured::Speed {
                 measured: cell.velocity[0],
@@ -243,7 +263,7 @@ pub fn measure(
         }
         Reference::ShrinkingCircle => {
             let TensionRule::Constant { gamma } = scene.tension else {
-                return Err("the shrinking circle needs the Constant tension rule".into());
+                return Err(MeasureError::ShrinkingCircleNeedsConstant);
             };
             let r0 = report.initial_radius[0];
             Ok(radius_error(scene, report, |t| {

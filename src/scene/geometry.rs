@@ -714,8 +714,7 @@ fn voronoi_layout(
         cell_r,
         &format!("the radius of one cell's area ({cell_r:.4})"),
     )?;
-    let t = voronoi::tiling(n, radius, seed, relax, d.rotation, sl)
-        .map_err(|e| SceneError::at("geometry.layout", e))?;
+    let t = voronoi::tiling(n, radius, seed, relax, d.rotation, sl)?;
     let verts: Vec<usize> = t.vertices.iter().map(|&v| g.vertex(c + v)).collect();
     // The edge of each cut, by its (smaller, larger) vertex pair, made once.
     let mut cuts: HashMap<(usize, usize), usize> = HashMap::new();

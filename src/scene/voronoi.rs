@@ -9,6 +9,7 @@
 //! shared with one neighbour, or an arc of the rim). The geometry module
 //! discretises each cut once, so adjacent cells share nodes.
 
+use super::error::SceneError;
 use crate::random::SplitMix64;
 use std::collections::HashMap;
 use std::f64::consts::TAU;
@@ -261,7 +262,8 @@ fn exact(seeds: &[DVec2], w: &[f64], radius: f64) -> Option<Tiling> {
 /// Builds the tiling of `n` cells in a disc of radius `radius` from `seed`,
 /// with `relax` Lloyd steps. `min_cut` is the shortest allowed cut between two
 /// junctions: shorter ones are lengthened symmetrically (so no near four-way
-/// junction appears).
+/// junction appears). Fails, at `geometry.layout`, only if the seeds stay
+/// degenerate after being perturbed.
 pub fn tiling(
     n: usize,
     radius: f64,
@@ -269,7 +271,7 @@ pub fn tiling(
     relax: u32,
     rotation: f64,
     min_cut: f64,
-) -> Result<Tiling, String> {
+) -> Result<Tiling, SceneError> {
     let mut rng = SplitMix64(seed ^ 0x5EED_CE11_F10E);
     let mut seeds: Vec<DVec2> = (0..n)
         .map(|_| {
@@ -321,7 +323,10 @@ pub fn tiling(
         }
     }
     let mut t = tiling.ok_or_else(|| {
-        "the Voronoi tiling stays degenerate after perturbing its seeds".to_string()
+        SceneError::at(
+            "geometry.layout",
+            "the Voronoi tiling stays degenerate after perturbing its seeds",
+        )
     })?;
     // Lengthen short cuts between two junctions.
     for _ in 0..4 {

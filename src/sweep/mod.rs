@@ -6,9 +6,11 @@
 //! Submodules, one job each: [`spec`] (the RON format and its expansion into
 //! jobs), [`table`] (the result rows and their CSV form), [`runner`] (parallel,
 //! resumable execution of jobs through [`crate::run::headless::run_scene`]),
-//! [`shard`] (`i/n` slices), [`merge`] (joining shard tables) and [`expect`]
-//! (trend and range claims over the rows).
+//! [`shard`] (`i/n` slices), [`merge`] (joining shard tables), [`expect`]
+//! (trend and range claims over the rows) and [`error`] (what went wrong, for
+//! all of them).
 
+pub mod error;
 pub mod expect;
 pub mod merge;
 pub mod runner;
@@ -16,9 +18,10 @@ pub mod shard;
 pub mod spec;
 pub mod table;
 
+pub use error::SweepError;
 pub use expect::{Metric, SweepExpectation, Trend, evaluate};
 pub use merge::merge_tables;
 pub use runner::{RunnerOptions, run_jobs};
 pub use shard::Shard;
-pub use spec::{Axis, Case, Job, Quick, SweepError, SweepSpec, SweepValue};
-pub use table::Table;
+pub use spec::{Axis, Case, Job, Quick, SweepSpec, SweepValue};
+pub use table::{CsvError, Table};

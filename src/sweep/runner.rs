@@ -5,8 +5,9 @@
 //! table is rewritten after every finished run. A run whose `row.csv` exists
 //! with the same swept values is not run again.
 
+use super::error::SweepError;
 use super::shard::Shard;
-use super::spec::{Job, SweepError};
+use super::spec::Job;
 use super::table::{Table, header, row, write_atomic};
 use crate::run::headless::{RunOptions, run_scene};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -104,7 +105,7 @@ pub fn run_jobs(
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build()
-            .map_err(|e| SweepError::Invalid(format!("cannot start {n} threads: {e}")))?
+            .map_err(|source| SweepError::Threads { threads: n, source })?
             .install(work),
         None => work(),
     }

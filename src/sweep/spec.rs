@@ -1,8 +1,9 @@
 //! The sweep spec (a RON file, `docs/sweep-format.md`) and its expansion into
 //! jobs: one fully resolved scene per point of `cases x grid`.
 
+use super::error::SweepError;
 use super::expect::SweepExpectation;
-use crate::scene::{Scene, SceneError, load};
+use crate::scene::{Scene, load};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -116,46 +117,6 @@ impl Job {
     }
 }
 
-/// Why a sweep could not be read or expanded.
-#[derive(Debug, thiserror::Error)]
-pub enum SweepError {
-    /// The spec file could not be read.
-    #[error("cannot read {path}: {source}")]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-    /// The spec is not valid RON for this format.
-    #[error("{path}: {message} (see docs/sweep-format.md)")]
-    Parse {
-        /// The file.
-        path: PathBuf,
-        /// What the parser said.
-        message: String,
-    },
-    /// A base scene or an override is wrong.
-    #[error("{context}: {source}")]
-    Scene {
-        /// Which case / run.
-        context: String,
-        /// The scene error.
-        source: Box<SceneError>,
-    },
-    /// The spec is inconsistent.
-    #[error("{0}")]
-    Invalid(String),
-    /// Output could not be written.
-    #[error("cannot write {path}: {source}")]
-    Io {
-        /// The file or directory.
-        path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
-    },
-}
-
 impl SweepSpec {
     /// Reads a spec file; relative paths in it are resolved against its directory.
     pub fn load(path: &Path) -> Result<Self, SweepError> {
@@ -163,20 +124,19 @@ impl SweepSpec {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut spec = Self::parse(&src).map_err(|message| SweepError::Parse {
+        let mut spec = Self::parse(&src).map_err(|source| SweepError::Parse {
             path: path.to_path_buf(),
-            message,
+            source: Box::new(source),
         })?;
         spec.origin = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Ok(spec)
     }
 
     /// Parses spec text (relative paths then resolve against the working directory).
-    pub fn parse(src: &str) -> Result<Self, String> {
+    pub fn parse(src: &str) -> Result<Self, ron::error::SpannedError> {
         ron::Options::default()
             .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
             .from_str(src)
-            .map_err(|e| e.to_string())
     }
 
     /// The spec with its `quick` variant folded in (unchanged without one).
@@ -230,11 +190,11 @@ impl SweepSpec {
     /// Expands the spec into its jobs, each scene loaded, overridden and
     /// validated, so a bad path fails before anything runs.
     pub fn jobs(&self) -> Result<Vec<Job>, SweepError> {
-        if self.grid.iter().any(|a| a.values.is_empty()) {
-            return Err(SweepError::Invalid(format!(
-                "sweep {}: an axis has no values",
-                self.name
-            )));
+        if let Some(axis) = self.grid.iter().find(|a| a.values.is_empty()) {
+            return Err(SweepError::EmptyAxis {
+                sweep: self.name.clone(),
+                path: axis.path.clone(),
+            });
         }
         let unnamed = [Case {
             name: String::new(),

@@ -2,6 +2,7 @@
 //! summary numbers (`docs/sweep-format.md` lists the columns). Tidy CSV that
 //! `pandas.read_csv` loads in one line.
 
+use super::error::SweepError;
 use super::spec::Job;
 use crate::run::summary::RunSummary;
 use std::io::Write;
@@ -145,11 +146,11 @@ impl Table {
     }
 
     /// Parses CSV text written by [`Table::to_csv`].
-    pub fn from_csv(text: &str) -> Result<Self, String> {
+    pub fn from_csv(text: &str) -> Result<Self, CsvError> {
         let mut lines = text.lines().filter(|l| !l.trim().is_empty());
         let header: Vec<String> = lines
             .next()
-            .ok_or("empty table")?
+            .ok_or(CsvError::Empty)?
             .split(',')
             .map(str::to_string)
             .collect();
@@ -157,12 +158,11 @@ impl Table {
         for (k, line) in lines.enumerate() {
             let row: Vec<String> = line.split(',').map(str::to_string).collect();
             if row.len() != header.len() {
-                return Err(format!(
-                    "line {}: {} cells, the header has {}",
-                    k + 2,
-                    row.len(),
-                    header.len()
-                ));
+                return Err(CsvError::RowLength {
+                    line: k + 2,
+                    cells: row.len(),
+                    columns: header.len(),
+                });
             }
             rows.push(row);
         }
@@ -170,9 +170,15 @@ impl Table {
     }
 
     /// Reads a CSV file.
-    pub fn read(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        Self::from_csv(&text).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn read(path: &Path) -> Result<Self, SweepError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SweepError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_csv(&text).map_err(|source| SweepError::Table {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 
     /// Writes the table atomically (temporary file, then rename).
@@ -186,6 +192,24 @@ impl Table {
         self.rows
             .sort_by_key(|r| r[c].parse::<usize>().unwrap_or(usize::MAX));
     }
+}
+
+/// Why CSV text is not a [`Table`].
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CsvError {
+    /// There is not even a header line.
+    #[error("empty table")]
+    Empty,
+    /// A row has more or fewer cells than the header has columns.
+    #[error("line {line}: {cells} cells, the header has {columns}")]
+    RowLength {
+        /// 1-based line number.
+        line: usize,
+        /// Cells in that line.
+        cells: usize,
+        /// Columns of the header.
+        columns: usize,
+    },
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same directory.
