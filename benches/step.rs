@@ -27,17 +27,16 @@
 //! Run: `cargo bench --bench step` (the summary table alone: `-- --summary`;
 //! some sizes only: `-- --summary --cells 1000`).
 
-use cellflow::model::components::{PackedIndex, Position};
+use cellflow::model::components::NodeId;
 use cellflow::physics::packed::Packed;
 use cellflow::physics::params::Walls;
 use cellflow::physics::terms::{ForceTerms, Forces};
-use cellflow::run::setup::{setup_from_scene, simulation_from_scene};
 use cellflow::scene::{ExplicitCell, Geometry, Scene, default_scene};
+use cellflow::simulation::Simulation;
 use cellflow::solver::divergence::DivergenceCheck;
 use cellflow::solver::operator::{FrictionOperator, Unknowns};
 use cellflow::solver::sparse::FrictionSolver;
 use cellflow::solver::stepper::{StepHost, StepParts, Stepper};
-use cellflow::systems::simulation::Simulation;
 use criterion::{Criterion, Throughput};
 use glam::DVec2;
 use std::collections::HashMap;
@@ -145,8 +144,7 @@ struct PackedCase {
 
 impl PackedCase {
     fn new(scene: &Scene) -> Self {
-        let setup = setup_from_scene(scene).expect("scene builds");
-        let sim = Simulation::new(&setup).expect("valid topology");
+        let sim = Simulation::from_scene(scene).expect("scene builds");
         let packed = sim.packed().state.clone();
         let op = FrictionOperator::new(&packed.topo, Unknowns::for_friction(&packed.friction));
         let faer = FrictionSolver::new(&packed.topo).expect("symbolic factorisation");
@@ -246,10 +244,10 @@ struct PackedStep {
 
 impl PackedStep {
     fn new(scene: &Scene) -> Self {
-        let setup = setup_from_scene(scene).expect("scene builds");
-        let sim = Simulation::new(&setup).expect("valid topology");
+        let sim = Simulation::from_scene(scene).expect("scene builds");
         let packed = sim.packed().state.clone();
         let terms = ForceTerms::builtin();
+        let integrator = scene.integrator.resolve(scene);
         Self {
             start: packed.pos.clone(),
             host: PackedHost {
@@ -259,10 +257,10 @@ impl PackedStep {
                 forces: Forces::default(),
                 packed,
             },
-            stepper: Stepper::new(setup.method, setup.tolerance),
+            stepper: Stepper::new(integrator.method, integrator.tolerance),
             divergence: DivergenceCheck::default(),
             generation: 0,
-            dt: setup.dt,
+            dt: integrator.dt,
             steps: 0,
         }
     }
@@ -310,7 +308,7 @@ fn without_remeshing(scene: &Scene) -> Scene {
 struct EcsCase {
     scene: Scene,
     sim: Simulation,
-    start: Vec<DVec2>,
+    start: Vec<(NodeId, DVec2)>,
     steps: u64,
     failures: u64,
 }
@@ -318,8 +316,8 @@ struct EcsCase {
 impl EcsCase {
     fn new(scene: &Scene) -> Self {
         let scene = without_remeshing(scene);
-        let sim = simulation_from_scene(&scene).expect("scene builds");
-        let start = sim.packed().state.pos.clone();
+        let sim = Simulation::from_scene(&scene).expect("scene builds");
+        let start = sim.nodes().iter().map(|n| (n.id, n.position)).collect();
         Self {
             scene,
             sim,
@@ -332,18 +330,17 @@ impl EcsCase {
     fn step(&mut self) {
         self.steps += 1;
         if self.steps.is_multiple_of(RESET_EVERY) {
-            let world = self.sim.world_mut();
-            let mut nodes = world.query::<(&PackedIndex, &mut Position)>();
-            for (i, mut p) in nodes.iter_mut(world) {
-                p.0 = self.start[i.0 as usize];
-            }
+            let start = self.start.iter().copied();
+            self.sim
+                .move_nodes(start)
+                .expect("the nodes are those of the start");
         }
         if let Err(e) = self.sim.step() {
             if self.failures == 0 {
                 eprintln!("{}: step failed: {e}", self.scene.name);
             }
             self.failures += 1;
-            self.sim = simulation_from_scene(&self.scene).expect("scene builds");
+            self.sim = Simulation::from_scene(&self.scene).expect("scene builds");
         }
     }
 }
@@ -369,7 +366,7 @@ struct RemeshRun {
 fn remeshing_run(scene: &Scene) -> RemeshRun {
     let mut fastest: Option<RemeshRun> = None;
     for _ in 0..3 {
-        let mut sim = simulation_from_scene(scene).expect("scene builds");
+        let mut sim = Simulation::from_scene(scene).expect("scene builds");
         let steps = steps_for(sim.packed().state.pos.len()).max(REMESH_RUN_STEPS);
         let mut node_steps = 0;
         let t = Instant::now();

@@ -12,8 +12,8 @@
 //! Run: `cargo bench --bench time_to_answer`
 
 use cellflow::observe::summary::slope;
-use cellflow::run::setup::simulation_from_scene;
 use cellflow::scene::{Scene, load};
+use cellflow::simulation::Simulation;
 use cellflow::solver::Method;
 use std::path::Path;
 use std::time::Instant;
@@ -43,7 +43,7 @@ fn trace(
     s.integrator.tolerance = tolerance;
     s.run.t_end = t_end;
     s.run.sample_interval = 1e9;
-    let mut sim = simulation_from_scene(&s).expect("builds");
+    let mut sim = Simulation::from_scene(&s).expect("builds");
     let start = Instant::now();
     let (mut t, mut x, mut wall) = (Vec::new(), Vec::new(), Vec::new());
     let mut next = 0.0;

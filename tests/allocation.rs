@@ -1,8 +1,8 @@
 //! The step allocates nothing in steady state (no heap allocation per step
 //! outside remesh events and sample recording), for every integrator.
 
-use cellflow::run::setup::simulation_from_scene;
 use cellflow::scene::load;
+use cellflow::simulation::Simulation;
 use cellflow::solver::Method;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
@@ -45,7 +45,7 @@ fn allocations_per_step(scene_file: &str, method: Method, tolerance: Option<f64>
     if method == Method::Implicit {
         scene.integrator.dt = 1e-3;
     }
-    let mut sim = simulation_from_scene(&scene).unwrap();
+    let mut sim = Simulation::from_scene(&scene).unwrap();
     for _ in 0..50 {
         sim.step().unwrap();
     }

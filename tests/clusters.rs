@@ -7,8 +7,8 @@ mod common;
 
 use cellflow::physics::params::InnerTension;
 use cellflow::run::headless::{RunOptions, run_scene};
-use cellflow::run::setup::simulation_from_scene;
 use cellflow::scene::Scene;
+use cellflow::simulation::Simulation;
 use common::scene;
 
 #[test]
@@ -46,7 +46,7 @@ fn rotational_rule_turns_the_cluster_counter_clockwise() {
 fn soak(mut s: Scene, steps: u64) {
     let remesh = s.remesh.expect("cluster scenes remesh");
     s.run.t_end = steps as f64 * s.integrator.dt;
-    let mut sim = simulation_from_scene(&s).unwrap();
+    let mut sim = Simulation::from_scene(&s).unwrap();
     let mut last = sim.remesh_stats();
     for step in 0..steps {
         sim.step().unwrap_or_else(|e| panic!("{}: {e}", s.name));

@@ -5,14 +5,13 @@
 mod common;
 
 use cellflow::analytic::round_cell_speed;
-use cellflow::model::resources::Remeshing;
-use cellflow::physics::params::{CellParams, TensionRule};
-use cellflow::systems::simulation::Simulation;
+use cellflow::physics::params::{CellParams, Remesh, TensionRule};
+use cellflow::simulation::Simulation;
 use common::{circle, one_cell, steady_velocity};
 
 /// Relative error of the measured speed against Eq. 5.
 fn speed_error(a: f64, mu: f64, mesh_scale: f64) -> f64 {
-    let remesh = Remeshing {
+    let remesh = Remesh {
         l_long: 0.31 * mesh_scale,
         l_short: 0.12 * mesh_scale,
     };
@@ -21,14 +20,14 @@ fn speed_error(a: f64, mu: f64, mesh_scale: f64) -> f64 {
         mu,
         ..Default::default()
     };
-    let setup = one_cell(
+    let scene = one_cell(
         circle(1.0, 0.2 * mesh_scale),
         params,
         TensionRule::Polar { gamma0: 1.0, a },
         remesh,
         None,
     );
-    let mut sim = Simulation::new(&setup).unwrap();
+    let mut sim = Simulation::from_scene(&scene).unwrap();
     let v = steady_velocity(&mut sim, 3.0, 15.0);
     // R from the actual area (K = 100 keeps it within ~0.1% of A0).
     let radius = (sim.packed().state.cells.area[0] / std::f64::consts::PI).sqrt();

@@ -4,16 +4,15 @@
 mod common;
 
 use cellflow::analytic::{stadium_half_length, walls_speed};
-use cellflow::model::resources::Remeshing;
-use cellflow::physics::params::{CellParams, TensionRule, Walls};
-use cellflow::systems::simulation::Simulation;
+use cellflow::physics::params::{CellParams, Remesh, TensionRule, Walls};
+use cellflow::simulation::Simulation;
 use common::{one_cell, stadium, steady_velocity};
 use std::f64::consts::PI;
 
 const A: f64 = 0.2;
 
 fn measured_speed(d: f64, mesh_scale: f64) -> f64 {
-    let remesh = Remeshing {
+    let remesh = Remesh {
         l_long: 0.31 * mesh_scale,
         l_short: 0.12 * mesh_scale,
     };
@@ -23,14 +22,14 @@ fn measured_speed(d: f64, mesh_scale: f64) -> f64 {
     };
     let shape = stadium(stadium_half_length(d, PI), d, 0.2 * mesh_scale);
     let walls = Some(Walls { d, w: 1.0 });
-    let setup = one_cell(
+    let scene = one_cell(
         shape,
         params,
         TensionRule::Polar { gamma0: 1.0, a: A },
         remesh,
         walls,
     );
-    let mut sim = Simulation::new(&setup).unwrap();
+    let mut sim = Simulation::from_scene(&scene).unwrap();
     steady_velocity(&mut sim, 3.0, 13.0).x
 }
 

@@ -3,45 +3,45 @@
 //! (derived from W and U) with first-order convergence in dt.
 
 use cellflow::analytic::{regular_polygon_radius, shrinking_circle_radius};
-use cellflow::model::edit::CellSpawn;
-use cellflow::model::resources::Remeshing;
-use cellflow::physics::params::{CellParams, InnerTension, TensionRule};
-use cellflow::solver::Method;
-use cellflow::systems::simulation::{Setup, Simulation};
-use glam::DVec2;
+use cellflow::physics::params::{CellParams, Remesh, TensionRule};
+use cellflow::scene::{ExplicitCell, Geometry, Integrator, RunSettings, Scene};
+use cellflow::simulation::Simulation;
 use std::f64::consts::PI;
 
 const N: usize = 40;
 const MU: f64 = 0.1;
 
-fn polygon_setup(dt: f64, remesh: Option<Remeshing>) -> Setup {
+/// The regular 40-gon of radius 1 under constant tension, explicit Euler at `dt`.
+fn polygon_scene(dt: f64, remesh: Option<Remesh>) -> Scene {
     let nodes = (0..N)
         .map(|k| {
             let a = 2.0 * PI * k as f64 / N as f64;
-            (k as u32, DVec2::new(a.cos(), a.sin()))
+            (k as u32, a.cos(), a.sin())
         })
         .collect();
-    Setup {
-        nodes,
-        cells: vec![CellSpawn {
-            id: 0,
-            ring: (0..N).collect(),
-            params: CellParams {
-                mu: MU,
-                ..Default::default()
-            },
-            tension: TensionRule::Constant { gamma: 1.0 },
-            polarity: 0.0,
-        }],
-        inner: InnerTension::SumOfRules,
-        walls: None,
+    Scene {
+        params: CellParams {
+            mu: MU,
+            ..Default::default()
+        },
+        tension: TensionRule::Constant { gamma: 1.0 },
         remesh,
-        dt,
-        method: Method::Explicit,
-        tolerance: None,
-        t0: 0.0,
-        seed: 0,
-        sample_interval: 0.01,
+        integrator: Integrator {
+            dt,
+            ..Default::default()
+        },
+        run: RunSettings {
+            sample_interval: 0.01,
+            ..Default::default()
+        },
+        geometry: Geometry::Explicit {
+            nodes,
+            cells: vec![ExplicitCell {
+                id: 0,
+                nodes: (0..N as u32).collect(),
+            }],
+        },
+        ..Default::default()
     }
 }
 
@@ -54,7 +54,7 @@ fn node_radius(sim: &Simulation) -> f64 {
 
 /// Largest relative error against the exact 40-gon ODE up to t_end.
 fn polygon_error(dt: f64, t_end: f64) -> f64 {
-    let mut sim = Simulation::new(&polygon_setup(dt, None)).unwrap();
+    let mut sim = Simulation::from_scene(&polygon_scene(dt, None)).unwrap();
     let mut worst: f64 = 0.0;
     let mut next_check = 0.05;
     sim.run_until(t_end, |s| {
@@ -85,11 +85,11 @@ fn follows_the_regular_polygon_ode_with_first_order_convergence() {
 fn follows_lambert_w_while_r_above_0_3() {
     // l_short below the side length at r = 0.3 (2 * 0.3 * sin(pi / 40) = 0.047),
     // so the polygon stays a 40-gon: see docs/model.md on the 1/N^2 effect.
-    let remesh = Remeshing {
+    let remesh = Remesh {
         l_long: 0.31,
         l_short: 0.04,
     };
-    let mut sim = Simulation::new(&polygon_setup(1e-4, Some(remesh))).unwrap();
+    let mut sim = Simulation::from_scene(&polygon_scene(1e-4, Some(remesh))).unwrap();
     let mut worst: f64 = 0.0;
     let mut checks = 0;
     while shrinking_circle_radius(sim.time(), 1.0, 1.0, 1.0, MU) > 0.3 {

@@ -7,8 +7,7 @@ use cellflow::gui::files::Dialogs;
 use cellflow::gui::picture::Picture;
 use cellflow::gui::view::View;
 use cellflow::gui::{Document, EditorApp, tools::Tool};
-use cellflow::model::components::{Cell, Segment};
-use cellflow::model::invariants::check_topology;
+use cellflow::model::components::NodeId;
 use cellflow::scene::{default_scene, load};
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
@@ -74,26 +73,22 @@ fn draw_square(h: &mut Harness<EditorApp>, c: DVec2, half: f64) {
 }
 
 fn cell_count(app: &mut EditorApp) -> usize {
-    let world = app.doc.sim.world_mut();
-    world.query::<&Cell>().iter(world).count()
+    app.doc.sim.cells().len()
 }
 
-/// Segments shared by the cells with ids `a` and `b`.
+/// Segments shared by the cells with ids `a` and `b`: the edges of one ring
+/// that the other traverses the other way.
 fn shared_between(app: &mut EditorApp, a: u32, b: u32) -> usize {
-    let world = app.doc.sim.world_mut();
-    let ids: std::collections::HashMap<_, _> = world
-        .query::<(bevy_ecs::entity::Entity, &Cell)>()
-        .iter(world)
-        .map(|(e, c)| (e, c.id))
-        .collect();
-    world
-        .query::<&Segment>()
-        .iter(world)
-        .filter(|s| {
-            let mut cells: Vec<u32> = s.cells.iter().flatten().map(|e| ids[e]).collect();
-            cells.sort();
-            cells == [a.min(b), a.max(b)]
-        })
+    let edges = |id: u32| -> Vec<(NodeId, NodeId)> {
+        let ring = app.doc.sim.cell(id).expect("cell").ring;
+        (0..ring.len())
+            .map(|k| (ring[k], ring[(k + 1) % ring.len()]))
+            .collect()
+    };
+    let of_a = edges(a);
+    edges(b)
+        .into_iter()
+        .filter(|&(u, v)| of_a.contains(&(v, u)))
         .count()
 }
 
@@ -109,7 +104,7 @@ fn drawn_cell_with_clicks_is_a_valid_ccw_cell() {
         "message: {:?}",
         app.tools.message
     );
-    check_topology(app.doc.sim.world_mut()).unwrap();
+    app.doc.sim.check_topology().unwrap();
     // The new cell is the one with the highest id; its ring is CCW and resampled.
     let scene = app.doc.scene.clone();
     let built = scene.build().unwrap();
@@ -132,7 +127,7 @@ fn second_drawn_cell_shares_a_boundary_with_the_first() {
     draw_square(&mut h, DVec2::new(6.75, 0.0), 0.9);
     let app = h.state_mut();
     assert_eq!(cell_count(app), 6, "message: {:?}", app.tools.message);
-    check_topology(app.doc.sim.world_mut()).unwrap();
+    app.doc.sim.check_topology().unwrap();
     let shared = shared_between(app, 4, 5);
     assert!(shared >= 4, "shared segments: {shared}");
     // The state is a valid scene that builds and runs.
@@ -402,7 +397,7 @@ fn export_canvas_as_png_from_the_menu() {
     assert!(drawn > png.pixels().len() / 20, "{drawn} drawn pixels");
     // Each cell in the renderer's colour, where the canvas shows it (a point
     // below the centroid, clear of the polarity arrow).
-    let pic = Picture::of(&mut h.state_mut().doc);
+    let pic = Picture::of(&h.state().doc);
     assert_eq!(pic.cells.len(), 4);
     for (c, cell) in pic.cells.iter().enumerate() {
         let at = h

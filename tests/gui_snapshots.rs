@@ -62,7 +62,7 @@ fn default_scene_with_overlays_snapshot() {
         for _ in 0..20 {
             app.doc.sim.step().unwrap();
         }
-        app.doc.refresh();
+        app.doc.sim.evaluate_now();
         app.tools.cells.insert(0);
     });
     h.snapshot_options("editor_overlays_selection", &options());

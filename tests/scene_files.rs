@@ -1,8 +1,8 @@
 //! Every file in `scenes/` loads, runs a short time with a valid topology, and
 //! `cellflow check` passes on it (the paper's claims as expectations).
 
-use cellflow::run::setup::simulation_from_scene;
 use cellflow::scene::load;
+use cellflow::simulation::Simulation;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -22,7 +22,7 @@ fn scene_files() -> Vec<PathBuf> {
 fn every_scene_loads_and_runs_a_short_time() {
     for path in scene_files() {
         let scene = load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let mut sim = simulation_from_scene(&scene).unwrap();
+        let mut sim = Simulation::from_scene(&scene).unwrap();
         for _ in 0..200 {
             sim.step()
                 .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -97,7 +97,7 @@ fn final_state_loads_and_continues_the_run() {
     let final_scene = load(&out.join("final.ron")).unwrap();
     assert!((final_scene.run.start_time - 0.5).abs() < 1e-9);
     assert_eq!(final_scene.params.mu, 0.05);
-    let mut sim = simulation_from_scene(&final_scene).unwrap();
+    let mut sim = Simulation::from_scene(&final_scene).unwrap();
     sim.step().unwrap();
     assert!(sim.time() > 0.5);
 }

@@ -4,6 +4,7 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::path::PathBuf;
 
+use cellflow::model::edit::CellSpawn;
 use cellflow::physics::mesh::{NO_CELL, Topology};
 use cellflow::physics::params::{InnerTension, TensionRule};
 use cellflow::scene::*;
@@ -213,7 +214,7 @@ fn two_cells_sit_one_behind_the_other_in_x() {
     let b = cluster(2, 0.2, Layout::Sectors).build().unwrap();
     let pos = b.positions();
     let centroid =
-        |c: &CellSpec| c.ring.iter().map(|&i| pos[i]).sum::<glam::DVec2>() / c.ring.len() as f64;
+        |c: &CellSpawn| c.ring.iter().map(|&i| pos[i]).sum::<glam::DVec2>() / c.ring.len() as f64;
     let (c0, c1) = (centroid(&b.cells[0]), centroid(&b.cells[1]));
     assert!((c0.x - c1.x).abs() > 1.0, "{c0} {c1}");
     assert!((c0.y - c1.y).abs() < 1e-9, "{c0} {c1}");

@@ -5,8 +5,8 @@ use std::collections::{HashMap, HashSet};
 use std::f64::consts::PI;
 
 use cellflow::physics::mesh::Topology;
-use cellflow::run::setup::simulation_from_scene;
 use cellflow::scene::*;
+use cellflow::simulation::Simulation;
 
 fn voronoi(cells: u32, sl: f64, seed: u64, relax: u32) -> Scene {
     let mut s = load(
@@ -109,7 +109,7 @@ fn voronoi_clusters_are_valid_tilings() {
                     assert!(count >= 1, "{what}: {a}-{c}");
                 }
                 let mut sim =
-                    simulation_from_scene(&scene).unwrap_or_else(|e| panic!("{what}: {e}"));
+                    Simulation::from_scene(&scene).unwrap_or_else(|e| panic!("{what}: {e}"));
                 sim.check_topology()
                     .unwrap_or_else(|e| panic!("{what}: {e}"));
             }
@@ -167,7 +167,7 @@ fn a_voronoi_cluster_runs_with_remeshing() {
     for n in [4u32, 10] {
         let mut s = voronoi(n, 0.2, 1, 30);
         s.run.t_end = 2000.0 * s.integrator.dt;
-        let mut sim = simulation_from_scene(&s).unwrap();
+        let mut sim = Simulation::from_scene(&s).unwrap();
         let mut last = sim.remesh_stats();
         for step in 0..2000 {
             sim.step()

@@ -5,16 +5,15 @@
 
 mod common;
 
-use cellflow::run::setup::simulation_from_scene;
 use cellflow::scene::Scene;
+use cellflow::simulation::Simulation;
 use cellflow::solver::Method;
-use cellflow::systems::simulation::Simulation;
 use common::scene;
 
 fn with(mut s: Scene, method: Method, dt: f64) -> Simulation {
     s.integrator.method = method;
     s.integrator.dt = dt;
-    simulation_from_scene(&s).unwrap()
+    Simulation::from_scene(&s).unwrap()
 }
 
 /// Runs to `t_end`; Err carries the guard's message.
@@ -109,7 +108,7 @@ fn adaptive_stepping_meets_its_tolerance_and_takes_larger_steps() {
     s.integrator.method = Method::Implicit;
     s.integrator.tolerance = Some(1e-5);
     s.integrator.dt = 1e-3;
-    let mut adaptive = simulation_from_scene(&s).unwrap();
+    let mut adaptive = Simulation::from_scene(&s).unwrap();
     let v = run(&mut adaptive, 6.0).unwrap();
     let reference = run(
         &mut with(scene("fig2a_round_cell.ron"), Method::Explicit, 1e-4),

@@ -6,8 +6,8 @@ use super::drive::packed_now;
 use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
 use crate::render::{RenderOptions, save_png};
-use crate::run::setup::simulation_from_scene;
 use crate::scene::load;
+use crate::simulation::Simulation;
 
 /// Fig. 4B.
 pub fn fig4b(ctx: &Context) -> Result<Finding, FigureError> {
@@ -80,7 +80,7 @@ pub fn fig4c(ctx: &Context) -> Result<Finding, FigureError> {
         let case = table.text(r, "case").unwrap_or("");
         let g = table.text(r, "inner_tension.gamma_b").unwrap_or("");
         let scene = load(&dir.join(format!("runs/{r:05}/final.ron")))?;
-        let sim = simulation_from_scene(&scene)?;
+        let sim = Simulation::from_scene(&scene)?;
         let packed = packed_now(&sim);
         let name = format!("{case}_gb{g}.png");
         let opts = RenderOptions {

@@ -4,9 +4,8 @@
 
 use super::error::FigureError;
 use crate::physics::packed::Packed;
-use crate::run::setup::simulation_from_scene;
 use crate::scene::{Scene, load};
-use crate::systems::simulation::Simulation;
+use crate::simulation::Simulation;
 use glam::DVec2;
 use std::path::Path;
 
@@ -16,7 +15,7 @@ pub fn drive(
     scene: &Scene,
     mut on_sample: impl FnMut(&Simulation),
 ) -> Result<Simulation, FigureError> {
-    let mut sim = simulation_from_scene(scene)?;
+    let mut sim = Simulation::from_scene(scene)?;
     let mut seen = 0;
     sim.run_until(scene.run.t_end, |s| {
         let n = s.recorder().system.len();

@@ -8,7 +8,7 @@ use super::movies::MovieWriter;
 use super::plot::{Chart, Kind, Series};
 use super::shape::long_axis_angle;
 use crate::scene::load;
-use crate::systems::simulation::Simulation;
+use crate::simulation::Simulation;
 use glam::DVec2;
 
 /// Length of the Fig. 2D runs: the symmetric start turns late (the turn grows

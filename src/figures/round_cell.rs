@@ -150,7 +150,7 @@ pub fn eq11(ctx: &Context) -> Result<Finding, FigureError> {
     let mut weight = [0.0f64; BINS];
     let (mut samples, mut skipped) = (0usize, 0usize);
     let mut area = 0.0;
-    let mut sim = crate::run::setup::simulation_from_scene(&scene)?;
+    let mut sim = crate::simulation::Simulation::from_scene(&scene)?;
     let mut generation = sim.packed().topology_generation;
     let mut last_remesh = f64::NEG_INFINITY;
     let mut next_sample = t_from;

@@ -4,15 +4,15 @@
 
 use super::document::Document;
 use super::picture::Picture;
-use super::tools::{Tool, ToolState, new_cell_data};
+use super::tools::{Tool, ToolState};
 use super::view::View;
-use crate::model::components::{Cell, NodeId, Polarity, Position};
-use crate::model::draw::{add_cell, delete_cell, prepare_outline, spawn_cluster};
+use crate::model::components::NodeId;
 use crate::render::colour::{self, Rgb};
 use crate::render::grid_spacing;
+use crate::simulation::Simulation;
 use egui::{Color32, Key, Mesh, PointerButton, Pos2, Rect, Sense, Shape, Stroke, Ui, Vec2};
 use glam::DVec2;
-use std::collections::HashSet;
+use std::collections::BTreeSet;
 
 /// Optional layers of the canvas.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -188,9 +188,13 @@ impl Canvas<'_> {
         if r.dragged_by(PointerButton::Primary) && self.doc.dragging() {
             let d = r.drag_delta();
             let delta = DVec2::new(d.x as f64 * g.px, -d.y as f64 * g.px);
-            let (cells, nodes) = (self.tools.cells.clone(), self.tools.nodes.clone());
-            self.doc
-                .drag(|world| move_selection(world, &cells, &nodes, delta));
+            let (cells, nodes) = (&self.tools.cells, &self.tools.nodes);
+            let moved = self
+                .doc
+                .drag(|sim| sim.move_nodes(selection_moved(sim, cells, nodes, delta)));
+            if let Err(e) = moved {
+                self.tools.say(e, g.at);
+            }
         }
         if r.drag_stopped() {
             if self.doc.dragging() {
@@ -275,7 +279,7 @@ impl Canvas<'_> {
         };
         match pic.cell_at(g.to_model(p)).map(|c| c.id) {
             Some(id) => {
-                if let Err(e) = self.doc.edit_world(|world| delete_by_id(world, id)) {
+                if let Err(e) = self.doc.edit(|sim| sim.remove_cell(id)) {
                     self.tools.say(e, g.at);
                 }
                 self.tools.cells.remove(&id);
@@ -299,11 +303,9 @@ impl Canvas<'_> {
         {
             let d = g.to_model(p) - c.centroid;
             let angle = d.y.atan2(d.x);
-            self.doc.drag(|world| {
-                if let Some(e) = cell_entity(world, id) {
-                    world.entity_mut(e).insert(Polarity(angle));
-                }
-            });
+            if let Err(e) = self.doc.drag(|sim| sim.set_polarity(id, angle)) {
+                self.tools.say(e, g.at);
+            }
         }
         if g.response.drag_stopped()
             && self.tools.polarity_cell.take().is_some()
@@ -317,12 +319,9 @@ impl Canvas<'_> {
     /// shown at `at`.
     fn delete_selected(&mut self, at: Pos2) {
         let ids: Vec<u32> = std::mem::take(&mut self.tools.cells).into_iter().collect();
-        let result = self.doc.edit_world(|world| {
-            for id in ids {
-                delete_by_id(world, id)?;
-            }
-            Ok(())
-        });
+        let result = self
+            .doc
+            .edit(|sim| ids.into_iter().try_for_each(|id| sim.remove_cell(id)));
         if let Err(e) = result {
             self.tools.say(e, at);
         }
@@ -366,39 +365,27 @@ impl Canvas<'_> {
 
     fn finish_outline(&mut self, at: Pos2, seg_len: f64) {
         let points = std::mem::take(&mut self.tools.outline);
-        let cell = new_cell_data(&self.doc.scene);
-        let outline = match prepare_outline(&points, seg_len) {
-            Ok(o) => o,
-            Err(e) => {
-                self.tools.say(e.to_string(), at);
-                return;
-            }
-        };
-        let result = self.doc.edit_world(|world| {
-            add_cell(world, &outline, seg_len, cell)
-                .map(|_| ())
-                .map_err(|e| e.to_string())
-        });
+        let result = self
+            .doc
+            .edit(|sim| sim.add_cell(&points, seg_len).map(|_| ()));
         if let Err(e) = result {
             self.tools.say(e, at);
         }
     }
 
     fn stamp(&mut self, p: DVec2, at: Pos2, seg_len: f64) {
-        let cell = new_cell_data(&self.doc.scene);
         let result = self
             .tools
             .preset
             .geometry(&self.doc.scene, p, seg_len)
             .and_then(|(nodes, rings)| {
-                self.doc.edit_world(|world| {
+                self.doc.edit(|sim| {
                     if rings.len() == 1 {
                         let outline: Vec<DVec2> = rings[0].iter().map(|&i| nodes[i]).collect();
-                        add_cell(world, &outline, seg_len, cell).map(|_| ())
+                        sim.add_cell(&outline, seg_len).map(|_| ())
                     } else {
-                        spawn_cluster(world, &nodes, &rings, cell).map(|_| ())
+                        sim.add_cluster(&nodes, &rings).map(|_| ())
                     }
-                    .map_err(|e| e.to_string())
                 })
             });
         if let Err(e) = result {
@@ -728,12 +715,6 @@ fn paint_cluster_marker(painter: &egui::Painter, c: Pos2, omega: f64) {
     }
 }
 
-/// Deletes the cell with stable id `id`.
-fn delete_by_id(world: &mut bevy_ecs::world::World, id: u32) -> Result<(), String> {
-    let e = cell_entity(world, id).ok_or("no such cell")?;
-    delete_cell(world, e).map_err(|e| e.to_string())
-}
-
 /// Model seconds of velocity drawn per model unit: the fastest node gets an
 /// arrow of 0.5.
 fn velocity_scale(v: &[DVec2]) -> f64 {
@@ -875,35 +856,21 @@ pub fn triangulate(pts: &[Pos2]) -> Vec<[usize; 3]> {
     out
 }
 
-/// The entity of the cell with stable id `id`.
-pub fn cell_entity(
-    world: &mut bevy_ecs::world::World,
-    id: u32,
-) -> Option<bevy_ecs::entity::Entity> {
-    world
-        .query::<(bevy_ecs::entity::Entity, &Cell)>()
-        .iter(world)
-        .find(|(_, c)| c.id == id)
-        .map(|(e, _)| e)
-}
-
-/// Moves the selected nodes and every node of the selected cells by `delta`.
-fn move_selection(
-    world: &mut bevy_ecs::world::World,
-    cells: &std::collections::BTreeSet<u32>,
-    nodes: &std::collections::BTreeSet<u32>,
+/// Where the selected nodes and every node of the selected cells go when
+/// moved by `delta`.
+fn selection_moved(
+    sim: &Simulation,
+    cells: &BTreeSet<u32>,
+    nodes: &BTreeSet<u32>,
     delta: DVec2,
-) {
-    let mut targets: HashSet<bevy_ecs::entity::Entity> = HashSet::new();
-    for c in world.query::<&Cell>().iter(world) {
-        if cells.contains(&c.id) {
-            targets.extend(c.nodes.iter().copied());
-        }
+) -> Vec<(NodeId, DVec2)> {
+    let mut targets: BTreeSet<NodeId> = nodes.iter().map(|&id| NodeId(id)).collect();
+    for cell in sim.cells().into_iter().filter(|c| cells.contains(&c.id)) {
+        targets.extend(cell.ring);
     }
-    let mut q = world.query::<(bevy_ecs::entity::Entity, &NodeId, &mut Position)>();
-    for (e, id, mut p) in q.iter_mut(world) {
-        if targets.contains(&e) || nodes.contains(&id.0) {
-            p.0 += delta;
-        }
-    }
+    sim.nodes()
+        .into_iter()
+        .filter(|n| targets.contains(&n.id))
+        .map(|n| (n.id, n.position + delta))
+        .collect()
 }

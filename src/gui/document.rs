@@ -1,18 +1,14 @@
 //! The edited document: the scene (the last edited state), the simulation
 //! running from it, its file, and the undo history. Every edit goes through
-//! here: parameter edits are validated on a scene copy (`Scene::set` +
-//! `Scene::validate`) and pushed into the ECS; geometric edits change the ECS
-//! and are read back with `state_as_scene`, which is also what Save writes.
+//! here and through the simulation's facade: parameter edits are validated on
+//! a scene copy (`Scene::set` + `Scene::validate`) and handed to
+//! `Simulation::set_parameters`; geometric edits are the simulation's own
+//! (`move_nodes`, `add_cell`, `remove_cell`, ...), and the state after them,
+//! read back with `Simulation::to_scene`, is also what Save writes.
 
 use super::history::History;
-use crate::model::components::{Cell, Mechanics, Tension};
-use crate::model::resources::{InnerTensionRes, Remeshing, WallsRes};
-use crate::observe::recorder::Recorder;
-use crate::run::setup::{simulation_from_scene, state_as_scene};
 use crate::scene::{CellOverride, Scene, SceneError, save_atomic};
-use crate::systems::engine::{Engine, rebuild};
-use crate::systems::simulation::Simulation;
-use bevy_ecs::prelude::*;
+use crate::simulation::{EditError, Simulation};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -38,8 +34,8 @@ impl Document {
     /// Opens `scene`; fails (with the scene loader's error) if it does not build.
     pub fn new(scene: Scene, path: Option<PathBuf>) -> Result<Self, SceneError> {
         scene.validate()?;
-        let sim = simulation_from_scene(&scene)?;
-        let mut doc = Self {
+        let sim = Simulation::from_scene(&scene)?;
+        let doc = Self {
             scene,
             sim,
             path,
@@ -48,7 +44,6 @@ impl Document {
             last_param: None,
             drag_before: None,
         };
-        doc.refresh();
         Ok(doc)
     }
 
@@ -66,8 +61,8 @@ impl Document {
     }
 
     /// The current state (positions, polarity, time) as a scene.
-    pub fn current_state(&mut self) -> Scene {
-        state_as_scene(&self.scene, &mut self.sim)
+    pub fn current_state(&self) -> Scene {
+        self.sim.to_scene()
     }
 
     /// Writes the current state to `path` atomically and remembers the path.
@@ -85,24 +80,10 @@ impl Document {
         self.scene.remesh.map_or(0.2, |r| 0.5 * r.l_long)
     }
 
-    /// Rebuilds the packed arrays from the ECS and evaluates tensions, so the
-    /// canvas shows an edit at once.
-    pub fn refresh(&mut self) {
-        let world = self.sim.world_mut();
-        rebuild(world);
-        world.resource_scope(|_, mut engine: Mut<Engine>| {
-            let engine = &mut *engine;
-            engine
-                .terms
-                .evaluate(&mut engine.packed, &mut engine.forces);
-        });
-    }
-
     fn rebuild_from(&mut self, scene: Scene) -> Result<(), SceneError> {
-        let sim = simulation_from_scene(&scene)?;
+        let sim = Simulation::from_scene(&scene)?;
         self.scene = scene;
         self.sim = sim;
-        self.refresh();
         Ok(())
     }
 
@@ -157,73 +138,30 @@ impl Document {
     }
 
     fn commit_params(&mut self, scene: Scene, label: &str) -> Result<(), SceneError> {
-        scene.validate()?;
+        self.sim.set_parameters(&scene)?;
         if self.last_param.as_deref() != Some(label) {
             self.history.push(self.scene.clone());
         }
         self.last_param = Some(label.to_string());
         self.scene = scene;
-        self.push_params();
         self.dirty = true;
         Ok(())
     }
 
-    /// Copies the scene's parameters into the ECS: per-cell coefficients and
-    /// tension rules (defaults with overrides), the inner tension, walls,
-    /// remeshing, dt and the sample interval. Unchanged values are not touched,
-    /// so change detection only repacks what changed.
-    fn push_params(&mut self) {
-        let scene = &self.scene;
-        let world = self.sim.world_mut();
-        let mut cells = world.query::<(&Cell, &mut Mechanics, &mut Tension)>();
-        for (cell, mut mech, mut tension) in cells.iter_mut(world) {
-            let o = scene.cells.iter().find(|o| o.id == cell.id);
-            let params = o.map_or(scene.params, |o| o.apply(scene.params));
-            let rule = o.and_then(|o| o.tension).unwrap_or(scene.tension);
-            mech.set_if_neq(Mechanics(params));
-            tension.set_if_neq(Tension(rule));
-        }
-        if let Some(mut inner) = world.get_resource_mut::<InnerTensionRes>() {
-            inner.set_if_neq(InnerTensionRes(scene.inner_tension));
-        }
-        match scene.walls {
-            Some(w) => world.insert_resource(WallsRes(w)),
-            None => {
-                world.remove_resource::<WallsRes>();
-            }
-        }
-        match scene.remesh {
-            Some(r) => world.insert_resource(Remeshing {
-                l_long: r.l_long,
-                l_short: r.l_short,
-            }),
-            None => {
-                world.remove_resource::<Remeshing>();
-            }
-        }
-        let integrator = scene.integrator.resolve(scene);
-        world.resource_mut::<Engine>().clock.dt = integrator.dt;
-        world.resource_mut::<Recorder>().interval = scene.run.sample_interval;
-        self.sim
-            .set_integrator(integrator.method, integrator.tolerance);
-    }
-
-    /// Applies a geometric edit to the ECS. On success the state before the edit
+    /// Applies a geometric edit of the simulation. On success the state before the edit
     /// goes to the undo history and the state after it becomes the last edited
-    /// state; on failure (the edit's error, a broken topology, or a state that
-    /// does not validate as a scene) the state before is restored.
-    pub fn edit_world(
+    /// state; on failure (the edit's refusal, or a state that does not
+    /// validate as a scene) the state before is restored.
+    pub fn edit(
         &mut self,
-        edit: impl FnOnce(&mut World) -> Result<(), String>,
+        edit: impl FnOnce(&mut Simulation) -> Result<(), EditError>,
     ) -> Result<(), String> {
         let before = self.current_state();
-        let edited = edit(self.sim.world_mut()).map(|()| self.sim.topology_changed());
-        self.commit_checked(before, edited)?;
-        self.refresh();
-        Ok(())
+        let edited = edit(&mut self.sim).map_err(|e| e.to_string());
+        self.commit_checked(before, edited)
     }
 
-    /// Commits the current ECS state after a geometric edit when `edited` is Ok,
+    /// Commits the simulation's state after a geometric edit when `edited` is Ok,
     /// the topology is valid and the state validates as a scene (the state
     /// `before` goes to the undo history); otherwise restores `before`.
     fn commit_checked(&mut self, before: Scene, edited: Result<(), String>) -> Result<(), String> {
@@ -258,13 +196,16 @@ impl Document {
         self.drag_before.is_some()
     }
 
-    /// Applies one drag movement to the ECS (no history entry yet).
-    pub fn drag(&mut self, edit: impl FnOnce(&mut World)) {
-        edit(self.sim.world_mut());
-        self.refresh();
+    /// Applies one drag movement to the simulation (no history entry yet);
+    /// a refused movement is shown and the drag goes on.
+    pub fn drag(
+        &mut self,
+        edit: impl FnOnce(&mut Simulation) -> Result<(), EditError>,
+    ) -> Result<(), String> {
+        edit(&mut self.sim).map_err(|e| e.to_string())
     }
 
-    /// Ends a drag: commits it like [`Document::edit_world`], or restores the
+    /// Ends a drag: commits it like [`Document::edit`], or restores the
     /// state before it if the result is invalid.
     pub fn end_drag(&mut self) -> Result<(), String> {
         let Some(before) = self.drag_before.take() else {
@@ -276,9 +217,8 @@ impl Document {
     fn restore(&mut self, target: Scene) {
         let same_state = target.geometry == self.scene.geometry
             && target.run.start_time == self.scene.run.start_time;
-        if same_state {
+        if same_state && self.sim.set_parameters(&target).is_ok() {
             self.scene = target;
-            self.push_params();
         } else {
             let _ = self.rebuild_from(target);
         }

@@ -3,9 +3,7 @@
 //! `Scene::validate`), so values are checked exactly as in scene files, and
 //! applies to the running simulation from the next step.
 
-use super::canvas::cell_entity;
 use super::document::Document;
-use crate::model::components::Polarity;
 use crate::physics::params::{CellParams, InnerTension, TensionRule, Walls};
 use crate::scene::{Remesh, SceneError};
 use crate::solver::Method;
@@ -270,22 +268,9 @@ impl Inspector {
                 self.report(r);
             }
         }
-        let phi = {
-            let world = doc.sim.world_mut();
-            cell_entity(world, first)
-                .and_then(|e| world.get::<Polarity>(e))
-                .map_or(0.0, |p| p.0)
-        };
+        let phi = doc.sim.cell(first).map_or(0.0, |c| c.polarity);
         if let Some(v) = number(ui, "polarity", phi, 0.02) {
-            let ids = selected.clone();
-            let r = doc.edit_world(|world| {
-                for id in ids {
-                    if let Some(e) = cell_entity(world, id) {
-                        world.entity_mut(e).insert(Polarity(v));
-                    }
-                }
-                Ok(())
-            });
+            let r = doc.edit(|sim| selected.iter().try_for_each(|&id| sim.set_polarity(id, v)));
             self.error = r.err();
         }
     }

@@ -1,12 +1,11 @@
-//! What the canvas shows, read once per frame from the engine's packed arrays
-//! (positions, rings, segment tensions, velocities) plus stable ids for hit tests.
+//! What the canvas shows, read once per frame from the simulation's packed
+//! arrays (positions, rings, segment tensions, velocities) plus stable ids for
+//! hit tests.
 
 use super::document::Document;
-use crate::model::components::NodeId;
 use crate::observe::measures::{cell_velocities, cluster_motion};
 use crate::physics::params::Walls;
 use crate::render::RenderOptions;
-use crate::systems::engine::Engine;
 use glam::DVec2;
 
 /// One cell as drawn.
@@ -51,35 +50,17 @@ pub struct Picture {
 
 impl Picture {
     /// Reads the document's current state.
-    pub fn of(doc: &mut Document) -> Self {
-        let walls = doc.scene.walls;
-        let world = doc.sim.world_mut();
-        let engine = world.resource::<Engine>();
-        let packed = &engine.packed;
-        let node_ids = engine
-            .node_entities
-            .iter()
-            .map(|&e| world.get::<NodeId>(e).map_or(u32::MAX, |n| n.0))
+    pub fn of(doc: &Document) -> Self {
+        let sim = &doc.sim;
+        let view = sim.packed();
+        let packed = view.state;
+        let node_ids = sim.node_ids().into_iter().map(|id| id.0).collect();
+        let velocity = view.velocity.to_vec();
+        let cell_vel = cell_velocities(packed, &velocity);
+        let clusters = cluster_motion(packed, &velocity, &cell_vel)
+            .into_iter()
+            .map(|m| (m.centre, m.omega))
             .collect();
-        let vel = if engine.velocity.len() == packed.pos.len() {
-            engine.velocity.clone()
-        } else {
-            vec![DVec2::ZERO; packed.pos.len()]
-        };
-        let geometry_ok = packed.cells.centroid.len() == packed.topo.cell_count();
-        let cell_vel = if geometry_ok {
-            cell_velocities(packed, &vel)
-        } else {
-            vec![DVec2::ZERO; packed.topo.cell_count()]
-        };
-        let clusters = if geometry_ok && !packed.cluster_centre.is_empty() {
-            cluster_motion(packed, &vel, &cell_vel)
-                .into_iter()
-                .map(|m| (m.centre, m.omega))
-                .collect()
-        } else {
-            Vec::new()
-        };
         let cells = (0..packed.topo.cell_count())
             .map(|c| {
                 let ring = packed.topo.ring(c).to_vec();
@@ -87,11 +68,11 @@ impl Picture {
                     ring.iter().map(|&i| packed.pos[i as usize]),
                 );
                 CellPicture {
-                    id: engine.cell_ids.get(c).copied().unwrap_or(c as u32),
+                    id: view.cell_ids[c],
                     ring,
                     centroid,
                     area,
-                    phi: packed.phi.get(c).copied().unwrap_or(packed.polarity[c]),
+                    phi: packed.phi[c],
                     velocity: cell_vel[c],
                 }
             })
@@ -99,13 +80,13 @@ impl Picture {
         Self {
             pos: packed.pos.clone(),
             node_ids,
-            velocity: vel,
+            velocity,
             cells,
             segments: packed.topo.segments.clone(),
             gamma: packed.gamma.clone(),
             range: RenderOptions::default().tension_range_for(packed),
             clusters,
-            walls,
+            walls: doc.scene.walls,
         }
     }
 

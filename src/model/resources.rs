@@ -1,7 +1,7 @@
 //! Scene-wide resources. Optional features (walls, remeshing) are resources that
 //! exist only when the scene uses them, so their systems are not scheduled otherwise.
 
-use crate::physics::params::{InnerTension, Walls};
+use crate::physics::params::{InnerTension, Remesh, Walls};
 use crate::random::SplitMix64;
 use bevy_ecs::prelude::*;
 
@@ -9,14 +9,9 @@ use bevy_ecs::prelude::*;
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct WallsRes(pub Walls);
 
-/// Remeshing lengths (Fig. 1B).
+/// The remeshing lengths of a scene that remeshes (Fig. 1B).
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
-pub struct Remeshing {
-    /// Segments longer than this are split at their midpoint.
-    pub l_long: f64,
-    /// Segments shorter than this are collapsed to their midpoint.
-    pub l_short: f64,
-}
+pub struct Remeshing(pub Remesh);
 
 /// Tension convention of shared segments.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]

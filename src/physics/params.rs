@@ -326,3 +326,15 @@ mod tests {
         }
     }
 }
+
+/// Remeshing lengths (docs/model.md section 5): a segment longer than `l_long` is split
+/// at its midpoint, one shorter than `l_short` collapses to its midpoint.
+/// Valid only with `0 < l_short` and `l_long > 2 l_short`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Remesh {
+    /// Split threshold.
+    pub l_long: f64,
+    /// Merge threshold.
+    pub l_short: f64,
+}

@@ -2,13 +2,12 @@
 //! output, a summary, the final state as a scene, and optional PNG frames.
 
 use super::output::SeriesWriter;
-use super::setup::{simulation_from_scene, state_as_scene};
 use super::summary::{RunSummary, summarise};
 use crate::observe::recorder::mean_radius;
 use crate::render::{RenderOptions, View, fit_view, save_png};
 use crate::scene::{Scene, SceneError, save_atomic};
+use crate::simulation::Simulation;
 use crate::solver::Method;
-use crate::systems::simulation::Simulation;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -66,7 +65,7 @@ pub struct RunReport {
 
 /// Runs `scene` from its start time to its `run.t_end`.
 pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError> {
-    let mut sim = simulation_from_scene(scene)?;
+    let mut sim = Simulation::from_scene(scene)?;
     let initial_radius = initial_radii(&sim);
     let explicit_limit = sim.explicit_limit();
     let dt = scene.integrator.dt;
@@ -209,7 +208,7 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
         let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
         let path = dir.join("summary.json");
         std::fs::write(&path, json + "\n").map_err(io_err(&path))?;
-        save_atomic(&state_as_scene(scene, &mut sim), &dir.join("final.ron"))?;
+        save_atomic(&sim.to_scene(), &dir.join("final.ron"))?;
     }
     Ok(RunReport {
         summary,

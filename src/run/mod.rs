@@ -4,5 +4,4 @@
 pub mod check;
 pub mod headless;
 pub mod output;
-pub mod setup;
 pub mod summary;

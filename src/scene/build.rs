@@ -5,8 +5,8 @@ use std::collections::{HashMap, HashSet};
 
 use glam::DVec2;
 
+use crate::model::edit::CellSpawn;
 use crate::physics::mesh::Topology;
-use crate::physics::params::{CellParams, TensionRule};
 
 use super::error::SceneError;
 use super::format::{Expectation, Geometry, Scene};
@@ -22,28 +22,13 @@ pub struct NodeSpec {
     pub pos: DVec2,
 }
 
-/// One cell of a built scene, with its parameters resolved.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CellSpec {
-    /// Stable cell id.
-    pub id: u32,
-    /// Indices into [`BuiltScene::nodes`], counter-clockwise.
-    pub ring: Vec<usize>,
-    /// Scene defaults with this cell's overrides applied.
-    pub params: CellParams,
-    /// Tension rule of this cell.
-    pub tension: TensionRule,
-    /// Initial polarity angle (radians).
-    pub polarity: f64,
-}
-
 /// The initial state a scene describes: nodes and cells, ready for the model.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct BuiltScene {
     /// All nodes.
     pub nodes: Vec<NodeSpec>,
     /// All cells.
-    pub cells: Vec<CellSpec>,
+    pub cells: Vec<CellSpawn>,
 }
 
 impl BuiltScene {
@@ -178,7 +163,7 @@ impl Scene {
             .zip(rings)
             .map(|(&id, ring)| {
                 let o = by_id.get(&id).map(|&i| &self.cells[i]);
-                CellSpec {
+                CellSpawn {
                     id,
                     ring,
                     params: o.map_or(self.params, |o| o.apply(self.params)),

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::physics::params::Remesh;
 use crate::physics::params::{
     CellParams, Coefficient, InnerTension, TensionRule, Walls, cell_coefficients,
 };
@@ -81,18 +82,6 @@ pub fn default_tension() -> TensionRule {
         gamma0: 1.0,
         a: 0.1,
     }
-}
-
-/// Remeshing lengths (docs/model.md section 5): a segment longer than `l_long` is split
-/// at its midpoint, one shorter than `l_short` collapses to its midpoint.
-/// Valid only with `0 < l_short` and `l_long > 2 l_short`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Remesh {
-    /// Split threshold.
-    pub l_long: f64,
-    /// Merge threshold.
-    pub l_short: f64,
 }
 
 /// Time stepping settings.

@@ -22,7 +22,7 @@ pub mod set;
 pub mod validate;
 pub mod voronoi;
 
-pub use build::{BuiltScene, CellSpec, NodeSpec};
+pub use build::{BuiltScene, NodeSpec};
 pub use defaults::default_scene;
 pub use error::SceneError;
 pub use format::{

@@ -1,14 +1,14 @@
 //! The step schedule and its systems, thin adapters from the ECS to the
 //! physics kernels and the solver: an evaluation (geometry, tensions, force
 //! terms), the integrator (assembly, step, divergence checks), polarity
-//! dynamics, topology events (remeshing) and the observers; `Simulation`
-//! drives it and packs what was edited through the world before a step.
+//! dynamics, topology events (remeshing) and the observers. The
+//! [`Simulation`](crate::simulation::Simulation) facade drives it; the
+//! engine's state and its systems are internal.
 
-pub mod engine;
-pub mod evaluate;
-pub mod integrate;
-pub mod patch;
-pub mod polarity;
+pub(crate) mod engine;
+pub(crate) mod evaluate;
+pub(crate) mod integrate;
+pub(crate) mod patch;
+pub(crate) mod polarity;
 pub mod remesh;
 pub mod schedule;
-pub mod simulation;

@@ -201,8 +201,8 @@ pub(crate) mod tests {
     use crate::physics::mesh::Topology;
     use crate::physics::packed::clusters;
     use crate::physics::topology_patch::canonical;
-    use crate::run::setup::simulation_from_scene;
     use crate::scene::default_scene;
+    use crate::simulation::Simulation;
 
     /// Asserts that the engine's packed state is the one the world holds, as
     /// a rebuild would read it: every node's index, position and velocity,
@@ -266,11 +266,11 @@ pub(crate) mod tests {
     /// state is the world's, and its geometry is that of the positions.
     #[test]
     fn a_patched_pass_leaves_the_state_a_rebuild_reads() {
-        let mut sim = simulation_from_scene(&default_scene()).expect("default scene builds");
+        let mut sim = Simulation::from_scene(&default_scene()).expect("default scene builds");
         for _ in 0..5 {
             sim.step().expect("step");
         }
-        let world = sim.world_mut();
+        let world = sim.synced_world();
         // The geometry of the current positions, which the patch must keep
         // as a full measurement would leave it.
         world.resource_mut::<Engine>().packed.update_geometry();

@@ -9,6 +9,7 @@ use crate::model::components::{PackedCell, PackedIndex, Segment};
 use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
 use crate::model::resources::Remeshing;
 use crate::physics::mesh::{NO_CELL, node_flags};
+use crate::physics::params::Remesh;
 use crate::solver::failure::{FailureSite, StepFailure};
 use bevy_ecs::entity::EntityHashSet;
 use bevy_ecs::prelude::*;
@@ -40,7 +41,7 @@ const MAX_PASSES: usize = 8;
 /// segments around a collapse come from the packed topology of the pass, which
 /// is still true everywhere else.
 pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
-    let bounds = *world.resource::<Remeshing>();
+    let bounds = world.resource::<Remeshing>().0;
     let (mut long, mut short) = scan(world, &mut near, &bounds);
     if long.is_empty() && short.is_empty() {
         return;
@@ -261,7 +262,7 @@ pub struct NearBounds {
     /// The topology generation, bounds, node and segment counts the scan
     /// (or the patches it followed) was for.
     generation: u64,
-    bounds: Option<Remeshing>,
+    bounds: Option<Remesh>,
     nodes: usize,
     segments: usize,
     mark: MoveBound,
@@ -330,7 +331,7 @@ const NEAR: f64 = 0.25;
 /// The out-of-bounds segments (see [`out_of_bounds`]), from a full scan (which
 /// renews `near`) only when the nodes may have moved a segment across a bound
 /// that was not near it.
-fn scan(world: &World, near: &mut NearBounds, bounds: &Remeshing) -> (Vec<u32>, Vec<(f64, u32)>) {
+fn scan(world: &World, near: &mut NearBounds, bounds: &Remesh) -> (Vec<u32>, Vec<(f64, u32)>) {
     let engine = world.resource::<Engine>();
     let pos = &engine.packed.pos;
     let same_mesh = near.generation == engine.topology_generation
@@ -379,7 +380,7 @@ fn scan(world: &World, near: &mut NearBounds, bounds: &Remeshing) -> (Vec<u32>, 
 /// positions.
 fn out_of_bounds(
     engine: &Engine,
-    bounds: &Remeshing,
+    bounds: &Remesh,
     segments: impl Iterator<Item = u32>,
 ) -> (Vec<u32>, Vec<(f64, u32)>) {
     let packed = &engine.packed;
@@ -406,8 +407,8 @@ fn out_of_bounds(
 mod tests {
     use super::*;
     use crate::model::invariants::check_topology;
-    use crate::run::setup::simulation_from_scene;
     use crate::scene::default_scene;
+    use crate::simulation::Simulation;
     use crate::systems::patch::tests::assert_packed_matches_world;
     use glam::DVec2;
 
@@ -428,8 +429,8 @@ mod tests {
     /// segments, junctions of three cells).
     #[test]
     fn packed_collapse_sites_match_a_scan_of_the_world() {
-        let mut sim = simulation_from_scene(&default_scene()).expect("default scene builds");
-        let world = sim.world_mut();
+        let mut sim = Simulation::from_scene(&default_scene()).expect("default scene builds");
+        let world = sim.synced_world();
         let segments: Vec<(Entity, Segment)> = world
             .query::<(Entity, &Segment)>()
             .iter(world)
@@ -455,17 +456,17 @@ mod tests {
     /// no full scan.
     #[test]
     fn the_near_segments_give_what_a_full_scan_gives() {
-        let mut sim = simulation_from_scene(&default_scene()).expect("default scene builds");
-        let bounds = Remeshing {
+        let mut sim = Simulation::from_scene(&default_scene()).expect("default scene builds");
+        let bounds = Remesh {
             l_long: 0.3,
             l_short: 0.15,
         };
-        sim.world_mut().insert_resource(bounds);
+        sim.edit_world(false, |world| world.insert_resource(Remeshing(bounds)));
         let (mut near, mut near_only) = (NearBounds::default(), 0);
         let mut scanned_at = Vec::new();
         for _ in 0..400 {
             sim.step().expect("step");
-            let world = sim.world_mut();
+            let world = sim.synced_world();
             let before = (near.generation, near.mark);
             let from_scan = scan(world, &mut near, &bounds);
             let engine = world.resource::<Engine>();
@@ -529,12 +530,12 @@ mod tests {
             l_long: 5.0,
             l_short: 0.15,
         });
-        let mut sim = simulation_from_scene(&scene).expect("two cells sharing one segment");
+        let mut sim = Simulation::from_scene(&scene).expect("two cells sharing one segment");
         assert_eq!(sim.engine().packed.cluster_count(), 1);
         sim.step().expect("step");
         assert_eq!(sim.remesh_stats().collapses, 1);
         assert_eq!(sim.engine().packed.cluster_count(), 2);
-        assert_packed_matches_world(sim.world_mut());
+        assert_packed_matches_world(sim.synced_world());
     }
 
     /// Remeshing keeps a cluster's topology valid, and the patched packed
@@ -543,15 +544,15 @@ mod tests {
     /// (neighbouring collapses wait for a later pass).
     #[test]
     fn remeshing_keeps_the_topology_valid() {
-        let mut sim = simulation_from_scene(&default_scene()).expect("default scene builds");
+        let mut sim = Simulation::from_scene(&default_scene()).expect("default scene builds");
         let segments = sim.engine().packed.topo.segments.len();
         for (l_long, l_short) in [(0.12, 0.05), (0.5, 0.2)] {
-            sim.world_mut()
-                .insert_resource(Remeshing { l_long, l_short });
+            let bounds = Remeshing(Remesh { l_long, l_short });
+            sim.edit_world(false, |world| world.insert_resource(bounds));
             for _ in 0..20 {
                 sim.step().expect("step");
-                check_topology(sim.world_mut()).expect("valid topology after remeshing");
-                assert_packed_matches_world(sim.world_mut());
+                check_topology(sim.synced_world()).expect("valid topology after remeshing");
+                assert_packed_matches_world(sim.synced_world());
             }
         }
         let stats = sim.remesh_stats();

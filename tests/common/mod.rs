@@ -1,45 +1,49 @@
 //! Shared builders and measurements for the analytic tests.
 #![allow(dead_code)]
 
-use cellflow::model::edit::CellSpawn;
-use cellflow::model::resources::Remeshing;
 use cellflow::observe::summary::slope;
-use cellflow::physics::params::{CellParams, InnerTension, TensionRule, Walls};
-use cellflow::solver::Method;
-use cellflow::systems::simulation::{Setup, Simulation};
+use cellflow::physics::params::{CellParams, InnerTension, Remesh, TensionRule, Walls};
+use cellflow::scene::{ExplicitCell, Geometry, Integrator, RunSettings, Scene};
+use cellflow::simulation::Simulation;
 use glam::DVec2;
 use std::f64::consts::PI;
 
-/// One cell whose ring is `points` (CCW), with the given parameters and rule.
+/// A scene of one cell whose ring is `points` (CCW), with the given
+/// parameters and rule, explicit Euler at dt 1e-4, sampled every 0.05.
 pub fn one_cell(
     points: Vec<DVec2>,
     params: CellParams,
     tension: TensionRule,
-    remesh: Remeshing,
+    remesh: Remesh,
     walls: Option<Walls>,
-) -> Setup {
-    Setup {
-        nodes: points
-            .iter()
-            .enumerate()
-            .map(|(i, &p)| (i as u32, p))
-            .collect(),
-        cells: vec![CellSpawn {
-            id: 0,
-            ring: (0..points.len()).collect(),
-            params,
-            tension,
-            polarity: 0.0,
-        }],
-        inner: InnerTension::SumOfRules,
+) -> Scene {
+    Scene {
+        params,
+        tension,
+        inner_tension: InnerTension::SumOfRules,
         walls,
         remesh: Some(remesh),
-        dt: 1e-4,
-        method: Method::Explicit,
-        tolerance: None,
-        t0: 0.0,
-        seed: 0,
-        sample_interval: 0.05,
+        integrator: Integrator {
+            dt: 1e-4,
+            ..Default::default()
+        },
+        run: RunSettings {
+            sample_interval: 0.05,
+            ..Default::default()
+        },
+        geometry: explicit_ring(&points),
+        ..Default::default()
+    }
+}
+
+/// Explicit geometry of one cell (id 0) whose ring is `points`, node ids in ring order.
+pub fn explicit_ring(points: &[DVec2]) -> Geometry {
+    Geometry::Explicit {
+        nodes: (0..).zip(points).map(|(i, p)| (i, p.x, p.y)).collect(),
+        cells: vec![ExplicitCell {
+            id: 0,
+            nodes: (0..points.len() as u32).collect(),
+        }],
     }
 }
 

@@ -1,0 +1,400 @@
+//! The library facade: [`Simulation`], one scene's cell network and the step
+//! schedule that advances it. The CLI, the editor, the examples and the tests
+//! all drive it.
+//!
+//! A simulation is built from a [`Scene`] (in code or from a RON file), is
+//! read through stable node and cell ids ([`Simulation::nodes`],
+//! [`Simulation::cells`], [`Simulation::clusters`]) and edited between steps
+//! through methods that keep the packed state valid by construction
+//! ([`Simulation::set`], [`Simulation::move_nodes`], [`Simulation::add_cell`],
+//! [`Simulation::remove_cell`], ...). Force terms beyond the model's own are
+//! added with [`Simulation::add_force_term`].
+//!
+//! ```
+//! use cellflow::prelude::*;
+//!
+//! let mut sim = Simulation::from_scene(&default_scene())?;
+//! sim.run_until(0.01, |_| {})?;
+//! for cell in sim.cells() {
+//!     println!("cell {} at {:?}, moving at {:?}", cell.id, cell.centroid, cell.velocity);
+//! }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod edit;
+mod read;
+
+pub use edit::EditError;
+pub use read::{CellState, ClusterState, EvaluatedState, NodeState, PackedView};
+
+use crate::model::components::NodeId;
+use crate::model::edit::spawn_network;
+use crate::model::invariants::{TopologyError, check_topology};
+use crate::model::resources::{IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
+use crate::observe::recorder::Recorder;
+use crate::physics::terms::ForceTerm;
+use crate::random::SplitMix64;
+use crate::scene::{Scene, SceneError};
+use crate::solver::failure::StepError;
+use crate::solver::stability::{ExplicitLimit, explicit_limit};
+use crate::solver::stepper::Stepper;
+use crate::systems::engine::{Clock, Engine, pack, rebuild};
+use crate::systems::schedule::{StepFeatures, StepSchedule, evaluation_schedule, step_schedule};
+use bevy_ecs::prelude::*;
+use std::path::Path;
+
+pub use crate::systems::remesh::RemeshStats;
+
+/// One running simulation.
+pub struct Simulation {
+    world: World,
+    schedule: Schedule,
+    /// The features `schedule` was built for.
+    features: StepFeatures,
+    /// The scene the simulation runs: its parameters as last set, and its
+    /// initial geometry.
+    scene: Scene,
+}
+
+impl Simulation {
+    /// Builds the simulation of `scene`, after checking every value of it;
+    /// the error names the field (and, for a file, the line) and the fix.
+    pub fn from_scene(scene: &Scene) -> Result<Self, SceneError> {
+        let built = scene.build()?;
+        let integrator = scene.integrator.resolve(scene);
+        let mut world = World::new();
+        world.insert_resource(IdCounter::default());
+        let nodes: Vec<(u32, glam::DVec2)> = built.nodes.iter().map(|n| (n.id, n.pos)).collect();
+        spawn_network(&mut world, &nodes, &built.cells);
+        check_topology(&mut world).map_err(|e| SceneError::at("geometry", e.to_string()))?;
+        world.insert_resource(InnerTensionRes(scene.inner_tension));
+        if let Some(walls) = scene.walls {
+            world.insert_resource(WallsRes(walls));
+        }
+        if let Some(remesh) = scene.remesh {
+            world.insert_resource(Remeshing(remesh));
+        }
+        world.insert_resource(Rng(SplitMix64(scene.seed)));
+        world.insert_resource(RemeshStats::default());
+        let t0 = scene.run.start_time;
+        world.insert_resource(Recorder {
+            interval: scene.run.sample_interval,
+            next: t0 + scene.run.sample_interval,
+            ..Default::default()
+        });
+        rebuild(&mut world);
+        let mut engine = world.resource_mut::<Engine>();
+        engine.stepper = Stepper::new(integrator.method, integrator.tolerance);
+        engine.clock = Clock {
+            t: t0,
+            dt: integrator.dt,
+            steps: 0,
+        };
+        let features = StepFeatures::of(&world);
+        let mut sim = Self {
+            world,
+            schedule: Schedule::new(StepSchedule),
+            features,
+            scene: scene.clone(),
+        };
+        sim.install_schedules(true);
+        sim.evaluate_now();
+        Ok(sim)
+    }
+
+    /// Loads the scene file at `path` and builds its simulation.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, SceneError> {
+        let path = path.as_ref();
+        let scene = crate::scene::load(path)?;
+        Self::from_scene(&scene).map_err(|e| {
+            if e.file.is_empty() {
+                e.in_file(path.display().to_string())
+            } else {
+                e
+            }
+        })
+    }
+
+    /// [`Simulation::add_force_term`], for building a simulation in one expression.
+    pub fn with_force_term(mut self, term: impl ForceTerm) -> Self {
+        self.add_force_term(term);
+        self
+    }
+
+    /// Registers `term` after the model's own force terms: from the next step
+    /// on its forces act on the nodes (and, if it gives one, its stiffness
+    /// enters the implicit step), whenever [`ForceTerm::is_used`] says the
+    /// scene uses it.
+    pub fn add_force_term(&mut self, term: impl ForceTerm) {
+        let mut engine = self.world.resource_mut::<Engine>();
+        engine.terms.register(term);
+        engine.stepper.invalidate();
+        self.install_schedules(true);
+        self.evaluate_now();
+    }
+
+    /// Advances by one step; on failure the state stays at the last good step
+    /// and the error says which step, where, what went wrong and what to change.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        self.schedule.run(&mut self.world);
+        // Read before writing: a good step leaves the engine untouched here.
+        if self.engine().failure.is_none() {
+            return Ok(());
+        }
+        let failed = self.engine_mut().failure.take();
+        let engine = self.engine();
+        let node_id = |e: Entity| self.world.get::<NodeId>(e).map_or(u32::MAX, |id| id.0);
+        failed.map_or(Ok(()), |f| Err(engine.locate(&f, node_id)))
+    }
+
+    /// Steps until the simulated time reaches `t_end`, calling `progress` after
+    /// every step.
+    pub fn run_until(
+        &mut self,
+        t_end: f64,
+        mut progress: impl FnMut(&mut Self),
+    ) -> Result<(), StepError> {
+        while self.time() < t_end - 0.5 * self.dt() {
+            self.step()?;
+            progress(self);
+        }
+        Ok(())
+    }
+
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        self.engine().clock.t
+    }
+
+    /// Time step (the next step's, when adaptive).
+    pub fn dt(&self) -> f64 {
+        self.engine().clock.dt
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.engine().clock.steps
+    }
+
+    /// The scene the simulation runs: its parameters as last set (see
+    /// [`Simulation::set`]) and its initial geometry. [`Simulation::to_scene`]
+    /// gives the current state instead.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// Remesh event counts.
+    pub fn remesh_stats(&self) -> RemeshStats {
+        self.world
+            .get_resource::<RemeshStats>()
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// Recorded samples.
+    pub fn recorder(&self) -> &Recorder {
+        self.world.resource::<Recorder>()
+    }
+
+    /// Recorded samples, to drain while running.
+    pub fn recorder_mut(&mut self) -> Mut<'_, Recorder> {
+        self.world.resource_mut::<Recorder>()
+    }
+
+    /// Runs the topology check on the current state.
+    pub fn check_topology(&mut self) -> Result<(), TopologyError> {
+        self.sync_world();
+        check_topology(&mut self.world)
+    }
+
+    /// Estimates the explicit Euler stability limit of the current state (power
+    /// iteration on M^-1 H+ and the closed forms per term).
+    pub fn explicit_limit(&self) -> ExplicitLimit {
+        let state = self.evaluated_state();
+        let l_short = self.scene.remesh.map(|r| r.l_short);
+        explicit_limit(&state.packed, &self.engine().terms, 60, l_short)
+    }
+
+    /// The world, with its positions and velocities brought up to date, for
+    /// white-box tests of the systems.
+    #[cfg(test)]
+    pub(crate) fn synced_world(&mut self) -> &mut World {
+        self.sync_world();
+        &mut self.world
+    }
+
+    /// Applies `edit` to the synced world and catches the packed state up
+    /// with it (rebuilding its index when `topology` is set), for tests that
+    /// set up states the facade's checked edits refuse.
+    #[cfg(test)]
+    pub(crate) fn edit_world<R>(
+        &mut self,
+        topology: bool,
+        edit: impl FnOnce(&mut World) -> R,
+    ) -> R {
+        self.sync_world();
+        let result = edit(&mut self.world);
+        self.catch_up(topology);
+        result
+    }
+
+    pub(crate) fn engine(&self) -> &Engine {
+        self.world.resource::<Engine>()
+    }
+
+    fn engine_mut(&mut self) -> &mut Engine {
+        self.world.resource_mut::<Engine>().into_inner()
+    }
+
+    /// Builds the step schedule (and the evaluation sub-schedule, when the
+    /// integrator evaluates more than once per step) for the features the
+    /// scene uses now, unless they are those of the current one; `force`
+    /// builds them anyway.
+    fn install_schedules(&mut self, force: bool) {
+        let features = StepFeatures::of(&self.world);
+        let terms = self.engine().terms.clone();
+        let engine = self.engine_mut();
+        engine.gradient_flow = engine.is_gradient_flow();
+        if features == self.features && !force {
+            return;
+        }
+        self.schedule = step_schedule(&features, &terms, &mut self.world)
+            .expect("every combination of step features builds (tested)");
+        if features.adaptive {
+            let evaluation = evaluation_schedule(&features, &terms, &mut self.world)
+                .expect("every combination of step features builds (tested)");
+            self.world.add_schedule(evaluation);
+        }
+        self.features = features;
+    }
+
+    /// Brings the packed state up to date with edits made to the world (a
+    /// rebuild of the packed index after a topology edit, then a copy of the
+    /// edited values), the schedule with the features the scene now uses,
+    /// and the evaluation (geometry, tensions, forces) with the edit.
+    fn catch_up(&mut self, topology: bool) {
+        if topology {
+            rebuild(&mut self.world);
+        }
+        self.world
+            .run_system_cached(pack)
+            .expect("pack's resources exist after a rebuild");
+        self.install_schedules(false);
+        self.evaluate_now();
+    }
+
+    /// Evaluates geometry, tensions and forces at the current positions into
+    /// the packed state, which after a step holds those of the step's start
+    /// (the next step computes the same again, so results do not change):
+    /// for readers of [`Simulation::packed`] such as renderers. Edits do this
+    /// themselves.
+    pub fn evaluate_now(&mut self) {
+        let engine = self.engine_mut();
+        engine
+            .terms
+            .evaluate(&mut engine.packed, &mut engine.forces);
+    }
+
+    /// Brings the world's positions and velocities up to date with the
+    /// packed ones, before an edit or a check reads them.
+    fn sync_world(&mut self) {
+        crate::systems::engine::sync_to_ecs(&mut self.world);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::params::{Remesh, TensionRule};
+    use crate::scene::{Geometry, default_scene};
+
+    /// A round cell moving under the polar rule, without remeshing.
+    fn moving_cell() -> Simulation {
+        let mut scene = default_scene();
+        scene.geometry = Geometry::Circle {
+            radius: 1.0,
+            segment_length: 0.2,
+            center: (0.0, 0.0),
+        };
+        scene.remesh = None;
+        Simulation::from_scene(&scene).expect("default scene builds")
+    }
+
+    fn polarity(sim: &Simulation) -> f64 {
+        sim.cells()[0].polarity
+    }
+
+    /// Switching remeshing on and off takes effect at the next step: the
+    /// schedule follows the features the scene uses.
+    #[test]
+    fn remeshing_switched_live_takes_effect_at_the_next_step() {
+        let mut sim = moving_cell();
+        sim.step().expect("step");
+        assert!(!sim.features.remeshing);
+        // Bounds every segment violates: the next step must split them all.
+        let everything = Remesh {
+            l_long: 1e-3,
+            l_short: 1e-4,
+        };
+        sim.set_parameters(&Scene {
+            remesh: Some(everything),
+            ..sim.scene().clone()
+        })
+        .expect("valid bounds");
+        let nodes = sim.packed().state.pos.len();
+        sim.step().expect("step");
+        assert!(sim.remesh_stats().splits >= nodes as u64);
+        assert!(sim.packed().state.pos.len() > nodes);
+        sim.set_parameters(&Scene {
+            remesh: None,
+            ..sim.scene().clone()
+        })
+        .expect("no remeshing");
+        let splits = sim.remesh_stats().splits;
+        let nodes = sim.packed().state.pos.len();
+        sim.step().expect("step");
+        assert_eq!(sim.remesh_stats().splits, splits);
+        assert_eq!(sim.packed().state.pos.len(), nodes);
+    }
+
+    /// A cell switched to the aligning rule (here with rotational noise, since
+    /// a round cell's velocity already follows its polarity) changes its
+    /// polarity from the next step on; switched back, its polarity stays.
+    #[test]
+    fn alignment_switched_live_takes_effect_at_the_next_step() {
+        let mut sim = moving_cell();
+        sim.step().expect("step");
+        let before = polarity(&sim);
+        assert!(!sim.features.aligning);
+        let noisy = TensionRule::Aligning {
+            gamma0: 1.0,
+            a: 0.1,
+            tau: 1.0,
+            noise: 10.0,
+        };
+        let set_rule = |sim: &mut Simulation, rule| {
+            let scene = Scene {
+                tension: rule,
+                ..sim.scene().clone()
+            };
+            sim.set_parameters(&scene).expect("valid rule");
+        };
+        set_rule(&mut sim, noisy);
+        sim.step().expect("step");
+        let turned = polarity(&sim);
+        // One kick has a standard deviation of sqrt(2 D dt) = 0.045.
+        assert!(
+            (turned - before).abs() > 1e-4,
+            "polarity {turned} did not move from {before}"
+        );
+        set_rule(
+            &mut sim,
+            TensionRule::Polar {
+                gamma0: 1.0,
+                a: 0.1,
+            },
+        );
+        sim.step().expect("step");
+        assert_eq!(polarity(&sim), turned);
+    }
+}
