@@ -288,7 +288,7 @@ impl EditorApp {
             Ok(n) => self.last_steps = n,
             Err(e) => {
                 self.playing = false;
-                self.step_error = Some(e);
+                self.step_error = Some(e.to_string());
             }
         }
         let mut rec = self.doc.sim.recorder_mut();

@@ -2,7 +2,7 @@
 //! overlays, scale and colour bars, the outline being drawn) with the renderer's
 //! colours, and turns pointer input into view changes and tool edits.
 
-use super::document::Document;
+use super::document::{Document, EditRefused};
 use super::picture::Picture;
 use super::tools::{Tool, ToolState};
 use super::view::View;
@@ -193,7 +193,7 @@ impl Canvas<'_> {
                 .doc
                 .drag(|sim| sim.move_nodes(selection_moved(sim, cells, nodes, delta)));
             if let Err(e) = moved {
-                self.tools.say(e, g.at);
+                self.tools.say(e.to_string(), g.at);
             }
         }
         if r.drag_stopped() {
@@ -280,7 +280,7 @@ impl Canvas<'_> {
         match pic.cell_at(g.to_model(p)).map(|c| c.id) {
             Some(id) => {
                 if let Err(e) = self.doc.edit(|sim| sim.remove_cell(id)) {
-                    self.tools.say(e, g.at);
+                    self.tools.say(e.to_string(), g.at);
                 }
                 self.tools.cells.remove(&id);
             }
@@ -304,14 +304,14 @@ impl Canvas<'_> {
             let d = g.to_model(p) - c.centroid;
             let angle = d.y.atan2(d.x);
             if let Err(e) = self.doc.drag(|sim| sim.set_polarity(id, angle)) {
-                self.tools.say(e, g.at);
+                self.tools.say(e.to_string(), g.at);
             }
         }
         if g.response.drag_stopped()
             && self.tools.polarity_cell.take().is_some()
             && let Err(e) = self.doc.end_drag()
         {
-            self.tools.say(e, g.at);
+            self.tools.say(e.to_string(), g.at);
         }
     }
 
@@ -323,7 +323,7 @@ impl Canvas<'_> {
             .doc
             .edit(|sim| ids.into_iter().try_for_each(|id| sim.remove_cell(id)));
         if let Err(e) = result {
-            self.tools.say(e, at);
+            self.tools.say(e.to_string(), at);
         }
     }
     fn select_at(&mut self, pic: &Picture, p: DVec2, radius: f64, keep: bool, add: bool) -> bool {
@@ -369,7 +369,7 @@ impl Canvas<'_> {
             .doc
             .edit(|sim| sim.add_cell(&points, seg_len).map(|_| ()));
         if let Err(e) = result {
-            self.tools.say(e, at);
+            self.tools.say(e.to_string(), at);
         }
     }
 
@@ -378,6 +378,7 @@ impl Canvas<'_> {
             .tools
             .preset
             .geometry(&self.doc.scene, p, seg_len)
+            .map_err(EditRefused::from)
             .and_then(|(nodes, rings)| {
                 self.doc.edit(|sim| {
                     if rings.len() == 1 {
@@ -389,7 +390,7 @@ impl Canvas<'_> {
                 })
             });
         if let Err(e) = result {
-            self.tools.say(e, at);
+            self.tools.say(e.to_string(), at);
         }
     }
 

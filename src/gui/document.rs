@@ -7,10 +7,28 @@
 //! read back with `Simulation::to_scene`, is also what Save writes.
 
 use super::history::History;
+use crate::model::invariants::TopologyError;
 use crate::scene::{CellOverride, Scene, SceneError, save_atomic};
 use crate::simulation::{EditError, Simulation};
+use crate::solver::failure::StepError;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+
+/// Why a geometric edit of the document was refused; the document is left
+/// as it was before the edit.
+#[derive(Debug, thiserror::Error)]
+pub enum EditRefused {
+    /// The simulation refused the edit.
+    #[error(transparent)]
+    Edit(#[from] EditError),
+    /// The edited state breaks a topology invariant.
+    #[error(transparent)]
+    Topology(#[from] TopologyError),
+    /// The edited state is not a valid scene (a ring crosses itself, say),
+    /// or a preset does not build.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+}
 
 /// One open scene and its running simulation.
 pub struct Document {
@@ -155,20 +173,24 @@ impl Document {
     pub fn edit(
         &mut self,
         edit: impl FnOnce(&mut Simulation) -> Result<(), EditError>,
-    ) -> Result<(), String> {
+    ) -> Result<(), EditRefused> {
         let before = self.current_state();
-        let edited = edit(&mut self.sim).map_err(|e| e.to_string());
+        let edited = edit(&mut self.sim).map_err(EditRefused::from);
         self.commit_checked(before, edited)
     }
 
     /// Commits the simulation's state after a geometric edit when `edited` is Ok,
     /// the topology is valid and the state validates as a scene (the state
     /// `before` goes to the undo history); otherwise restores `before`.
-    fn commit_checked(&mut self, before: Scene, edited: Result<(), String>) -> Result<(), String> {
+    fn commit_checked(
+        &mut self,
+        before: Scene,
+        edited: Result<(), EditRefused>,
+    ) -> Result<(), EditRefused> {
         let result = edited.and_then(|()| {
-            self.sim.check_topology().map_err(|e| e.to_string())?;
+            self.sim.check_topology()?;
             let after = self.current_state();
-            after.validate().map_err(|e| e.to_string())?;
+            after.validate()?;
             Ok(after)
         });
         match result {
@@ -201,13 +223,13 @@ impl Document {
     pub fn drag(
         &mut self,
         edit: impl FnOnce(&mut Simulation) -> Result<(), EditError>,
-    ) -> Result<(), String> {
-        edit(&mut self.sim).map_err(|e| e.to_string())
+    ) -> Result<(), EditError> {
+        edit(&mut self.sim)
     }
 
     /// Ends a drag: commits it like [`Document::edit`], or restores the
     /// state before it if the result is invalid.
-    pub fn end_drag(&mut self) -> Result<(), String> {
+    pub fn end_drag(&mut self) -> Result<(), EditRefused> {
         let Some(before) = self.drag_before.take() else {
             return Ok(());
         };
@@ -251,14 +273,14 @@ impl Document {
     }
 
     /// Steps until `sim_time` more simulated time has passed or `budget` wall
-    /// time is used up, whichever comes first; returns the steps taken. A step
-    /// error is returned as text (the state stays at the last good step).
-    pub fn advance(&mut self, sim_time: f64, budget: Duration) -> Result<usize, String> {
+    /// time is used up, whichever comes first; returns the steps taken. On a
+    /// step error the state stays at the last good step.
+    pub fn advance(&mut self, sim_time: f64, budget: Duration) -> Result<usize, StepError> {
         let start = Instant::now();
         let target = self.sim.time() + sim_time;
         let mut steps = 0;
         while self.sim.time() < target - 0.5 * self.sim.dt() && start.elapsed() < budget {
-            self.sim.step().map_err(|e| e.to_string())?;
+            self.sim.step()?;
             steps += 1;
         }
         Ok(steps)

@@ -271,7 +271,7 @@ impl Inspector {
         let phi = doc.sim.cell(first).map_or(0.0, |c| c.polarity);
         if let Some(v) = number(ui, "polarity", phi, 0.02) {
             let r = doc.edit(|sim| selected.iter().try_for_each(|&id| sim.set_polarity(id, v)));
-            self.error = r.err();
+            self.error = r.err().map(|e| e.to_string());
         }
     }
 

@@ -24,7 +24,7 @@ pub use app::EditorApp;
 pub use document::Document;
 
 /// Opens the editor window on `doc` (glow renderer) and blocks until it closes.
-pub fn run(doc: Document) -> Result<(), String> {
+pub fn run(doc: Document) -> Result<(), eframe::Error> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("cellflow")
@@ -49,5 +49,4 @@ pub fn run(doc: Document) -> Result<(), String> {
             Ok(Box::new(app))
         }),
     )
-    .map_err(|e| e.to_string())
 }

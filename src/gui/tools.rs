@@ -2,7 +2,7 @@
 //! drawn, stamp presets, the selection and the message shown at the cursor.
 
 use crate::model::draw::DrawnCell;
-use crate::scene::{Geometry, Layout, Scene, generate};
+use crate::scene::{Geometry, Layout, Scene, SceneError, generate};
 use egui::Pos2;
 use glam::DVec2;
 use std::collections::BTreeSet;
@@ -77,7 +77,7 @@ impl Preset {
         scene: &Scene,
         at: DVec2,
         seg_len: f64,
-    ) -> Result<(Vec<DVec2>, Vec<Vec<usize>>), String> {
+    ) -> Result<(Vec<DVec2>, Vec<Vec<usize>>), SceneError> {
         let a0 = scene.params.a0;
         let center = (at.x, at.y);
         let r = (a0 / std::f64::consts::PI).sqrt();
@@ -102,7 +102,7 @@ impl Preset {
                 layout: Layout::Sectors,
             },
         };
-        let made = generate(&g, a0).map_err(|e| e.to_string())?;
+        let made = generate(&g, a0)?;
         Ok((made.nodes, made.rings))
     }
 }
