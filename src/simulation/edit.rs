@@ -209,40 +209,35 @@ impl Simulation {
     /// current polarity, and the start time set to now (the run's length
     /// kept), so that loading it continues the run.
     pub fn to_scene(&self) -> Scene {
-        let engine = self.engine();
-        let packed = &engine.packed;
-        let node_ids = self.node_ids();
-        let mut nodes: Vec<(u32, f64, f64)> = node_ids
+        let mut nodes: Vec<(u32, f64, f64)> = self
+            .nodes()
             .iter()
-            .zip(&packed.pos)
-            .map(|(id, p)| (id.0, p.x, p.y))
+            .map(|n| (n.id.0, n.position.x, n.position.y))
             .collect();
         nodes.sort_by_key(|n| n.0);
-        let cells: Vec<ExplicitCell> = (0..packed.topo.cell_count())
-            .map(|c| ExplicitCell {
-                id: engine.cell_ids[c],
-                nodes: packed
-                    .topo
-                    .ring(c)
-                    .iter()
-                    .map(|&i| node_ids[i as usize].0)
-                    .collect(),
-            })
-            .collect();
+        let cells = self.cells();
         let mut out = self.scene.clone();
-        for (cell, &polarity) in cells.iter().zip(&packed.polarity) {
+        for cell in &cells {
+            let polarity = Some(cell.polarity);
             match out.cells.iter_mut().find(|o| o.id == cell.id) {
-                Some(o) => o.polarity = Some(polarity),
+                Some(o) => o.polarity = polarity,
                 None => out.cells.push(CellOverride {
                     id: cell.id,
-                    polarity: Some(polarity),
+                    polarity,
                     ..Default::default()
                 }),
             }
         }
         out.cells.sort_by_key(|o| o.id);
-        out.geometry = Geometry::Explicit { nodes, cells };
-        let t = engine.clock.t;
+        let cells = cells.into_iter().map(|c| ExplicitCell {
+            id: c.id,
+            nodes: c.ring.iter().map(|n| n.0).collect(),
+        });
+        out.geometry = Geometry::Explicit {
+            nodes,
+            cells: cells.collect(),
+        };
+        let t = self.time();
         out.run.start_time = t;
         out.run.t_end = t + (self.scene.run.t_end - self.scene.run.start_time);
         out.run.measure_from = None;
