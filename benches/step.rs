@@ -10,10 +10,11 @@
 //!   2n system, the reference solver, as the baseline of the solver ratio;
 //!
 //! and whole steps:
-//! - `packed`: the step as the schedule runs it (the used terms, the integrator
-//!   and the divergence checks) on the packed arrays, without the ECS,
-//! - `ecs`: `Simulation::step()` with remeshing off (the same work plus the ECS
-//!   pack/unpack and schedule), so `ecs / packed` is the measured ECS overhead,
+//! - `packed`: the kernels the step schedule's systems run (the evaluation of
+//!   the used terms, the integrator, the divergence checks), called in sequence
+//!   on the packed arrays without the schedule,
+//! - `ecs`: `Simulation::step()` with remeshing off (the same work run as the
+//!   schedule's systems), so `ecs / packed` is the measured ECS overhead,
 //! - `ecs+rem`: `Simulation::step()` with the scene's remeshing, over a run
 //!   from the start long enough for remesh events (per node present at each
 //!   step, since remeshing changes their number), and `edit%` its steps whose
