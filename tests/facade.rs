@@ -3,7 +3,6 @@
 //! back as a scene that continues the run.
 
 use cellflow::prelude::*;
-use std::collections::BTreeSet;
 
 fn default_sim() -> Simulation {
     Simulation::from_scene(&default_scene()).expect("the default scene builds")
