@@ -27,6 +27,7 @@
 pub mod analytic;
 pub mod bench;
 pub mod figures;
+#[cfg(feature = "gui")]
 pub mod gui;
 pub mod model;
 pub mod observe;

@@ -18,6 +18,12 @@ struct Cli {
 enum Command {
     /// Open the editor on a scene (the built-in default scene if omitted); also
     /// what `cellflow` without arguments does.
+    #[cfg_attr(
+        not(feature = "gui"),
+        command(
+            about = "Open the editor: not in this build (built without the `gui` feature); use `run`"
+        )
+    )]
     Gui {
         /// Scene file (RON).
         scene: Option<PathBuf>,

@@ -1,12 +1,12 @@
-//! `cellflow gui [SCENE]` (and `cellflow` with no arguments): the editor.
+//! `cellflow gui [SCENE]` (and `cellflow` with no arguments): the editor, or, in a
+//! build without the `gui` feature, a message saying how to get it.
 
-use cellflow::gui::Document;
-use cellflow::scene::default_scene;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Whether a window can be opened: on Linux and the BSDs that needs an X11 or
 /// Wayland display.
+#[cfg(feature = "gui")]
 fn has_display() -> bool {
     if cfg!(any(
         target_os = "linux",
@@ -22,7 +22,11 @@ fn has_display() -> bool {
 }
 
 /// Opens the editor on `scene` (the built-in default scene if `None`).
+#[cfg(feature = "gui")]
 pub fn gui(scene: Option<PathBuf>) -> ExitCode {
+    use cellflow::gui::Document;
+    use cellflow::scene::default_scene;
+
     if !has_display() {
         eprintln!(
             "cellflow: no display (neither DISPLAY nor WAYLAND_DISPLAY is set), so the editor cannot open.\n  \
@@ -51,4 +55,20 @@ pub fn gui(scene: Option<PathBuf>) -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// Says that this build has no editor (it was built without the `gui` feature), how
+/// to get one, and how to run `scene` headless instead; exit code 2.
+#[cfg(not(feature = "gui"))]
+pub fn gui(scene: Option<PathBuf>) -> ExitCode {
+    let run = match &scene {
+        Some(path) => format!("cellflow run {}", path.display()),
+        None => "cellflow run [SCENE]".to_string(),
+    };
+    eprintln!(
+        "cellflow: this build has no editor (it was built without the `gui` feature).\n  \
+         help: build with the default features (they include `gui`) to get it, e.g. `cargo build --release`\n  \
+         help: run a scene headless instead: `{run}` (see `cellflow --help`)"
+    );
+    ExitCode::from(2)
 }

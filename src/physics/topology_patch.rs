@@ -201,7 +201,7 @@ impl Topology {
         let cells = Replaced::new(self.cell_count(), replaced);
         // Splits and collapses replace every ring at a removed node; reading
         // every ring to check that costs as much as the rest of the patch.
-        #[cfg(debug_assertions)]
+        #[cfg(any(debug_assertions, feature = "cross-checks"))]
         for c in (0..self.cell_count()).filter(|&c| cells.keeps(c as u32)) {
             if self.ring(c).iter().any(|&i| node_of[i as usize] == REMOVED) {
                 return Err(MeshError::RemovedNodeKept { cell: c });

@@ -122,7 +122,7 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
         changed = true;
         let patched = patch(world, edits);
         near.follow(world.resource::<Engine>(), &patched);
-        #[cfg(debug_assertions)]
+        #[cfg(any(debug_assertions, feature = "cross-checks"))]
         if let Err(e) = crate::model::invariants::check_topology(world) {
             panic!("remeshing broke the topology: {e}");
         }
@@ -344,7 +344,7 @@ fn scan(world: &World, near: &mut NearBounds, bounds: &Remesh) -> (Vec<u32>, Vec
     // Within the margin with room for rounding.
     if 2.0 * moved < 0.99 * near.margin {
         let found = out_of_bounds(engine, bounds, near.near.iter().copied());
-        #[cfg(debug_assertions)]
+        #[cfg(any(debug_assertions, feature = "cross-checks"))]
         {
             let all = 0..engine.packed.topo.segments.len() as u32;
             assert_eq!(found, out_of_bounds(engine, bounds, all), "near segments");
