@@ -1,5 +1,5 @@
-//! The topology check: one function that tests and debug builds call after
-//! every topology change.
+//! The topology check: one function that tests, debug builds and the
+//! `cross-checks` feature call after every topology change.
 
 use super::components::{Cell, NodeId, Position, Segment};
 use crate::physics::geometry::polygon_area_centroid;

@@ -186,7 +186,7 @@ impl Topology {
     /// A replaced ring may only share segments with cells it shared them
     /// with before or with other replaced cells, as splits and collapses
     /// guarantee; an untouched ring whose neighbour no longer matches it is
-    /// an error (and so, in debug builds, is one that holds a removed node),
+    /// an error (and so, in debug builds and with the `cross-checks` feature, is one that holds a removed node),
     /// and leaves the topology as it was. The result equals [`Topology::from_rings`] of the new rings up to
     /// the numbering of segments and triplets.
     pub fn patch(
