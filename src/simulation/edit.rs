@@ -134,12 +134,15 @@ impl Simulation {
         moves: impl IntoIterator<Item = (NodeId, DVec2)>,
     ) -> Result<(), EditError> {
         self.sync_world();
-        let moves: Vec<(NodeId, DVec2)> = moves.into_iter().collect();
+        let mut targets: Vec<(NodeId, DVec2)> = moves.into_iter().collect();
         let mut nodes = self.world.query::<(&NodeId, &mut Position)>();
-        let mut targets: Vec<(NodeId, DVec2)> = moves.clone();
         targets.sort_by_key(|m| m.0);
-        let known: Vec<NodeId> = nodes.iter(&self.world).map(|(id, _)| *id).collect();
-        if let Some(&(missing, _)) = targets.iter().find(|(id, _)| !known.contains(id)) {
+        let mut known: Vec<NodeId> = nodes.iter(&self.world).map(|(id, _)| *id).collect();
+        known.sort_unstable();
+        if let Some(&(missing, _)) = targets
+            .iter()
+            .find(|(id, _)| known.binary_search(id).is_err())
+        {
             return Err(EditError::NoNode(missing.0));
         }
         for (id, mut position) in nodes.iter_mut(&mut self.world) {
