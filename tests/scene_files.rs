@@ -84,6 +84,7 @@ fn final_state_loads_and_continues_the_run() {
         "timeseries.csv",
         "clusters.csv",
         "system.csv",
+        "events.csv",
         "summary.json",
         "final.ron",
     ] {
@@ -91,9 +92,21 @@ fn final_state_loads_and_continues_the_run() {
     }
     let header = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
     assert!(header.starts_with("t,cell,cluster,cx,cy,vx,vy,area,perimeter,"));
+    // The default cluster keeps its neighbours over half a time unit: the
+    // event log is its header alone, and every count is zero.
+    let events = std::fs::read_to_string(out.join("events.csv")).unwrap();
+    assert_eq!(events, "t,step,kind,cells,nodes\n");
+    let system = std::fs::read_to_string(out.join("system.csv")).unwrap();
+    let last = system.lines().last().unwrap();
+    assert!(
+        last.ends_with(",0,0,0"),
+        "event counts in system.csv: {last}"
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(summary["steps"].as_u64().unwrap() >= 4999);
+    assert_eq!(summary["events"]["attachments"], 0);
+    assert_eq!(summary["events"]["neighbour_exchanges"], 0);
     let final_scene = load(&out.join("final.ron")).unwrap();
     assert!((final_scene.run.start_time - 0.5).abs() < 1e-9);
     assert_eq!(final_scene.params.mu, 0.05);

@@ -1,5 +1,6 @@
 //! Periodic recording of observables during a run (the `observe` system).
 
+use super::events::{EventCounts, EventLog};
 use super::measures::{ClusterMotion, cell_velocities, cluster_motion, turnover_velocities};
 use crate::systems::engine::Engine;
 use crate::systems::integrate::step_succeeded;
@@ -59,6 +60,8 @@ pub struct SystemSample {
     pub nodes: usize,
     /// Number of clusters.
     pub clusters: usize,
+    /// Topology events so far.
+    pub events: EventCounts,
 }
 
 /// Samples recorded so far; a writer may drain them while the run goes on.
@@ -84,12 +87,18 @@ pub fn sample_due(engine: Res<Engine>, recorder: Res<Recorder>) -> bool {
 }
 
 /// Records one sample of every cell, cluster and the system.
-pub fn record(mut engine: ResMut<Engine>, mut recorder: ResMut<Recorder>) {
+pub fn record(mut engine: ResMut<Engine>, mut recorder: ResMut<Recorder>, events: Res<EventLog>) {
     // Geometry after the step (and any remeshing) for consistent samples; the
     // next step's geometry system recomputes the same from the same positions.
     engine.packed.update_geometry();
     let clock = engine.clock;
-    sample_into(&engine.packed, &engine, &clock, &mut recorder);
+    sample_into(
+        &engine.packed,
+        &engine,
+        &clock,
+        events.counts(),
+        &mut recorder,
+    );
     recorder.next += recorder.interval;
     while recorder.next <= clock.t {
         recorder.next += recorder.interval;
@@ -100,6 +109,7 @@ fn sample_into(
     packed: &crate::physics::packed::Packed,
     engine: &Engine,
     clock: &crate::systems::engine::Clock,
+    events: EventCounts,
     recorder: &mut Recorder,
 ) {
     let vel = &engine.velocity;
@@ -142,6 +152,7 @@ fn sample_into(
         ),
         nodes: packed.pos.len(),
         clusters: packed.cluster_count(),
+        events,
     });
 }
 

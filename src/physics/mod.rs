@@ -2,6 +2,7 @@
 //! stiffness, stability limits), tension rules and friction-operator blocks.
 //! Knows nothing of the ECS or UI.
 
+pub mod contact;
 pub mod crossing;
 pub mod friction;
 pub mod geometry;

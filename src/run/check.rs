@@ -60,6 +60,13 @@ fn subjects(
     }
 }
 
+fn at_least(what: &str, count: u64, min: u64) -> Outcome {
+    Outcome {
+        passed: count >= min,
+        detail: format!("{what}: {count} (at least {min})"),
+    }
+}
+
 fn all_of(name: &str, outcomes: Vec<Outcome>) -> Outcome {
     if outcomes.is_empty() {
         return Outcome {
@@ -109,6 +116,18 @@ fn evaluate_one(scene: &Scene, report: &RunReport, e: &Expectation) -> Outcome {
                 s.max_clusters
             ),
         },
+        Expectation::EndsAttached => Outcome {
+            passed: s.clusters.len() == 1,
+            detail: format!(
+                "cells end attached: {} cluster(s) at the end",
+                s.clusters.len()
+            ),
+        },
+        Expectation::Attaches => at_least("attachments", s.events.attachments, 1),
+        Expectation::Detaches => at_least("detachments", s.events.detachments, 1),
+        Expectation::Rearranges { min } => {
+            at_least("neighbour exchanges", s.events.neighbour_exchanges, min)
+        }
         Expectation::SegmentLengths => Outcome {
             passed: s.remesh.out_of_bounds_steps == 0,
             detail: format!(

@@ -144,7 +144,7 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
             if last_flush.elapsed() > Duration::from_millis(500) {
                 bar.set_position(((s.time() - t0) * 1000.0) as u64);
                 if let Some(w) = writer.as_mut()
-                    && let Err(e) = w.append(s.recorder())
+                    && let Err(e) = w.append(s.recorder(), s.events())
                 {
                     io_error.get_or_insert(RunError::Io {
                         path: opts.out.clone().unwrap_or_default(),
@@ -200,11 +200,13 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
             .max()
             .unwrap_or(0),
         remesh: sim.remesh_stats().into(),
+        events: sim.events().counts(),
         error,
         explicit_limit,
     };
     if let (Some(dir), Some(w)) = (&opts.out, writer.as_mut()) {
-        w.append(sim.recorder()).map_err(io_err(dir))?;
+        w.append(sim.recorder(), sim.events())
+            .map_err(io_err(dir))?;
         let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
         let path = dir.join("summary.json");
         std::fs::write(&path, json + "\n").map_err(io_err(&path))?;

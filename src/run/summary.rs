@@ -1,6 +1,7 @@
 //! The summary of a run: steady velocities and rotation over the measurement
 //! window, written as `summary.json`.
 
+use crate::observe::events::EventCounts;
 use crate::observe::recorder::Recorder;
 use crate::observe::summary::{mean, slope};
 use crate::solver::stability::ExplicitLimit;
@@ -91,6 +92,8 @@ pub struct RunSummary {
     pub max_clusters: usize,
     /// Remesh counts.
     pub remesh: RemeshSummary,
+    /// Topology event counts (attachments, detachments, neighbour exchanges).
+    pub events: EventCounts,
     /// The error that stopped the run early, if any.
     pub error: Option<String>,
     /// The explicit Euler stability limit estimated at the start.

@@ -397,6 +397,17 @@ pub enum Expectation {
     },
     /// Every segment length lies in [l_short, l_long] after each remesh.
     SegmentLengths,
+    /// The cells end as one adhering cluster (whether or not they started as one).
+    EndsAttached,
+    /// At least one attachment of two free surfaces happens.
+    Attaches,
+    /// At least one detachment of a shared boundary happens.
+    Detaches,
+    /// At least `min` neighbour exchanges happen.
+    Rearranges {
+        /// Fewest neighbour exchanges (>= 1).
+        min: u64,
+    },
 }
 
 /// Analytical results of docs/model.md section 6.

@@ -194,7 +194,19 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
                     .help("add `remesh: Some((l_long: 0.31, l_short: 0.12)),` or drop this expectation"));
                 }
             }
-            Expectation::StaysAttached => {}
+            Expectation::Rearranges { min } => {
+                if min == 0 {
+                    return Err(SceneError::at(
+                        path("min"),
+                        "Rearranges(min: 0) always holds",
+                    )
+                    .help("give the fewest neighbour exchanges expected, e.g. `Rearranges(min: 1)`"));
+                }
+            }
+            Expectation::StaysAttached
+            | Expectation::EndsAttached
+            | Expectation::Attaches
+            | Expectation::Detaches => {}
         }
     }
     Ok(())

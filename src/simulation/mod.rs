@@ -31,6 +31,7 @@ use crate::model::components::NodeId;
 use crate::model::edit::spawn_network;
 use crate::model::invariants::{TopologyError, check_topology};
 use crate::model::resources::{IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
+use crate::observe::events::EventLog;
 use crate::observe::recorder::Recorder;
 use crate::physics::terms::ForceTerm;
 use crate::random::SplitMix64;
@@ -76,6 +77,7 @@ impl Simulation {
         }
         world.insert_resource(Rng(SplitMix64(scene.seed)));
         world.insert_resource(RemeshStats::default());
+        world.insert_resource(EventLog::default());
         let t0 = scene.run.start_time;
         world.insert_resource(Recorder {
             interval: scene.run.sample_interval,
@@ -183,7 +185,13 @@ impl Simulation {
         &self.scene
     }
 
-    /// Remesh event counts.
+    /// The topology events (attachments, detachments, neighbour exchanges)
+    /// so far, in order.
+    pub fn events(&self) -> &EventLog {
+        self.world.resource::<EventLog>()
+    }
+
+    /// Counts of the splits and collapses remeshing made so far.
     pub fn remesh_stats(&self) -> RemeshStats {
         self.world
             .get_resource::<RemeshStats>()
