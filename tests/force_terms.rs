@@ -113,8 +113,8 @@ fn a_traction_field_moves_a_cell_at_f_over_eta() {
         let mut sim = Simulation::from_scene(&scene)
             .expect("scene builds")
             .with_force_term(TractionField(f));
-        // Registered after the model's five terms, with its own energy slot.
-        assert_eq!(sim.packed().forces.energy.len(), 6);
+        // Registered after the model's six terms, with its own energy slot.
+        assert_eq!(sim.packed().forces.energy.len(), 7);
         let v = drift(&mut sim);
         let error = (v - f).length() / f.length();
         println!("{method:?} dt {dt} adaptive {adaptive}: drift {v:?}, relative error {error:.2e}");

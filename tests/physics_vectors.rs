@@ -130,12 +130,19 @@ fn check_file(name: &str) {
             e["segment_gamma"][k].as_f64().unwrap(),
         );
     }
-    // Each term alone.
+    // Each term alone. The vectors cover the paper's potential; the contact
+    // repulsion is off in these states (no `contact` set) and adds nothing.
     for term in ForceTerms::builtin().iter() {
         let mut alone = vec![DVec2::ZERO; packed.pos.len()];
         term.add_forces(&packed, &mut alone);
         let name = term.name();
-        assert_vectors(name, &alone, &pairs(&e["force_by_term"][name]));
+        match e["force_by_term"].get(name) {
+            Some(want) => assert_vectors(name, &alone, &pairs(want)),
+            None => assert!(
+                alone.iter().all(|f| *f == DVec2::ZERO),
+                "{name}: not in the vectors, yet it adds forces"
+            ),
+        }
     }
     assert_vectors("force_total", &forces.node, &pairs(&e["force_total"]));
 

@@ -152,7 +152,18 @@ fn remesh_churn_above_the_limit_is_detected() {
     let remesh = half.remesh.as_mut().expect("the walls scene remeshes");
     remesh.l_long *= 0.5;
     remesh.l_short *= 0.5;
+    // With contact handling on, the oscillating surface also meets itself
+    // and the repulsion (explicit, its own limit exceeded too) throws the
+    // nodes apart: the mesh grows by more than half in step after step
+    // (100 to 405 nodes by step 34), which the growth guard stops there
+    // instead of letting remeshing split it without bound.
     let err = run(&mut with(half.clone(), Method::Explicit, 3e-3), 20.0).unwrap_err();
+    assert!(err.contains("the positions are diverging"), "{err}");
+    assert!(err.contains("reduce dt"), "{err}");
+    // The churn guard, on the oscillation alone (contact off).
+    let mut no_contact = half.clone();
+    no_contact.contact.range = 0.0;
+    let err = run(&mut with(no_contact, Method::Explicit, 3e-3), 20.0).unwrap_err();
     assert!(err.contains("remeshing edited the mesh"), "{err}");
     assert!(err.contains("reduce dt"), "{err}");
     // Below the limit the same mesh runs without tripping it.

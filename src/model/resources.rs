@@ -1,13 +1,17 @@
 //! Scene-wide resources. Optional features (walls, remeshing) are resources that
 //! exist only when the scene uses them, so their systems are not scheduled otherwise.
 
-use crate::physics::params::{InnerTension, Remesh, Walls};
+use crate::physics::params::{Contact, InnerTension, Remesh, Walls};
 use crate::random::SplitMix64;
 use bevy_ecs::prelude::*;
 
 /// The walls of a channel scene.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct WallsRes(pub Walls);
+
+/// How free surfaces interact (contact repulsion).
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct ContactRes(pub Contact);
 
 /// The remeshing lengths of a scene that remeshes (Fig. 1B).
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]

@@ -3,14 +3,18 @@
 //!
 //! **What counts as a contact.** A free segment is one with a cell on one
 //! side only; a free node is an end of a free segment. A pair (free node n,
-//! free segment s = ab) is a contact candidate unless n lies within
-//! [`EXCLUDED_HOPS`] segments of a or b along the network (through any
-//! segments, shared or free). That excludes a node and the segments of its
-//! own surface next to it (which are always close: they are joined to it),
-//! and the segments of a neighbouring cell's free surface that meet it at a
-//! junction. Everything else (the far side of the same cell folding back,
-//! another cell's surface, a surface of the same cluster across a gap) is a
-//! candidate, whichever cells the node and segment belong to.
+//! free segment s = ab) is a contact candidate unless n is joined to a or b
+//! by a path along the network (through any segments, shared or free) of
+//! one segment, or of length at most [`EXCLUDED_ARC`] times the contact
+//! range. Parts of one surface that close along it are always close in
+//! space (on a straight surface the distance is the path length), so they
+//! are no contact; the same holds for the free surface of a neighbouring
+//! cell that leaves the same junction. Everything else (the far side of the
+//! same cell folding back, another cell's surface, a surface of the same
+//! cluster across a gap) is a candidate, whichever cells the node and
+//! segment belong to. Measuring the exclusion along the path rather than in
+//! segments keeps it independent of the mesh: nodes bunched up on a surface
+//! do not become contacts of each other.
 //!
 //! **Broad phase.** Candidates closer than range + skin are kept in a list
 //! (a Verlet list) built with a uniform grid over the free segments; the
@@ -20,12 +24,13 @@
 //! listed pairs; a build costs one sort of the binned free segments and
 //! nodes. No allocation once the buffers have grown.
 
-use super::mesh::{NO_CELL, NodeLists, Topology};
+use super::mesh::{NO_CELL, Topology};
 use glam::DVec2;
 
-/// Pairs whose node lies within this many segments of the segment's nearer
-/// end are not contacts (see the module documentation).
-pub const EXCLUDED_HOPS: usize = 2;
+/// Pairs whose node is joined to an end of the segment by a path no longer
+/// than this many contact ranges are not contacts (see the module
+/// documentation).
+pub const EXCLUDED_ARC: f64 = 2.0;
 
 /// The skin of the Verlet list as a multiple of the contact range.
 const SKIN_PER_RANGE: f64 = 1.0;
@@ -58,7 +63,9 @@ pub struct ContactPairs {
     /// Free segments of that topology.
     free_segments: Vec<u32>,
     /// Neighbours of every node (through any segment).
-    neighbours: NodeLists<u32>,
+    neighbours: Neighbours,
+    /// Scratch: whether each node is free.
+    is_free: Vec<bool>,
     /// Scratch: (bin key, item) of the build, nodes tagged by the top bit.
     bins: Vec<(u64, u32)>,
     /// Number of builds so far (for tests and benchmarks).
@@ -113,30 +120,43 @@ impl ContactPairs {
     fn index_topology(&mut self, topo: &Topology) {
         self.free_segments.clear();
         self.free_nodes.clear();
-        let mut is_free = vec![false; topo.node_count];
+        self.is_free.clear();
+        self.is_free.resize(topo.node_count, false);
         for (s, cells) in topo.segment_cells.iter().enumerate() {
             if cells[0] == NO_CELL || cells[1] == NO_CELL {
                 self.free_segments.push(s as u32);
                 for n in topo.segments[s] {
-                    is_free[n as usize] = true;
+                    self.is_free[n as usize] = true;
                 }
             }
         }
+        let is_free = &self.is_free;
         self.free_nodes
             .extend((0..topo.node_count as u32).filter(|&n| is_free[n as usize]));
-        let mut links = Vec::with_capacity(2 * topo.segments.len());
-        for &[a, b] in &topo.segments {
-            links.push((a, b));
-            links.push((b, a));
-        }
-        self.neighbours = NodeLists::new(topo.node_count, &links);
+        self.neighbours.rebuild(topo);
+        // Room for what a build can need, so that builds between topology
+        // changes do not allocate: a segment's box grown by the reach spans
+        // at most 3 x 3 bins, each node one bin; a node rarely faces more
+        // than a few segments.
+        let bins = 9 * self.free_segments.len() + self.free_nodes.len();
+        self.bins.reserve(bins.saturating_sub(self.bins.len()));
+        let pairs = 4 * self.free_nodes.len();
+        self.pairs.reserve(pairs.saturating_sub(self.pairs.len()));
+        self.built_at
+            .reserve(topo.node_count.saturating_sub(self.built_at.len()));
     }
 
-    /// Whether `node` lies within [`EXCLUDED_HOPS`] segments of an end of
-    /// `segment`: such a pair is never a contact.
-    pub fn excluded(&self, topo: &Topology, node: u32, segment: u32) -> bool {
+    /// Whether `node` is joined to an end of `segment` by one segment or a
+    /// path no longer than [`EXCLUDED_ARC`] ranges at positions `pos`: such
+    /// a pair is never a contact.
+    pub fn excluded(&self, topo: &Topology, pos: &[DVec2], node: u32, segment: u32) -> bool {
         let [a, b] = topo.segments[segment as usize];
-        within_hops(&self.neighbours, node, [a, b], EXCLUDED_HOPS)
+        let arc = EXCLUDED_ARC * (self.reach - self.skin);
+        let joined = |end: u32| {
+            self.neighbours.at(node).contains(&end)
+                || within_path(&self.neighbours, pos, node, u32::MAX, end, arc)
+        };
+        joined(a) || joined(b)
     }
 
     fn build(&mut self, topo: &Topology, pos: &[DVec2]) {
@@ -158,9 +178,14 @@ impl ContactPairs {
         let bin = (self.reach + longest).max(1e-12);
         let key = |ix: i64, iy: i64| ((ix as u64) << 32) ^ (iy as u64 & 0xffff_ffff);
         let cell_of = |p: DVec2| ((p.x / bin).floor() as i64, (p.y / bin).floor() as i64);
+        // A diverged state (non-finite positions) has no contacts: the
+        // divergence checks stop it; binning it would span unbounded ranges.
         for &s in &self.free_segments {
             let [a, b] = topo.segments[s as usize];
             let (p, q) = (pos[a as usize], pos[b as usize]);
+            if !(p.is_finite() && q.is_finite()) {
+                continue;
+            }
             let lo = cell_of(p.min(q) - DVec2::splat(self.reach));
             let hi = cell_of(p.max(q) + DVec2::splat(self.reach));
             for ix in lo.0..=hi.0 {
@@ -169,7 +194,11 @@ impl ContactPairs {
                 }
             }
         }
-        for &n in &self.free_nodes {
+        for &n in self
+            .free_nodes
+            .iter()
+            .filter(|&&n| pos[n as usize].is_finite())
+        {
             let (ix, iy) = cell_of(pos[n as usize]);
             self.bins.push((key(ix, iy), n | NODE_TAG));
         }
@@ -192,7 +221,7 @@ impl ContactPairs {
                     }
                     let (pa, pb) = (pos[a as usize], pos[b as usize]);
                     if distance_squared_to_segment(p, pa, pb) < reach_squared
-                        && !self.excluded(topo, node, segment)
+                        && !self.excluded(topo, pos, node, segment)
                     {
                         self.pairs.push(ContactPair { node, segment });
                     }
@@ -206,21 +235,70 @@ impl ContactPairs {
     }
 }
 
-/// Whether `node` is within `hops` segments of one of `ends`.
-fn within_hops(neighbours: &NodeLists<u32>, node: u32, ends: [u32; 2], hops: usize) -> bool {
-    // Breadth-first over at most `hops` rings of neighbours, without
-    // allocating: hops is small and junctions have few neighbours.
-    fn reach(neighbours: &NodeLists<u32>, from: u32, target: u32, hops: usize) -> bool {
-        if from == target {
-            return true;
+/// The neighbours of every node through any segment, in compressed rows
+/// whose buffers are reused from one topology to the next.
+#[derive(Clone, Debug, Default)]
+struct Neighbours {
+    /// Start of each node's neighbours in `items`; length nodes + 1.
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Neighbours {
+    fn rebuild(&mut self, topo: &Topology) {
+        self.start.clear();
+        self.start.resize(topo.node_count + 1, 0);
+        for &[a, b] in &topo.segments {
+            self.start[a as usize + 1] += 1;
+            self.start[b as usize + 1] += 1;
         }
-        hops > 0
-            && neighbours
-                .at(from)
-                .iter()
-                .any(|&next| reach(neighbours, next, target, hops - 1))
+        for i in 0..topo.node_count {
+            self.start[i + 1] += self.start[i];
+        }
+        self.items.clear();
+        self.items.resize(2 * topo.segments.len(), 0);
+        // Fill each row from its end, counting the row's start back down.
+        for &[a, b] in &topo.segments {
+            for (from, to) in [(a, b), (b, a)] {
+                let end = &mut self.start[from as usize + 1];
+                *end -= 1;
+                self.items[*end as usize] = to;
+            }
+        }
+        // Row i's end, start[i + 1], was counted down to row i's start:
+        // shift the starts down by one and close the last row.
+        self.start.rotate_left(1);
+        let last = self.start.len() - 1;
+        self.start[last] = self.items.len() as u32;
     }
-    ends.iter().any(|&e| reach(neighbours, node, e, hops))
+
+    fn at(&self, node: u32) -> &[u32] {
+        let i = node as usize;
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+}
+
+/// Whether a path from `from` (not going back to `previous`) reaches
+/// `target` within length `budget`. Depth-first without allocation: a path
+/// branches only at junctions, and the budget is a few segment lengths.
+fn within_path(
+    neighbours: &Neighbours,
+    pos: &[DVec2],
+    from: u32,
+    previous: u32,
+    target: u32,
+    budget: f64,
+) -> bool {
+    if from == target {
+        return true;
+    }
+    neighbours.at(from).iter().any(|&next| {
+        if next == previous {
+            return false;
+        }
+        let step = pos[from as usize].distance(pos[next as usize]);
+        step <= budget && within_path(neighbours, pos, next, from, target, budget - step)
+    })
 }
 
 /// Squared distance from `p` to the segment ab.
@@ -276,7 +354,7 @@ mod tests {
                     pos[a as usize],
                     pos[b as usize],
                 );
-                if d2 < reach * reach && !pairs.excluded(topo, node, segment) {
+                if d2 < reach * reach && !pairs.excluded(topo, pos, node, segment) {
                     out.push(ContactPair { node, segment });
                 }
             }
@@ -364,15 +442,46 @@ mod tests {
                 .position(|&s| s == [a, b] || s == [b, a])
                 .unwrap() as u32
         };
-        pairs.update(&topo, &pos, 0.2);
-        // Along the bottom: node 1 and the segment 2-3 (one hop), 3-4 (two).
-        assert!(pairs.excluded(&topo, 1, seg(2, 3)));
-        assert!(pairs.excluded(&topo, 1, seg(3, 4)));
-        assert!(!pairs.excluded(&topo, 1, seg(4, 5)));
+        // Range 0.25: paths up to 0.5 are excluded.
+        pairs.update(&topo, &pos, 0.25);
+        // Along the bottom: node 1 and the segment 2-3 (path 0.25), 3-4
+        // (0.5), but not 4-5 (0.75).
+        assert!(pairs.excluded(&topo, &pos, 1, seg(2, 3)));
+        assert!(pairs.excluded(&topo, &pos, 1, seg(3, 4)));
+        assert!(!pairs.excluded(&topo, &pos, 1, seg(4, 5)));
         // Across the junction at node 4: the right cell's free segment 5-6
-        // is two hops from node 3 of the left cell.
-        assert!(pairs.excluded(&topo, 3, seg(5, 6)));
+        // is 0.25 along the bottom from node 3 of the left cell, the top
+        // segment 13-14 is joined to node 3 through the shared edge (path
+        // 0.25 + 1.0) but not closely.
+        assert!(pairs.excluded(&topo, &pos, 3, seg(5, 6)));
+        assert!(!pairs.excluded(&topo, &pos, 3, seg(13, 14)));
+        // A node is always excluded from the segments one segment away,
+        // however long: at range 0.05 node 1 and 2-3 (path 0.25 > 0.1).
+        pairs.update(&topo, &pos, 0.05);
+        assert!(pairs.excluded(&topo, &pos, 1, seg(2, 3)));
+        assert!(!pairs.excluded(&topo, &pos, 1, seg(3, 4)));
         // Nothing is closer than 0.4 except joined neighbours.
+        pairs.update(&topo, &pos, 0.1);
+        assert!(pairs.pairs().is_empty(), "{:?}", pairs.pairs());
+    }
+
+    #[test]
+    fn nodes_bunched_up_on_one_surface_are_not_contacts() {
+        // A round cell whose nodes crowd on one side, 0.01 apart: none of
+        // them faces another within the range along the surface.
+        let mut pos: Vec<DVec2> = (0..40)
+            .map(|k| {
+                let a = -0.2 + 0.4 * k as f64 / 40.0;
+                DVec2::new(a.cos(), a.sin())
+            })
+            .collect();
+        pos.extend((0..12).map(|k| {
+            let a = 0.2 + (std::f64::consts::TAU - 0.4) * (k as f64 + 0.5) / 12.0;
+            DVec2::new(a.cos(), a.sin())
+        }));
+        let ring: Vec<u32> = (0..pos.len() as u32).collect();
+        let topo = Topology::from_rings(pos.len(), &[ring]).unwrap();
+        let mut pairs = ContactPairs::default();
         pairs.update(&topo, &pos, 0.1);
         assert!(pairs.pairs().is_empty(), "{:?}", pairs.pairs());
     }
@@ -399,6 +508,34 @@ mod tests {
         let expected = brute_force(&pairs, &topo, &pos, 0.1);
         assert!(expected.len() > 10);
         assert_eq!(pairs.pairs(), expected.as_slice());
+    }
+
+    #[test]
+    fn neighbours_list_every_segment_from_both_ends() {
+        let (pos, ring) = polygon(5, 1.0, DVec2::ZERO, 0);
+        let topo = Topology::from_rings(pos.len(), &[ring]).unwrap();
+        let mut neighbours = Neighbours::default();
+        neighbours.rebuild(&topo);
+        for n in 0..5u32 {
+            let mut at = neighbours.at(n).to_vec();
+            at.sort_unstable();
+            let mut expected = vec![(n + 1) % 5, (n + 4) % 5];
+            expected.sort_unstable();
+            assert_eq!(at, expected, "node {n}");
+        }
+    }
+
+    #[test]
+    fn a_diverged_state_has_no_contacts() {
+        let (mut pos, ring0) = polygon(32, 1.0, DVec2::ZERO, 0);
+        let (pos1, ring1) = polygon(32, 1.0, DVec2::new(2.03, 0.0), 32);
+        pos.extend(pos1);
+        let topo = Topology::from_rings(pos.len(), &[ring0, ring1]).unwrap();
+        pos[3] = DVec2::new(f64::INFINITY, -f64::INFINITY);
+        pos[40] = DVec2::NAN;
+        let mut pairs = ContactPairs::default();
+        pairs.update(&topo, &pos, 0.05);
+        assert!(pairs.pairs().iter().all(|p| p.node != 3 && p.node != 40));
     }
 
     #[test]

@@ -3,10 +3,11 @@
 //! schedule's systems fill and read it; force terms read it; tests and
 //! benchmarks drive it directly.
 
+use super::contact::ContactPairs;
 use super::friction::{self, FrictionBlocks, SegmentFriction};
 use super::geometry::{CellGeometry, SegmentGeometry};
 use super::mesh::{MeshError, NO_CELL, Topology, node_flags};
-use super::params::{CellParams, InnerTension, TensionRule, Walls};
+use super::params::{CellParams, Contact, InnerTension, TensionRule, Walls};
 use super::tension::{self, TensionFamily};
 use super::topology_patch::SegmentChanges;
 use glam::DVec2;
@@ -28,6 +29,11 @@ pub struct Packed {
     pub inner: InnerTension,
     /// The channel walls, if the scene has them.
     pub walls: Option<Walls>,
+    /// How free surfaces interact, if the scene handles contact.
+    pub contact: Option<Contact>,
+    /// The contact candidates among the free surfaces (kept up to date by
+    /// [`Packed::update_geometry`] while `contact` repels).
+    pub contacts: ContactPairs,
     /// Cluster (connected group of adhering cells) of each cell.
     pub cluster_of: Vec<u32>,
     /// Segment lengths, tangents and centres.
@@ -69,6 +75,7 @@ impl Packed {
             polarity,
             inner,
             walls: None,
+            contact: None,
             ..Default::default()
         };
         packed.topology_changed();
@@ -78,6 +85,7 @@ impl Packed {
     /// Recomputes what depends only on topology and parameters: clusters and
     /// segment friction coefficients.
     pub fn topology_changed(&mut self) {
+        self.contacts.invalidate();
         self.recount_clusters();
         self.update_segment_friction();
     }
@@ -115,11 +123,20 @@ impl Packed {
             .unwrap_or(0)
     }
 
-    /// Updates segment and cell geometry and cluster centres from positions.
+    /// Updates segment and cell geometry, cluster centres and the contact
+    /// candidates from positions.
     pub fn update_geometry(&mut self) {
         self.segs.update(&self.topo, &self.pos);
         self.cells.update(&self.topo, &self.pos, &self.segs);
         self.update_clusters();
+        self.update_contacts();
+    }
+
+    /// Brings the contact candidates up to date (nothing without repulsion).
+    pub fn update_contacts(&mut self) {
+        if let Some(contact) = self.contact.filter(|c| c.repels()) {
+            self.contacts.update(&self.topo, &self.pos, contact.range);
+        }
     }
 
     /// Brings the geometry up to date after a topology patch (`changes`)
@@ -128,8 +145,11 @@ impl Packed {
     /// nodes, and their cells, are measured again; the others keep the
     /// geometry of the last evaluation, as after a step without remeshing.
     /// Returns the segments measured again (all of them when the geometry
-    /// was not that of the topology before the patch).
+    /// was not that of the topology before the patch). The contact
+    /// candidates are found again at the next evaluation.
     pub fn patch_geometry(&mut self, changes: &SegmentChanges, moved: &[u32]) -> Vec<u32> {
+        // The contact list holds indices of the topology before the patch.
+        self.contacts.invalidate();
         if self.segs.length.len() != changes.before
             || self.cells.area.len() != self.topo.cell_count()
         {

@@ -267,6 +267,36 @@ fn default_wall_strength() -> f64 {
     1.0
 }
 
+/// How free surfaces that come close interact (docs/model.md section 12).
+/// The defaults switch contact handling on, so that cells drawn apart can
+/// meet without their surfaces crossing.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Contact {
+    /// Distance below which parts of free surfaces repel (length); 0
+    /// switches the repulsion off.
+    pub range: f64,
+    /// Stiffness of the repulsion: the force on a node per unit depth inside
+    /// the range, for each free segment it faces (force per length).
+    pub stiffness: f64,
+}
+
+impl Default for Contact {
+    fn default() -> Self {
+        Self {
+            range: 0.1,
+            stiffness: 5.0,
+        }
+    }
+}
+
+impl Contact {
+    /// Whether free surfaces repel.
+    pub fn repels(&self) -> bool {
+        self.range > 0.0 && self.stiffness > 0.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,6 +1,6 @@
 //! The built-in default scene.
 
-use crate::physics::params::{CellParams, InnerTension, TensionRule};
+use crate::physics::params::{CellParams, Contact, InnerTension, TensionRule};
 
 use super::format::{
     Expectation, FORMAT_VERSION, Geometry, Integrator, Layout, Remesh, RunSettings, Scene,
@@ -28,6 +28,7 @@ pub fn default_scene() -> Scene {
         polarity: 0.0,
         inner_tension: InnerTension::Total { gamma_b: 0.5 },
         walls: None,
+        contact: Contact::default(),
         remesh: Some(Remesh {
             l_long: 0.6,
             l_short: 0.08,

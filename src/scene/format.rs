@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 
 pub use crate::physics::params::Remesh;
 use crate::physics::params::{
-    CellParams, Coefficient, InnerTension, TensionRule, Walls, cell_coefficients,
+    CellParams, Coefficient, Contact, InnerTension, TensionRule, Walls, cell_coefficients,
 };
 
 /// The scene format version this crate reads and writes.
@@ -36,6 +36,8 @@ pub struct Scene {
     pub inner_tension: InnerTension,
     /// Channel walls at y = +-d, if any.
     pub walls: Option<Walls>,
+    /// Contact between free surfaces (repulsion; defaults on).
+    pub contact: Contact,
     /// Remeshing lengths; `None` switches remeshing off.
     pub remesh: Option<Remesh>,
     /// Time stepping.
@@ -65,6 +67,7 @@ impl Default for Scene {
             polarity: 0.0,
             inner_tension: InnerTension::SumOfRules,
             walls: None,
+            contact: Contact::default(),
             remesh: None,
             integrator: Integrator::default(),
             run: RunSettings::default(),

@@ -71,6 +71,18 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
         check("walls.d", w.d, ValueRule::Positive, "0.7")?;
         check("walls.w", w.w, ValueRule::NonNegative, "1.0")?;
     }
+    check(
+        "contact.range",
+        scene.contact.range,
+        ValueRule::NonNegative,
+        "0.1",
+    )?;
+    check(
+        "contact.stiffness",
+        scene.contact.stiffness,
+        ValueRule::NonNegative,
+        "5.0",
+    )?;
     if let Some(r) = &scene.remesh {
         check("remesh.l_short", r.l_short, ValueRule::Positive, "0.12")?;
         check("remesh.l_long", r.l_long, ValueRule::Positive, "0.31")?;

@@ -8,7 +8,7 @@
 use super::Simulation;
 use crate::model::components::{Cell, Mechanics, NodeId, Polarity, Position, Tension};
 use crate::model::draw::{DrawRefusal, DrawnCell, add_cell, delete_cell, spawn_cluster};
-use crate::model::resources::{InnerTensionRes, Remeshing, WallsRes};
+use crate::model::resources::{ContactRes, InnerTensionRes, Remeshing, WallsRes};
 use crate::scene::{CellOverride, ExplicitCell, Geometry, Scene, SceneError};
 use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
@@ -108,6 +108,7 @@ impl Simulation {
             Some(w) => world.insert_resource(WallsRes(w)),
             None => drop(world.remove_resource::<WallsRes>()),
         }
+        world.insert_resource(ContactRes(scene.contact));
         match scene.remesh {
             Some(r) => world.insert_resource(Remeshing(r)),
             None => drop(world.remove_resource::<Remeshing>()),

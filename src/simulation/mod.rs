@@ -30,7 +30,7 @@ pub use read::{CellState, ClusterState, EvaluatedState, NodeState, PackedView};
 use crate::model::components::NodeId;
 use crate::model::edit::spawn_network;
 use crate::model::invariants::{TopologyError, check_topology};
-use crate::model::resources::{IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
+use crate::model::resources::{ContactRes, IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
 use crate::observe::events::EventLog;
 use crate::observe::recorder::Recorder;
 use crate::physics::terms::ForceTerm;
@@ -72,6 +72,7 @@ impl Simulation {
         if let Some(walls) = scene.walls {
             world.insert_resource(WallsRes(walls));
         }
+        world.insert_resource(ContactRes(scene.contact));
         if let Some(remesh) = scene.remesh {
             world.insert_resource(Remeshing(remesh));
         }

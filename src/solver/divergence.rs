@@ -8,6 +8,7 @@
 use super::failure::{Failed, FailureSite, StepFailure};
 use crate::physics::crossing::CrossingFinder;
 use crate::physics::geometry::signed_area;
+use crate::physics::mesh::NO_CELL;
 use crate::physics::packed::Packed;
 use glam::DVec2;
 
@@ -176,13 +177,19 @@ impl DivergenceCheck {
         let (a, b) = self
             .crossings
             .first_crossing(&packed.topo, &packed.pos, bin)?;
-        let [ca, _] = packed.topo.segment_cells[a as usize];
-        let [cb, _] = packed.topo.segment_cells[b as usize];
+        let cells = |s: u32| packed.topo.segment_cells[s as usize];
+        let free = |s: u32| cells(s).contains(&NO_CELL);
+        let cell = |s: u32| cells(s).into_iter().find(|&c| c != NO_CELL).unwrap_or(0);
         let site = FailureSite {
-            cells: [Some(ca as usize), Some(cb as usize)],
+            cells: [Some(cell(a) as usize), Some(cell(b) as usize)],
             node: None,
         };
-        Some((StepFailure::Crossing, site))
+        let failure = if free(a) && free(b) {
+            StepFailure::SurfacesCrossed
+        } else {
+            StepFailure::Crossing
+        };
+        Some((failure, site))
     }
 
     /// A rise of the energy (of the state the step started from) of a

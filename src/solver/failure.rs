@@ -45,6 +45,10 @@ pub enum StepFailure {
     /// Two segments cross.
     #[error("segments cross (a cell folded over itself or two cells overlap)")]
     Crossing,
+    /// Two free surfaces (of two cells, or far apart on one) crossed: they
+    /// met and the contact handling did not keep them apart.
+    #[error("the free surfaces of the cells met and crossed")]
+    SurfacesCrossed,
     /// The energy rose although the dynamics is a gradient flow.
     #[error("the energy rose from {from:.6e} to {to:.6e} although the tension is constant")]
     EnergyRise {
@@ -65,6 +69,20 @@ pub enum StepFailure {
         steps: u64,
         /// Edits per step as a share of the segments.
         share: f64,
+    },
+    /// Remeshing grew the mesh by more than half in several steps in a row
+    /// and would again: segments stretch far beyond l_long, so the positions
+    /// diverge.
+    #[error(
+        "remeshing would add {splits} nodes to a mesh of {nodes} in one step, after growing it by \
+         more than half in each of the steps before: segments stretch far beyond l_long, the \
+         positions are diverging"
+    )]
+    RunawayRemeshing {
+        /// Nodes before the step's remeshing.
+        nodes: usize,
+        /// Splits the step's remeshing would have made.
+        splits: usize,
     },
 }
 

@@ -13,13 +13,13 @@ use super::integrate::Taken;
 use crate::model::components::{
     Cell, Mechanics, PackedCell, PackedIndex, Polarity, Position, Tension, Velocity,
 };
-use crate::model::resources::{InnerTensionRes, WallsRes};
+use crate::model::resources::{ContactRes, InnerTensionRes, WallsRes};
 use crate::physics::packed::Packed;
 use crate::physics::params::{InnerTension, TensionRule};
 use crate::physics::terms::{ForceTerms, Forces};
 use crate::solver::Method;
 use crate::solver::divergence::DivergenceCheck;
-use crate::solver::failure::{Failed, StepError};
+use crate::solver::failure::{Failed, StepError, StepFailure};
 use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -116,8 +116,17 @@ impl Engine {
         self.packed.rules.iter().all(constant) && self.terms.all_potentials(&self.packed)
     }
 
-    /// What to change after a failed step with the current method.
-    pub(crate) fn remedy(&self) -> &'static str {
+    /// What to change after `failure` with the current method and contact
+    /// handling.
+    pub(crate) fn remedy(&self, failure: &StepFailure) -> &'static str {
+        if *failure == StepFailure::SurfacesCrossed {
+            return if self.packed.contact.is_some_and(|c| c.repels()) {
+                "the contact repulsion was too weak for how fast the surfaces met: \
+                 raise contact.stiffness or contact.range, or reduce dt"
+            } else {
+                "contact handling is off: switch it on (contact.range > 0 and contact.stiffness > 0)"
+            };
+        }
         match self.stepper.method {
             Method::Explicit => {
                 "reduce dt or use the implicit integrator (integrator.method: Implicit)"
@@ -150,7 +159,7 @@ impl Engine {
             failure,
             cells: cells.map(|&c| self.cell_ids[c]).collect(),
             node: site.node.map(|n| node_id(self.node_entities[n])),
-            remedy: self.remedy(),
+            remedy: self.remedy(&failure),
         }
     }
 }
@@ -222,6 +231,7 @@ pub fn rebuild(world: &mut World) {
     let mut packed = Packed::new(pos, &rings, params, rules, polarity, inner)
         .expect("ECS topology passed the invariants, so the packed index builds");
     packed.walls = world.get_resource::<WallsRes>().map(|w| w.0);
+    packed.contact = world.get_resource::<ContactRes>().map(|c| c.0);
     // Keep geometry valid between a rebuild and the next step's geometry system.
     packed.update_geometry();
     // Cell rings list their segments in the packed rings' order.
@@ -289,6 +299,7 @@ pub fn pack(
     cells: Query<EditedCell, EditedCellFilter>,
     inner: Option<Res<InnerTensionRes>>,
     walls: Option<Res<WallsRes>>,
+    contact: Option<Res<ContactRes>>,
 ) {
     let engine = &mut *engine;
     for (i, p) in &nodes {
@@ -318,6 +329,7 @@ pub fn pack(
     }
     // Walls come and go as a resource, which change detection does not see.
     engine.packed.walls = walls.map(|w| w.0);
+    engine.packed.contact = contact.map(|c| c.0);
 }
 
 /// Writes the packed positions and velocities back into the ECS if they are

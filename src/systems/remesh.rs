@@ -33,6 +33,10 @@ pub struct RemeshStats {
 /// Upper bound on split/collapse passes per step; one or two suffice in practice.
 const MAX_PASSES: usize = 8;
 
+/// Below this many nodes a mesh may grow by half in one step (a coarse cell
+/// resolving a stretch) without counting towards running away.
+const RUNAWAY_MIN_NODES: usize = 64;
+
 /// The remesh system: a cheap scan of the packed lengths, and topology edits on
 /// the ECS only when some segment is out of bounds. After each pass of edits
 /// the packed state is patched ([`patch`]) and scanned again, since a collapse
@@ -51,9 +55,17 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
         .copied()
         .unwrap_or_default();
     let edits_before = stats.splits + stats.collapses;
+    let nodes_before = world.resource::<Engine>().packed.pos.len();
+    let splits_before = stats.splits;
     let mut still_out = true;
     let mut changed = false;
     for _ in 0..MAX_PASSES {
+        let splits = (stats.splits + long.len() as u64 - splits_before) as usize;
+        if let Some(&first) = long.first()
+            && watch_growth(world, nodes_before, splits, first)
+        {
+            break;
+        }
         let engine = world.resource::<Engine>();
         let topo = &engine.packed.topo;
         let short_ends: Vec<u32> = short
@@ -144,6 +156,60 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
 }
 
 /// Steps in a row with edits after which remeshing is judged to churn.
+/// Steps in a row whose remeshing grows the mesh by more than half that
+/// count as running away. Resolving a coarse drawing or shorter remesh
+/// lengths set live grows it in one or two steps, then stops.
+const RUNAWAY_STEPS: u64 = 3;
+
+/// Mesh growth through consecutive steps (see [`watch_growth`]).
+#[derive(Resource, Clone, Copy, Debug, Default)]
+struct GrowthWatch {
+    /// The last step that grew the mesh by more than half.
+    last_step: u64,
+    /// How many steps in a row up to it did.
+    streak: u64,
+}
+
+/// Watches this step's splits (`splits` so far, about to be made, for a mesh
+/// of `nodes` nodes at the step's start; `long_segment` one of them): a mesh
+/// growing by more than half in [`RUNAWAY_STEPS`] steps in a row has
+/// diverging positions (segments stretched far beyond l_long); the step
+/// fails before its remeshing splits them, which would otherwise go on
+/// without bound and slow every later step. Returns whether it failed.
+fn watch_growth(world: &mut World, nodes: usize, splits: usize, long_segment: u32) -> bool {
+    if 2 * splits <= nodes.max(RUNAWAY_MIN_NODES) {
+        return false;
+    }
+    let step = world.resource::<Engine>().clock.steps;
+    let mut watch = *world.get_resource_or_insert_with(GrowthWatch::default);
+    if watch.last_step == step {
+        // Counted already in an earlier pass of this step.
+    } else if watch.streak > 0 && step == watch.last_step + 1 {
+        watch.streak += 1;
+    } else {
+        watch.streak = 1;
+    }
+    watch.last_step = step;
+    world.insert_resource(watch);
+    if watch.streak < RUNAWAY_STEPS {
+        return false;
+    }
+    let engine = world.resource::<Engine>();
+    let failure = StepFailure::RunawayRemeshing { nodes, splits };
+    let clock = engine.clock;
+    let cell = engine.packed.topo.segment_cells[long_segment as usize]
+        .into_iter()
+        .find(|&c| c != NO_CELL)
+        .unwrap_or(0);
+    world.resource_mut::<Engine>().failure = Some(FailedStep {
+        failed: (failure, FailureSite::cell(cell as usize)),
+        step: clock.steps - 1,
+        t: clock.t,
+        dt: clock.dt,
+    });
+    true
+}
+
 const CHURN_STEPS: u64 = 50;
 
 /// Edits per step, as a share of the segments, that make such a run of steps churn.

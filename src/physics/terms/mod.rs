@@ -12,12 +12,14 @@
 mod area;
 mod bending;
 mod perimeter;
+mod repulsion;
 mod surface_tension;
 mod walls;
 
 pub use area::Area;
 pub use bending::Bending;
 pub use perimeter::Perimeter;
+pub use repulsion::ContactRepulsion;
 pub use surface_tension::SurfaceTension;
 pub use walls::WallPotential;
 
@@ -209,7 +211,8 @@ impl std::fmt::Debug for ForceTerms {
 
 impl ForceTerms {
     /// The model's terms (Eq. 2): area, surface tension, perimeter, bending
-    /// and walls, in this order.
+    /// and walls, in this order, then the contact repulsion between free
+    /// surfaces.
     pub fn builtin() -> Self {
         Self {
             terms: vec![
@@ -218,6 +221,7 @@ impl ForceTerms {
                 Arc::new(Perimeter),
                 Arc::new(Bending),
                 Arc::new(WallPotential),
+                Arc::new(ContactRepulsion),
             ],
         }
     }

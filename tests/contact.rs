@@ -1,0 +1,146 @@
+//! Contact between free surfaces: cells drawn apart meet without their
+//! surfaces crossing, with the explicit and the implicit integrator; with
+//! contact handling off, the crossing stops the run with a message that
+//! names contact, not the time step.
+
+use cellflow::physics::contact::distance_squared_to_segment;
+use cellflow::physics::crossing::CrossingFinder;
+use cellflow::physics::params::{InnerTension, TensionRule};
+use cellflow::scene::{CellOverride, ExplicitCell, Geometry, Remesh, Scene};
+use cellflow::simulation::Simulation;
+use cellflow::solver::Method;
+use cellflow::solver::failure::StepFailure;
+use glam::DVec2;
+
+/// Two round cells of radius 1 (32 nodes each) with centres `2 + gap`
+/// apart on the x axis, polarised towards each other (polar rule, a 0.2,
+/// K 100), remeshed at the paper's lengths.
+fn head_on(gap: f64, method: Method, dt: f64) -> Scene {
+    let mut nodes = Vec::new();
+    let mut cells = Vec::new();
+    for (c, x) in [-(1.0 + gap / 2.0), 1.0 + gap / 2.0]
+        .into_iter()
+        .enumerate()
+    {
+        let first = nodes.len() as u32;
+        for k in 0..32 {
+            let a = std::f64::consts::TAU * k as f64 / 32.0;
+            nodes.push((first + k, x + a.cos(), a.sin()));
+        }
+        cells.push(ExplicitCell {
+            id: c as u32,
+            nodes: (first..first + 32).collect(),
+        });
+    }
+    let mut scene = Scene {
+        name: "head_on".into(),
+        tension: TensionRule::Polar {
+            gamma0: 1.0,
+            a: 0.2,
+        },
+        inner_tension: InnerTension::Total { gamma_b: 0.5 },
+        geometry: Geometry::Explicit { nodes, cells },
+        remesh: Some(Remesh {
+            l_long: 0.31,
+            l_short: 0.12,
+        }),
+        cells: vec![CellOverride {
+            id: 1,
+            polarity: Some(std::f64::consts::PI),
+            ..Default::default()
+        }],
+        ..Default::default()
+    };
+    scene.params.k = 100.0;
+    scene.params.a0 = std::f64::consts::PI;
+    scene.integrator.method = method;
+    scene.integrator.dt = dt;
+    scene
+}
+
+/// The first pair of crossing segments of the current state, if any.
+fn crossing(sim: &Simulation) -> Option<(u32, u32)> {
+    let state = &sim.packed().state;
+    CrossingFinder::default().first_crossing(&state.topo, &state.pos, 0.3)
+}
+
+/// The smallest distance between a node of one cell and the boundary of
+/// the other.
+fn gap_between_cells(sim: &Simulation) -> f64 {
+    let cells = sim.cells();
+    let nodes = sim.nodes();
+    let position = |id| {
+        nodes
+            .iter()
+            .find(|n| n.id == id)
+            .expect("ring node")
+            .position
+    };
+    let ring = |c: usize| -> Vec<DVec2> { cells[c].ring.iter().map(|&id| position(id)).collect() };
+    let (first, second) = (ring(0), ring(1));
+    let to_boundary = |p: DVec2, boundary: &[DVec2]| {
+        (0..boundary.len())
+            .map(|k| {
+                let (a, b) = (boundary[k], boundary[(k + 1) % boundary.len()]);
+                distance_squared_to_segment(p, a, b).sqrt()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let one_way = |from: &[DVec2], to: &[DVec2]| {
+        from.iter()
+            .map(|&p| to_boundary(p, to))
+            .fold(f64::INFINITY, f64::min)
+    };
+    one_way(&first, &second).min(one_way(&second, &first))
+}
+
+#[test]
+fn cells_drawn_apart_meet_and_press_without_crossing() {
+    for (method, dt) in [(Method::Explicit, 1e-4), (Method::Implicit, 1e-2)] {
+        let mut sim = Simulation::from_scene(&head_on(0.6, method, dt)).unwrap();
+        let contact = sim
+            .packed()
+            .forces
+            .energy
+            .len()
+            .checked_sub(1)
+            .expect("the contact term is registered last");
+        let mut pressed = false;
+        while sim.time() < 6.0 {
+            sim.run_until(sim.time() + 0.5, |_| {})
+                .unwrap_or_else(|e| panic!("{method:?}: {e}"));
+            assert_eq!(
+                crossing(&sim),
+                None,
+                "{method:?}: surfaces crossed at t = {}",
+                sim.time()
+            );
+            pressed |= sim.packed().forces.energy[contact] > 0.0;
+        }
+        // They met (the repulsion worked against them) and stayed apart by
+        // a part of the range.
+        assert!(
+            pressed,
+            "{method:?}: the cells never came within the contact range"
+        );
+        let gap = gap_between_cells(&sim);
+        assert!(gap > 0.01 && gap < 0.1, "{method:?}: gap {gap} at the end");
+        sim.check_topology().unwrap();
+    }
+}
+
+#[test]
+fn with_contact_off_the_meeting_stops_the_run_naming_contact() {
+    let mut scene = head_on(0.6, Method::Explicit, 1e-4);
+    scene.contact.range = 0.0;
+    let mut sim = Simulation::from_scene(&scene).unwrap();
+    let error = sim
+        .run_until(6.0, |_| {})
+        .expect_err("the surfaces cross without contact handling");
+    assert_eq!(error.failure, StepFailure::SurfacesCrossed);
+    let mut cells = error.cells.clone();
+    cells.sort_unstable();
+    assert_eq!(cells, vec![0, 1]);
+    assert!(error.remedy.contains("contact.range"), "{}", error.remedy);
+    assert!(!error.to_string().contains("reduce dt"), "{error}");
+}
