@@ -2,7 +2,9 @@
 //! that keep the state consistent or change nothing, and the state written
 //! back as a scene that continues the run.
 
+use cellflow::model::draw::DrawRefusal;
 use cellflow::prelude::*;
+use cellflow::scene::ExplicitCell;
 
 fn default_sim() -> Simulation {
     Simulation::from_scene(&default_scene()).expect("the default scene builds")
@@ -102,6 +104,59 @@ fn edits_apply_at_once_or_change_nothing() {
     assert_eq!(sim.clusters().len(), 2);
     assert!(sim.cell(new).is_some());
     sim.step().expect("the edited state steps");
+}
+
+/// A square outline of half side `half` centred at `c`, counter-clockwise.
+fn square(c: DVec2, half: f64) -> Vec<DVec2> {
+    [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+        .iter()
+        .map(|&(x, y)| c + half * DVec2::new(x, y))
+        .collect()
+}
+
+/// A cell added over an existing one is refused by the id of that cell and
+/// changes nothing, whether one of its nodes falls inside the cell or its
+/// segments only cross the cell's; drawn beside the cell, it is added.
+#[test]
+fn a_cell_added_over_another_is_refused_and_one_beside_it_is_added() {
+    let mut sim = default_sim();
+    let scene = sim.to_scene();
+    let inside = sim.cell(0).expect("cell 0").centroid;
+    assert_eq!(
+        sim.add_cell(&square(inside, 0.1), 0.1),
+        Err(EditError::Refused(DrawRefusal::Overlaps { cell: 0 }))
+    );
+    assert_eq!(sim.to_scene(), scene, "a refused cell changes nothing");
+
+    // A long thin four-node cell across the middle of a square outline whose
+    // nodes (0.5 apart) all fall outside it: only the segments cross.
+    let mut scene = default_scene();
+    scene.remesh = None;
+    scene.geometry = Geometry::Explicit {
+        nodes: vec![(0, -3.0, 0.1), (1, 3.0, 0.1), (2, 3.0, 0.2), (3, -3.0, 0.2)],
+        cells: vec![ExplicitCell {
+            id: 0,
+            nodes: vec![0, 1, 2, 3],
+        }],
+    };
+    let mut sim = Simulation::from_scene(&scene).expect("one thin cell");
+    let state = sim.to_scene();
+    let refused = sim
+        .add_cell(&square(DVec2::ZERO, 1.0), 0.5)
+        .expect_err("the square crosses the thin cell");
+    assert_eq!(
+        refused,
+        EditError::Refused(DrawRefusal::Overlaps { cell: 0 })
+    );
+    assert!(refused.to_string().contains("overlaps cell 0"), "{refused}");
+    assert_eq!(sim.to_scene(), state, "a refused cell changes nothing");
+
+    let id = sim
+        .add_cell(&square(DVec2::new(0.0, 2.0), 1.0), 0.5)
+        .expect("drawn beside the thin cell");
+    assert_eq!(sim.cells().len(), 2);
+    assert!(sim.cell(id).is_some());
+    Simulation::from_scene(&sim.to_scene()).expect("the state is a valid scene");
 }
 
 /// `to_scene` writes the state down exactly: a simulation built from it has

@@ -162,6 +162,22 @@ fn self_crossing_outline_is_refused_with_a_message() {
 }
 
 #[test]
+fn outline_over_a_cell_is_refused_with_a_message() {
+    let mut h = editor();
+    let inside = h.state_mut().doc.sim.cell(0).expect("cell 0").centroid;
+    draw_square(&mut h, inside, 0.3);
+    let app = h.state_mut();
+    assert_eq!(cell_count(app), 4);
+    let msg = app
+        .tools
+        .message
+        .as_ref()
+        .map(|m| m.0.clone())
+        .unwrap_or_default();
+    assert!(msg.contains("overlaps cell 0"), "message: {msg}");
+}
+
+#[test]
 fn changing_mu_while_running_applies_to_the_next_steps() {
     let mut h = editor();
     h.state_mut().playing = true;

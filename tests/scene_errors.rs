@@ -278,6 +278,110 @@ fn two_cells_traversing_a_pair_the_same_way() {
     );
 }
 
+/// A scene of two cells, 10 and 20: the nodes `(id, x, y)` on line 4 and
+/// the two rings on line 5 (returned with the scene).
+fn two_cells(nodes: &[(u32, f64, f64)], first: &str, second: &str) -> (String, String) {
+    let nodes: Vec<String> = nodes
+        .iter()
+        .map(|(id, x, y)| format!("({id}, {x:?}, {y:?})"))
+        .collect();
+    let cells =
+        format!("        cells: [(id: 10, nodes: [{first}]), (id: 20, nodes: [{second}])],");
+    let src = format!(
+        "(\n    version: 1,\n    geometry: Explicit(\n        nodes: [{}],\n{cells}\n    ),\n)\n",
+        nodes.join(", ")
+    );
+    (src, cells)
+}
+
+/// Nodes `first..first + 4` at the corners of the square of side `side` at
+/// `(x, y)`, counter-clockwise.
+fn square(first: u32, x: f64, y: f64, side: f64) -> Vec<(u32, f64, f64)> {
+    [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+        .iter()
+        .zip(first..)
+        .map(|(&(u, v), id)| (id, x + side * u, y + side * v))
+        .collect()
+}
+
+const OVERLAP_HINT: &str = "move the cells apart, or let them share the boundary: list the common nodes in both rings, in opposite directions";
+
+#[test]
+fn crossing_cells_are_refused_naming_both() {
+    let nodes = [square(0, 0.0, 0.0, 1.0), square(4, 0.5, 0.5, 1.0)].concat();
+    let (src, cells) = two_cells(&nodes, "0, 1, 2, 3", "4, 5, 6, 7");
+    let e = parse(&src, "t.ron").expect_err("the squares cross");
+    // Either crossing may be the one reported; the error points at the
+    // segment's first node in the second cell.
+    let (what, k, needle) = if e.message.contains("segment 4-5") {
+        (
+            "segment 4-5 of cell 20 crosses segment 1-2 of cell 10",
+            0,
+            "4, 5",
+        )
+    } else {
+        (
+            "segment 7-4 of cell 20 crosses segment 2-3 of cell 10",
+            3,
+            "7]",
+        )
+    };
+    assert_eq!(e.message, format!("cells 10 and 20 overlap: {what}"));
+    let path = format!("geometry.cells[1].nodes[{k}]");
+    expect(&src, 5, col(&cells, needle), &path, OVERLAP_HINT);
+}
+
+#[test]
+fn a_cell_inside_another_is_refused() {
+    let nodes = [square(0, 0.0, 0.0, 3.0), square(4, 1.0, 1.0, 1.0)].concat();
+    let (src, cells) = two_cells(&nodes, "0, 1, 2, 3", "4, 5, 6, 7");
+    let e = expect(
+        &src,
+        5,
+        col(&cells, "4, 5"),
+        "geometry.cells[1].nodes[0]",
+        OVERLAP_HINT,
+    );
+    assert_eq!(
+        e.message,
+        "cells 10 and 20 overlap: node 4 of cell 20 lies inside cell 10"
+    );
+}
+
+#[test]
+fn cells_running_along_each_other_without_a_shared_node_are_refused() {
+    // Offset by half a side along x: no segments cross at interior points and
+    // every node is on the other cell's boundary or outside it.
+    let nodes = [square(0, 0.0, 0.0, 1.0), square(4, 0.5, 0.0, 1.0)].concat();
+    let (src, cells) = two_cells(&nodes, "0, 1, 2, 3", "4, 5, 6, 7");
+    let e = expect(
+        &src,
+        5,
+        col(&cells, "1, 2, 3"),
+        "geometry.cells[0].nodes[1]",
+        OVERLAP_HINT,
+    );
+    assert_eq!(
+        e.message,
+        "cells 10 and 20 overlap: segment 1-2 of cell 10 runs through the inside of cell 20"
+    );
+}
+
+#[test]
+fn cells_sharing_a_boundary_touching_or_apart_are_accepted() {
+    // Sharing the edge 1-2, listed 1, 2 in one ring and 2, 1 in the other.
+    let mut nodes = square(0, 0.0, 0.0, 1.0);
+    nodes.extend([(4, 2.0, 0.0), (5, 2.0, 1.0)]);
+    parse(&two_cells(&nodes, "0, 1, 2, 3", "1, 4, 5, 2").0, "t.ron").unwrap();
+    // Touching at the corner node 2 only.
+    let mut nodes = square(0, 0.0, 0.0, 1.0);
+    nodes.extend([(4, 2.0, 1.0), (5, 2.0, 2.0), (6, 1.0, 2.0)]);
+    parse(&two_cells(&nodes, "0, 1, 2, 3", "2, 4, 5, 6").0, "t.ron").unwrap();
+    // Apart.
+    let nodes = [square(0, 0.0, 0.0, 1.0), square(4, 3.0, 0.0, 1.0)].concat();
+    parse(&two_cells(&nodes, "0, 1, 2, 3", "4, 5, 6, 7").0, "t.ron").unwrap();
+}
+
 #[test]
 fn duplicate_ids() {
     let cells =

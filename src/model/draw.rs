@@ -8,6 +8,9 @@
 use super::components::{Cell, Mechanics, NodeId, Polarity, Position, Segment, Tension, Velocity};
 use super::invariants::check_topology;
 use super::resources::IdCounter;
+use crate::physics::crossing::segments_cross;
+pub use crate::physics::geometry::distance_to_segment;
+use crate::physics::overlap::first_overlap;
 use crate::physics::params::{CellParams, TensionRule};
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -78,17 +81,6 @@ pub fn point_in_polygon(p: DVec2, poly: &[DVec2]) -> bool {
     inside
 }
 
-/// Distance from `p` to the segment `a`-`b`.
-pub fn distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let ab = b - a;
-    let t = if ab.length_squared() > 0.0 {
-        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    p.distance(a + t * ab)
-}
-
 fn distance_to_polyline(p: DVec2, line: &[DVec2], closed: bool) -> f64 {
     let n = line.len();
     let edges = if closed { n } else { n.saturating_sub(1) };
@@ -98,13 +90,6 @@ fn distance_to_polyline(p: DVec2, line: &[DVec2], closed: bool) -> f64 {
     (0..edges)
         .map(|k| distance_to_segment(p, line[k], line[(k + 1) % n]))
         .fold(f64::INFINITY, f64::min)
-}
-
-fn segments_cross(a: DVec2, b: DVec2, c: DVec2, d: DVec2) -> bool {
-    let o = |p: DVec2, q: DVec2, r: DVec2| (q - p).perp_dot(r - p);
-    let (d1, d2) = (o(a, b, c), o(a, b, d));
-    let (d3, d4) = (o(c, d, a), o(c, d, b));
-    d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
 /// Whether two non-adjacent edges of the closed polygon cross.
@@ -198,26 +183,101 @@ pub fn cell_at(world: &mut World, p: DVec2) -> Option<Entity> {
     let polys = cell_polygons(world);
     polys
         .into_iter()
-        .find(|(_, _, poly)| point_in_polygon(p, poly))
-        .map(|(e, _, _)| e)
+        .find(|(_, poly)| point_in_polygon(p, poly))
+        .map(|(e, _)| e)
 }
 
-fn cell_polygons(world: &mut World) -> Vec<(Entity, u32, Vec<DVec2>)> {
-    let cells: Vec<(Entity, u32, Vec<Entity>)> = world
+fn cell_polygons(world: &mut World) -> Vec<(Entity, Vec<DVec2>)> {
+    let cells: Vec<(Entity, Vec<Entity>)> = world
         .query::<(Entity, &Cell)>()
         .iter(world)
-        .map(|(e, c)| (e, c.id, c.nodes.clone()))
+        .map(|(e, c)| (e, c.nodes.clone()))
         .collect();
     cells
         .into_iter()
-        .map(|(e, id, nodes)| {
+        .map(|(e, nodes)| {
             let poly = nodes
                 .iter()
                 .map(|&n| world.get::<Position>(n).map_or(DVec2::ZERO, |p| p.0))
                 .collect();
-            (e, id, poly)
+            (e, poly)
         })
         .collect()
+}
+
+/// The cells of the world as node positions and rings of indices into them,
+/// with new cells appended after them, to search for overlaps with
+/// [`first_overlap`] before the new cells are spawned.
+struct CellLayout {
+    pos: Vec<DVec2>,
+    rings: Vec<Vec<usize>>,
+    /// Stable ids of the existing cells, indexed like their rings.
+    ids: Vec<u32>,
+    /// Index in `pos` of each existing node.
+    index: HashMap<Entity, usize>,
+}
+
+impl CellLayout {
+    /// The existing cells.
+    fn of(world: &mut World) -> Self {
+        let cells: Vec<(u32, Vec<Entity>)> = world
+            .query::<&Cell>()
+            .iter(world)
+            .map(|c| (c.id, c.nodes.clone()))
+            .collect();
+        let mut layout = Self {
+            pos: Vec::new(),
+            rings: Vec::with_capacity(cells.len() + 1),
+            ids: Vec::with_capacity(cells.len()),
+            index: HashMap::new(),
+        };
+        for (id, nodes) in cells {
+            let ring = nodes
+                .iter()
+                .map(|&n| {
+                    *layout.index.entry(n).or_insert_with(|| {
+                        layout
+                            .pos
+                            .push(world.get::<Position>(n).map_or(DVec2::ZERO, |p| p.0));
+                        layout.pos.len() - 1
+                    })
+                })
+                .collect();
+            layout.rings.push(ring);
+            layout.ids.push(id);
+        }
+        layout
+    }
+
+    /// The index of the existing node `n`.
+    fn existing(&self, n: Entity) -> usize {
+        self.index[&n]
+    }
+
+    /// Adds a new node at `p`; returns its index.
+    fn add_node(&mut self, p: DVec2) -> usize {
+        self.pos.push(p);
+        self.pos.len() - 1
+    }
+
+    /// Adds a new cell with the CCW ring `ring` of node indices.
+    fn add_ring(&mut self, ring: Vec<usize>) {
+        self.rings.push(ring);
+    }
+
+    /// Refuses new cells that overlap an existing cell or each other.
+    fn check_new_cells(&self) -> Result<(), DrawRefusal> {
+        let existing = self.ids.len();
+        let Some(overlap) = first_overlap(&self.pos, &self.rings, existing) else {
+            return Ok(());
+        };
+        match overlap.cells().into_iter().find(|&c| c < existing) {
+            Some(c) => Err(DrawRefusal::Overlaps { cell: self.ids[c] }),
+            None => Err(DrawRefusal::Topology(
+                "the new cells overlap each other".into(),
+            )),
+        }
+    }
 }
 
 /// Undo information of a drawn cell.
@@ -245,8 +305,10 @@ fn roll_back(world: &mut World, s: Spawned) {
 /// boundary nodes of existing cells that lie inside the outline or within
 /// half of `seg_len` of it snap: the longest run of them along one free boundary becomes
 /// a segment chain shared by the new cell and its neighbours, and the rest of the
-/// new ring follows the outline outside them, resampled to `seg_len`. Returns
-/// the new cell entity.
+/// new ring follows the outline outside them, resampled to `seg_len`. Refused
+/// if the new ring, so snapped, overlaps an existing cell (see
+/// [`first_overlap`]: segments crossing, or a node or segment inside the
+/// other cell). Returns the new cell entity.
 pub fn add_cell(
     world: &mut World,
     outline: &[DVec2],
@@ -291,7 +353,7 @@ pub fn add_cell(
                 .iter()
                 .map(|&p| {
                     distance_to_polyline(p, &chain_pos, false) > snap
-                        && !polys.iter().any(|(_, _, poly)| point_in_polygon(p, poly))
+                        && !polys.iter().any(|(_, poly)| point_in_polygon(p, poly))
                 })
                 .collect();
             let run = longest_cyclic_run(&free, |b| *b).ok_or_else(|| {
@@ -316,15 +378,11 @@ pub fn add_cell(
             "the outline does not meet the neighbouring boundary cleanly; draw it again".into(),
         ));
     }
-    for (_, id, poly) in &polys {
-        let overlaps = new_points.iter().any(|&p| point_in_polygon(p, poly))
-            || poly.iter().any(|&p| {
-                point_in_polygon(p, &ring_pos) && distance_to_polyline(p, &ring_pos, true) > 1e-9
-            });
-        if overlaps {
-            return Err(DrawRefusal::Overlaps { cell: *id });
-        }
-    }
+    let mut layout = CellLayout::of(world);
+    let mut ring: Vec<usize> = shared.iter().map(|&n| layout.existing(n)).collect();
+    ring.extend(new_points.iter().map(|&p| layout.add_node(p)));
+    layout.add_ring(ring);
+    layout.check_new_cells()?;
 
     // Spawn.
     let mut ids = ids_before;
@@ -398,25 +456,23 @@ pub fn add_cell(
 }
 
 /// Spawns a whole cluster (nodes and CCW rings, e.g. from a scene generator)
-/// with fresh ids; refused if any of its nodes lies inside an existing cell or an
-/// existing node lies inside one of its cells.
+/// with fresh ids; refused if one of its cells overlaps an existing cell or
+/// another of its cells (see [`first_overlap`]).
 pub fn spawn_cluster(
     world: &mut World,
     nodes: &[DVec2],
     rings: &[Vec<usize>],
     cell: DrawnCell,
 ) -> Result<Vec<Entity>, DrawRefusal> {
-    let polys = cell_polygons(world);
-    for (_, id, poly) in &polys {
-        let inside_old = nodes.iter().any(|&p| point_in_polygon(p, poly));
-        let inside_new = rings.iter().any(|r| {
-            let ring: Vec<DVec2> = r.iter().map(|&i| nodes[i]).collect();
-            poly.iter().any(|&p| point_in_polygon(p, &ring))
-        });
-        if inside_old || inside_new {
-            return Err(DrawRefusal::Overlaps { cell: *id });
-        }
+    let mut layout = CellLayout::of(world);
+    let first = layout.pos.len();
+    for &p in nodes {
+        layout.add_node(p);
     }
+    for ring in rings {
+        layout.add_ring(ring.iter().map(|&i| first + i).collect());
+    }
+    layout.check_new_cells()?;
     let ids = world
         .get_resource::<IdCounter>()
         .copied()

@@ -11,8 +11,9 @@ pub struct CrossingFinder {
     bins: Vec<(u64, u32)>,
 }
 
-/// Whether segments pq and rs cross at a point interior to both.
-fn cross(p: DVec2, q: DVec2, r: DVec2, s: DVec2) -> bool {
+/// Whether segments pq and rs cross at a point interior to both (touching, or
+/// running along each other, is not crossing).
+pub fn segments_cross(p: DVec2, q: DVec2, r: DVec2, s: DVec2) -> bool {
     let o = |a: DVec2, b: DVec2, c: DVec2| (b - a).perp_dot(c - a);
     let (d1, d2) = (o(p, q, r), o(p, q, s));
     let (d3, d4) = (o(r, s, p), o(r, s, q));
@@ -60,7 +61,7 @@ impl CrossingFinder {
                     if a == c || a == d || b == c || b == d {
                         continue;
                     }
-                    if cross(
+                    if segments_cross(
                         pos[a as usize],
                         pos[b as usize],
                         pos[c as usize],

@@ -1,4 +1,5 @@
-//! Lengths, areas, perimeters and centroids of the cell polygons.
+//! Lengths, areas, perimeters and centroids of the cell polygons, and the
+//! distance of a point to a segment.
 
 use super::mesh::Topology;
 use super::topology_patch::SegmentChanges;
@@ -177,6 +178,17 @@ pub fn signed_area(ring: &[u32], pos: &[DVec2]) -> f64 {
         twice += a.perp_dot(b);
     }
     0.5 * twice
+}
+
+/// Distance from `p` to the segment `a`-`b`.
+pub fn distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+    let ab = b - a;
+    let t = if ab.length_squared() > 0.0 {
+        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    p.distance(a + t * ab)
 }
 
 /// The projector I - t t^T onto the normal of the unit vector `t`.

@@ -7,6 +7,7 @@ pub mod friction;
 pub mod geometry;
 pub mod kinematics;
 pub mod mesh;
+pub mod overlap;
 pub mod packed;
 pub mod params;
 pub mod tension;

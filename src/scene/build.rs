@@ -1,5 +1,6 @@
 //! Turns a [`Scene`] into nodes and cells with resolved parameters, checking the
-//! rings (orientation, simplicity, shared boundaries) on the way.
+//! rings (orientation, simplicity, shared boundaries) and that no two cells
+//! overlap on the way.
 
 use std::collections::{HashMap, HashSet};
 
@@ -7,6 +8,7 @@ use glam::DVec2;
 
 use crate::model::edit::CellSpawn;
 use crate::physics::mesh::Topology;
+use crate::physics::overlap::{Overlap, RingEntry, first_overlap};
 
 use super::error::SceneError;
 use super::format::{Expectation, Geometry, Scene};
@@ -84,15 +86,12 @@ impl Scene {
                 let (positions, rings) = explicit_table(nodes, cells)?;
                 let node_ids: Vec<u32> = nodes.iter().map(|n| n.0).collect();
                 let cell_ids: Vec<u32> = cells.iter().map(|c| c.id).collect();
-                check_rings(
-                    &positions,
-                    &rings,
-                    &|c, k| match k {
-                        Some(k) => format!("geometry.cells[{c}].nodes[{k}]"),
-                        None => format!("geometry.cells[{c}].nodes"),
-                    },
-                    &node_ids,
-                )?;
+                let path = |c: usize, k: Option<usize>| match k {
+                    Some(k) => format!("geometry.cells[{c}].nodes[{k}]"),
+                    None => format!("geometry.cells[{c}].nodes"),
+                };
+                check_rings(&positions, &rings, &path, &node_ids)?;
+                check_overlaps(&positions, &rings, &path, &node_ids, &cell_ids)?;
                 let specs = positions
                     .iter()
                     .zip(&node_ids)
@@ -103,13 +102,16 @@ impl Scene {
             g => {
                 let Generated { nodes, rings } = generate(g, self.params.a0)?;
                 let node_ids: Vec<u32> = (0..nodes.len() as u32).collect();
-                check_rings(&nodes, &rings, &|_, _| "geometry".to_string(), &node_ids)?;
+                let cell_ids: Vec<u32> = (0..rings.len() as u32).collect();
+                let path = |_: usize, _: Option<usize>| "geometry".to_string();
+                check_rings(&nodes, &rings, &path, &node_ids)?;
+                check_overlaps(&nodes, &rings, &path, &node_ids, &cell_ids)?;
                 let specs = nodes
                     .iter()
                     .enumerate()
                     .map(|(i, &pos)| NodeSpec { id: i as u32, pos })
                     .collect::<Vec<_>>();
-                (specs, (0..rings.len() as u32).collect(), rings)
+                (specs, cell_ids, rings)
             }
         };
         let rings32: Vec<Vec<u32>> = rings
@@ -388,4 +390,66 @@ fn check_rings(
         }
     }
     Ok(())
+}
+
+/// Checks that no two cells overlap: no segment of one crosses a segment of
+/// another, and no node or segment midpoint of one lies strictly inside
+/// another (see [`first_overlap`]; shared nodes and segments do not count).
+/// The rings must have passed [`check_rings`]. `path` and `ids` are as there;
+/// `cell_ids` maps ring indices to cell ids for the messages.
+fn check_overlaps(
+    nodes: &[DVec2],
+    rings: &[Vec<usize>],
+    path: &dyn Fn(usize, Option<usize>) -> String,
+    ids: &[u32],
+    cell_ids: &[u32],
+) -> Result<(), SceneError> {
+    let Some(overlap) = first_overlap(nodes, rings, 0) else {
+        return Ok(());
+    };
+    let node = |e: RingEntry| ids[rings[e.cell][e.k]];
+    let segment = |e: RingEntry| {
+        let ring = &rings[e.cell];
+        format!("{}-{}", node(e), ids[ring[(e.k + 1) % ring.len()]])
+    };
+    let (at, what) = match overlap {
+        Overlap::Crossing([a, b]) => (
+            b,
+            format!(
+                "segment {} of cell {} crosses segment {} of cell {}",
+                segment(b),
+                cell_ids[b.cell],
+                segment(a),
+                cell_ids[a.cell]
+            ),
+        ),
+        Overlap::NodeInside { entry, inside } => (
+            entry,
+            format!(
+                "node {} of cell {} lies inside cell {}",
+                node(entry),
+                cell_ids[entry.cell],
+                cell_ids[inside]
+            ),
+        ),
+        Overlap::SegmentInside { entry, inside } => (
+            entry,
+            format!(
+                "segment {} of cell {} runs through the inside of cell {}",
+                segment(entry),
+                cell_ids[entry.cell],
+                cell_ids[inside]
+            ),
+        ),
+    };
+    let [a, b] = overlap.cells();
+    let (first, second) = (a.min(b), a.max(b));
+    Err(SceneError::at(
+        path(at.cell, Some(at.k)),
+        format!(
+            "cells {} and {} overlap: {what}",
+            cell_ids[first], cell_ids[second]
+        ),
+    )
+    .help("move the cells apart, or let them share the boundary: list the common nodes in both rings, in opposite directions"))
 }

@@ -23,7 +23,8 @@ pub enum EditError {
     /// No cell has this id.
     #[error("there is no cell with id {0}")]
     NoCell(u32),
-    /// The edit would break the topology, or the outline is unusable.
+    /// The edit would break the topology, the outline is unusable, or a new
+    /// cell would overlap an existing one ([`DrawRefusal::Overlaps`]).
     #[error(transparent)]
     Refused(#[from] DrawRefusal),
 }
@@ -166,7 +167,9 @@ impl Simulation {
     /// inside the closed outline `outline` (counter-clockwise or not; it is
     /// resampled to segments of about `segment_length`). Free boundary nodes
     /// of cells it touches snap, so that the new cell shares a boundary with
-    /// them. Returns the new cell's id.
+    /// them; refused, changing nothing, if the cell so snapped would still
+    /// overlap an existing cell ([`DrawRefusal::Overlaps`] with its id).
+    /// Returns the new cell's id.
     pub fn add_cell(&mut self, outline: &[DVec2], segment_length: f64) -> Result<u32, EditError> {
         let outline = crate::model::draw::prepare_outline(outline, segment_length)?;
         let cell = self.new_cell_data();
