@@ -3,8 +3,8 @@
 //! contact handling off, the crossing stops the run with a message that
 //! names contact, not the time step.
 
-use cellflow::physics::contact::distance_squared_to_segment;
 use cellflow::physics::crossing::CrossingFinder;
+use cellflow::physics::geometry::distance_to_segment;
 use cellflow::physics::params::{InnerTension, TensionRule};
 use cellflow::scene::{CellOverride, ExplicitCell, Geometry, Remesh, Scene};
 use cellflow::simulation::Simulation;
@@ -82,7 +82,7 @@ fn gap_between_cells(sim: &Simulation) -> f64 {
         (0..boundary.len())
             .map(|k| {
                 let (a, b) = (boundary[k], boundary[(k + 1) % boundary.len()]);
-                distance_squared_to_segment(p, a, b).sqrt()
+                distance_to_segment(p, a, b)
             })
             .fold(f64::INFINITY, f64::min)
     };

@@ -24,6 +24,7 @@
 //! listed pairs; a build costs one sort of the binned free segments and
 //! nodes. No allocation once the buffers have grown.
 
+use super::geometry::closest_on_segment;
 use super::mesh::{NO_CELL, Topology};
 use glam::DVec2;
 
@@ -302,21 +303,8 @@ fn within_path(
 }
 
 /// Squared distance from `p` to the segment ab.
-pub fn distance_squared_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
+fn distance_squared_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
     p.distance_squared(closest_on_segment(p, a, b).0)
-}
-
-/// The point of segment ab closest to `p`, and its parameter u in [0, 1]
-/// (a + u (b - a)).
-pub fn closest_on_segment(p: DVec2, a: DVec2, b: DVec2) -> (DVec2, f64) {
-    let d = b - a;
-    let l2 = d.length_squared();
-    let u = if l2 > 0.0 {
-        ((p - a).dot(d) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (a + u * d, u)
 }
 
 #[cfg(test)]

@@ -182,13 +182,20 @@ pub fn signed_area(ring: &[u32], pos: &[DVec2]) -> f64 {
 
 /// Distance from `p` to the segment `a`-`b`.
 pub fn distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let ab = b - a;
-    let t = if ab.length_squared() > 0.0 {
-        ((p - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+    p.distance(closest_on_segment(p, a, b).0)
+}
+
+/// The point of segment ab closest to `p`, and its parameter u in [0, 1]
+/// (a + u (b - a)).
+pub fn closest_on_segment(p: DVec2, a: DVec2, b: DVec2) -> (DVec2, f64) {
+    let d = b - a;
+    let l2 = d.length_squared();
+    let u = if l2 > 0.0 {
+        ((p - a).dot(d) / l2).clamp(0.0, 1.0)
     } else {
         0.0
     };
-    p.distance(a + t * ab)
+    (a + u * d, u)
 }
 
 /// The projector I - t t^T onto the normal of the unit vector `t`.

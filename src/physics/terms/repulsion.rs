@@ -11,7 +11,7 @@
 //! is up to twice as stiff as along a segment.
 
 use super::{ForceTerm, LimitScale, StiffnessSink, limit_of_rate};
-use crate::physics::contact::closest_on_segment;
+use crate::physics::geometry::closest_on_segment;
 use crate::physics::packed::Packed;
 use glam::{DMat2, DVec2};
 
