@@ -100,12 +100,14 @@ impl ContactPairs {
         let skin = SKIN_PER_RANGE * range;
         let reach = range + skin;
         if self.valid && self.reach == reach && self.built_at.len() == pos.len() {
-            let limit = 0.25 * self.skin * self.skin;
-            let moved_far = self
-                .free_nodes
+            // Every node, free or not: one branch-free pass over two
+            // contiguous arrays is cheaper than gathering the free ones.
+            let farthest = pos
                 .iter()
-                .any(|&n| pos[n as usize].distance_squared(self.built_at[n as usize]) > limit);
-            if !moved_far {
+                .zip(&self.built_at)
+                .map(|(p, q)| p.distance_squared(*q))
+                .fold(0.0, f64::max);
+            if farthest <= 0.25 * self.skin * self.skin {
                 return;
             }
         } else {
