@@ -353,12 +353,18 @@ mod tests {
         out
     }
 
-    #[test]
-    fn two_round_cells_apart_have_no_contacts_and_close_ones_have_facing_pairs() {
+    /// Two round cells of radius 1 (32 nodes each) `gap` apart along x.
+    fn two_round_cells_apart(gap: f64) -> (Vec<DVec2>, Topology) {
         let (mut pos, ring0) = polygon(32, 1.0, DVec2::ZERO, 0);
-        let (pos1, ring1) = polygon(32, 1.0, DVec2::new(2.03, 0.0), 32);
+        let (pos1, ring1) = polygon(32, 1.0, DVec2::new(2.0 + gap, 0.0), 32);
         pos.extend(pos1);
         let topo = Topology::from_rings(pos.len(), &[ring0, ring1]).unwrap();
+        (pos, topo)
+    }
+
+    #[test]
+    fn two_round_cells_apart_have_no_contacts_and_close_ones_have_facing_pairs() {
+        let (mut pos, topo) = two_round_cells_apart(0.03);
         let mut pairs = ContactPairs::default();
         pairs.update(&topo, &pos, 0.05);
         // 0.03 apart at the facing nodes, within reach 0.1: only facing parts.
@@ -387,10 +393,7 @@ mod tests {
 
     #[test]
     fn the_list_is_rebuilt_only_when_a_node_moved_half_the_skin() {
-        let (mut pos, ring0) = polygon(32, 1.0, DVec2::ZERO, 0);
-        let (pos1, ring1) = polygon(32, 1.0, DVec2::new(2.03, 0.0), 32);
-        pos.extend(pos1);
-        let topo = Topology::from_rings(pos.len(), &[ring0, ring1]).unwrap();
+        let (mut pos, topo) = two_round_cells_apart(0.03);
         let mut pairs = ContactPairs::default();
         pairs.update(&topo, &pos, 0.05);
         assert_eq!(pairs.builds(), 1);
@@ -517,10 +520,7 @@ mod tests {
 
     #[test]
     fn a_diverged_state_has_no_contacts() {
-        let (mut pos, ring0) = polygon(32, 1.0, DVec2::ZERO, 0);
-        let (pos1, ring1) = polygon(32, 1.0, DVec2::new(2.03, 0.0), 32);
-        pos.extend(pos1);
-        let topo = Topology::from_rings(pos.len(), &[ring0, ring1]).unwrap();
+        let (mut pos, topo) = two_round_cells_apart(0.03);
         pos[3] = DVec2::new(f64::INFINITY, -f64::INFINITY);
         pos[40] = DVec2::NAN;
         let mut pairs = ContactPairs::default();
