@@ -148,8 +148,12 @@ fn with_contact_off_the_meeting_stops_the_run_naming_contact() {
 #[test]
 fn contact_set_live_takes_effect_at_the_next_step() {
     let mut sim = Simulation::from_scene(&head_on(0.6, Method::Explicit, 1e-4)).unwrap();
-    sim.run_until(4.0, |_| {}).expect("the cells meet and press");
-    assert!(gap_between_cells(&sim) < 0.1, "the cells are pressed together");
+    sim.run_until(4.0, |_| {})
+        .expect("the cells meet and press");
+    assert!(
+        gap_between_cells(&sim) < 0.1,
+        "the cells are pressed together"
+    );
     sim.set("contact.range", "0").unwrap();
     let error = sim
         .run_until(6.0, |_| {})
