@@ -76,6 +76,15 @@ fn cell_count(app: &mut EditorApp) -> usize {
     app.doc.sim.cells().len()
 }
 
+/// The message the tools show, or "" without one.
+fn tool_message(app: &EditorApp) -> String {
+    app.tools
+        .message
+        .as_ref()
+        .map(|m| m.0.clone())
+        .unwrap_or_default()
+}
+
 /// Segments shared by the cells with ids `a` and `b`: the edges of one ring
 /// that the other traverses the other way.
 fn shared_between(app: &mut EditorApp, a: u32, b: u32) -> usize {
@@ -152,12 +161,7 @@ fn self_crossing_outline_is_refused_with_a_message() {
     }
     let app = h.state_mut();
     assert_eq!(cell_count(app), 4);
-    let msg = app
-        .tools
-        .message
-        .as_ref()
-        .map(|m| m.0.clone())
-        .unwrap_or_default();
+    let msg = tool_message(app);
     assert!(msg.contains("crosses itself"), "message: {msg}");
 }
 
@@ -168,12 +172,7 @@ fn outline_over_a_cell_is_refused_with_a_message() {
     draw_square(&mut h, inside, 0.3);
     let app = h.state_mut();
     assert_eq!(cell_count(app), 4);
-    let msg = app
-        .tools
-        .message
-        .as_ref()
-        .map(|m| m.0.clone())
-        .unwrap_or_default();
+    let msg = tool_message(app);
     assert!(msg.contains("overlaps cell 0"), "message: {msg}");
 }
 
