@@ -8,7 +8,7 @@
 use super::components::{Cell, Mechanics, NodeId, Polarity, Position, Segment, Tension, Velocity};
 use super::invariants::check_topology;
 use super::resources::IdCounter;
-use crate::physics::crossing::segments_cross;
+pub use crate::physics::crossing::self_crossing;
 pub use crate::physics::geometry::distance_to_segment;
 use crate::physics::overlap::first_overlap;
 use crate::physics::params::{CellParams, TensionRule};
@@ -90,24 +90,6 @@ fn distance_to_polyline(p: DVec2, line: &[DVec2], closed: bool) -> f64 {
     (0..edges)
         .map(|k| distance_to_segment(p, line[k], line[(k + 1) % n]))
         .fold(f64::INFINITY, f64::min)
-}
-
-/// Whether two non-adjacent edges of the closed polygon cross.
-pub fn self_crossing(points: &[DVec2]) -> bool {
-    let n = points.len();
-    for i in 0..n {
-        for j in i + 2..n {
-            if i == 0 && j == n - 1 {
-                continue;
-            }
-            let (a, b) = (points[i], points[(i + 1) % n]);
-            let (c, d) = (points[j], points[(j + 1) % n]);
-            if segments_cross(a, b, c, d) {
-                return true;
-            }
-        }
-    }
-    false
 }
 
 /// Points at equal arc length along the open polyline `line`, about `seg_len`

@@ -7,3 +7,4 @@ pub mod draw;
 pub mod edit;
 pub mod invariants;
 pub mod resources;
+pub mod relink;

@@ -83,9 +83,10 @@ impl ContactPairs {
     }
 
     /// The candidates (node, segment) closer than range + skin at the last
-    /// build; a contact is a candidate closer than the range now.
+    /// build; a contact is a candidate closer than the range now. None
+    /// after a topology change until the next update.
     pub fn pairs(&self) -> &[ContactPair] {
-        &self.pairs
+        if self.valid { &self.pairs } else { &[] }
     }
 
     /// Number of list builds so far.

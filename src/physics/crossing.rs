@@ -20,6 +20,24 @@ pub fn segments_cross(p: DVec2, q: DVec2, r: DVec2, s: DVec2) -> bool {
     d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
+/// Whether two non-adjacent edges of the closed polygon `points` cross.
+pub fn self_crossing(points: &[DVec2]) -> bool {
+    let n = points.len();
+    for i in 0..n {
+        for j in i + 2..n {
+            if i == 0 && j == n - 1 {
+                continue;
+            }
+            let (a, b) = (points[i], points[(i + 1) % n]);
+            let (c, d) = (points[j], points[(j + 1) % n]);
+            if segments_cross(a, b, c, d) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
 impl CrossingFinder {
     /// Reserves the buffers for `topo` (call when the topology changes, so the
     /// searches themselves do not allocate).

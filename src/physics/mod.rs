@@ -11,6 +11,7 @@ pub mod mesh;
 pub mod overlap;
 pub mod packed;
 pub mod params;
+pub mod rearrange;
 pub mod tension;
 pub mod terms;
 pub mod topology_patch;

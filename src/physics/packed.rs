@@ -132,9 +132,10 @@ impl Packed {
         self.update_contacts();
     }
 
-    /// Brings the contact candidates up to date (nothing without repulsion).
+    /// Brings the contact candidates up to date (nothing without repulsion
+    /// or attachment).
     pub fn update_contacts(&mut self) {
-        if let Some(contact) = self.contact.filter(|c| c.repels()) {
+        if let Some(contact) = self.contact.filter(|c| c.finds_pairs()) {
             self.contacts.update(&self.topo, &self.pos, contact.range);
         }
     }

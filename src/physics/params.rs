@@ -267,9 +267,10 @@ fn default_wall_strength() -> f64 {
     1.0
 }
 
-/// How free surfaces that come close interact (docs/model.md section 12).
-/// The defaults switch contact handling on, so that cells drawn apart can
-/// meet without their surfaces crossing.
+/// How free surfaces that come close interact, and how cells attach,
+/// detach and exchange neighbours (docs/model.md sections 12 and 13). The
+/// defaults switch all of it on, so that cells drawn apart can meet, stick
+/// and part without their surfaces crossing; a zero switches each rule off.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Contact {
@@ -279,6 +280,17 @@ pub struct Contact {
     /// Stiffness of the repulsion: the force on a node per unit depth inside
     /// the range, for each free segment it faces (force per length).
     pub stiffness: f64,
+    /// Free surfaces of two cells closer than this merge into one shared
+    /// boundary (length, at most `range`); 0 switches attachment off.
+    pub attach_distance: f64,
+    /// A common boundary of two cells that reaches the free surface and is
+    /// shorter than this in total splits into two free surfaces (length,
+    /// above the remeshing `l_short`); 0 switches detachment off.
+    pub detach_length: f64,
+    /// Length of the shared segment that resolves a junction of four or more
+    /// boundaries, as a multiple of the remeshing `l_short` (> 1, so that
+    /// remeshing does not collapse it straight back).
+    pub exchange_ratio: f64,
 }
 
 impl Default for Contact {
@@ -286,6 +298,9 @@ impl Default for Contact {
         Self {
             range: 0.1,
             stiffness: 5.0,
+            attach_distance: 0.1,
+            detach_length: 0.2,
+            exchange_ratio: 1.5,
         }
     }
 }
@@ -294,6 +309,21 @@ impl Contact {
     /// Whether free surfaces repel.
     pub fn repels(&self) -> bool {
         self.range > 0.0 && self.stiffness > 0.0
+    }
+
+    /// Whether free surfaces of different cells attach.
+    pub fn attaches(&self) -> bool {
+        self.attach_distance > 0.0 && self.range > 0.0
+    }
+
+    /// Whether short common boundaries detach.
+    pub fn detaches(&self) -> bool {
+        self.detach_length > 0.0
+    }
+
+    /// Whether the contact candidates are needed (for repulsion or attachment).
+    pub fn finds_pairs(&self) -> bool {
+        self.repels() || self.attaches()
     }
 }
 

@@ -43,6 +43,72 @@ pub(crate) fn check_tension(prefix: &str, t: &TensionRule) -> Result<(), SceneEr
     Ok(())
 }
 
+/// Checks the contact section against itself and the remeshing lengths.
+fn check_contact(scene: &Scene) -> Result<(), SceneError> {
+    let c = &scene.contact;
+    check("contact.range", c.range, ValueRule::NonNegative, "0.1")?;
+    check("contact.stiffness", c.stiffness, ValueRule::NonNegative, "5.0")?;
+    check(
+        "contact.attach_distance",
+        c.attach_distance,
+        ValueRule::NonNegative,
+        "0.1",
+    )?;
+    check(
+        "contact.detach_length",
+        c.detach_length,
+        ValueRule::NonNegative,
+        "0.2",
+    )?;
+    check(
+        "contact.exchange_ratio",
+        c.exchange_ratio,
+        ValueRule::Positive,
+        "1.5",
+    )?;
+    if c.attach_distance > c.range {
+        return Err(SceneError::at(
+            "contact.attach_distance",
+            format!(
+                "attach_distance = {} exceeds range = {}: the surfaces that may attach are found among those within the contact range",
+                c.attach_distance, c.range
+            ),
+        )
+        .help(format!(
+            "lower attach_distance to at most {} or raise range to at least {}",
+            c.range, c.attach_distance
+        )));
+    }
+    if c.exchange_ratio <= 1.0 {
+        return Err(SceneError::at(
+            "contact.exchange_ratio",
+            format!(
+                "exchange_ratio = {} must be above 1: the new segment of a neighbour exchange is that many l_short long, and remeshing would collapse a shorter one straight back",
+                c.exchange_ratio
+            ),
+        )
+        .help("write e.g. `exchange_ratio: 1.5`"));
+    }
+    if let Some(r) = &scene.remesh
+        && c.detaches()
+        && c.detach_length <= r.l_short
+    {
+        return Err(SceneError::at(
+            "contact.detach_length",
+            format!(
+                "detach_length = {} must exceed remesh.l_short = {}: a last shared boundary shorter than l_short would be collapsed by remeshing before it could detach",
+                c.detach_length, r.l_short
+            ),
+        )
+        .help(format!(
+            "raise detach_length above {} (e.g. {:.3}) or write `detach_length: 0` to switch detachment off",
+            r.l_short,
+            1.5 * r.l_short
+        )));
+    }
+    Ok(())
+}
+
 /// Checks everything about `scene` except its geometry and the ids it names.
 pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
     if scene.version != FORMAT_VERSION {
@@ -71,18 +137,7 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
         check("walls.d", w.d, ValueRule::Positive, "0.7")?;
         check("walls.w", w.w, ValueRule::NonNegative, "1.0")?;
     }
-    check(
-        "contact.range",
-        scene.contact.range,
-        ValueRule::NonNegative,
-        "0.1",
-    )?;
-    check(
-        "contact.stiffness",
-        scene.contact.stiffness,
-        ValueRule::NonNegative,
-        "5.0",
-    )?;
+    check_contact(scene)?;
     if let Some(r) = &scene.remesh {
         check("remesh.l_short", r.l_short, ValueRule::Positive, "0.12")?;
         check("remesh.l_long", r.l_long, ValueRule::Positive, "0.31")?;

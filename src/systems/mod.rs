@@ -5,6 +5,7 @@
 //! [`Simulation`](crate::simulation::Simulation) facade drives it; the
 //! engine's state and its systems are internal.
 
+pub mod contact_events;
 pub(crate) mod engine;
 pub(crate) mod evaluate;
 pub(crate) mod integrate;

@@ -20,6 +20,7 @@ use super::integrate::{
     step_succeeded,
 };
 use super::polarity::align_polarity;
+use super::contact_events::contact_events;
 use super::remesh::remesh;
 use crate::model::resources::Remeshing;
 use crate::observe::recorder::{record, sample_due};
@@ -96,6 +97,8 @@ pub struct StepFeatures {
     pub aligning: bool,
     /// The scene remeshes.
     pub remeshing: bool,
+    /// Adhesion events (attachment, detachment, neighbour exchange) are on.
+    pub adhesion_events: bool,
 }
 
 impl StepFeatures {
@@ -118,6 +121,9 @@ impl StepFeatures {
                 .iter()
                 .any(|r| matches!(r, TensionRule::Aligning { .. })),
             remeshing: world.contains_resource::<Remeshing>(),
+            adhesion_events: packed.contact.is_some_and(|c| {
+                c.attaches() || c.detaches() || world.contains_resource::<Remeshing>()
+            }),
         }
     }
 }
@@ -207,9 +213,14 @@ pub fn step_schedule(
     if features.aligning {
         schedule.add_systems(align_polarity.in_set(Polarity));
     }
-    if features.remeshing {
-        schedule.add_systems(remesh.in_set(TopologyEvents));
-    }
+    match (features.remeshing, features.adhesion_events) {
+        (true, true) => {
+            schedule.add_systems((remesh, contact_events).chain().in_set(TopologyEvents))
+        }
+        (true, false) => schedule.add_systems(remesh.in_set(TopologyEvents)),
+        (false, true) => schedule.add_systems(contact_events.in_set(TopologyEvents)),
+        (false, false) => &mut schedule,
+    };
     schedule.add_systems(record.run_if(sample_due).in_set(Observe));
     schedule.initialize(world)?;
     Ok(schedule)
@@ -244,7 +255,7 @@ mod tests {
     #[test]
     fn every_feature_combination_builds_with_only_its_systems() {
         let terms = ForceTerms::builtin();
-        for bits in 0..2048u32 {
+        for bits in 0..4096u32 {
             let bit = |k: u32| bits & (1 << k) != 0;
             // The cosine family and the surface tension are always there.
             let families = [bit(0), true, bit(1)];
@@ -265,6 +276,7 @@ mod tests {
                 adaptive: bit(8),
                 aligning: bit(9),
                 remeshing: bit(10),
+                adhesion_events: bit(11),
             };
             let mut world = World::new();
             let schedule = step_schedule(&features, &terms, &mut world).expect("schedule builds");
@@ -279,6 +291,7 @@ mod tests {
             );
             assert_eq!(has(type_of(align_polarity)), features.aligning);
             assert_eq!(has(type_of(remesh)), features.remeshing);
+            assert_eq!(has(type_of(contact_events)), features.adhesion_events);
             assert_eq!(has(type_of(inner_tension)), features.fixed_inner);
             assert_eq!(has(type_of(integrate_adaptive)), features.adaptive);
             assert_eq!(has(type_of(integrate_fixed)), !features.adaptive);
@@ -292,7 +305,8 @@ mod tests {
                 + used_terms
                 + integrator
                 + usize::from(features.aligning)
-                + usize::from(features.remeshing);
+                + usize::from(features.remeshing)
+                + usize::from(features.adhesion_events);
             assert_eq!(scheduled.len(), expected, "{features:?}");
             let evaluation =
                 evaluation_schedule(&features, &terms, &mut world).expect("sub-schedule builds");

@@ -1,0 +1,296 @@
+//! The adhesion events after each accepted step (docs/model.md section 13):
+//! junctions of four or more boundaries are resolved (a cell touching others
+//! at one node is released, other junctions split: neighbour exchange),
+//! short common boundaries that reach the free surface detach, and free
+//! surfaces of different cells closer than the attachment distance attach.
+//! Events are found in the packed state; each is applied to the ECS and the
+//! packed state rebuilt from it, then the search goes on, so that several
+//! events of one step each see the topology the last one left.
+
+use super::engine::{Engine, rebuild, sync_to_ecs};
+use crate::model::components::{NodeId, Position, Velocity};
+use crate::model::relink::relink_rings;
+use crate::model::resources::{IdCounter, Remeshing};
+use crate::observe::events::{EventKind, EventLog, TopologyEvent};
+use crate::physics::geometry::distance_to_segment;
+use crate::physics::mesh::NO_CELL;
+use crate::physics::params::Contact;
+use crate::physics::rearrange::{
+    Incidence, Rearrangement, RingNode, attachment, common_boundaries, detachment,
+    junction_split, pinch_release, pinched_cell,
+};
+use bevy_ecs::prelude::*;
+
+/// Upper bound on events per step: a rosette of n boundaries takes n - 3
+/// splits, a zipped-up cluster a few attachments.
+const MAX_EVENTS_PER_STEP: usize = 64;
+
+/// Pairs of cells (stable ids, lower first) that detached and do not attach
+/// again, nor become neighbours by an exchange, until no part of their free
+/// surfaces is closer than the attachment distance (hysteresis).
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct DetachedPairs(pub Vec<(u32, u32)>);
+
+impl DetachedPairs {
+    fn holds(&self, a: u32, b: u32) -> bool {
+        self.0.contains(&(a.min(b), a.max(b)))
+    }
+}
+
+/// What the searches keep from step to step.
+#[derive(Default)]
+pub struct EventScratch {
+    /// The topology generation the incidence is for.
+    generation: Option<u64>,
+    incidence: Incidence,
+    /// Whether that topology's junctions were searched and none could be
+    /// resolved (they change only with the topology).
+    junctions_done: bool,
+    /// Whether that topology has a shared segment.
+    has_shared: bool,
+    boundaries: Vec<((u32, u32), f64, bool)>,
+    candidates: Vec<(f64, u32, u32)>,
+}
+
+impl EventScratch {
+    /// Brings the incidence up to date with the engine's topology.
+    fn refresh(&mut self, engine: &Engine) {
+        if self.generation == Some(engine.topology_generation) {
+            return;
+        }
+        let topo = &engine.packed.topo;
+        self.incidence = Incidence::new(topo);
+        self.generation = Some(engine.topology_generation);
+        self.junctions_done = false;
+        self.has_shared = topo.segment_cells.iter().any(|c| c[1] != NO_CELL);
+    }
+}
+
+/// The adhesion event system: see the module documentation.
+pub fn contact_events(world: &mut World, mut scratch: Local<EventScratch>) {
+    let Some(contact) = world.resource::<Engine>().packed.contact else {
+        return;
+    };
+    let l_short = world.get_resource::<Remeshing>().map(|r| r.0.l_short);
+    for _ in 0..MAX_EVENTS_PER_STEP {
+        let Some((kind, edit)) = next_event(world, &mut scratch, &contact, l_short) else {
+            break;
+        };
+        if !apply(world, kind, &edit) {
+            // Refused by the ECS edit: leave this site for later steps.
+            scratch.junctions_done = true;
+            break;
+        }
+    }
+    rearm_detached(world, &contact, &mut scratch);
+}
+
+/// The next event of this step, if any, in the order of the module documentation.
+fn next_event(
+    world: &World,
+    scratch: &mut EventScratch,
+    contact: &Contact,
+    l_short: Option<f64>,
+) -> Option<(EventKind, Rearrangement)> {
+    let engine = world.resource::<Engine>();
+    let packed = &engine.packed;
+    let topo = &packed.topo;
+    scratch.refresh(engine);
+    let detached = world.get_resource::<DetachedPairs>();
+    let blocked = |a: u32, b: u32| {
+        detached.is_some_and(|d| d.holds(engine.cell_ids[a as usize], engine.cell_ids[b as usize]))
+    };
+    let inc = &scratch.incidence;
+    if !scratch.junctions_done {
+        for node in 0..topo.node_count as u32 {
+            let at = inc.segments_at(node);
+            if at.len() < 4 {
+                continue;
+            }
+            if let Some(c) = pinched_cell(topo, inc, node) {
+                if let Some(edit) = pinch_release(packed, c, node) {
+                    return Some((EventKind::Detachment, edit));
+                }
+                continue;
+            }
+            let shortest = at
+                .iter()
+                .map(|&s| packed.segs.length[s as usize])
+                .fold(f64::INFINITY, f64::min);
+            let length = l_short.map_or(0.5 * shortest, |l| contact.exchange_ratio * l);
+            if let Some(edit) = junction_split(packed, inc, node, length, blocked) {
+                return Some((EventKind::NeighbourExchange, edit));
+            }
+        }
+        scratch.junctions_done = true;
+    }
+    if contact.detaches() && scratch.has_shared {
+        common_boundaries(packed, inc, &mut scratch.boundaries);
+        let gap = if contact.range > 0.0 {
+            0.5 * contact.range
+        } else {
+            0.25 * contact.detach_length
+        };
+        for &((a, b), length, at_surface) in &scratch.boundaries {
+            if at_surface
+                && length < contact.detach_length
+                && let Some(edit) = detachment(packed, inc, a, b, gap)
+            {
+                return Some((EventKind::Detachment, edit));
+            }
+        }
+    }
+    if contact.attaches() {
+        scratch.candidates.clear();
+        for pair in packed.contacts.pairs() {
+            let [s0, s1] = topo.segments[pair.segment as usize];
+            let d = distance_to_segment(
+                packed.pos[pair.node as usize],
+                packed.pos[s0 as usize],
+                packed.pos[s1 as usize],
+            );
+            if d < contact.attach_distance {
+                scratch.candidates.push((d, pair.node, pair.segment));
+            }
+        }
+        scratch
+            .candidates
+            .sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+        for &(_, node, segment) in &scratch.candidates {
+            let cell_of_segment = topo.segment_cells[segment as usize][0];
+            let Some(cell_of_node) = inc.only_cell(topo, node) else {
+                continue;
+            };
+            if cell_of_node == cell_of_segment || blocked(cell_of_node, cell_of_segment) {
+                continue;
+            }
+            if let Some(edit) = attachment(packed, inc, node, segment, contact.attach_distance) {
+                return Some((EventKind::Attachment, edit));
+            }
+        }
+    }
+    None
+}
+
+/// Applies `edit` to the ECS, rebuilds the packed state from it and logs
+/// the event; false (nothing changed) when the ECS refuses the new rings.
+fn apply(world: &mut World, kind: EventKind, edit: &Rearrangement) -> bool {
+    sync_to_ecs(world);
+    let engine = world.resource::<Engine>();
+    let (clock, cells) = (engine.clock, edit.cells());
+    let cell_ids: Vec<u32> = cells.iter().map(|&c| engine.cell_ids[c as usize]).collect();
+    let node_entities = engine.node_entities.clone();
+    let cell_entities: Vec<Entity> = edit
+        .rings
+        .iter()
+        .map(|r| engine.cell_entities[r.0 as usize])
+        .collect();
+    let velocities: Vec<_> = edit
+        .new_nodes
+        .iter()
+        .map(|&(_, copied)| engine.velocity[copied as usize])
+        .collect();
+    let mut spawned = Vec::with_capacity(edit.new_nodes.len());
+    for (&(p, _), &v) in edit.new_nodes.iter().zip(&velocities) {
+        let mut ids = world.get_resource_or_insert_with(IdCounter::default);
+        ids.next_node += 1;
+        let id = NodeId(ids.next_node - 1);
+        spawned.push(world.spawn((id, Position(p), Velocity(v))).id());
+    }
+    let entity = |n: RingNode| match n {
+        RingNode::Old(i) => node_entities[i as usize],
+        RingNode::New(k) => spawned[k],
+    };
+    let rings: Vec<(Entity, Vec<Entity>)> = edit
+        .rings
+        .iter()
+        .zip(&cell_entities)
+        .map(|((_, ring), &c)| (c, ring.iter().map(|&n| entity(n)).collect()))
+        .collect();
+    if relink_rings(world, &rings).is_err() {
+        for e in spawned {
+            world.despawn(e);
+        }
+        return false;
+    }
+    for &(n, p) in &edit.moves {
+        if let Some(mut position) = world.get_mut::<Position>(node_entities[n as usize]) {
+            position.bypass_change_detection().0 = p;
+        }
+    }
+    let mut nodes: Vec<u32> = edit
+        .nodes
+        .iter()
+        .filter_map(|&n| world.get::<NodeId>(node_entities[n as usize]).map(|id| id.0))
+        .collect();
+    nodes.extend(spawned.iter().filter_map(|&e| world.get::<NodeId>(e).map(|id| id.0)));
+    #[cfg(any(debug_assertions, feature = "cross-checks"))]
+    if let Err(e) = crate::model::invariants::check_topology(world) {
+        panic!("{} broke the topology: {e}", kind.name());
+    }
+    rebuild(world);
+    if kind == EventKind::Detachment && cell_ids.len() == 2 {
+        let pair = (cell_ids[0], cell_ids[1]);
+        let mut detached = world.get_resource_or_insert_with(DetachedPairs::default);
+        if !detached.0.contains(&pair) {
+            detached.0.push(pair);
+        }
+    }
+    world.resource_mut::<EventLog>().push(TopologyEvent {
+        t: clock.t,
+        step: clock.steps,
+        kind,
+        cells: cell_ids,
+        nodes,
+    });
+    true
+}
+
+/// Forgets the detached pairs whose free surfaces are nowhere closer than
+/// the attachment distance.
+fn rearm_detached(world: &mut World, contact: &Contact, scratch: &mut EventScratch) {
+    let Some(detached) = world.get_resource::<DetachedPairs>() else {
+        return;
+    };
+    if detached.0.is_empty() {
+        return;
+    }
+    let engine = world.resource::<Engine>();
+    scratch.refresh(engine);
+    let packed = &engine.packed;
+    let topo = &packed.topo;
+    let id = |c: u32| engine.cell_ids[c as usize];
+    let mut close = vec![false; detached.0.len()];
+    for pair in packed.contacts.pairs() {
+        let [s0, s1] = topo.segments[pair.segment as usize];
+        let d = distance_to_segment(
+            packed.pos[pair.node as usize],
+            packed.pos[s0 as usize],
+            packed.pos[s1 as usize],
+        );
+        if d >= contact.attach_distance {
+            continue;
+        }
+        let of_segment = id(topo.segment_cells[pair.segment as usize][0]);
+        let of_node = scratch.incidence.cells_at(topo, pair.node);
+        for (k, &(a, b)) in detached.0.iter().enumerate() {
+            let other = match of_segment {
+                x if x == a => b,
+                x if x == b => a,
+                _ => continue,
+            };
+            close[k] |= of_node.iter().any(|&c| id(c) == other);
+        }
+    }
+    if close.iter().all(|&c| c) {
+        return;
+    }
+    let kept: Vec<(u32, u32)> = detached
+        .0
+        .iter()
+        .zip(&close)
+        .filter(|(_, c)| **c)
+        .map(|(p, _)| *p)
+        .collect();
+    world.resource_mut::<DetachedPairs>().0 = kept;
+}
