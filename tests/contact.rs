@@ -14,7 +14,8 @@ use glam::DVec2;
 
 /// Two round cells of radius 1 (32 nodes each) with centres `2 + gap`
 /// apart on the x axis, polarised towards each other (polar rule, a 0.2,
-/// K 100), remeshed at the paper's lengths.
+/// K 100), remeshed at the paper's lengths, with attachment off: only the
+/// repulsion acts between them.
 fn head_on(gap: f64, method: Method, dt: f64) -> Scene {
     let mut nodes = Vec::new();
     let mut cells = Vec::new();
@@ -55,6 +56,7 @@ fn head_on(gap: f64, method: Method, dt: f64) -> Scene {
     scene.params.a0 = std::f64::consts::PI;
     scene.integrator.method = method;
     scene.integrator.dt = dt;
+    scene.contact.attach_distance = 0.0;
     scene
 }
 

@@ -89,6 +89,12 @@ impl ContactPairs {
         if self.valid { &self.pairs } else { &[] }
     }
 
+    /// Whether the list belongs to the current topology (it is found again
+    /// at the next update after a change).
+    pub fn is_current(&self) -> bool {
+        self.valid
+    }
+
     /// Number of list builds so far.
     pub fn builds(&self) -> u64 {
         self.builds

@@ -275,7 +275,7 @@ fn default_wall_strength() -> f64 {
 #[serde(default, deny_unknown_fields)]
 pub struct Contact {
     /// Distance below which parts of free surfaces repel (length); 0
-    /// switches the repulsion off.
+    /// switches the repulsion and attachment off.
     pub range: f64,
     /// Stiffness of the repulsion: the force on a node per unit depth inside
     /// the range, for each free segment it faces (force per length).
@@ -289,7 +289,8 @@ pub struct Contact {
     pub detach_length: f64,
     /// Length of the shared segment that resolves a junction of four or more
     /// boundaries, as a multiple of the remeshing `l_short` (> 1, so that
-    /// remeshing does not collapse it straight back).
+    /// remeshing does not collapse it straight back); 0 switches neighbour
+    /// exchange off.
     pub exchange_ratio: f64,
 }
 
@@ -319,6 +320,16 @@ impl Contact {
     /// Whether short common boundaries detach.
     pub fn detaches(&self) -> bool {
         self.detach_length > 0.0
+    }
+
+    /// Whether junctions of four or more boundaries are resolved.
+    pub fn exchanges(&self) -> bool {
+        self.exchange_ratio > 0.0
+    }
+
+    /// Whether any adhesion event (attachment, detachment, exchange) is on.
+    pub fn has_events(&self) -> bool {
+        self.attaches() || self.detaches() || self.exchanges()
     }
 
     /// Whether the contact candidates are needed (for repulsion or attachment).

@@ -9,7 +9,7 @@ use super::format::{
 /// The built-in default: a small migrating cluster of four cells (quadrants of a
 /// disc), with the Fig. 4 parameters of docs/model.md section 7 (mu 0, polar rule
 /// gamma0 1 a 0.1, K 100, remesh 0.6/0.08) and inner boundaries of total tension
-/// gamma_b 0.5, run to t = 5.
+/// gamma_b 0.5, run to t = 5; its four-way centre is kept (no neighbour exchange).
 pub fn default_scene() -> Scene {
     Scene {
         version: FORMAT_VERSION,
@@ -28,7 +28,12 @@ pub fn default_scene() -> Scene {
         polarity: 0.0,
         inner_tension: InnerTension::Total { gamma_b: 0.5 },
         walls: None,
-        contact: Contact::default(),
+        // The drawn centre is a four-way junction, kept as in the paper's
+        // Fig. 4 (scenes/fig4_cluster_n4.ron says why).
+        contact: Contact {
+            exchange_ratio: 0.0,
+            ..Contact::default()
+        },
         remesh: Some(Remesh {
             l_long: 0.6,
             l_short: 0.08,

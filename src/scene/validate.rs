@@ -63,10 +63,10 @@ fn check_contact(scene: &Scene) -> Result<(), SceneError> {
     check(
         "contact.exchange_ratio",
         c.exchange_ratio,
-        ValueRule::Positive,
+        ValueRule::NonNegative,
         "1.5",
     )?;
-    if c.attach_distance > c.range {
+    if c.range > 0.0 && c.attach_distance > c.range {
         return Err(SceneError::at(
             "contact.attach_distance",
             format!(
@@ -79,15 +79,15 @@ fn check_contact(scene: &Scene) -> Result<(), SceneError> {
             c.range, c.attach_distance
         )));
     }
-    if c.exchange_ratio <= 1.0 {
+    if c.exchanges() && c.exchange_ratio <= 1.0 {
         return Err(SceneError::at(
             "contact.exchange_ratio",
             format!(
-                "exchange_ratio = {} must be above 1: the new segment of a neighbour exchange is that many l_short long, and remeshing would collapse a shorter one straight back",
+                "exchange_ratio = {} must be above 1 (or 0, off): the new segment of a neighbour exchange is that many l_short long, and remeshing would collapse a shorter one straight back",
                 c.exchange_ratio
             ),
         )
-        .help("write e.g. `exchange_ratio: 1.5`"));
+        .help("write e.g. `exchange_ratio: 1.5`, or `exchange_ratio: 0` to switch neighbour exchange off"));
     }
     if let Some(r) = &scene.remesh
         && c.detaches()

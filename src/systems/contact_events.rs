@@ -25,16 +25,21 @@ use bevy_ecs::prelude::*;
 /// splits, a zipped-up cluster a few attachments.
 const MAX_EVENTS_PER_STEP: usize = 64;
 
-/// Pairs of cells (stable ids, lower first) that detached and do not attach
-/// again, nor become neighbours by an exchange, until no part of their free
-/// surfaces is closer than the attachment distance (hysteresis).
+/// The hysteresis of adhesion, by pairs of cells (stable ids, lower first).
 #[derive(Resource, Clone, Debug, Default, PartialEq)]
-pub struct DetachedPairs(pub Vec<(u32, u32)>);
+pub struct Hysteresis {
+    /// Pairs that detached: they do not attach again, nor become neighbours
+    /// by an exchange, until no part of their free surfaces is closer than
+    /// the attachment distance.
+    pub detached: Vec<(u32, u32)>,
+    /// Pairs that attached: their common boundary does not detach until it
+    /// has once been longer than the detachment length (a new boundary
+    /// starts short).
+    pub attached: Vec<(u32, u32)>,
+}
 
-impl DetachedPairs {
-    fn holds(&self, a: u32, b: u32) -> bool {
-        self.0.contains(&(a.min(b), a.max(b)))
-    }
+fn ordered(a: u32, b: u32) -> (u32, u32) {
+    (a.min(b), a.max(b))
 }
 
 /// What the searches keep from step to step.
@@ -72,23 +77,30 @@ pub fn contact_events(world: &mut World, mut scratch: Local<EventScratch>) {
         return;
     };
     let l_short = world.get_resource::<Remeshing>().map(|r| r.0.l_short);
+    // Taken out for the searches to update beside the world (removing the
+    // resource instead would log a removal at every step).
+    let mut hysteresis =
+        std::mem::take(&mut *world.get_resource_or_insert_with(Hysteresis::default));
     for _ in 0..MAX_EVENTS_PER_STEP {
-        let Some((kind, edit)) = next_event(world, &mut scratch, &contact, l_short) else {
+        let found = next_event(world, &mut scratch, &mut hysteresis, &contact, l_short);
+        let Some((kind, edit)) = found else {
             break;
         };
-        if !apply(world, kind, &edit) {
+        if !apply(world, kind, &edit, &mut hysteresis) {
             // Refused by the ECS edit: leave this site for later steps.
             scratch.junctions_done = true;
             break;
         }
     }
-    rearm_detached(world, &contact, &mut scratch);
+    rearm_detached(world, &contact, &mut scratch, &mut hysteresis);
+    *world.resource_mut::<Hysteresis>() = hysteresis;
 }
 
 /// The next event of this step, if any, in the order of the module documentation.
 fn next_event(
     world: &World,
     scratch: &mut EventScratch,
+    hysteresis: &mut Hysteresis,
     contact: &Contact,
     l_short: Option<f64>,
 ) -> Option<(EventKind, Rearrangement)> {
@@ -96,10 +108,9 @@ fn next_event(
     let packed = &engine.packed;
     let topo = &packed.topo;
     scratch.refresh(engine);
-    let detached = world.get_resource::<DetachedPairs>();
-    let blocked = |a: u32, b: u32| {
-        detached.is_some_and(|d| d.holds(engine.cell_ids[a as usize], engine.cell_ids[b as usize]))
-    };
+    let ids = |a: u32, b: u32| ordered(engine.cell_ids[a as usize], engine.cell_ids[b as usize]);
+    let detached = &hysteresis.detached;
+    let blocked = |a: u32, b: u32| detached.contains(&ids(a, b));
     let inc = &scratch.incidence;
     if !scratch.junctions_done {
         for node in 0..topo.node_count as u32 {
@@ -108,9 +119,14 @@ fn next_event(
                 continue;
             }
             if let Some(c) = pinched_cell(topo, inc, node) {
-                if let Some(edit) = pinch_release(packed, c, node) {
+                if contact.detaches()
+                    && let Some(edit) = pinch_release(packed, c, node)
+                {
                     return Some((EventKind::Detachment, edit));
                 }
+                continue;
+            }
+            if !contact.exchanges() {
                 continue;
             }
             let shortest = at
@@ -131,9 +147,15 @@ fn next_event(
         } else {
             0.25 * contact.detach_length
         };
+        let attached = &mut hysteresis.attached;
         for &((a, b), length, at_surface) in &scratch.boundaries {
+            let pair = ids(a, b);
+            if length >= contact.detach_length {
+                attached.retain(|&p| p != pair);
+                continue;
+            }
             if at_surface
-                && length < contact.detach_length
+                && !attached.contains(&pair)
                 && let Some(edit) = detachment(packed, inc, a, b, gap)
             {
                 return Some((EventKind::Detachment, edit));
@@ -174,7 +196,12 @@ fn next_event(
 
 /// Applies `edit` to the ECS, rebuilds the packed state from it and logs
 /// the event; false (nothing changed) when the ECS refuses the new rings.
-fn apply(world: &mut World, kind: EventKind, edit: &Rearrangement) -> bool {
+fn apply(
+    world: &mut World,
+    kind: EventKind,
+    edit: &Rearrangement,
+    hysteresis: &mut Hysteresis,
+) -> bool {
     sync_to_ecs(world);
     let engine = world.resource::<Engine>();
     let (clock, cells) = (engine.clock, edit.cells());
@@ -229,11 +256,19 @@ fn apply(world: &mut World, kind: EventKind, edit: &Rearrangement) -> bool {
         panic!("{} broke the topology: {e}", kind.name());
     }
     rebuild(world);
-    if kind == EventKind::Detachment && cell_ids.len() == 2 {
-        let pair = (cell_ids[0], cell_ids[1]);
-        let mut detached = world.get_resource_or_insert_with(DetachedPairs::default);
-        if !detached.0.contains(&pair) {
-            detached.0.push(pair);
+    // The next search in this step reads the tensions (junction splits).
+    world.resource_mut::<Engine>().packed.update_tensions();
+    if cell_ids.len() == 2 {
+        let pair = ordered(cell_ids[0], cell_ids[1]);
+        let list = match kind {
+            EventKind::Detachment => Some(&mut hysteresis.detached),
+            EventKind::Attachment => Some(&mut hysteresis.attached),
+            EventKind::NeighbourExchange => None,
+        };
+        if let Some(list) = list
+            && !list.contains(&pair)
+        {
+            list.push(pair);
         }
     }
     world.resource_mut::<EventLog>().push(TopologyEvent {
@@ -247,20 +282,23 @@ fn apply(world: &mut World, kind: EventKind, edit: &Rearrangement) -> bool {
 }
 
 /// Forgets the detached pairs whose free surfaces are nowhere closer than
-/// the attachment distance.
-fn rearm_detached(world: &mut World, contact: &Contact, scratch: &mut EventScratch) {
-    let Some(detached) = world.get_resource::<DetachedPairs>() else {
-        return;
-    };
-    if detached.0.is_empty() {
+/// the attachment distance (once the contact candidates are current).
+fn rearm_detached(
+    world: &World,
+    contact: &Contact,
+    scratch: &mut EventScratch,
+    hysteresis: &mut Hysteresis,
+) {
+    let engine = world.resource::<Engine>();
+    let packed = &engine.packed;
+    if hysteresis.detached.is_empty() || !packed.contacts.is_current() {
         return;
     }
-    let engine = world.resource::<Engine>();
     scratch.refresh(engine);
-    let packed = &engine.packed;
     let topo = &packed.topo;
     let id = |c: u32| engine.cell_ids[c as usize];
-    let mut close = vec![false; detached.0.len()];
+    let detached = &hysteresis.detached;
+    let mut close = vec![false; detached.len()];
     for pair in packed.contacts.pairs() {
         let [s0, s1] = topo.segments[pair.segment as usize];
         let d = distance_to_segment(
@@ -273,7 +311,7 @@ fn rearm_detached(world: &mut World, contact: &Contact, scratch: &mut EventScrat
         }
         let of_segment = id(topo.segment_cells[pair.segment as usize][0]);
         let of_node = scratch.incidence.cells_at(topo, pair.node);
-        for (k, &(a, b)) in detached.0.iter().enumerate() {
+        for (k, &(a, b)) in detached.iter().enumerate() {
             let other = match of_segment {
                 x if x == a => b,
                 x if x == b => a,
@@ -282,15 +320,9 @@ fn rearm_detached(world: &mut World, contact: &Contact, scratch: &mut EventScrat
             close[k] |= of_node.iter().any(|&c| id(c) == other);
         }
     }
-    if close.iter().all(|&c| c) {
-        return;
-    }
-    let kept: Vec<(u32, u32)> = detached
-        .0
-        .iter()
-        .zip(&close)
-        .filter(|(_, c)| **c)
-        .map(|(p, _)| *p)
-        .collect();
-    world.resource_mut::<DetachedPairs>().0 = kept;
+    let mut k = 0;
+    hysteresis.detached.retain(|_| {
+        k += 1;
+        close[k - 1]
+    });
 }

@@ -121,9 +121,7 @@ impl StepFeatures {
                 .iter()
                 .any(|r| matches!(r, TensionRule::Aligning { .. })),
             remeshing: world.contains_resource::<Remeshing>(),
-            adhesion_events: packed.contact.is_some_and(|c| {
-                c.attaches() || c.detaches() || world.contains_resource::<Remeshing>()
-            }),
+            adhesion_events: packed.contact.is_some_and(|c| c.has_events()),
         }
     }
 }

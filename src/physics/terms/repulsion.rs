@@ -146,6 +146,7 @@ mod tests {
         packed.contact = Some(Contact {
             range: 0.1,
             stiffness: 5.0,
+            ..Contact::default()
         });
         packed.update_geometry();
         packed
