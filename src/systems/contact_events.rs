@@ -77,6 +77,12 @@ pub fn contact_events(world: &mut World, mut scratch: Local<EventScratch>) {
         return;
     };
     let l_short = world.get_resource::<Remeshing>().map(|r| r.0.l_short);
+    let mut engine = world.resource_mut::<Engine>();
+    if scratch.generation != Some(engine.topology_generation) {
+        // Remeshing changed the topology after this step's evaluation: the
+        // junction search reads the tensions of the new segments.
+        engine.packed.update_tensions();
+    }
     // Taken out for the searches to update beside the world (removing the
     // resource instead would log a removal at every step).
     let mut hysteresis =
@@ -234,6 +240,15 @@ fn apply(
         .zip(&cell_entities)
         .map(|((_, ring), &c)| (c, ring.iter().map(|&n| entity(n)).collect()))
         .collect();
+    // Ids first: nodes that merge are removed by the relink.
+    let id = |world: &World, e: Entity| world.get::<NodeId>(e).map(|id| id.0);
+    let nodes: Vec<u32> = edit
+        .nodes
+        .iter()
+        .map(|&n| node_entities[n as usize])
+        .chain(spawned.iter().copied())
+        .filter_map(|e| id(world, e))
+        .collect();
     if relink_rings(world, &rings).is_err() {
         for e in spawned {
             world.despawn(e);
@@ -245,12 +260,6 @@ fn apply(
             position.bypass_change_detection().0 = p;
         }
     }
-    let mut nodes: Vec<u32> = edit
-        .nodes
-        .iter()
-        .filter_map(|&n| world.get::<NodeId>(node_entities[n as usize]).map(|id| id.0))
-        .collect();
-    nodes.extend(spawned.iter().filter_map(|&e| world.get::<NodeId>(e).map(|id| id.0)));
     #[cfg(any(debug_assertions, feature = "cross-checks"))]
     if let Err(e) = crate::model::invariants::check_topology(world) {
         panic!("{} broke the topology: {e}", kind.name());
