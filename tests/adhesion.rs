@@ -188,6 +188,24 @@ fn neighbour_exchange_resolves_the_quadrant_cluster_without_oscillating() {
     assert_eq!(sim.clusters().len(), 1);
 }
 
+#[test]
+fn a_confluent_sheet_rearranges_with_a_valid_topology_and_no_back_and_forth() {
+    let mut sim = Simulation::from_scene(&scene_file("sheet_leaders.ron")).unwrap();
+    let events = run_checked(&mut sim, 50_000);
+    let exchanges: Vec<&TopologyEvent> = events
+        .iter()
+        .filter(|e| e.kind == EventKind::NeighbourExchange)
+        .collect();
+    assert!(exchanges.len() >= 3, "{events:?}");
+    for (k, e) in exchanges.iter().enumerate() {
+        let again = exchanges[k + 1..]
+            .iter()
+            .find(|f| f.cells == e.cells && f.t - e.t < 1.0);
+        assert!(again.is_none(), "{e:?} then {again:?}");
+    }
+    assert_eq!(sim.clusters().len(), 1);
+}
+
 /// A random hand-drawn layout: `n` round cells of radii 0.5-0.8 on a loose
 /// grid with random gaps, random polarities and polar strengths.
 fn random_layout(seed: u64) -> Scene {

@@ -33,6 +33,8 @@ pub struct Rearrangement {
     pub moves: Vec<(u32, DVec2)>,
     /// Existing nodes it merges, splits or copies (for the event log).
     pub nodes: Vec<u32>,
+    /// The two cells it makes neighbours with a new common boundary, if any.
+    pub joined: Option<(u32, u32)>,
 }
 
 impl Rearrangement {
@@ -345,6 +347,7 @@ pub fn attachment(packed: &Packed, inc: &Incidence, node: u32, segment: u32, dis
         new_nodes: Vec::new(),
         moves,
         nodes,
+        joined: Some((a, b)),
     };
     edit.keeps_rings_simple(pos).then_some(edit)
 }
@@ -430,6 +433,7 @@ pub fn detachment(packed: &Packed, inc: &Incidence, a: u32, b: u32, gap: f64) ->
         new_nodes: copies.iter().map(|c| (c.2, c.0)).collect(),
         moves: copies.iter().map(|c| (c.0, c.1)).collect(),
         nodes: copies.iter().map(|c| c.0).collect(),
+        joined: None,
     };
     edit.keeps_rings_simple(pos).then_some(edit)
 }
@@ -474,6 +478,7 @@ pub fn pinch_release(packed: &Packed, c: u32, node: u32) -> Option<Rearrangement
         new_nodes: vec![(p + depth * inward, node)],
         moves: Vec::new(),
         nodes: vec![node],
+        joined: None,
     };
     edit.keeps_rings_simple(pos).then_some(edit)
 }
@@ -529,7 +534,7 @@ pub fn junction_split(
     let pull = |run: &mut dyn Iterator<Item = usize>| -> DVec2 {
         run.map(|i| packed.gamma[around[i].1 as usize] * around[i].2).sum()
     };
-    let mut best: Option<(f64, usize, usize, DVec2)> = None;
+    let mut best: Option<(f64, usize, usize, DVec2, Option<(u32, u32)>)> = None;
     for first in 0..m {
         for len in 2..=m - 2 {
             let last = (first + len - 1) % m;
@@ -545,11 +550,15 @@ pub fn junction_split(
             let apart = one - other;
             let strength = apart.length();
             if best.is_none_or(|b| strength > b.0 + 1e-12) {
-                best = Some((strength, first, len, apart));
+                let joined = match sides {
+                    (Some(x), Some(y)) => Some((x, y)),
+                    _ => None,
+                };
+                best = Some((strength, first, len, apart, joined));
             }
         }
     }
-    let (strength, first, len, apart) = best?;
+    let (strength, first, len, apart, joined) = best?;
     let in_one = |s: u32| (0..len).any(|k| around[(first + k) % m].1 == s);
     let direction = if strength > 1e-12 {
         apart / strength
@@ -582,6 +591,7 @@ pub fn junction_split(
         new_nodes: vec![(p2, node)],
         moves: vec![(node, p1)],
         nodes: vec![node],
+        joined,
     };
     // The segments at the two new junctions must not cross each other.
     let ends: Vec<(DVec2, DVec2)> = around

@@ -32,10 +32,13 @@ pub struct Hysteresis {
     /// by an exchange, until no part of their free surfaces is closer than
     /// the attachment distance.
     pub detached: Vec<(u32, u32)>,
-    /// Pairs that attached: their common boundary does not detach until it
-    /// has once been longer than the detachment length (a new boundary
-    /// starts short).
-    pub attached: Vec<(u32, u32)>,
+    /// Pairs whose common boundary has not yet been longer than the
+    /// detachment length: it does not detach until it has. New boundaries
+    /// (of an attachment or an exchange) start short, and so may boundaries
+    /// as drawn; without this they would split at once.
+    pub young: Vec<(u32, u32)>,
+    /// Whether the boundaries as drawn were counted into `young`.
+    pub seeded: bool,
 }
 
 fn ordered(a: u32, b: u32) -> (u32, u32) {
@@ -153,15 +156,22 @@ fn next_event(
         } else {
             0.25 * contact.detach_length
         };
-        let attached = &mut hysteresis.attached;
+        let young = &mut hysteresis.young;
+        if !hysteresis.seeded {
+            hysteresis.seeded = true;
+            let short = scratch.boundaries.iter().filter(|b| b.1 < contact.detach_length);
+            young.extend(short.map(|&((a, b), _, _)| ids(a, b)));
+        }
         for &((a, b), length, at_surface) in &scratch.boundaries {
             let pair = ids(a, b);
             if length >= contact.detach_length {
-                attached.retain(|&p| p != pair);
+                if !young.is_empty() {
+                    young.retain(|&p| p != pair);
+                }
                 continue;
             }
             if at_surface
-                && !attached.contains(&pair)
+                && !young.contains(&pair)
                 && let Some(edit) = detachment(packed, inc, a, b, gap)
             {
                 return Some((EventKind::Detachment, edit));
@@ -212,6 +222,9 @@ fn apply(
     let engine = world.resource::<Engine>();
     let (clock, cells) = (engine.clock, edit.cells());
     let cell_ids: Vec<u32> = cells.iter().map(|&c| engine.cell_ids[c as usize]).collect();
+    let joined = edit
+        .joined
+        .map(|(a, b)| (engine.cell_ids[a as usize], engine.cell_ids[b as usize]));
     let node_entities = engine.node_entities.clone();
     let cell_entities: Vec<Entity> = edit
         .rings
@@ -267,17 +280,16 @@ fn apply(
     rebuild(world);
     // The next search in this step reads the tensions (junction splits).
     world.resource_mut::<Engine>().packed.update_tensions();
-    if cell_ids.len() == 2 {
+    if kind == EventKind::Detachment && cell_ids.len() == 2 {
         let pair = ordered(cell_ids[0], cell_ids[1]);
-        let list = match kind {
-            EventKind::Detachment => Some(&mut hysteresis.detached),
-            EventKind::Attachment => Some(&mut hysteresis.attached),
-            EventKind::NeighbourExchange => None,
-        };
-        if let Some(list) = list
-            && !list.contains(&pair)
-        {
-            list.push(pair);
+        if !hysteresis.detached.contains(&pair) {
+            hysteresis.detached.push(pair);
+        }
+    }
+    if let Some((a, b)) = joined {
+        let pair = ordered(a, b);
+        if !hysteresis.young.contains(&pair) {
+            hysteresis.young.push(pair);
         }
     }
     world.resource_mut::<EventLog>().push(TopologyEvent {
