@@ -20,7 +20,11 @@
 //!   step, since remeshing changes their number), and `edit%` its steps whose
 //!   remeshing edited the topology,
 //! - `+bend+walls`: the force phase of the same cells with bending and walls
-//!   switched on, to show what a scene that does not use them does not pay.
+//!   switched on, to show what a scene that does not use them does not pay;
+//! - `contact`: `Simulation::step()` with contact handling on (the defaults:
+//!   repulsion, attachment, detachment, neighbour exchange) against all of it
+//!   off, as the ratio on / off - 1; a second table gives the same for the
+//!   paper's scenes and for 100 separate round cells (every surface free).
 //!
 //! Multi-cell cases are brick-wall tissues (rows of cells offset by half a cell,
 //! so junctions are three-way) with the Fig. 4 parameters.
@@ -32,7 +36,7 @@ use cellflow::model::components::NodeId;
 use cellflow::physics::packed::Packed;
 use cellflow::physics::params::Walls;
 use cellflow::physics::terms::{ForceTerms, Forces};
-use cellflow::scene::{ExplicitCell, Geometry, Scene, default_scene};
+use cellflow::scene::{ExplicitCell, Geometry, Scene, default_scene, load};
 use cellflow::simulation::Simulation;
 use cellflow::solver::divergence::DivergenceCheck;
 use cellflow::solver::operator::{FrictionOperator, Unknowns};
@@ -42,6 +46,7 @@ use criterion::{Criterion, Throughput};
 use glam::DVec2;
 use std::collections::HashMap;
 use std::hint::black_box;
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// Steps after which the packed step restores its initial positions.
@@ -302,6 +307,16 @@ fn without_remeshing(scene: &Scene) -> Scene {
     s
 }
 
+/// The scene with contact handling (repulsion and every adhesion event) off.
+fn without_contact(scene: &Scene) -> Scene {
+    let mut s = scene.clone();
+    s.contact.range = 0.0;
+    s.contact.attach_distance = 0.0;
+    s.contact.detach_length = 0.0;
+    s.contact.exchange_ratio = 0.0;
+    s
+}
+
 /// Steps an ECS simulation without remeshing. Positions go back to the start
 /// every `RESET_EVERY` steps (as in the packed case), so segments never shrink
 /// towards the stability limit; a failed step rebuilds the simulation (and is
@@ -464,7 +479,7 @@ fn summary(sizes: &[u32]) {
         "\nns per node-step (fastest of 5 runs of about 2e6 node-steps each; the packed and ECS runs take turns)"
     );
     println!(
-        "{:>5} {:>6} {:>5} {:>5} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>9} | {:>6} {:>6} {:>7} | {:>7} {:>7} {:>6} | {:>11}",
+        "{:>5} {:>6} {:>5} {:>5} | {:>6} {:>6} {:>6} {:>6} | {:>6} {:>9} | {:>6} {:>6} {:>7} | {:>7} {:>7} {:>6} | {:>11} | {:>8}",
         "cells",
         "nodes",
         "L/n",
@@ -481,7 +496,8 @@ fn summary(sizes: &[u32]) {
         "ecs/pkd",
         "rem/ecs",
         "edit%",
-        "+bend+walls"
+        "+bend+walls",
+        "contact"
     );
     warm_up(&scene(sizes[0]));
     for &cells in sizes {
@@ -495,7 +511,13 @@ fn summary(sizes: &[u32]) {
         let faer = best(|| time_per_node(n, || case.faer()));
         let mut whole = PackedStep::new(&scene);
         let mut ecs = EcsCase::new(&scene);
-        let [packed, ecs_t] = best_interleaved(n, [&mut || whole.step(), &mut || ecs.step()]);
+        let mut ecs_off = EcsCase::new(&without_contact(&scene));
+        let [packed, ecs_t, off_t] = best_interleaved(
+            n,
+            [&mut || whole.step(), &mut || ecs.step(), &mut || {
+                ecs_off.step()
+            }],
+        );
         let remeshing = remeshing_run(&scene);
         let mut heavy_scene = scene.clone();
         heavy_scene.params.kappa = 0.1;
@@ -509,7 +531,7 @@ fn summary(sizes: &[u32]) {
             );
         }
         println!(
-            "{:>5} {:>6} {:>5.2} {:>5.1} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>9.2} | {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} {:>6.1} | {:>11.1}",
+            "{:>5} {:>6} {:>5.2} {:>5.1} | {:>6.1} {:>6.1} {:>6.1} {:>6.1} | {:>6.1} {:>9.2} | {:>6.1} {:>6.1} {:>7.1} | {:>7.2} {:>7.2} {:>6.1} | {:>11.1} | {:>+7.1}%",
             cells,
             n,
             case.op.factor_nnz() as f64 / n as f64,
@@ -526,7 +548,8 @@ fn summary(sizes: &[u32]) {
             ecs_t / packed,
             remeshing.ns_per_node_step / ecs_t,
             100.0 * remeshing.edited_steps as f64 / remeshing.steps as f64,
-            heavy_forces
+            heavy_forces,
+            100.0 * (ecs_t / off_t - 1.0)
         );
     }
     println!(
@@ -552,8 +575,66 @@ fn summary(sizes: &[u32]) {
         "steps whose remeshing edited the topology (each patches the packed state and re-analyses the solver);"
     );
     println!(
-        "+bend+walls = the forces column with kappa 0.1 and walls on (what the scene does not pay)."
+        "+bend+walls = the forces column with kappa 0.1 and walls on (what the scene does not pay);"
     );
+    println!("contact = ecs with contact handling on (the defaults) against off, minus 1.");
+}
+
+/// 100 round cells of radius 1 (32 nodes each) on a 10 x 10 grid, 0.3
+/// apart: every surface free, with the Fig. 2 remesh lengths.
+fn separate_cells() -> Scene {
+    let mut nodes = Vec::new();
+    let mut cells = Vec::new();
+    for c in 0..100u32 {
+        let centre = DVec2::new(f64::from(c % 10) * 2.3, f64::from(c / 10) * 2.3);
+        let first = 32 * c;
+        for k in 0..32 {
+            let p = centre + DVec2::from_angle(std::f64::consts::TAU * f64::from(k) / 32.0);
+            nodes.push((first + k, p.x, p.y));
+        }
+        cells.push(ExplicitCell {
+            id: c,
+            nodes: (first..first + 32).collect(),
+        });
+    }
+    let mut scene =
+        load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fig2a_round_cell.ron"))
+            .expect("the round cell scene loads");
+    scene.geometry = Geometry::Explicit { nodes, cells };
+    scene
+}
+
+/// Contact on against off on the paper's scenes and on 100 separate cells.
+fn contact_summary() {
+    println!(
+        "\ncontact handling on against off, ns per node-step of Simulation::step() (fastest of 5, taking turns)"
+    );
+    println!(
+        "{:<34} {:>6} {:>8} {:>8} {:>8}",
+        "scene", "nodes", "on", "off", "cost"
+    );
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut scenes: Vec<(String, Scene)> = [
+        "fig2a_round_cell.ron",
+        "fig3a_walls.ron",
+        "fig4_cluster_n4.ron",
+        "fig4_cluster_n10.ron",
+        "fig5_rotation_gb02.ron",
+    ]
+    .iter()
+    .map(|f| (f.to_string(), load(&dir.join(f)).expect("scene file loads")))
+    .collect();
+    scenes.push(("100 separate round cells".to_string(), separate_cells()));
+    for (name, scene) in scenes {
+        let mut on = EcsCase::new(&scene);
+        let mut off = EcsCase::new(&without_contact(&scene));
+        let n = on.sim.nodes().len();
+        let [t_on, t_off] = best_interleaved(n, [&mut || on.step(), &mut || off.step()]);
+        println!(
+            "{name:<34} {n:>6} {t_on:>8.1} {t_off:>8.1} {:>+7.1}%",
+            100.0 * (t_on / t_off - 1.0)
+        );
+    }
 }
 
 fn main() {
@@ -580,4 +661,7 @@ fn main() {
         c.final_summary();
     }
     summary(&sizes);
+    if !args.iter().any(|a| a == "--cells") {
+        contact_summary();
+    }
 }

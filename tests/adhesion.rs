@@ -17,8 +17,12 @@ use std::collections::HashMap;
 use std::path::Path;
 
 fn scene_file(name: &str) -> Scene {
-    let mut scene = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name))
-        .expect("scene file loads");
+    let mut scene = load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(name),
+    )
+    .expect("scene file loads");
     scene.expectations.clear();
     scene
 }
@@ -70,7 +74,9 @@ impl Before {
                     .map(|&p| distance_to_segment(p, at(k), at(k + 1)))
                     .fold(f64::INFINITY, f64::min)
             };
-            let closest = (0..n).min_by(|&i, &j| gap(i).total_cmp(&gap(j))).expect("ring");
+            let closest = (0..n)
+                .min_by(|&i, &j| gap(i).total_cmp(&gap(j)))
+                .expect("ring");
             length = at(closest).distance(at(closest + 1));
         }
         distance * length + std::f64::consts::FRAC_PI_4 * distance * distance
@@ -89,14 +95,14 @@ fn run_checked(sim: &mut Simulation, steps: u64) -> Vec<TopologyEvent> {
         let count = sim.events().events().len();
         if count > seen {
             let new: Vec<TopologyEvent> = sim.events().events()[seen..].to_vec();
-            sim.check_topology().expect("valid topology after the events");
+            sim.check_topology()
+                .expect("valid topology after the events");
             assert_eq!(crossing(sim), None, "crossing after {new:?}");
             // One event per step isolates its area change from other events.
             if new.len() == 1 && new[0].kind == EventKind::Attachment {
                 for &id in &new[0].cells {
-                    let area = |cells: &[CellState]| {
-                        cells.iter().find(|c| c.id == id).expect("cell").area
-                    };
+                    let area =
+                        |cells: &[CellState]| cells.iter().find(|c| c.id == id).expect("cell").area;
                     let change = (area(&sim.cells()) - area(&before.cells)).abs();
                     let bound = before.attachment_bound(id, &new[0], distance);
                     assert!(
@@ -117,7 +123,10 @@ fn run_checked(sim: &mut Simulation, steps: u64) -> Vec<TopologyEvent> {
 fn cells_meeting_head_on_attach_within_the_area_bound_and_stay_attached() {
     let mut sim = Simulation::from_scene(&scene_file("contact_head_on.ron")).unwrap();
     let events = run_checked(&mut sim, 40_000);
-    let attachments = events.iter().filter(|e| e.kind == EventKind::Attachment).count();
+    let attachments = events
+        .iter()
+        .filter(|e| e.kind == EventKind::Attachment)
+        .count();
     assert!(attachments >= 1, "{events:?}");
     assert!(
         events.iter().all(|e| e.kind != EventKind::Detachment),
@@ -126,7 +135,11 @@ fn cells_meeting_head_on_attach_within_the_area_bound_and_stay_attached() {
     assert_eq!(sim.clusters().len(), 1);
     // The shared boundary spread: the two cells share more than a segment.
     let cells = sim.cells();
-    let shared = cells[0].ring.iter().filter(|n| cells[1].ring.contains(n)).count();
+    let shared = cells[0]
+        .ring
+        .iter()
+        .filter(|n| cells[1].ring.contains(n))
+        .count();
     assert!(shared >= 4, "{shared} shared nodes");
 }
 
@@ -140,10 +153,12 @@ fn a_doublet_pulled_apart_detaches_and_both_cells_migrate() {
     );
     assert_eq!(sim.clusters().len(), 2);
     let cells = sim.cells();
-    assert!(cells.iter().all(|c| c.ring.iter().all(|n| !cells
-        .iter()
-        .filter(|d| d.id != c.id)
-        .any(|d| d.ring.contains(n)))));
+    assert!(cells.iter().all(|c| c.ring.iter().all(|n| {
+        !cells
+            .iter()
+            .filter(|d| d.id != c.id)
+            .any(|d| d.ring.contains(n))
+    })));
     // Free of each other, they move at the speed of single cells (about 0.3).
     sim.run_until(sim.time() + 0.5, |_| {}).unwrap();
     for c in sim.cells() {
@@ -272,8 +287,8 @@ fn random_layouts_meet_and_part_without_crossing() {
     let mut attachments = 0;
     for seed in 0..layouts {
         let scene = random_layout(seed);
-        let mut sim = Simulation::from_scene(&scene)
-            .unwrap_or_else(|e| panic!("layout {seed}: {e}"));
+        let mut sim =
+            Simulation::from_scene(&scene).unwrap_or_else(|e| panic!("layout {seed}: {e}"));
         let events = run_checked(&mut sim, 20_000);
         attachments += events
             .iter()
@@ -282,7 +297,10 @@ fn random_layouts_meet_and_part_without_crossing() {
         sim.check_topology().unwrap();
     }
     // The layouts are tight enough that cells meet.
-    assert!(attachments >= layouts as usize / 5, "{attachments} attachments");
+    assert!(
+        attachments >= layouts as usize / 5,
+        "{attachments} attachments"
+    );
 }
 
 #[test]

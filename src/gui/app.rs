@@ -466,6 +466,7 @@ impl EditorApp {
         ui.checkbox(&mut o.nodes, "nodes");
         ui.checkbox(&mut o.node_velocities, "node velocities");
         ui.checkbox(&mut o.cell_velocities, "cell velocities");
+        ui.checkbox(&mut o.events, "topology events");
         ui.checkbox(&mut o.polarity, "polarity");
         ui.checkbox(&mut o.cluster, "cluster centre, rotation");
     }

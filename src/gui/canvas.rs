@@ -3,10 +3,11 @@
 //! colours, and turns pointer input into view changes and tool edits.
 
 use super::document::{Document, EditRefused};
-use super::picture::Picture;
+use super::picture::{EVENT_MARK_TIME, Picture};
 use super::tools::{Tool, ToolState};
 use super::view::View;
 use crate::model::components::NodeId;
+use crate::observe::events::EventKind;
 use crate::render::colour::{self, Rgb};
 use crate::render::grid_spacing;
 use crate::simulation::Simulation;
@@ -27,10 +28,13 @@ pub struct Overlays {
     pub polarity: bool,
     /// Cluster centre and rotation.
     pub cluster: bool,
+    /// Marks where topology events (attachment, detachment, neighbour
+    /// exchange) happened in the last simulated time unit.
+    pub events: bool,
 }
 
 impl Default for Overlays {
-    /// Polarity arrows and the cluster centre on, the rest off.
+    /// Polarity arrows, the cluster centre and event marks on, the rest off.
     fn default() -> Self {
         Self {
             nodes: false,
@@ -38,6 +42,7 @@ impl Default for Overlays {
             cell_velocities: false,
             polarity: true,
             cluster: true,
+            events: true,
         }
     }
 }
@@ -474,6 +479,9 @@ impl Canvas<'_> {
                 paint_cluster_marker(painter, screen.pos(centre), omega);
             }
         }
+        if o.events {
+            paint_event_marks(painter, screen, pic);
+        }
     }
 
     /// What the active tool is making: the outline being drawn (to the pointer)
@@ -696,6 +704,22 @@ fn paint_cell_arrows(
 
 /// A cluster centre at `c` (screen) and, if it turns, an arrowed arc in the
 /// sense of its angular velocity `omega`.
+/// A ring around each recent topology event, fading as it ages: green for
+/// an attachment, red for a detachment, violet for a neighbour exchange.
+fn paint_event_marks(painter: &egui::Painter, screen: &Screen, pic: &Picture) {
+    for &(at, kind, age) in &pic.events {
+        let fade = (1.0 - age / EVENT_MARK_TIME).clamp(0.0, 1.0);
+        let [r, g, b] = match kind {
+            EventKind::Attachment => [0, 160, 60],
+            EventKind::Detachment => [220, 40, 40],
+            EventKind::NeighbourExchange => [140, 60, 200],
+        };
+        let colour = Color32::from_rgba_unmultiplied(r, g, b, (255.0 * fade) as u8);
+        let radius = (0.25 * screen.scale()).clamp(8.0, 40.0);
+        painter.circle_stroke(screen.pos(at), radius, Stroke::new(3.0, colour));
+    }
+}
+
 fn paint_cluster_marker(painter: &egui::Painter, c: Pos2, omega: f64) {
     let ink = c32(colour::INK);
     painter.circle_stroke(c, 5.0, Stroke::new(2.0, ink));

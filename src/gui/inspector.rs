@@ -191,6 +191,20 @@ impl Inspector {
                 }
             }
         }
+        ui.label("contact (0 switches each off)");
+        let c = s.contact;
+        for (key, v, speed) in [
+            ("range", c.range, 0.005),
+            ("stiffness", c.stiffness, 0.1),
+            ("attach_distance", c.attach_distance, 0.005),
+            ("detach_length", c.detach_length, 0.005),
+            ("exchange_ratio", c.exchange_ratio, 0.05),
+        ] {
+            if let Some(v) = number(ui, key, v, speed) {
+                let r = doc.set_param(&format!("contact.{key}"), &v.to_string());
+                self.report(r);
+            }
+        }
         let mut method = s.integrator.method;
         ui.horizontal(|ui| {
             ui.label("integrator");

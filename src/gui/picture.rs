@@ -3,6 +3,7 @@
 //! hit tests.
 
 use super::document::Document;
+use crate::observe::events::EventKind;
 use crate::observe::measures::{cell_velocities, cluster_motion};
 use crate::physics::params::Walls;
 use crate::render::RenderOptions;
@@ -46,7 +47,13 @@ pub struct Picture {
     pub clusters: Vec<(DVec2, f64)>,
     /// Walls, if any.
     pub walls: Option<Walls>,
+    /// The topology events of the last [`EVENT_MARK_TIME`]: where (the
+    /// mean of their nodes, or of their cells), what, and how long ago.
+    pub events: Vec<(DVec2, EventKind, f64)>,
 }
+
+/// How long (simulated time) the canvas marks a topology event.
+pub const EVENT_MARK_TIME: f64 = 1.0;
 
 impl Picture {
     /// Reads the document's current state.
@@ -54,14 +61,14 @@ impl Picture {
         let sim = &doc.sim;
         let view = sim.packed();
         let packed = view.state;
-        let node_ids = sim.node_ids().into_iter().map(|id| id.0).collect();
+        let node_ids: Vec<u32> = sim.node_ids().into_iter().map(|id| id.0).collect();
         let velocity = view.velocity.to_vec();
         let cell_vel = cell_velocities(packed, &velocity);
         let clusters = cluster_motion(packed, &velocity, &cell_vel)
             .into_iter()
             .map(|m| (m.centre, m.omega))
             .collect();
-        let cells = (0..packed.topo.cell_count())
+        let cells: Vec<CellPicture> = (0..packed.topo.cell_count())
             .map(|c| {
                 let ring = packed.topo.ring(c).to_vec();
                 let (area, centroid) = crate::physics::geometry::polygon_area_centroid(
@@ -77,7 +84,33 @@ impl Picture {
                 }
             })
             .collect();
+        let now = sim.time();
+        let recent = sim.events().events().iter().rev();
+        let recent: Vec<_> = recent.take_while(|e| now - e.t < EVENT_MARK_TIME).collect();
+        let mut events = Vec::with_capacity(recent.len());
+        if !recent.is_empty() {
+            let index: std::collections::HashMap<u32, usize> =
+                (0..).zip(&node_ids).map(|(i, &id)| (id, i)).collect();
+            for e in recent {
+                let at: Vec<DVec2> = e
+                    .nodes
+                    .iter()
+                    .filter_map(|id| index.get(id).map(|&i| packed.pos[i]))
+                    .collect();
+                let at = if at.is_empty() {
+                    let centroids = cells
+                        .iter()
+                        .filter(|c: &&CellPicture| e.cells.contains(&c.id));
+                    let centroids: Vec<DVec2> = centroids.map(|c| c.centroid).collect();
+                    centroids.iter().sum::<DVec2>() / centroids.len().max(1) as f64
+                } else {
+                    at.iter().sum::<DVec2>() / at.len() as f64
+                };
+                events.push((at, e.kind, now - e.t));
+            }
+        }
         Self {
+            events,
             pos: packed.pos.clone(),
             node_ids,
             velocity,

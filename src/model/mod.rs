@@ -6,5 +6,5 @@ pub mod components;
 pub mod draw;
 pub mod edit;
 pub mod invariants;
-pub mod resources;
 pub mod relink;
+pub mod resources;

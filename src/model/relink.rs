@@ -34,7 +34,10 @@ fn key(a: Entity, b: Entity) -> Key {
 /// entities and relinks the segments (see the module documentation). The
 /// nodes must exist; the caller keeps the rings counter-clockwise and
 /// non-crossing.
-pub fn relink_rings(world: &mut World, rings: &[(Entity, Vec<Entity>)]) -> Result<(), RelinkRefusal> {
+pub fn relink_rings(
+    world: &mut World,
+    rings: &[(Entity, Vec<Entity>)],
+) -> Result<(), RelinkRefusal> {
     let edited: EntityHashSet = rings.iter().map(|(c, _)| *c).collect();
     let mut old_segments: Vec<Entity> = Vec::new();
     let mut old_nodes: Vec<Entity> = Vec::new();

@@ -234,7 +234,13 @@ fn grow_stretch(
 /// boundary merges into that neighbour. None when the pair does not attach:
 /// the node or the segment's nodes belong to more than one cell, both are of
 /// one cell, the boundary would have one node, or a ring would fold.
-pub fn attachment(packed: &Packed, inc: &Incidence, node: u32, segment: u32, distance: f64) -> Option<Rearrangement> {
+pub fn attachment(
+    packed: &Packed,
+    inc: &Incidence,
+    node: u32,
+    segment: u32,
+    distance: f64,
+) -> Option<Rearrangement> {
     let topo = &packed.topo;
     let pos = &packed.pos;
     let a = inc.only_cell(topo, node)?;
@@ -363,12 +369,12 @@ pub fn common_boundaries(packed: &Packed, inc: &Incidence, out: &mut Vec<((u32, 
             continue;
         }
         let [a, b] = topo.segments[s];
-        let at_surface = [a, b].iter().any(|&n| {
-            inc.segments_at(n).iter().any(|&t| is_free(topo, t))
-        });
+        let at_surface = [a, b]
+            .iter()
+            .any(|&n| inc.segments_at(n).iter().any(|&t| is_free(topo, t)));
         out.push(((c0.min(c1), c0.max(c1)), packed.segs.length[s], at_surface));
     }
-    out.sort_unstable_by(|x, y| x.0.cmp(&y.0));
+    out.sort_unstable_by_key(|x| x.0);
     out.dedup_by(|next, first| {
         if next.0 != first.0 {
             return false;
@@ -385,7 +391,13 @@ pub fn common_boundaries(packed: &Packed, inc: &Incidence, out: &mut Vec<((u32, 
 /// so that the new free surfaces do not start on top of each other. None
 /// when no node could be copied (every node of the boundary is on a third
 /// cell: a junction for neighbour exchange, not a detachment).
-pub fn detachment(packed: &Packed, inc: &Incidence, a: u32, b: u32, gap: f64) -> Option<Rearrangement> {
+pub fn detachment(
+    packed: &Packed,
+    inc: &Incidence,
+    a: u32,
+    b: u32,
+    gap: f64,
+) -> Option<Rearrangement> {
     let topo = &packed.topo;
     let pos = &packed.pos;
     let range = topo.ring_range(a as usize);
@@ -464,14 +476,23 @@ pub fn pinch_release(packed: &Packed, c: u32, node: u32) -> Option<Rearrangement
     let n = ring.len();
     let k = ring.iter().position(|&m| m == node)?;
     let p = pos[node as usize];
-    let (to_prev, to_next) = (pos[ring[(k + n - 1) % n] as usize] - p, pos[ring[(k + 1) % n] as usize] - p);
+    let (to_prev, to_next) = (
+        pos[ring[(k + n - 1) % n] as usize] - p,
+        pos[ring[(k + 1) % n] as usize] - p,
+    );
     // The interior turns counter-clockwise from the next node to the previous one.
     let angle = to_next.angle_to(to_prev).rem_euclid(std::f64::consts::TAU);
     let inward = DVec2::from_angle(0.5 * angle).rotate(to_next.normalize_or_zero());
     let depth = 0.25 * to_prev.length().min(to_next.length());
     let new_ring = ring
         .iter()
-        .map(|&m| if m == node { RingNode::New(0) } else { RingNode::Old(m) })
+        .map(|&m| {
+            if m == node {
+                RingNode::New(0)
+            } else {
+                RingNode::Old(m)
+            }
+        })
         .collect();
     let edit = Rearrangement {
         rings: vec![(c, new_ring)],
@@ -482,6 +503,11 @@ pub fn pinch_release(packed: &Packed, c: u32, node: u32) -> Option<Rearrangement
     };
     edit.keeps_rings_simple(pos).then_some(edit)
 }
+
+/// A candidate split of a junction: how hard its runs pull apart, the first
+/// segment and length of the first run (in the order around the node), the
+/// pull's difference, and the two cells the new segment would join.
+type Split = (f64, usize, usize, DVec2, Option<(u32, u32)>);
 
 /// The split of `node`, a junction of four or more segments, into two
 /// junctions of at least three joined by a new segment of length `length`
@@ -532,14 +558,18 @@ pub fn junction_split(
     // The cell in the wedge turning counter-clockwise from segment s to t.
     let wedge = |s: u32, t: u32| passes.iter().find(|w| w.2 == s && w.1 == t).map(|w| w.0);
     let pull = |run: &mut dyn Iterator<Item = usize>| -> DVec2 {
-        run.map(|i| packed.gamma[around[i].1 as usize] * around[i].2).sum()
+        run.map(|i| packed.gamma[around[i].1 as usize] * around[i].2)
+            .sum()
     };
-    let mut best: Option<(f64, usize, usize, DVec2, Option<(u32, u32)>)> = None;
+    let mut best: Option<Split> = None;
     for first in 0..m {
         for len in 2..=m - 2 {
             let last = (first + len - 1) % m;
             let (after, before) = ((last + 1) % m, (first + m - 1) % m);
-            let sides = (wedge(around[last].1, around[after].1), wedge(around[before].1, around[first].1));
+            let sides = (
+                wedge(around[last].1, around[after].1),
+                wedge(around[before].1, around[first].1),
+            );
             match sides {
                 (None, None) => continue,
                 (Some(x), Some(y)) if forbidden(x, y) => continue,
@@ -563,9 +593,11 @@ pub fn junction_split(
     let direction = if strength > 1e-12 {
         apart / strength
     } else {
-        let mean = |run: &mut dyn Iterator<Item = usize>| -> DVec2 { run.map(|i| around[i].2).sum() };
-        (mean(&mut (0..len).map(|k| (first + k) % m)) - mean(&mut (len..m).map(|k| (first + k) % m)))
-            .normalize_or_zero()
+        let mean =
+            |run: &mut dyn Iterator<Item = usize>| -> DVec2 { run.map(|i| around[i].2).sum() };
+        (mean(&mut (0..len).map(|k| (first + k) % m))
+            - mean(&mut (len..m).map(|k| (first + k) % m)))
+        .normalize_or_zero()
     };
     let (p1, p2) = (p + 0.5 * length * direction, p - 0.5 * length * direction);
     let (one, two) = (RingNode::Old(node), RingNode::New(0));
@@ -581,7 +613,13 @@ pub fn junction_split(
             let ring = topo
                 .ring(c as usize)
                 .iter()
-                .flat_map(|&x| if x == node { here.clone() } else { vec![RingNode::Old(x)] })
+                .flat_map(|&x| {
+                    if x == node {
+                        here.clone()
+                    } else {
+                        vec![RingNode::Old(x)]
+                    }
+                })
                 .collect();
             (c, ring)
         })
@@ -603,7 +641,53 @@ pub fn junction_split(
         .chain(std::iter::once((p1, p2)))
         .collect();
     let crossing = ends.iter().enumerate().any(|(i, &(a, b))| {
-        ends[i + 1..].iter().any(|&(c, d)| segments_cross(a, b, c, d))
+        ends[i + 1..]
+            .iter()
+            .any(|&(c, d)| segments_cross(a, b, c, d))
     });
     (!crossing && edit.keeps_rings_simple(pos)).then_some(edit)
+}
+
+/// Whether merging the two three-way junctions at the ends of shared segment
+/// `s` would be resolved straight back by [`junction_split`]: at the merged
+/// node (the segment's midpoint) the runs of the segments as they were (those
+/// of each end) pull apart harder than the runs that exchange neighbours.
+/// Remeshing then keeps the short segment instead of collapsing it, so that
+/// a junction is not merged and split again and again (a T1 transition
+/// taken back at once). False when an end is not a three-way junction.
+pub fn merge_reverts(packed: &Packed, inc: &Incidence, s: u32) -> bool {
+    let topo = &packed.topo;
+    let [a, b] = topo.segments[s as usize];
+    let others = |n: u32| -> Vec<u32> {
+        inc.segments_at(n)
+            .iter()
+            .copied()
+            .filter(|&t| t != s)
+            .collect()
+    };
+    let (at_a, at_b) = (others(a), others(b));
+    if at_a.len() != 2 || at_b.len() != 2 || packed.gamma.len() != topo.segments.len() {
+        return false;
+    }
+    let m = 0.5 * (packed.pos[a as usize] + packed.pos[b as usize]);
+    let pull = |t: u32, from: u32| {
+        let d = (packed.pos[other_end(topo, t, from) as usize] - m).normalize_or_zero();
+        (d.y.atan2(d.x), packed.gamma[t as usize] * d, from == a)
+    };
+    let mut around: Vec<(f64, DVec2, bool)> = at_a
+        .iter()
+        .map(|&t| pull(t, a))
+        .chain(at_b.iter().map(|&t| pull(t, b)))
+        .collect();
+    around.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let pair = |i: usize, j: usize| around[i].1 + around[j].1;
+    // In order around the node, each end's two segments are neighbours.
+    let (kept, exchanged) = if around[0].2 == around[1].2 {
+        (pair(0, 1) - pair(2, 3), pair(1, 2) - pair(3, 0))
+    } else if around[1].2 == around[2].2 {
+        (pair(1, 2) - pair(3, 0), pair(0, 1) - pair(2, 3))
+    } else {
+        return false;
+    };
+    kept.length() > exchanged.length()
 }

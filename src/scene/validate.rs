@@ -47,7 +47,12 @@ pub(crate) fn check_tension(prefix: &str, t: &TensionRule) -> Result<(), SceneEr
 fn check_contact(scene: &Scene) -> Result<(), SceneError> {
     let c = &scene.contact;
     check("contact.range", c.range, ValueRule::NonNegative, "0.1")?;
-    check("contact.stiffness", c.stiffness, ValueRule::NonNegative, "5.0")?;
+    check(
+        "contact.stiffness",
+        c.stiffness,
+        ValueRule::NonNegative,
+        "5.0",
+    )?;
     check(
         "contact.attach_distance",
         c.attach_distance,

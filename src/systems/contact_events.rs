@@ -16,8 +16,8 @@ use crate::physics::geometry::distance_to_segment;
 use crate::physics::mesh::NO_CELL;
 use crate::physics::params::Contact;
 use crate::physics::rearrange::{
-    Incidence, Rearrangement, RingNode, attachment, common_boundaries, detachment,
-    junction_split, pinch_release, pinched_cell,
+    Incidence, Rearrangement, RingNode, attachment, common_boundaries, detachment, junction_split,
+    pinch_release, pinched_cell,
 };
 use bevy_ecs::prelude::*;
 
@@ -159,7 +159,10 @@ fn next_event(
         let young = &mut hysteresis.young;
         if !hysteresis.seeded {
             hysteresis.seeded = true;
-            let short = scratch.boundaries.iter().filter(|b| b.1 < contact.detach_length);
+            let short = scratch
+                .boundaries
+                .iter()
+                .filter(|b| b.1 < contact.detach_length);
             young.extend(short.map(|&((a, b), _, _)| ids(a, b)));
         }
         for &((a, b), length, at_surface) in &scratch.boundaries {

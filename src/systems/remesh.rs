@@ -10,6 +10,7 @@ use crate::model::edit::{CollapseSite, collapse_segment_at, split_segment};
 use crate::model::resources::Remeshing;
 use crate::physics::mesh::{NO_CELL, node_flags};
 use crate::physics::params::Remesh;
+use crate::physics::rearrange::{self, merge_reverts};
 use crate::solver::failure::{FailureSite, StepFailure};
 use bevy_ecs::entity::EntityHashSet;
 use bevy_ecs::prelude::*;
@@ -59,6 +60,11 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
     let splits_before = stats.splits;
     let mut still_out = true;
     let mut changed = false;
+    let exchanging = world
+        .resource::<Engine>()
+        .packed
+        .contact
+        .is_some_and(|c| c.exchanges());
     for _ in 0..MAX_PASSES {
         let splits = (stats.splits + long.len() as u64 - splits_before) as usize;
         if let Some(&first) = long.first()
@@ -68,6 +74,16 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
         }
         let engine = world.resource::<Engine>();
         let topo = &engine.packed.topo;
+        if exchanging && !short.is_empty() {
+            // Junctions whose merge neighbour exchange would take straight
+            // back keep their short segment.
+            let inc = rearrange::Incidence::new(topo);
+            let before = short.len();
+            short.retain(|&(_, s)| {
+                !(topo.is_shared(s as usize) && merge_reverts(&engine.packed, &inc, s))
+            });
+            stats.refused += (before - short.len()) as u64;
+        }
         let short_ends: Vec<u32> = short
             .iter()
             .flat_map(|&(_, s)| topo.segments[s as usize])
@@ -133,6 +149,10 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
         }
         changed = true;
         let patched = patch(world, edits);
+        if exchanging {
+            // The next pass's exchange check reads the patched segments' tensions.
+            world.resource_mut::<Engine>().packed.update_tensions();
+        }
         near.follow(world.resource::<Engine>(), &patched);
         #[cfg(any(debug_assertions, feature = "cross-checks"))]
         if let Err(e) = crate::model::invariants::check_topology(world) {

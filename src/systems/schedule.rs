@@ -13,6 +13,7 @@
 //! that adaptive step doubling runs to evaluate the state at the midpoint of
 //! a step (as avian runs its substep schedule from one system).
 
+use super::contact_events::contact_events;
 use super::engine::Engine;
 use super::evaluate::{family_tensions, force_term, inner_tension, measure};
 use super::integrate::{
@@ -20,7 +21,6 @@ use super::integrate::{
     step_succeeded,
 };
 use super::polarity::align_polarity;
-use super::contact_events::contact_events;
 use super::remesh::remesh;
 use crate::model::resources::Remeshing;
 use crate::observe::recorder::{record, sample_due};
