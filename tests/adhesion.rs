@@ -319,3 +319,34 @@ fn reruns_with_events_are_bit_identical() {
     assert!(!first.1.is_empty(), "the cells attach by t = 4");
     assert_eq!(first, second);
 }
+
+/// The energy across the first attachment of the head-on cells with inner
+/// tension `gamma_b` (total), against the energy one step before.
+fn energy_jump_at_first_attachment(gamma_b: f64) -> f64 {
+    let mut scene = scene_file("contact_head_on.ron");
+    scene.inner_tension = InnerTension::Total { gamma_b };
+    let mut sim = Simulation::from_scene(&scene).unwrap();
+    sim.run_until(1.0, |_| {}).unwrap();
+    let mut before = sim.energy();
+    while sim.time() < 3.0 {
+        sim.step().unwrap();
+        let now = sim.energy();
+        if sim.events().counts().attachments > 0 {
+            return now - before;
+        }
+        before = now;
+    }
+    panic!("no attachment by t = 3 at gamma_b {gamma_b}");
+}
+
+/// An attachment replaces two free surfaces (tension 1 +- 0.2 each) by one
+/// shared boundary: the energy falls where the inner tension is below their
+/// sum and rises where it is above (docs/model.md section 13), by about
+/// the line-energy difference, far more than one step's motion changes it.
+#[test]
+fn the_energy_across_an_attachment_follows_the_line_energy() {
+    let adhesive = energy_jump_at_first_attachment(0.5);
+    let costly = energy_jump_at_first_attachment(3.0);
+    assert!(adhesive < -1e-3, "gamma_b 0.5: {adhesive}");
+    assert!(costly > 1e-3, "gamma_b 3.0: {costly}");
+}
