@@ -358,31 +358,35 @@ pub fn attachment(
     edit.keeps_rings_simple(pos).then_some(edit)
 }
 
-/// Total length of the common boundary of each pair of adhering cells
-/// (lower cell first), and whether it reaches the free surface (a node of it
-/// is an end of a free segment). Appends to `out`, sorted by pair.
-pub fn common_boundaries(packed: &Packed, inc: &Incidence, out: &mut Vec<((u32, u32), f64, bool)>) {
+/// The common boundaries that reach the free surface (one of their nodes
+/// ends a free segment): only these detach. Of each pair of adhering cells
+/// (lower cell first) whose boundary does, the segments the two share,
+/// sorted by pair. The list changes only with the topology, so a step sums
+/// the lengths of a few boundaries instead of scanning every segment.
+pub fn surface_boundaries(packed: &Packed, inc: &Incidence) -> Vec<((u32, u32), Vec<u32>)> {
     let topo = &packed.topo;
-    out.clear();
-    for (s, &[c0, c1]) in topo.segment_cells.iter().enumerate() {
-        if c1 == NO_CELL {
-            continue;
-        }
-        let [a, b] = topo.segments[s];
-        let at_surface = [a, b]
-            .iter()
-            .any(|&n| inc.segments_at(n).iter().any(|&t| is_free(topo, t)));
-        out.push(((c0.min(c1), c0.max(c1)), packed.segs.length[s], at_surface));
-    }
-    out.sort_unstable_by_key(|x| x.0);
-    out.dedup_by(|next, first| {
-        if next.0 != first.0 {
-            return false;
-        }
-        first.1 += next.1;
-        first.2 |= next.2;
-        true
-    });
+    let at_surface = |n: u32| inc.segments_at(n).iter().any(|&t| is_free(topo, t));
+    let mut pairs: Vec<(u32, u32)> = topo
+        .segment_cells
+        .iter()
+        .zip(&topo.segments)
+        .filter(|&(&[_, c1], ends)| c1 != NO_CELL && ends.iter().any(|&n| at_surface(n)))
+        .map(|(&[c0, c1], _)| (c0.min(c1), c0.max(c1)))
+        .collect();
+    pairs.sort_unstable();
+    pairs.dedup();
+    pairs
+        .into_iter()
+        .map(|(a, b)| {
+            let range = topo.ring_range(a as usize);
+            let shared = topo.ring_segments[range]
+                .iter()
+                .copied()
+                .filter(|&s| topo.segment_cells[s as usize].contains(&b))
+                .collect();
+            ((a, b), shared)
+        })
+        .collect()
 }
 
 /// The detachment of cells `a` and `b` (their whole common boundary): `b`

@@ -13,11 +13,10 @@ use crate::model::relink::relink_rings;
 use crate::model::resources::{IdCounter, Remeshing};
 use crate::observe::events::{EventKind, EventLog, TopologyEvent};
 use crate::physics::geometry::distance_to_segment;
-use crate::physics::mesh::NO_CELL;
 use crate::physics::params::Contact;
 use crate::physics::rearrange::{
-    Incidence, Rearrangement, RingNode, attachment, common_boundaries, detachment, junction_split,
-    pinch_release, pinched_cell,
+    Incidence, Rearrangement, RingNode, attachment, detachment, junction_split, pinch_release,
+    pinched_cell, surface_boundaries,
 };
 use bevy_ecs::prelude::*;
 
@@ -54,24 +53,58 @@ pub struct EventScratch {
     /// Whether that topology's junctions were searched and none could be
     /// resolved (they change only with the topology).
     junctions_done: bool,
-    /// Whether that topology has a shared segment.
-    has_shared: bool,
-    boundaries: Vec<((u32, u32), f64, bool)>,
+    /// That topology's common boundaries that reach the free surface, and
+    /// their lengths at this step.
+    surface: Vec<((u32, u32), Vec<u32>)>,
+    boundaries: Vec<((u32, u32), f64)>,
     candidates: Vec<(f64, u32, u32)>,
 }
 
 impl EventScratch {
-    /// Brings the incidence up to date with the engine's topology.
-    fn refresh(&mut self, engine: &Engine) {
+    /// Brings the incidence up to date with the engine's topology; true
+    /// if the topology changed since the last call.
+    fn refresh(&mut self, engine: &Engine) -> bool {
         if self.generation == Some(engine.topology_generation) {
-            return;
+            return false;
         }
         let topo = &engine.packed.topo;
         self.incidence = Incidence::new(topo);
         self.generation = Some(engine.topology_generation);
-        self.junctions_done = false;
-        self.has_shared = topo.segment_cells.iter().any(|c| c[1] != NO_CELL);
+        // Junctions of four or more segments are what the junction search
+        // looks for; without any it has nothing to do.
+        let inc = &self.incidence;
+        self.junctions_done = (0..topo.node_count as u32).all(|n| inc.segments_at(n).len() < 4);
+        self.surface = surface_boundaries(&engine.packed, &self.incidence);
+        true
     }
+}
+
+/// Whether this step can have no event and no hysteresis to update, found
+/// from the packed state alone (most steps of most scenes): the topology is
+/// the one whose junctions were searched, no common boundary could detach,
+/// and no contact candidate is closer than the attachment distance.
+fn nothing_to_do(world: &World, scratch: &EventScratch, contact: &Contact) -> bool {
+    let engine = world.resource::<Engine>();
+    if scratch.generation != Some(engine.topology_generation) || !scratch.junctions_done {
+        return false;
+    }
+    if contact.detaches() && !scratch.surface.is_empty() {
+        return false;
+    }
+    if world
+        .get_resource::<Hysteresis>()
+        .is_some_and(|h| !h.detached.is_empty())
+    {
+        return false;
+    }
+    let packed = &engine.packed;
+    !contact.attaches()
+        || packed.contacts.pairs().iter().all(|pair| {
+            let [a, b] = packed.topo.segments[pair.segment as usize];
+            let p = packed.pos[pair.node as usize];
+            distance_to_segment(p, packed.pos[a as usize], packed.pos[b as usize])
+                >= contact.attach_distance
+        })
 }
 
 /// The adhesion event system: see the module documentation.
@@ -79,12 +112,15 @@ pub fn contact_events(world: &mut World, mut scratch: Local<EventScratch>) {
     let Some(contact) = world.resource::<Engine>().packed.contact else {
         return;
     };
+    let fresh = scratch.refresh(world.resource::<Engine>());
+    if nothing_to_do(world, &scratch, &contact) {
+        return;
+    }
     let l_short = world.get_resource::<Remeshing>().map(|r| r.0.l_short);
-    let mut engine = world.resource_mut::<Engine>();
-    if scratch.generation != Some(engine.topology_generation) {
+    if fresh && !scratch.junctions_done {
         // Remeshing changed the topology after this step's evaluation: the
         // junction search reads the tensions of the new segments.
-        engine.packed.update_tensions();
+        world.resource_mut::<Engine>().packed.update_tensions();
     }
     // Taken out for the searches to update beside the world (removing the
     // resource instead would log a removal at every step).
@@ -149,32 +185,35 @@ fn next_event(
         }
         scratch.junctions_done = true;
     }
-    if contact.detaches() && scratch.has_shared {
-        common_boundaries(packed, inc, &mut scratch.boundaries);
+    if contact.detaches() && !scratch.surface.is_empty() {
+        scratch.boundaries.clear();
+        scratch
+            .boundaries
+            .extend(scratch.surface.iter().map(|(pair, shared)| {
+                let length = shared.iter().map(|&s| packed.segs.length[s as usize]).sum();
+                (*pair, length)
+            }));
         let gap = if contact.range > 0.0 {
             0.5 * contact.range
         } else {
             0.25 * contact.detach_length
         };
+        let short = |&((a, b), length): &((u32, u32), f64)| {
+            (length < contact.detach_length).then(|| ids(a, b))
+        };
         let young = &mut hysteresis.young;
         if !hysteresis.seeded {
             hysteresis.seeded = true;
-            let short = scratch
-                .boundaries
-                .iter()
-                .filter(|b| b.1 < contact.detach_length);
-            young.extend(short.map(|&((a, b), _, _)| ids(a, b)));
+            young.extend(scratch.boundaries.iter().filter_map(short));
         }
-        for &((a, b), length, at_surface) in &scratch.boundaries {
-            let pair = ids(a, b);
-            if length >= contact.detach_length {
-                if !young.is_empty() {
-                    young.retain(|&p| p != pair);
-                }
-                continue;
-            }
-            if at_surface
-                && !young.contains(&pair)
+        // A boundary that has been longer than the detachment length, or no
+        // longer reaches the surface, is no longer young.
+        if !young.is_empty() {
+            young.retain(|p| scratch.boundaries.iter().any(|b| short(b) == Some(*p)));
+        }
+        for &((a, b), length) in &scratch.boundaries {
+            if length < contact.detach_length
+                && !young.contains(&ids(a, b))
                 && let Some(edit) = detachment(packed, inc, a, b, gap)
             {
                 return Some((EventKind::Detachment, edit));

@@ -74,7 +74,10 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
         }
         let engine = world.resource::<Engine>();
         let topo = &engine.packed.topo;
-        if exchanging && !short.is_empty() {
+        // The tensions are this step's evaluation's until the first patch.
+        let tensions_current = !changed;
+        if exchanging && tensions_current && short.iter().any(|&(_, s)| topo.is_shared(s as usize))
+        {
             // Junctions whose merge neighbour exchange would take straight
             // back keep their short segment.
             let inc = rearrange::Incidence::new(topo);
@@ -149,10 +152,6 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
         }
         changed = true;
         let patched = patch(world, edits);
-        if exchanging {
-            // The next pass's exchange check reads the patched segments' tensions.
-            world.resource_mut::<Engine>().packed.update_tensions();
-        }
         near.follow(world.resource::<Engine>(), &patched);
         #[cfg(any(debug_assertions, feature = "cross-checks"))]
         if let Err(e) = crate::model::invariants::check_topology(world) {
