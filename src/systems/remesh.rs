@@ -72,12 +72,17 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
         {
             break;
         }
+        let check_merges = exchanging && {
+            let topo = &world.resource::<Engine>().packed.topo;
+            short.iter().any(|&(_, s)| topo.is_shared(s as usize))
+        };
+        if check_merges && changed {
+            // The tensions are this step's evaluation's until the first patch.
+            world.resource_mut::<Engine>().packed.update_tensions();
+        }
         let engine = world.resource::<Engine>();
         let topo = &engine.packed.topo;
-        // The tensions are this step's evaluation's until the first patch.
-        let tensions_current = !changed;
-        if exchanging && tensions_current && short.iter().any(|&(_, s)| topo.is_shared(s as usize))
-        {
+        if check_merges {
             // Junctions whose merge neighbour exchange would take straight
             // back keep their short segment.
             let inc = rearrange::Incidence::new(topo);
