@@ -45,6 +45,15 @@ pub struct ContactPair {
     pub segment: u32,
 }
 
+impl ContactPair {
+    /// The distance from the node to the segment at positions `pos`.
+    pub fn distance(&self, topo: &Topology, pos: &[DVec2]) -> f64 {
+        let [a, b] = topo.segments[self.segment as usize];
+        let p = pos[self.node as usize];
+        distance_squared_to_segment(p, pos[a as usize], pos[b as usize]).sqrt()
+    }
+}
+
 /// The contact candidates of the current topology and where the nodes were
 /// when they were found.
 #[derive(Clone, Debug, Default)]

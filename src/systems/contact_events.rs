@@ -12,7 +12,6 @@ use crate::model::components::{NodeId, Position, Velocity};
 use crate::model::relink::relink_rings;
 use crate::model::resources::{IdCounter, Remeshing};
 use crate::observe::events::{EventKind, EventLog, TopologyEvent};
-use crate::physics::geometry::distance_to_segment;
 use crate::physics::params::Contact;
 use crate::physics::rearrange::{
     Incidence, Rearrangement, RingNode, attachment, detachment, junction_split, pinch_release,
@@ -99,12 +98,11 @@ fn nothing_to_do(world: &World, scratch: &EventScratch, contact: &Contact) -> bo
     }
     let packed = &engine.packed;
     !contact.attaches()
-        || packed.contacts.pairs().iter().all(|pair| {
-            let [a, b] = packed.topo.segments[pair.segment as usize];
-            let p = packed.pos[pair.node as usize];
-            distance_to_segment(p, packed.pos[a as usize], packed.pos[b as usize])
-                >= contact.attach_distance
-        })
+        || packed
+            .contacts
+            .pairs()
+            .iter()
+            .all(|pair| pair.distance(&packed.topo, &packed.pos) >= contact.attach_distance)
 }
 
 /// The adhesion event system: see the module documentation.
@@ -223,12 +221,7 @@ fn next_event(
     if contact.attaches() {
         scratch.candidates.clear();
         for pair in packed.contacts.pairs() {
-            let [s0, s1] = topo.segments[pair.segment as usize];
-            let d = distance_to_segment(
-                packed.pos[pair.node as usize],
-                packed.pos[s0 as usize],
-                packed.pos[s1 as usize],
-            );
+            let d = pair.distance(topo, &packed.pos);
             if d < contact.attach_distance {
                 scratch.candidates.push((d, pair.node, pair.segment));
             }
@@ -363,13 +356,7 @@ fn rearm_detached(
     let detached = &hysteresis.detached;
     let mut close = vec![false; detached.len()];
     for pair in packed.contacts.pairs() {
-        let [s0, s1] = topo.segments[pair.segment as usize];
-        let d = distance_to_segment(
-            packed.pos[pair.node as usize],
-            packed.pos[s0 as usize],
-            packed.pos[s1 as usize],
-        );
-        if d >= contact.attach_distance {
+        if pair.distance(topo, &packed.pos) >= contact.attach_distance {
             continue;
         }
         let of_segment = id(topo.segment_cells[pair.segment as usize][0]);
