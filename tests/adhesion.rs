@@ -5,13 +5,16 @@
 //! not oscillate; random hand-drawn layouts run without stopping; reruns are
 //! bit-identical.
 
+mod common;
+
 use cellflow::observe::events::{EventKind, TopologyEvent};
 use cellflow::physics::crossing::CrossingFinder;
 use cellflow::physics::geometry::distance_to_segment;
 use cellflow::physics::params::{InnerTension, TensionRule};
 use cellflow::random::SplitMix64;
-use cellflow::scene::{CellOverride, ExplicitCell, Geometry, Remesh, Scene, load};
+use cellflow::scene::{CellOverride, Remesh, Scene, load};
 use cellflow::simulation::{CellState, Simulation};
+use common::round_cells;
 use glam::DVec2;
 use std::collections::HashMap;
 use std::path::Path;
@@ -226,7 +229,7 @@ fn a_confluent_sheet_rearranges_with_a_valid_topology_and_no_back_and_forth() {
 fn random_layout(seed: u64) -> Scene {
     let mut rng = SplitMix64(seed);
     let n = 2 + (rng.uniform() * 9.0) as usize;
-    let (mut nodes, mut cells, mut overrides) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut rounds, mut overrides) = (Vec::new(), Vec::new());
     let columns = (n as f64).sqrt().ceil() as usize;
     for c in 0..n {
         let r = 0.5 + 0.3 * rng.uniform();
@@ -236,15 +239,7 @@ fn random_layout(seed: u64) -> Scene {
             (c / columns) as f64 * pitch + 0.1 * rng.uniform(),
         );
         let count = ((std::f64::consts::TAU * r / 0.2).round() as u32).max(12);
-        let first = nodes.len() as u32;
-        for k in 0..count {
-            let p = centre + r * DVec2::from_angle(std::f64::consts::TAU * k as f64 / count as f64);
-            nodes.push((first + k, p.x, p.y));
-        }
-        cells.push(ExplicitCell {
-            id: c as u32,
-            nodes: (first..first + count).collect(),
-        });
+        rounds.push((centre, r, count));
         overrides.push(CellOverride {
             id: c as u32,
             a0: Some(std::f64::consts::PI * r * r),
@@ -263,7 +258,7 @@ fn random_layout(seed: u64) -> Scene {
             a: 0.2,
         },
         inner_tension: InnerTension::Total { gamma_b: 0.5 },
-        geometry: Geometry::Explicit { nodes, cells },
+        geometry: round_cells(&rounds),
         remesh: Some(Remesh {
             l_long: 0.31,
             l_short: 0.12,

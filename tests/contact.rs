@@ -3,13 +3,16 @@
 //! contact handling off, the crossing stops the run with a message that
 //! names contact, not the time step.
 
+mod common;
+
 use cellflow::physics::crossing::CrossingFinder;
 use cellflow::physics::geometry::distance_to_segment;
 use cellflow::physics::params::{InnerTension, TensionRule};
-use cellflow::scene::{CellOverride, ExplicitCell, Geometry, Remesh, Scene};
+use cellflow::scene::{CellOverride, Remesh, Scene};
 use cellflow::simulation::Simulation;
 use cellflow::solver::Method;
 use cellflow::solver::failure::StepFailure;
+use common::round_cells;
 use glam::DVec2;
 
 /// Two round cells of radius 1 (32 nodes each) with centres `2 + gap`
@@ -17,22 +20,11 @@ use glam::DVec2;
 /// K 100), remeshed at the paper's lengths, with attachment off: only the
 /// repulsion acts between them.
 fn head_on(gap: f64, method: Method, dt: f64) -> Scene {
-    let mut nodes = Vec::new();
-    let mut cells = Vec::new();
-    for (c, x) in [-(1.0 + gap / 2.0), 1.0 + gap / 2.0]
-        .into_iter()
-        .enumerate()
-    {
-        let first = nodes.len() as u32;
-        for k in 0..32 {
-            let a = std::f64::consts::TAU * k as f64 / 32.0;
-            nodes.push((first + k, x + a.cos(), a.sin()));
-        }
-        cells.push(ExplicitCell {
-            id: c as u32,
-            nodes: (first..first + 32).collect(),
-        });
-    }
+    let x = 1.0 + gap / 2.0;
+    let geometry = round_cells(&[
+        (DVec2::new(-x, 0.0), 1.0, 32),
+        (DVec2::new(x, 0.0), 1.0, 32),
+    ]);
     let mut scene = Scene {
         name: "head_on".into(),
         tension: TensionRule::Polar {
@@ -40,7 +32,7 @@ fn head_on(gap: f64, method: Method, dt: f64) -> Scene {
             a: 0.2,
         },
         inner_tension: InnerTension::Total { gamma_b: 0.5 },
-        geometry: Geometry::Explicit { nodes, cells },
+        geometry,
         remesh: Some(Remesh {
             l_long: 0.31,
             l_short: 0.12,

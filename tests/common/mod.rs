@@ -47,6 +47,28 @@ pub fn explicit_ring(points: &[DVec2]) -> Geometry {
     }
 }
 
+/// Separate round cells with ids 0, 1, ..., each a regular polygon given as
+/// (centre, radius, nodes); node ids count up from 0 cell by cell.
+pub fn round_cells(cells: &[(DVec2, f64, u32)]) -> Geometry {
+    let mut nodes = Vec::new();
+    let mut rings = Vec::new();
+    for (c, &(centre, r, count)) in (0u32..).zip(cells) {
+        let first = nodes.len() as u32;
+        for k in 0..count {
+            let p = centre + r * DVec2::from_angle(2.0 * PI * k as f64 / count as f64);
+            nodes.push((first + k, p.x, p.y));
+        }
+        rings.push(ExplicitCell {
+            id: c,
+            nodes: (first..first + count).collect(),
+        });
+    }
+    Geometry::Explicit {
+        nodes,
+        cells: rings,
+    }
+}
+
 /// A circle of radius r discretised at about `segment` length.
 pub fn circle(r: f64, segment: f64) -> Vec<DVec2> {
     let n = ((2.0 * PI * r / segment).round() as usize).max(3);
