@@ -646,13 +646,13 @@ fn paint_walls(painter: &egui::Painter, screen: &Screen, d: f64) {
 
 /// The cells, filled in the renderer's cell colours.
 fn paint_cells(painter: &egui::Painter, screen: &Screen, pic: &Picture) {
-    for (c, cell) in pic.cells.iter().enumerate() {
+    for cell in &pic.cells {
         let pts: Vec<Pos2> = cell
             .ring
             .iter()
             .map(|&i| screen.pos(pic.pos[i as usize]))
             .collect();
-        painter.add(Shape::mesh(fill_mesh(&pts, c32(colour::cell_colour(c)))));
+        painter.add(Shape::mesh(fill_mesh(&pts, c32(cell.fill))));
     }
 }
 

@@ -7,6 +7,7 @@ use crate::observe::events::EventKind;
 use crate::observe::measures::{cell_velocities, cluster_motion};
 use crate::physics::params::Walls;
 use crate::render::RenderOptions;
+use crate::render::colour::{self, Rgb};
 use glam::DVec2;
 
 /// One cell as drawn.
@@ -24,6 +25,8 @@ pub struct CellPicture {
     pub phi: f64,
     /// Centroid velocity.
     pub velocity: DVec2,
+    /// Fill colour (by kind when the scene names kinds).
+    pub fill: Rgb,
 }
 
 /// A frame's worth of geometry.
@@ -68,6 +71,7 @@ impl Picture {
             .into_iter()
             .map(|m| (m.centre, m.omega))
             .collect();
+        let fills = colour::cell_fills(packed);
         let cells: Vec<CellPicture> = (0..packed.topo.cell_count())
             .map(|c| {
                 let ring = packed.topo.ring(c).to_vec();
@@ -81,6 +85,7 @@ impl Picture {
                     area,
                     phi: packed.phi[c],
                     velocity: cell_vel[c],
+                    fill: fills[c],
                 }
             })
             .collect();

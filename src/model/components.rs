@@ -66,3 +66,8 @@ pub struct Tension(pub TensionRule);
 /// Polarity angle of a cell (radians, 0 = +x).
 #[derive(Component, Clone, Copy, Debug, PartialEq)]
 pub struct Polarity(pub f64);
+
+/// Kind of a cell for differential adhesion: 0 is the unnamed kind, `k` the
+/// scene's `kinds[k - 1]`.
+#[derive(Component, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Kind(pub u16);

@@ -473,6 +473,7 @@ pub fn spawn_cluster(
             params: cell.params,
             tension: cell.tension,
             polarity: cell.polarity,
+            kind: 0,
         })
         .collect();
     let cells = super::edit::spawn_network(world, &node_list, &spawns);

@@ -2,7 +2,9 @@
 //! and collapsing one. Remeshing and the editor both use these; each leaves the
 //! topology valid (see `invariants::check_topology`) or refuses with a reason.
 
-use super::components::{Cell, Mechanics, NodeId, Polarity, Position, Segment, Tension, Velocity};
+use super::components::{
+    Cell, Kind, Mechanics, NodeId, Polarity, Position, Segment, Tension, Velocity,
+};
 use super::resources::IdCounter;
 use crate::physics::params::{CellParams, TensionRule};
 use bevy_ecs::prelude::*;
@@ -22,6 +24,8 @@ pub struct CellSpawn {
     pub tension: TensionRule,
     /// Polarity angle.
     pub polarity: f64,
+    /// Kind index (0 = the unnamed kind).
+    pub kind: u16,
 }
 
 /// Spawns nodes (stable id, position) and cells; segments follow from
@@ -48,6 +52,7 @@ pub fn spawn_network(
                 Mechanics(spec.params),
                 Tension(spec.tension),
                 Polarity(spec.polarity),
+                Kind(spec.kind),
             ))
             .id();
         let n = spec.ring.len();

@@ -1,6 +1,7 @@
 //! Scene-wide resources. Optional features (walls, remeshing) are resources that
 //! exist only when the scene uses them, so their systems are not scheduled otherwise.
 
+use crate::physics::kinds::KindTensions;
 use crate::physics::params::{Contact, InnerTension, Remesh, Walls};
 use crate::random::SplitMix64;
 use bevy_ecs::prelude::*;
@@ -20,6 +21,11 @@ pub struct Remeshing(pub Remesh);
 /// Tension convention of shared segments.
 #[derive(Resource, Clone, Copy, Debug, PartialEq)]
 pub struct InnerTensionRes(pub InnerTension);
+
+/// The inner-boundary tensions of kind pairs that have their own
+/// (differential adhesion).
+#[derive(Resource, Clone, Debug, Default, PartialEq)]
+pub struct KindTensionsRes(pub KindTensions);
 
 /// Next free stable ids for nodes and cells created by remeshing or editing.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]

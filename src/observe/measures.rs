@@ -95,3 +95,21 @@ pub fn cluster_motion(packed: &Packed, vel: &[DVec2], cell_vel: &[DVec2]) -> Vec
     }
     out
 }
+
+/// The length of the inner boundaries between cells of different kinds over
+/// the length of all inner boundaries (0 without inner boundaries): about a
+/// half for two kinds mixed at random, lower as the kinds sort out
+/// (differential adhesion).
+pub fn heterotypic_share(packed: &Packed) -> f64 {
+    let kind_of = |c: u32| packed.kind.get(c as usize).copied().unwrap_or(0);
+    let (mut hetero, mut inner) = (0.0, 0.0);
+    for (&[c0, c1], &l) in packed.topo.segment_cells.iter().zip(&packed.segs.length) {
+        if c0 != NO_CELL && c1 != NO_CELL {
+            inner += l;
+            if kind_of(c0) != kind_of(c1) {
+                hetero += l;
+            }
+        }
+    }
+    if inner > 0.0 { hetero / inner } else { 0.0 }
+}

@@ -1,7 +1,9 @@
 //! Periodic recording of observables during a run (the `observe` system).
 
 use super::events::{EventCounts, EventLog};
-use super::measures::{ClusterMotion, cell_velocities, cluster_motion, turnover_velocities};
+use super::measures::{
+    ClusterMotion, cell_velocities, cluster_motion, heterotypic_share, turnover_velocities,
+};
 use crate::systems::engine::Engine;
 use crate::systems::integrate::step_succeeded;
 use bevy_ecs::prelude::*;
@@ -32,6 +34,8 @@ pub struct CellSample {
     pub nodes: u32,
     /// Effective polarity angle.
     pub polarity: f64,
+    /// Kind index (0 = the unnamed kind, `k` = the scene's `kinds[k - 1]`).
+    pub kind: u16,
 }
 
 /// One cluster at one sample time.
@@ -62,6 +66,9 @@ pub struct SystemSample {
     pub clusters: usize,
     /// Topology events so far.
     pub events: EventCounts,
+    /// Share of the inner-boundary length between cells of different kinds
+    /// ([`heterotypic_share`]).
+    pub heterotypic_share: f64,
 }
 
 /// Samples recorded so far; a writer may drain them while the run goes on.
@@ -129,6 +136,7 @@ fn sample_into(
             radius: mean_radius(packed, c),
             nodes: packed.topo.ring_range(c).len() as u32,
             polarity: packed.phi.get(c).copied().unwrap_or(packed.polarity[c]),
+            kind: packed.kind.get(c).copied().unwrap_or(0),
         });
     }
     for (k, motion) in cluster_motion(packed, vel, &cell_vel)
@@ -153,6 +161,7 @@ fn sample_into(
         nodes: packed.pos.len(),
         clusters: packed.cluster_count(),
         events,
+        heterotypic_share: heterotypic_share(packed),
     });
 }
 

@@ -6,6 +6,7 @@ pub mod contact;
 pub mod crossing;
 pub mod friction;
 pub mod geometry;
+pub mod kinds;
 pub mod kinematics;
 pub mod mesh;
 pub mod overlap;

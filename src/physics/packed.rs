@@ -6,6 +6,7 @@
 use super::contact::ContactPairs;
 use super::friction::{self, FrictionBlocks, SegmentFriction};
 use super::geometry::{CellGeometry, SegmentGeometry};
+use super::kinds::KindTensions;
 use super::mesh::{MeshError, NO_CELL, Topology, node_flags};
 use super::params::{CellParams, Contact, InnerTension, TensionRule, Walls};
 use super::tension::{self, TensionFamily};
@@ -27,6 +28,11 @@ pub struct Packed {
     pub polarity: Vec<f64>,
     /// Convention for shared segments.
     pub inner: InnerTension,
+    /// Kind of each cell (0 = the unnamed kind; may be empty: all unnamed).
+    pub kind: Vec<u16>,
+    /// The inner-boundary tension of kind pairs that have their own
+    /// (differential adhesion); empty when the scene gives none.
+    pub kind_tensions: KindTensions,
     /// The channel walls, if the scene has them.
     pub walls: Option<Walls>,
     /// How free surfaces interact, if the scene handles contact.
@@ -250,18 +256,31 @@ impl Packed {
     }
 
     /// Gives every shared segment the tension the inner-boundary convention
-    /// fixes (`Total`: gamma_b, `PerSide`: 2 gamma_b); nothing for `SumOfRules`.
+    /// fixes ([`Packed::fixed_boundary_tension`]); nothing for `SumOfRules`.
     pub fn apply_inner_tension(&mut self) {
-        let value = match self.inner {
-            InnerTension::SumOfRules => return,
-            InnerTension::Total { gamma_b } => gamma_b,
-            InnerTension::PerSide { gamma_b } => 2.0 * gamma_b,
-        };
-        for (g, &[c0, c1]) in self.gamma.iter_mut().zip(&self.topo.segment_cells) {
+        if self.inner.fixed().is_none() {
+            return;
+        }
+        for s in 0..self.gamma.len() {
+            let [c0, c1] = self.topo.segment_cells[s];
             if c0 != NO_CELL && c1 != NO_CELL {
-                *g = value;
+                self.gamma[s] = self.fixed_boundary_tension(c0, c1).unwrap_or(0.0);
             }
         }
+    }
+
+    /// The tension the inner-boundary convention fixes for a boundary
+    /// between cells `c0` and `c1` (`Total`: gamma_b, `PerSide`: 2 gamma_b,
+    /// with gamma_b the cells' kind pair's where it has its own); None for
+    /// `SumOfRules`.
+    pub fn fixed_boundary_tension(&self, c0: u32, c1: u32) -> Option<f64> {
+        let (gamma_b, sides) = self.inner.fixed()?;
+        if self.kind_tensions.is_empty() {
+            return Some(sides * gamma_b);
+        }
+        let kind_of = |c: u32| self.kind.get(c as usize).copied().unwrap_or(0);
+        let pair = self.kind_tensions.get(kind_of(c0), kind_of(c1));
+        Some(sides * pair.unwrap_or(gamma_b))
     }
 
     /// Friction blocks from the current geometry.

@@ -251,6 +251,18 @@ pub enum InnerTension {
     },
 }
 
+impl InnerTension {
+    /// The gamma_b of a fixed convention and how many sides contribute it
+    /// (`Total`: 1, `PerSide`: 2); None for `SumOfRules`.
+    pub fn fixed(self) -> Option<(f64, f64)> {
+        match self {
+            Self::SumOfRules => None,
+            Self::Total { gamma_b } => Some((gamma_b, 1.0)),
+            Self::PerSide { gamma_b } => Some((gamma_b, 2.0)),
+        }
+    }
+}
+
 /// Two parallel walls at y = +-d (Sec. 3.4): a node beyond a wall feels a constant
 /// force w back towards the channel.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

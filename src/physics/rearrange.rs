@@ -10,6 +10,7 @@ use super::crossing::{segments_cross, self_crossing};
 use super::geometry::closest_on_segment;
 use super::mesh::{NO_CELL, NodeLists, Topology};
 use super::packed::Packed;
+use super::tension::rule_tension;
 use glam::DVec2;
 
 /// A node of a rearranged ring: one of the packed state's (by index), or
@@ -508,9 +509,25 @@ pub fn pinch_release(packed: &Packed, c: u32, node: u32) -> Option<Rearrangement
     edit.keeps_rings_simple(pos).then_some(edit)
 }
 
-/// A candidate split of a junction: how hard its runs pull apart, the first
-/// segment and length of the first run (in the order around the node), the
-/// pull's difference, and the two cells the new segment would join.
+/// The tension a new segment between the cells on its two sides would
+/// carry: what the inner-tension convention fixes for a boundary, else (and
+/// for a free segment) the cells' rules at their side (relative direction
+/// cos 0), an estimate of what the rules will give it.
+fn new_segment_tension(packed: &Packed, sides: (Option<u32>, Option<u32>)) -> f64 {
+    let side = |c: u32| rule_tension(&packed.rules[c as usize], 0.0);
+    match sides {
+        (Some(x), Some(y)) => packed
+            .fixed_boundary_tension(x, y)
+            .unwrap_or_else(|| side(x) + side(y)),
+        (Some(x), None) | (None, Some(x)) => side(x),
+        (None, None) => 0.0,
+    }
+}
+
+/// A candidate split of a junction: how hard its runs pull apart less the
+/// new segment's pull back, the first segment and length of the first run
+/// (in the order around the node), the pull's difference, and the two cells
+/// the new segment would join.
 type Split = (f64, usize, usize, DVec2, Option<(u32, u32)>);
 
 /// The split of `node`, a junction of four or more segments, into two
@@ -582,7 +599,8 @@ pub fn junction_split(
             let one = pull(&mut (0..len).map(|k| (first + k) % m));
             let other = pull(&mut (len..m).map(|k| (first + k) % m));
             let apart = one - other;
-            let strength = apart.length();
+            // The new segment's own tension pulls its two ends together.
+            let strength = apart.length() - 2.0 * new_segment_tension(packed, sides);
             if best.is_none_or(|b| strength > b.0 + 1e-12) {
                 let joined = match sides {
                     (Some(x), Some(y)) => Some((x, y)),
@@ -592,10 +610,10 @@ pub fn junction_split(
             }
         }
     }
-    let (strength, first, len, apart, joined) = best?;
+    let (_, first, len, apart, joined) = best?;
     let in_one = |s: u32| (0..len).any(|k| around[(first + k) % m].1 == s);
-    let direction = if strength > 1e-12 {
-        apart / strength
+    let direction = if apart.length() > 1e-12 {
+        apart.normalize()
     } else {
         let mean =
             |run: &mut dyn Iterator<Item = usize>| -> DVec2 { run.map(|i| around[i].2).sum() };
@@ -655,7 +673,9 @@ pub fn junction_split(
 /// Whether merging the two three-way junctions at the ends of shared segment
 /// `s` would be resolved straight back by [`junction_split`]: at the merged
 /// node (the segment's midpoint) the runs of the segments as they were (those
-/// of each end) pull apart harder than the runs that exchange neighbours.
+/// of each end) pull apart harder than the runs that exchange neighbours,
+/// each less twice the tension of the segment that would join them (`s`'s
+/// own, or the exchanged segment's).
 /// Remeshing then keeps the short segment instead of collapsing it, so that
 /// a junction is not merged and split again and again (a T1 transition
 /// taken back at once). False when an end is not a three-way junction.
@@ -693,5 +713,14 @@ pub fn merge_reverts(packed: &Packed, inc: &Incidence, s: u32) -> bool {
     } else {
         return false;
     };
-    kept.length() > exchanged.length()
+    // The cells the exchanged segment would join: at each end, the one not
+    // beside `s` (none where the end lies on the free surface).
+    let beside = topo.segment_cells[s as usize];
+    let far = |n: u32| {
+        inc.cells_at(topo, n)
+            .into_iter()
+            .find(|c| !beside.contains(c))
+    };
+    let exchanged_tension = new_segment_tension(packed, (far(a), far(b)));
+    kept.length() - 2.0 * packed.gamma[s as usize] > exchanged.length() - 2.0 * exchanged_tension
 }

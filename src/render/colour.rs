@@ -47,6 +47,31 @@ pub fn cell_colour(c: usize) -> Rgb {
     PALETTE[c % PALETTE.len()]
 }
 
+/// Fill colours of cell kinds in a scene that names kinds: the unnamed kind
+/// grey, then strongly different hues, so that sorting shows at a glance.
+pub const KIND_PALETTE: [Rgb; 6] = [
+    [215, 215, 215],
+    [255, 236, 150],
+    [120, 160, 230],
+    [240, 140, 140],
+    [150, 215, 150],
+    [200, 160, 230],
+];
+
+/// The fill colour of every cell of `packed`: by kind when some cell has a
+/// named kind ([`KIND_PALETTE`]), else the cell palette by index.
+pub fn cell_fills(packed: &crate::physics::packed::Packed) -> Vec<Rgb> {
+    let cells = packed.topo.cell_count();
+    let kind = |c: usize| packed.kind.get(c).copied().unwrap_or(0) as usize;
+    if (0..cells).any(|c| kind(c) != 0) {
+        (0..cells)
+            .map(|c| KIND_PALETTE[kind(c) % KIND_PALETTE.len()])
+            .collect()
+    } else {
+        (0..cells).map(cell_colour).collect()
+    }
+}
+
 /// Blue->red colour map: `t` in [0, 1] (clamped; NaN gives the middle).
 pub fn tension_colour(t: f64) -> Rgb {
     let t = if t.is_nan() { 0.5 } else { t.clamp(0.0, 1.0) };

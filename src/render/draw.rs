@@ -141,16 +141,17 @@ impl Canvas {
         self.rect(0.0, bottom, self.w(), bottom + edge, colour::WALL_EDGE);
     }
 
-    /// Every cell's polygon filled with its palette colour.
+    /// Every cell's polygon filled with its colour ([`colour::cell_fills`]).
     pub fn cells(&mut self, packed: &Packed) {
-        for c in 0..packed.topo.cell_count() {
+        let fills = colour::cell_fills(packed);
+        for (c, &fill) in fills.iter().enumerate() {
             let ring = packed.topo.ring(c);
             let points = ring.iter().map(|&i| packed.pos.get(i as usize).copied());
             let Some(points) = points.collect::<Option<Vec<_>>>() else {
                 continue;
             };
             if let Some(path) = self.polyline(points, true) {
-                let p = paint(colour::cell_colour(c));
+                let p = paint(fill);
                 self.pixmap
                     .fill_path(&path, &p, FillRule::Winding, Transform::identity(), None);
             }

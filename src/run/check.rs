@@ -128,6 +128,18 @@ fn evaluate_one(scene: &Scene, report: &RunReport, e: &Expectation) -> Outcome {
         Expectation::Rearranges { min } => {
             at_least("neighbour exchanges", s.events.neighbour_exchanges, min)
         }
+        Expectation::Sorts { min_drop } => {
+            let [first, last] = s.heterotypic_share;
+            let drop = if first > 0.0 { 1.0 - last / first } else { 0.0 };
+            Outcome {
+                passed: first > 0.0 && drop >= min_drop,
+                detail: format!(
+                    "heterotypic boundary share {first:.3} -> {last:.3}: fell by {:.0} % (at least {:.0} %)",
+                    100.0 * drop,
+                    100.0 * min_drop
+                ),
+            }
+        }
         Expectation::SegmentLengths => Outcome {
             passed: s.remesh.out_of_bounds_steps == 0,
             detail: format!(

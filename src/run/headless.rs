@@ -3,7 +3,7 @@
 
 use super::output::SeriesWriter;
 use super::summary::{RunSummary, summarise};
-use crate::observe::recorder::mean_radius;
+use crate::observe::recorder::{SystemSample, mean_radius};
 use crate::render::{RenderOptions, View, fit_view, save_png};
 use crate::scene::{Scene, SceneError, save_atomic};
 use crate::simulation::Simulation;
@@ -201,6 +201,11 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
             .unwrap_or(0),
         remesh: sim.remesh_stats().into(),
         events: sim.events().counts(),
+        heterotypic_share: {
+            let system = &sim.recorder().system;
+            let share = |s: Option<&SystemSample>| s.map_or(0.0, |s| s.heterotypic_share);
+            [share(system.first()), share(system.last())]
+        },
         error,
         explicit_limit,
     };

@@ -10,11 +10,11 @@ use std::path::Path;
 
 /// Header of `timeseries.csv` (one row per cell per sample).
 pub const CELL_COLUMNS: &str =
-    "t,cell,cluster,cx,cy,vx,vy,area,perimeter,radius,nodes,polarity,turnover_vx,turnover_vy";
+    "t,cell,cluster,cx,cy,vx,vy,area,perimeter,radius,nodes,polarity,turnover_vx,turnover_vy,kind";
 /// Header of `clusters.csv` (one row per cluster per sample).
 pub const CLUSTER_COLUMNS: &str = "t,cluster,cells,cx,cy,vx,vy,omega,n_z,zeta";
 /// Header of `system.csv` (one row per sample).
-pub const SYSTEM_COLUMNS: &str = "t,steps,energy,min_segment,max_segment,nodes,clusters,attachments,detachments,neighbour_exchanges";
+pub const SYSTEM_COLUMNS: &str = "t,steps,energy,min_segment,max_segment,nodes,clusters,attachments,detachments,neighbour_exchanges,heterotypic_share";
 /// Header of `events.csv` (one row per topology event; cells and nodes are
 /// stable ids separated by spaces).
 pub const EVENT_COLUMNS: &str = "t,step,kind,cells,nodes";
@@ -51,7 +51,7 @@ impl SeriesWriter {
         for s in &rec.cells[self.written.0..] {
             writeln!(
                 self.cells,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 s.t,
                 s.cell,
                 s.cluster,
@@ -65,7 +65,8 @@ impl SeriesWriter {
                 s.nodes,
                 s.polarity,
                 s.turnover.x,
-                s.turnover.y
+                s.turnover.y,
+                s.kind
             )?;
         }
         for s in &rec.clusters[self.written.1..] {
@@ -88,7 +89,7 @@ impl SeriesWriter {
         for s in &rec.system[self.written.2..] {
             writeln!(
                 self.system,
-                "{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{}",
                 s.t,
                 s.steps,
                 s.energy,
@@ -98,7 +99,8 @@ impl SeriesWriter {
                 s.clusters,
                 s.events.attachments,
                 s.events.detachments,
-                s.events.neighbour_exchanges
+                s.events.neighbour_exchanges,
+                s.heterotypic_share
             )?;
         }
         let ids = |ids: &[u32]| {

@@ -94,6 +94,9 @@ pub struct RunSummary {
     pub remesh: RemeshSummary,
     /// Topology event counts (attachments, detachments, neighbour exchanges).
     pub events: EventCounts,
+    /// Share of the inner-boundary length between cells of different kinds
+    /// at the first and the last sample (sorting lowers it).
+    pub heterotypic_share: [f64; 2],
     /// The error that stopped the run early, if any.
     pub error: Option<String>,
     /// The explicit Euler stability limit estimated at the start.

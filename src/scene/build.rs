@@ -169,8 +169,9 @@ impl Scene {
                     id,
                     ring,
                     params: o.map_or(self.params, |o| o.apply(self.params)),
-                    tension: o.and_then(|o| o.tension).unwrap_or(self.tension),
+                    tension: self.cell_rule(o),
                     polarity: o.and_then(|o| o.polarity).unwrap_or(self.polarity),
+                    kind: self.kind_index(o),
                 }
             })
             .collect();

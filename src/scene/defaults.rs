@@ -52,6 +52,8 @@ pub fn default_scene() -> Scene {
             layout: Layout::Sectors,
         },
         cells: Vec::new(),
+        kinds: Vec::new(),
+        boundary_tensions: Vec::new(),
         expectations: vec![
             Expectation::StaysAttached,
             Expectation::VelocityX {

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::physics::kinds::KindTensions;
 pub use crate::physics::params::Remesh;
 use crate::physics::params::{
     CellParams, Coefficient, Contact, InnerTension, TensionRule, Walls, cell_coefficients,
@@ -34,6 +35,14 @@ pub struct Scene {
     pub polarity: f64,
     /// Tension convention of segments shared by two cells.
     pub inner_tension: InnerTension,
+    /// Named kinds of cells (differential adhesion); a cell takes one by
+    /// [`CellOverride::kind`], the others are of the unnamed kind.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub kinds: Vec<CellKind>,
+    /// Inner-boundary tensions of pairs of kinds, replacing the convention's
+    /// gamma_b on boundaries between cells of those kinds.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub boundary_tensions: Vec<BoundaryTension>,
     /// Channel walls at y = +-d, if any.
     pub walls: Option<Walls>,
     /// Contact between free surfaces (repulsion; defaults on).
@@ -66,6 +75,8 @@ impl Default for Scene {
             tension: default_tension(),
             polarity: 0.0,
             inner_tension: InnerTension::SumOfRules,
+            kinds: Vec::new(),
+            boundary_tensions: Vec::new(),
             walls: None,
             contact: Contact::default(),
             remesh: None,
@@ -76,6 +87,67 @@ impl Default for Scene {
             cells: Vec::new(),
             expectations: Vec::new(),
         }
+    }
+}
+
+/// A named kind of cells: what its cells have in common beside their
+/// boundary tensions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellKind {
+    /// Name, used by [`CellOverride::kind`] and [`BoundaryTension::kinds`].
+    pub name: String,
+    /// Tension rule of the kind's cells (their free surfaces, and their
+    /// share of inner boundaries under `SumOfRules`), replacing the scene's
+    /// `tension`; a cell's own override still wins.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tension: Option<TensionRule>,
+}
+
+/// The inner-boundary tension of the boundaries between cells of two kinds.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundaryTension {
+    /// The two kinds (either order; the same twice for boundaries within a kind).
+    pub kinds: (String, String),
+    /// gamma_b of these boundaries, read by the scene's `inner_tension`
+    /// convention (`Total`: the segment tension, `PerSide`: half of it).
+    pub gamma_b: f64,
+}
+
+impl Scene {
+    /// The kind index of a cell with override `o`: 0 for the unnamed kind,
+    /// `k + 1` for `kinds[k]` (an unknown name, refused by validation, reads as 0).
+    pub fn kind_index(&self, o: Option<&CellOverride>) -> u16 {
+        o.and_then(|o| o.kind.as_deref())
+            .and_then(|name| self.kind_named(name))
+            .map_or(0, |k| k as u16 + 1)
+    }
+
+    /// The position of the kind called `name` in [`Scene::kinds`].
+    pub fn kind_named(&self, name: &str) -> Option<usize> {
+        self.kinds.iter().position(|k| k.name == name)
+    }
+
+    /// The tension rule of a cell with override `o`: its own, else its
+    /// kind's, else the scene's.
+    pub fn cell_rule(&self, o: Option<&CellOverride>) -> TensionRule {
+        let kind = self.kind_index(o) as usize;
+        o.and_then(|o| o.tension)
+            .or_else(|| kind.checked_sub(1).and_then(|k| self.kinds[k].tension))
+            .unwrap_or(self.tension)
+    }
+
+    /// The boundary tensions as a table over kind indices (names that do not
+    /// resolve, refused by validation, are left out).
+    pub fn kind_tensions(&self) -> KindTensions {
+        let mut table = KindTensions::new(self.kinds.len());
+        for b in &self.boundary_tensions {
+            if let (Some(a), Some(c)) = (self.kind_named(&b.kinds.0), self.kind_named(&b.kinds.1)) {
+                table.set(a as u16 + 1, c as u16 + 1, b.gamma_b);
+            }
+        }
+        table
     }
 }
 
@@ -308,6 +380,9 @@ macro_rules! define_cell_override {
             /// Override of the initial polarity angle (radians).
             #[serde(skip_serializing_if = "Option::is_none")]
             pub polarity: Option<f64>,
+            /// Name of the cell's kind (one of the scene's `kinds`).
+            #[serde(skip_serializing_if = "Option::is_none")]
+            pub kind: Option<String>,
         }
 
         impl CellOverride {
@@ -410,6 +485,13 @@ pub enum Expectation {
     Rearranges {
         /// Fewest neighbour exchanges (>= 1).
         min: u64,
+    },
+    /// The kinds sort out: the share of the inner-boundary length between
+    /// cells of different kinds falls by at least the fraction `min_drop`
+    /// from the first sample to the last.
+    Sorts {
+        /// Smallest relative fall, in (0, 1).
+        min_drop: f64,
     },
 }
 

@@ -26,8 +26,8 @@ pub use build::{BuiltScene, NodeSpec};
 pub use defaults::default_scene;
 pub use error::SceneError;
 pub use format::{
-    CellOverride, Expectation, ExplicitCell, FORMAT_VERSION, Geometry, Integrator, Layout, Method,
-    Point, Reference, Remesh, RunSettings, Scene, default_tension,
+    BoundaryTension, CellKind, CellOverride, Expectation, ExplicitCell, FORMAT_VERSION, Geometry,
+    Integrator, Layout, Method, Point, Reference, Remesh, RunSettings, Scene, default_tension,
 };
 pub use geometry::{Generated, generate, ring_area};
 pub use io::{load, parse, parse_unvalidated, save_atomic};

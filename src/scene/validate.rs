@@ -43,6 +43,93 @@ pub(crate) fn check_tension(prefix: &str, t: &TensionRule) -> Result<(), SceneEr
     Ok(())
 }
 
+/// Checks that `name` is one of the scene's kinds.
+fn known_kind(scene: &Scene, path: &str, name: &str) -> Result<(), SceneError> {
+    if scene.kind_named(name).is_some() {
+        return Ok(());
+    }
+    let known: Vec<String> = scene
+        .kinds
+        .iter()
+        .map(|k| format!("`{}`", k.name))
+        .collect();
+    let help = if known.is_empty() {
+        format!("declare it first: `kinds: [(name: \"{name}\")],`")
+    } else {
+        format!(
+            "write one of {}, or declare `{name}` in `kinds`",
+            known.join(", ")
+        )
+    };
+    Err(SceneError::at(path, format!("there is no kind `{name}`")).help(help))
+}
+
+/// Checks the kinds (unique names, valid tension rules) and the boundary
+/// tensions of their pairs.
+fn check_kinds(scene: &Scene) -> Result<(), SceneError> {
+    for (i, kind) in scene.kinds.iter().enumerate() {
+        if kind.name.trim().is_empty() {
+            return Err(
+                SceneError::at(format!("kinds[{i}].name"), "a kind needs a name")
+                    .help("write e.g. `(name: \"light\")`"),
+            );
+        }
+        if let Some(prev) = scene.kind_named(&kind.name).filter(|&p| p < i) {
+            return Err(SceneError::at(
+                format!("kinds[{i}].name"),
+                format!("kind `{}` is already declared by kinds[{prev}]", kind.name),
+            )
+            .help("give each kind its own name"));
+        }
+        if let Some(t) = &kind.tension {
+            check_tension(&format!("kinds[{i}].tension"), t)?;
+        }
+    }
+    if scene.kinds.len() >= u16::MAX as usize {
+        return Err(SceneError::at(
+            "kinds",
+            format!(
+                "{} kinds are more than this build can tell apart",
+                scene.kinds.len()
+            ),
+        )
+        .help(format!("declare fewer than {} kinds", u16::MAX)));
+    }
+    for (i, b) in scene.boundary_tensions.iter().enumerate() {
+        let path = format!("boundary_tensions[{i}]");
+        if scene.inner_tension == InnerTension::SumOfRules {
+            return Err(SceneError::at(
+                path,
+                "boundary tensions need a fixed inner-tension convention, but `inner_tension` is SumOfRules",
+            )
+            .help("write `inner_tension: Total(gamma_b: 0.5),` (or PerSide), or drop `boundary_tensions`"));
+        }
+        known_kind(scene, &format!("{path}.kinds"), &b.kinds.0)?;
+        known_kind(scene, &format!("{path}.kinds"), &b.kinds.1)?;
+        check(
+            &format!("{path}.gamma_b"),
+            b.gamma_b,
+            ValueRule::Finite,
+            "1.0",
+        )?;
+        let same = |other: &super::format::BoundaryTension| {
+            let (a, c) = (&other.kinds.0, &other.kinds.1);
+            (a == &b.kinds.0 && c == &b.kinds.1) || (a == &b.kinds.1 && c == &b.kinds.0)
+        };
+        if let Some(prev) = scene.boundary_tensions[..i].iter().position(same) {
+            return Err(SceneError::at(
+                format!("{path}.kinds"),
+                format!(
+                    "the pair (`{}`, `{}`) already has a tension in boundary_tensions[{prev}]",
+                    b.kinds.0, b.kinds.1
+                ),
+            )
+            .help("keep one entry per pair of kinds"));
+        }
+    }
+    Ok(())
+}
+
 /// Checks the contact section against itself and the remeshing lengths.
 fn check_contact(scene: &Scene) -> Result<(), SceneError> {
     let c = &scene.contact;
@@ -143,6 +230,7 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
         check("walls.w", w.w, ValueRule::NonNegative, "1.0")?;
     }
     check_contact(scene)?;
+    check_kinds(scene)?;
     if let Some(r) = &scene.remesh {
         check("remesh.l_short", r.l_short, ValueRule::Positive, "0.12")?;
         check("remesh.l_long", r.l_long, ValueRule::Positive, "0.31")?;
@@ -223,6 +311,9 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
         if let Some(t) = &o.tension {
             check_tension(&format!("cells[{i}].tension"), t)?;
         }
+        if let Some(name) = &o.kind {
+            known_kind(scene, &format!("cells[{i}].kind"), name)?;
+        }
         if let Some(phi) = o.polarity {
             check(
                 &format!("cells[{i}].polarity"),
@@ -273,6 +364,22 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
                         "Rearranges(min: 0) always holds",
                     )
                     .help("give the fewest neighbour exchanges expected, e.g. `Rearranges(min: 1)`"));
+                }
+            }
+            Expectation::Sorts { min_drop } => {
+                if !(min_drop > 0.0 && min_drop < 1.0) {
+                    return Err(SceneError::at(
+                        path("min_drop"),
+                        format!("`min_drop` must lie in (0, 1), found {min_drop}"),
+                    )
+                    .help("write e.g. `Sorts(min_drop: 0.3)` for a fall of at least 30 %"));
+                }
+                if scene.kinds.is_empty() {
+                    return Err(SceneError::at(
+                        format!("expectations[{i}]"),
+                        "Sorts needs cells of more than one kind, but the scene declares no `kinds`",
+                    )
+                    .help("declare `kinds` and give cells a `kind`, or drop this expectation"));
                 }
             }
             Expectation::StaysAttached

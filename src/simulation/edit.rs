@@ -6,9 +6,9 @@
 //! refused changes nothing.
 
 use super::Simulation;
-use crate::model::components::{Cell, Mechanics, NodeId, Polarity, Position, Tension};
+use crate::model::components::{Cell, Kind, Mechanics, NodeId, Polarity, Position, Tension};
 use crate::model::draw::{DrawRefusal, DrawnCell, add_cell, delete_cell, spawn_cluster};
-use crate::model::resources::{ContactRes, InnerTensionRes, Remeshing, WallsRes};
+use crate::model::resources::{ContactRes, InnerTensionRes, KindTensionsRes, Remeshing, WallsRes};
 use crate::scene::{CellOverride, ExplicitCell, Geometry, Scene, SceneError};
 use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
@@ -94,16 +94,39 @@ impl Simulation {
     fn apply_parameters(&mut self, integrator_changed: bool) {
         let scene = self.scene.clone();
         let world = &mut self.world;
-        let mut cells = world.query::<(&Cell, &mut Mechanics, &mut Tension)>();
-        for (cell, mut mechanics, mut tension) in cells.iter_mut(world) {
+        let mut cells = world.query::<(
+            Entity,
+            &Cell,
+            &mut Mechanics,
+            &mut Tension,
+            Option<&mut Kind>,
+        )>();
+        let mut kindless = Vec::new();
+        for (e, cell, mut mechanics, mut tension, kind) in cells.iter_mut(world) {
             let o = scene.cells.iter().find(|o| o.id == cell.id);
             let params = o.map_or(scene.params, |o| o.apply(scene.params));
-            let rule = o.and_then(|o| o.tension).unwrap_or(scene.tension);
             mechanics.set_if_neq(Mechanics(params));
-            tension.set_if_neq(Tension(rule));
+            tension.set_if_neq(Tension(scene.cell_rule(o)));
+            let k = Kind(scene.kind_index(o));
+            match kind {
+                Some(mut kind) => {
+                    kind.set_if_neq(k);
+                }
+                None => kindless.push((e, k)),
+            }
+        }
+        for (e, k) in kindless {
+            world.entity_mut(e).insert(k);
         }
         if let Some(mut inner) = world.get_resource_mut::<InnerTensionRes>() {
             inner.set_if_neq(InnerTensionRes(scene.inner_tension));
+        }
+        let kinds = KindTensionsRes(scene.kind_tensions());
+        match world.get_resource_mut::<KindTensionsRes>() {
+            Some(mut res) => {
+                res.set_if_neq(kinds);
+            }
+            None => world.insert_resource(kinds),
         }
         match scene.walls {
             Some(w) => world.insert_resource(WallsRes(w)),

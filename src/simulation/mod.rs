@@ -30,7 +30,9 @@ pub use read::{CellState, ClusterState, EvaluatedState, NodeState, PackedView};
 use crate::model::components::NodeId;
 use crate::model::edit::spawn_network;
 use crate::model::invariants::{TopologyError, check_topology};
-use crate::model::resources::{ContactRes, IdCounter, InnerTensionRes, Remeshing, Rng, WallsRes};
+use crate::model::resources::{
+    ContactRes, IdCounter, InnerTensionRes, KindTensionsRes, Remeshing, Rng, WallsRes,
+};
 use crate::observe::events::EventLog;
 use crate::observe::recorder::Recorder;
 use crate::physics::terms::ForceTerm;
@@ -69,6 +71,7 @@ impl Simulation {
         spawn_network(&mut world, &nodes, &built.cells);
         check_topology(&mut world).map_err(|e| SceneError::at("geometry", e.to_string()))?;
         world.insert_resource(InnerTensionRes(scene.inner_tension));
+        world.insert_resource(KindTensionsRes(scene.kind_tensions()));
         if let Some(walls) = scene.walls {
             world.insert_resource(WallsRes(walls));
         }

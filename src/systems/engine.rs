@@ -11,9 +11,9 @@
 
 use super::integrate::Taken;
 use crate::model::components::{
-    Cell, Mechanics, PackedCell, PackedIndex, Polarity, Position, Tension, Velocity,
+    Cell, Kind, Mechanics, PackedCell, PackedIndex, Polarity, Position, Tension, Velocity,
 };
-use crate::model::resources::{ContactRes, InnerTensionRes, WallsRes};
+use crate::model::resources::{ContactRes, InnerTensionRes, KindTensionsRes, WallsRes};
 use crate::physics::packed::Packed;
 use crate::physics::params::{InnerTension, TensionRule};
 use crate::physics::terms::{ForceTerms, Forces};
@@ -181,7 +181,13 @@ pub(crate) struct FailedStep {
 /// remesh event runs this, so the world is read through query states (their
 /// columns resolved once, not at every lookup).
 pub fn rebuild(world: &mut World) {
-    let mut cell_query = world.query::<(&Cell, Option<&Mechanics>, &Tension, Option<&Polarity>)>();
+    let mut cell_query = world.query::<(
+        &Cell,
+        Option<&Mechanics>,
+        &Tension,
+        Option<&Polarity>,
+        Option<&Kind>,
+    )>();
     let mut cells: Vec<(u32, Entity)> = world
         .query::<(Entity, &Cell)>()
         .iter(world)
@@ -198,8 +204,10 @@ pub fn rebuild(world: &mut World) {
     let mut rings = Vec::with_capacity(cells.len());
     let mut ring_segments = Vec::new();
     let (mut params, mut rules, mut polarity) = (Vec::new(), Vec::new(), Vec::new());
+    let mut kind = Vec::with_capacity(cells.len());
     for &(_, e) in &cells {
-        let (cell, mechanics, tension, phi) = cell_query.get(world, e).expect("queried cell");
+        let (cell, mechanics, tension, phi, cell_kind) =
+            cell_query.get(world, e).expect("queried cell");
         ring_segments.extend_from_slice(&cell.segments);
         let ring = cell
             .nodes
@@ -215,6 +223,7 @@ pub fn rebuild(world: &mut World) {
         params.push(mechanics.map_or_else(Default::default, |m| m.0));
         rules.push(tension.0);
         polarity.push(phi.map_or(0.0, |p| p.0));
+        kind.push(cell_kind.map_or(0, |k| k.0));
     }
     let mut node_query = world.query::<(&Position, Option<&Velocity>)>();
     let (pos, velocity): (Vec<DVec2>, Vec<DVec2>) = node_entities
@@ -230,6 +239,11 @@ pub fn rebuild(world: &mut World) {
         .map_or(InnerTension::SumOfRules, |r| r.0);
     let mut packed = Packed::new(pos, &rings, params, rules, polarity, inner)
         .expect("ECS topology passed the invariants, so the packed index builds");
+    packed.kind = kind;
+    packed.kind_tensions = world
+        .get_resource::<KindTensionsRes>()
+        .map(|k| k.0.clone())
+        .unwrap_or_default();
     packed.walls = world.get_resource::<WallsRes>().map(|w| w.0);
     packed.contact = world.get_resource::<ContactRes>().map(|c| c.0);
     // Keep geometry valid between a rebuild and the next step's geometry system.
@@ -283,10 +297,16 @@ type EditedCell = (
     Ref<'static, Mechanics>,
     Ref<'static, Tension>,
     &'static Polarity,
+    Option<&'static Kind>,
 );
 
-/// Cells whose coefficients, tension rule or polarity changed.
-type EditedCellFilter = Or<(Changed<Mechanics>, Changed<Tension>, Changed<Polarity>)>;
+/// Cells whose coefficients, tension rule, polarity or kind changed.
+type EditedCellFilter = Or<(
+    Changed<Mechanics>,
+    Changed<Tension>,
+    Changed<Polarity>,
+    Changed<Kind>,
+)>;
 
 /// Copies what was edited in the ECS since the last step (positions,
 /// polarity, coefficients, tension rules, the inner-tension convention) into the
@@ -298,6 +318,7 @@ pub fn pack(
     nodes: Query<(&PackedIndex, &Position), Changed<Position>>,
     cells: Query<EditedCell, EditedCellFilter>,
     inner: Option<Res<InnerTensionRes>>,
+    kind_tensions: Option<Res<KindTensionsRes>>,
     walls: Option<Res<WallsRes>>,
     contact: Option<Res<ContactRes>>,
 ) {
@@ -309,8 +330,11 @@ pub fn pack(
         engine.moved.add(None);
     }
     let mut params_changed = false;
-    for (c, mech, tension, polarity) in &cells {
+    for (c, mech, tension, polarity, kind) in &cells {
         let c = c.0 as usize;
+        if let Some(slot) = engine.packed.kind.get_mut(c) {
+            *slot = kind.map_or(0, |k| k.0);
+        }
         if mech.is_changed() || tension.is_changed() {
             engine.packed.params[c] = mech.0;
             engine.packed.rules[c] = tension.0;
@@ -326,6 +350,11 @@ pub fn pack(
         && inner.is_changed()
     {
         engine.packed.inner = inner.0;
+    }
+    if let Some(kinds) = kind_tensions
+        && kinds.is_changed()
+    {
+        engine.packed.kind_tensions = kinds.0.clone();
     }
     // Walls come and go as a resource, which change detection does not see.
     engine.packed.walls = walls.map(|w| w.0);

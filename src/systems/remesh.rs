@@ -84,11 +84,14 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
         let topo = &engine.packed.topo;
         if check_merges {
             // Junctions whose merge neighbour exchange would take straight
-            // back keep their short segment.
+            // back keep their short segment, down to half of l_short: a
+            // segment the forces shrink further merges all the same (kept,
+            // it would shrink to nothing and stall the step).
             let inc = rearrange::Incidence::new(topo);
             let before = short.len();
-            short.retain(|&(_, s)| {
-                !(topo.is_shared(s as usize) && merge_reverts(&engine.packed, &inc, s))
+            let guard = 0.5 * bounds.l_short;
+            short.retain(|&(l, s)| {
+                !(l > guard && topo.is_shared(s as usize) && merge_reverts(&engine.packed, &inc, s))
             });
             stats.refused += (before - short.len()) as u64;
         }
