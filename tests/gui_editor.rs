@@ -470,3 +470,36 @@ fn export_series_as_csv_from_the_menu_writes_every_recorded_sample() {
     assert_eq!(plots.cell_speed.len(), 4);
     assert_eq!(read, expected);
 }
+
+#[test]
+fn the_inspector_gives_selected_cells_a_kind() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/two_kinds_sorting.ron");
+    let mut h = editor();
+    drop_file(&mut h, &path);
+    h.state_mut().tools.cells = [0].into_iter().collect();
+    h.run_steps(2);
+    let kind_of_cell_0 = |app: &mut EditorApp| {
+        let view = app.doc.sim.packed();
+        let c = view
+            .cell_ids
+            .iter()
+            .position(|&id| id == 0)
+            .expect("cell 0");
+        view.state.kind[c]
+    };
+    assert_eq!(kind_of_cell_0(h.state_mut()), 1, "cell 0 starts light");
+    h.get_by_label("kind").click();
+    h.run_steps(2);
+    h.get_by_label("dark").click();
+    h.run_steps(2);
+    let app = h.state_mut();
+    let o = app
+        .doc
+        .scene
+        .cells
+        .iter()
+        .find(|o| o.id == 0)
+        .expect("override");
+    assert_eq!(o.kind.as_deref(), Some("dark"));
+    assert_eq!(kind_of_cell_0(app), 2, "the simulation took the new kind");
+}

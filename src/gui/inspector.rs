@@ -253,7 +253,25 @@ impl Inspector {
         let s = doc.scene.clone();
         let o = s.cells.iter().find(|o| o.id == first);
         let p = o.map_or(s.params, |o| o.apply(s.params));
-        let rule = o.and_then(|o| o.tension).unwrap_or(s.tension);
+        let rule = s.cell_rule(o);
+        if !s.kinds.is_empty() {
+            let kind = o.and_then(|o| o.kind.clone());
+            if let Some(picked) = kind_ui(ui, &s, kind.as_deref()) {
+                for &id in selected {
+                    let r = doc.edit_scene("cell kind", |s| {
+                        match s.cells.iter_mut().find(|o| o.id == id) {
+                            Some(o) => o.kind = picked.clone(),
+                            None => s.cells.push(crate::scene::CellOverride {
+                                id,
+                                kind: picked.clone(),
+                                ..Default::default()
+                            }),
+                        }
+                    });
+                    self.report(r);
+                }
+            }
+        }
         if let Some((name, v)) = coefficients_ui(ui, &p) {
             for &id in selected {
                 let r = doc.set_cell_param(id, name, &v.to_string());
@@ -295,4 +313,28 @@ impl Inspector {
             ui.colored_label(egui::Color32::from_rgb(190, 0, 0), e);
         }
     }
+}
+
+/// A combo box of the scene's kinds (and none) showing `current`; the kind
+/// picked, if the user changed it (`Some(None)`: no kind).
+fn kind_ui(
+    ui: &mut Ui,
+    scene: &crate::scene::Scene,
+    current: Option<&str>,
+) -> Option<Option<String>> {
+    let mut picked = None;
+    egui::ComboBox::new("cell_kind", "kind")
+        .selected_text(current.unwrap_or("(none)"))
+        .show_ui(ui, |ui| {
+            if ui.selectable_label(current.is_none(), "(none)").clicked() && current.is_some() {
+                picked = Some(None);
+            }
+            for k in &scene.kinds {
+                let here = current == Some(k.name.as_str());
+                if ui.selectable_label(here, &k.name).clicked() && !here {
+                    picked = Some(Some(k.name.clone()));
+                }
+            }
+        });
+    picked
 }
