@@ -258,12 +258,25 @@ impl Packed {
     /// Gives every shared segment the tension the inner-boundary convention
     /// fixes ([`Packed::fixed_boundary_tension`]); nothing for `SumOfRules`.
     pub fn apply_inner_tension(&mut self) {
-        if self.inner.fixed().is_none() {
+        let Some((gamma_b, sides)) = self.inner.fixed() else {
+            return;
+        };
+        let shared = |[c0, c1]: [u32; 2]| c0 != NO_CELL && c1 != NO_CELL;
+        if self.kind_tensions.is_empty() {
+            let cells = &self.topo.segment_cells;
+            for (g, _) in self
+                .gamma
+                .iter_mut()
+                .zip(cells)
+                .filter(|(_, c)| shared(**c))
+            {
+                *g = sides * gamma_b;
+            }
             return;
         }
         for s in 0..self.gamma.len() {
             let [c0, c1] = self.topo.segment_cells[s];
-            if c0 != NO_CELL && c1 != NO_CELL {
+            if shared([c0, c1]) {
                 self.gamma[s] = self.fixed_boundary_tension(c0, c1).unwrap_or(0.0);
             }
         }
