@@ -224,6 +224,103 @@ fn a_confluent_sheet_rearranges_with_a_valid_topology_and_no_back_and_forth() {
     assert_eq!(sim.clusters().len(), 1);
 }
 
+/// The most exchanges among the same cells within one time unit.
+fn most_exchanges_per_unit(events: &[TopologyEvent]) -> usize {
+    let exchanges: Vec<&TopologyEvent> = events
+        .iter()
+        .filter(|e| e.kind == EventKind::NeighbourExchange)
+        .collect();
+    exchanges
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            exchanges[k..]
+                .iter()
+                .filter(|f| f.cells == e.cells && f.t - e.t < 1.0)
+                .count()
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_rim_junction_that_remeshing_merges_again_is_not_split_the_same_way() {
+    // The shedding cluster with a cheaper loner contact (0.9 per side): its
+    // rim junction of three cells used to split into the same free segment,
+    // which remeshing merged back, 322 times in 20 time units. Each way of
+    // splitting it is now tried once; a junction that takes both back stays.
+    let mut scene = scene_file("cluster_n4_shedding.ron");
+    scene
+        .set("boundary_tensions[0].gamma_b", "0.9")
+        .expect("set");
+    let mut sim = Simulation::from_scene(&scene).unwrap();
+    let events = run_checked(&mut sim, 200_000);
+    let exchanges = events
+        .iter()
+        .filter(|e| e.kind == EventKind::NeighbourExchange)
+        .count();
+    assert!(exchanges <= 12, "{exchanges} exchanges: {events:?}");
+    // Split one way, merged back, split the other way; then left as it is.
+    assert!(most_exchanges_per_unit(&events) <= 2, "{events:?}");
+}
+
+#[test]
+fn a_shed_cell_goes_on_the_way_it_was_going() {
+    let mut sim = Simulation::from_scene(&scene_file("cluster_n4_shedding.ron")).unwrap();
+    let events = run_checked(&mut sim, 30_000);
+    assert!(
+        events.iter().any(|e| e.kind == EventKind::Detachment),
+        "{events:?}"
+    );
+    let loner = |sim: &Simulation| sim.cells().into_iter().find(|c| c.id == 0).unwrap();
+    let alone = |sim: &Simulation| {
+        sim.clusters()
+            .iter()
+            .any(|c| c.cells.len() == 1 && c.cells[0] == 0)
+    };
+    assert!(alone(&sim), "cell 0 is shed: {:?}", sim.clusters());
+    // A cell alone has no cluster centre to turn about: it keeps the
+    // polarity it last had and, once round again, migrates along it.
+    let kept = loner(&sim).effective_polarity;
+    sim.run_until(sim.time() + 5.0, |_| {}).unwrap();
+    let cell = loner(&sim);
+    assert!(alone(&sim));
+    assert_eq!(cell.effective_polarity, kept);
+    let v = cell.velocity;
+    let off = DVec2::from_angle(kept).angle_to(v).abs();
+    assert!(
+        off < 0.05,
+        "velocity {v} is off the polarity {kept} by {off}"
+    );
+    assert!(v.length() > 0.15, "it migrates: {v}");
+}
+
+#[test]
+fn a_lone_cell_with_the_rotational_rule_migrates_along_its_polarity() {
+    let scene = Scene {
+        params: cellflow::physics::params::CellParams {
+            k: 100.0,
+            a0: std::f64::consts::PI,
+            ..Default::default()
+        },
+        tension: TensionRule::Rotational {
+            gamma0: 1.0,
+            a: 0.2,
+        },
+        polarity: 1.0,
+        ..Default::default()
+    };
+    let mut sim = Simulation::from_scene(&scene).unwrap();
+    sim.run_until(2.0, |_| {}).expect("runs without reversing");
+    let v = sim.cells()[0].velocity;
+    assert!(
+        (v.y.atan2(v.x) - 1.0).abs() < 0.02,
+        "along polarity 1.0: {v}"
+    );
+    // Eq. 5 with R = 1, mu = 0: a / eta.
+    assert!((v.length() - 0.2).abs() < 0.02, "{v}");
+}
+
 /// A random hand-drawn layout: `n` round cells of radii 0.5-0.8 on a loose
 /// grid with random gaps, random polarities and polar strengths.
 fn random_layout(seed: u64) -> Scene {

@@ -173,27 +173,56 @@ fn sorting_scene() -> Scene {
     scene
 }
 
-/// The heterotypic share at t = 0 and at the end of the run.
-fn share_over_run(scene: &Scene) -> (f64, f64, u64) {
+/// The dark kind's (index 2) share of the free-surface length.
+fn dark_surface_share(sim: &Simulation) -> f64 {
+    let state = sim.packed().state;
+    let (mut dark, mut all) = (0.0, 0.0);
+    for (&[c0, c1], &l) in state.topo.segment_cells.iter().zip(&state.segs.length) {
+        if c1 == NO_CELL {
+            all += l;
+            if state.kind[c0 as usize] == 2 {
+                dark += l;
+            }
+        }
+    }
+    dark / all
+}
+
+/// The heterotypic share and the dark share of the free surface at t = 0
+/// and at the end of the run, and the exchanges made.
+fn shares_over_run(scene: &Scene) -> ([f64; 2], [f64; 2], u64) {
     let mut sim = Simulation::from_scene(scene).expect("scene builds");
     sim.evaluate_now();
-    let first = heterotypic_share(sim.packed().state);
+    let shares = |sim: &Simulation| {
+        [
+            heterotypic_share(sim.packed().state),
+            dark_surface_share(sim),
+        ]
+    };
+    let first = shares(&sim);
     sim.run_until(scene.run.t_end, |_| {}).expect("runs");
-    let last = heterotypic_share(sim.packed().state);
-    (first, last, sim.events().counts().neighbour_exchanges)
+    (
+        first,
+        shares(&sim),
+        sim.events().counts().neighbour_exchanges,
+    )
 }
 
 #[test]
-fn differential_adhesion_sorts_the_kinds_and_equal_tensions_do_not() {
+fn differential_adhesion_sorts_and_engulfs_and_equal_tensions_do_not() {
     let scene = sorting_scene();
-    let (first, last, exchanges) = share_over_run(&scene);
+    let (first, last, exchanges) = shares_over_run(&scene);
     assert!(
-        (0.4..0.55).contains(&first),
-        "the kinds start mixed: {first}"
+        (0.4..0.55).contains(&first[0]),
+        "the kinds start mixed: {first:?}"
     );
     assert!(
-        last < 0.7 * first,
-        "differential adhesion sorts: {first} -> {last}"
+        last[0] < 0.7 * first[0],
+        "differential adhesion sorts: {first:?} -> {last:?}"
+    );
+    assert!(
+        last[1] < 0.5 * first[1],
+        "the light cells, of the lower free tension, engulf the dark ones: {first:?} -> {last:?}"
     );
     assert!(exchanges >= 5, "by neighbour exchange: {exchanges}");
 
@@ -203,9 +232,13 @@ fn differential_adhesion_sorts_the_kinds_and_equal_tensions_do_not() {
         .set("boundary_tensions[0].gamma_b", "0.3")
         .expect("set");
     control.set("kinds[1].tension.gamma", "1.0").expect("set");
-    let (first, control_last, _) = share_over_run(&control);
+    let (first, control_last, _) = shares_over_run(&control);
     assert!(
-        control_last > 0.9 * first,
-        "equal tensions leave the kinds mixed: {first} -> {control_last}"
+        control_last[0] > 0.9 * first[0],
+        "equal tensions leave the kinds mixed: {first:?} -> {control_last:?}"
+    );
+    assert!(
+        control_last[1] > 0.9 * first[1],
+        "and the dark cells at the surface: {first:?} -> {control_last:?}"
     );
 }

@@ -513,7 +513,7 @@ pub fn pinch_release(packed: &Packed, c: u32, node: u32) -> Option<Rearrangement
 /// carry: what the inner-tension convention fixes for a boundary, else (and
 /// for a free segment) the cells' rules at their side (relative direction
 /// cos 0), an estimate of what the rules will give it.
-fn new_segment_tension(packed: &Packed, sides: (Option<u32>, Option<u32>)) -> f64 {
+fn new_segment_tension(packed: &Packed, sides: Sides) -> f64 {
     let side = |c: u32| rule_tension(&packed.rules[c as usize], 0.0);
     match sides {
         (Some(x), Some(y)) => packed
@@ -526,9 +526,12 @@ fn new_segment_tension(packed: &Packed, sides: (Option<u32>, Option<u32>)) -> f6
 
 /// A candidate split of a junction: how hard its runs pull apart less the
 /// new segment's pull back, the first segment and length of the first run
-/// (in the order around the node), the pull's difference, and the two cells
-/// the new segment would join.
-type Split = (f64, usize, usize, DVec2, Option<(u32, u32)>);
+/// (in the order around the node), the pull's difference, and the cells on
+/// the new segment's two sides (`None`: the outside).
+type Split = (f64, usize, usize, DVec2, Sides);
+
+/// The cells on the two sides of a segment (`None`: the outside).
+pub type Sides = (Option<u32>, Option<u32>);
 
 /// The split of `node`, a junction of four or more segments, into two
 /// junctions of at least three joined by a new segment of length `length`
@@ -536,16 +539,17 @@ type Split = (f64, usize, usize, DVec2, Option<(u32, u32)>);
 /// around the node, into two runs of at least two, it takes the one whose
 /// runs' tensions pull apart the hardest (the difference of the sums of
 /// tension times unit direction over each run), along that difference.
-/// A split whose new segment would join two cells for which `forbidden`
-/// holds, or no cell at all, is not taken; None when none is left or the
-/// rings would fold.
+/// A split whose new segment would border cells for which `forbidden`
+/// holds (the two cells, or one cell and `None` for the outside of a free
+/// segment), or no cell at all, is not taken; None when none is left or the
+/// rings would fold. Returns the rearrangement and the new segment's sides.
 pub fn junction_split(
     packed: &Packed,
     inc: &Incidence,
     node: u32,
     length: f64,
-    forbidden: impl Fn(u32, u32) -> bool,
-) -> Option<Rearrangement> {
+    forbidden: impl Fn(Option<u32>, Option<u32>) -> bool,
+) -> Option<(Rearrangement, Sides)> {
     let topo = &packed.topo;
     let pos = &packed.pos;
     let p = pos[node as usize];
@@ -591,10 +595,8 @@ pub fn junction_split(
                 wedge(around[last].1, around[after].1),
                 wedge(around[before].1, around[first].1),
             );
-            match sides {
-                (None, None) => continue,
-                (Some(x), Some(y)) if forbidden(x, y) => continue,
-                _ => {}
+            if sides == (None, None) || forbidden(sides.0, sides.1) {
+                continue;
             }
             let one = pull(&mut (0..len).map(|k| (first + k) % m));
             let other = pull(&mut (len..m).map(|k| (first + k) % m));
@@ -602,15 +604,15 @@ pub fn junction_split(
             // The new segment's own tension pulls its two ends together.
             let strength = apart.length() - 2.0 * new_segment_tension(packed, sides);
             if best.is_none_or(|b| strength > b.0 + 1e-12) {
-                let joined = match sides {
-                    (Some(x), Some(y)) => Some((x, y)),
-                    _ => None,
-                };
-                best = Some((strength, first, len, apart, joined));
+                best = Some((strength, first, len, apart, sides));
             }
         }
     }
-    let (_, first, len, apart, joined) = best?;
+    let (_, first, len, apart, sides) = best?;
+    let joined = match sides {
+        (Some(x), Some(y)) => Some((x, y)),
+        _ => None,
+    };
     let in_one = |s: u32| (0..len).any(|k| around[(first + k) % m].1 == s);
     let direction = if apart.length() > 1e-12 {
         apart.normalize()
@@ -667,7 +669,7 @@ pub fn junction_split(
             .iter()
             .any(|&(c, d)| segments_cross(a, b, c, d))
     });
-    (!crossing && edit.keeps_rings_simple(pos)).then_some(edit)
+    (!crossing && edit.keeps_rings_simple(pos)).then_some((edit, sides))
 }
 
 /// Whether merging the two three-way junctions at the ends of shared segment

@@ -52,6 +52,10 @@ pub fn rule_tension(rule: &TensionRule, cos_rel: f64) -> f64 {
 
 /// The polarity angle a rule acts with: the cell's own polarity, or for the
 /// rotational rule (Eq. 13) the direction to the cluster centre minus pi/2.
+/// Where that direction is undefined (the cell's centroid is its cluster's
+/// centre: a cell alone, or the middle of a symmetric cluster) the rotational
+/// rule acts with the cell's own polarity too, which the engine keeps at the
+/// direction it last had (a shed cell goes on the way it was going).
 pub fn effective_polarity(
     rule: &TensionRule,
     polarity: f64,
@@ -61,7 +65,12 @@ pub fn effective_polarity(
     match rule {
         TensionRule::Rotational { .. } => {
             let to_cluster = cluster_centre - cell_centre;
-            to_cluster.y.atan2(to_cluster.x) - 0.5 * PI
+            let at_centre = to_cluster.length() <= 1e-9 * (1.0 + cell_centre.length());
+            if at_centre {
+                polarity
+            } else {
+                to_cluster.y.atan2(to_cluster.x) - 0.5 * PI
+            }
         }
         _ => polarity,
     }

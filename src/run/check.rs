@@ -123,6 +123,13 @@ fn evaluate_one(scene: &Scene, report: &RunReport, e: &Expectation) -> Outcome {
                 s.clusters.len()
             ),
         },
+        Expectation::EndsApart => Outcome {
+            passed: s.clusters.len() >= 2,
+            detail: format!(
+                "cells end apart: {} cluster(s) at the end",
+                s.clusters.len()
+            ),
+        },
         Expectation::Attaches => at_least("attachments", s.events.attachments, 1),
         Expectation::Detaches => at_least("detachments", s.events.detachments, 1),
         Expectation::Rearranges { min } => {

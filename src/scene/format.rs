@@ -477,6 +477,8 @@ pub enum Expectation {
     SegmentLengths,
     /// The cells end as one adhering cluster (whether or not they started as one).
     EndsAttached,
+    /// The cells end as two or more clusters (some cell left, or they never met).
+    EndsApart,
     /// At least one attachment of two free surfaces happens.
     Attaches,
     /// At least one detachment of a shared boundary happens.

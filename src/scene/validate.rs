@@ -384,6 +384,7 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
             }
             Expectation::StaysAttached
             | Expectation::EndsAttached
+            | Expectation::EndsApart
             | Expectation::Attaches
             | Expectation::Detaches => {}
         }

@@ -37,6 +37,31 @@ pub struct Hysteresis {
     pub young: Vec<(u32, u32)>,
     /// Whether the boundaries as drawn were counted into `young`.
     pub seeded: bool,
+    /// The junction splits of the last [`SPLIT_MEMORY`]: a junction of the
+    /// same cells is not split the same way again within it.
+    pub recent_splits: Vec<RecentSplit>,
+}
+
+/// How long (simulated time) a junction split is remembered after its
+/// junction was last seen: a junction of the same cells that forms again
+/// (remeshing merged the new segment back) is split another way, and once
+/// every way was taken back it stays as it is while it lasts, so that an
+/// exchange is not made and taken back over and over.
+pub const SPLIT_MEMORY: f64 = 1.0;
+
+/// Stands for the outside in [`RecentSplit::sides`].
+const OUTSIDE: u32 = u32::MAX;
+
+/// A junction split, by stable cell ids.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RecentSplit {
+    /// The cells at the junction, ascending.
+    pub cells: Vec<u32>,
+    /// The cells on the new segment's two sides (lower first; `OUTSIDE` for
+    /// the outside of a free segment).
+    pub sides: (u32, u32),
+    /// When it was made.
+    pub t: f64,
 }
 
 fn ordered(a: u32, b: u32) -> (u32, u32) {
@@ -111,6 +136,15 @@ pub fn contact_events(world: &mut World, mut scratch: Local<EventScratch>) {
         return;
     };
     let fresh = scratch.refresh(world.resource::<Engine>());
+    let now = world.resource::<Engine>().clock.t;
+    if world
+        .get_resource::<Hysteresis>()
+        .is_some_and(|h| h.recent_splits.iter().any(|r| now - r.t >= SPLIT_MEMORY))
+    {
+        // Remembered splits run out: search the junctions again, which
+        // renews those of junctions that are still there.
+        scratch.junctions_done = false;
+    }
     if nothing_to_do(world, &scratch, &contact) {
         return;
     }
@@ -126,7 +160,7 @@ pub fn contact_events(world: &mut World, mut scratch: Local<EventScratch>) {
         std::mem::take(&mut *world.get_resource_or_insert_with(Hysteresis::default));
     for _ in 0..MAX_EVENTS_PER_STEP {
         let found = next_event(world, &mut scratch, &mut hysteresis, &contact, l_short);
-        let Some((kind, edit)) = found else {
+        let Some((kind, edit, split)) = found else {
             break;
         };
         if !apply(world, kind, &edit, &mut hysteresis) {
@@ -134,10 +168,18 @@ pub fn contact_events(world: &mut World, mut scratch: Local<EventScratch>) {
             scratch.junctions_done = true;
             break;
         }
+        hysteresis.recent_splits.extend(split);
     }
+    hysteresis
+        .recent_splits
+        .retain(|r| now - r.t < SPLIT_MEMORY);
     rearm_detached(world, &contact, &mut scratch, &mut hysteresis);
     *world.resource_mut::<Hysteresis>() = hysteresis;
 }
+
+/// An event found: what it is, its edit, and the split to remember if it
+/// is a neighbour exchange.
+type FoundEvent = (EventKind, Rearrangement, Option<RecentSplit>);
 
 /// The next event of this step, if any, in the order of the module documentation.
 fn next_event(
@@ -146,7 +188,7 @@ fn next_event(
     hysteresis: &mut Hysteresis,
     contact: &Contact,
     l_short: Option<f64>,
-) -> Option<(EventKind, Rearrangement)> {
+) -> Option<FoundEvent> {
     let engine = world.resource::<Engine>();
     let packed = &engine.packed;
     let topo = &packed.topo;
@@ -165,7 +207,7 @@ fn next_event(
                 if contact.detaches()
                     && let Some(edit) = pinch_release(packed, c, node)
                 {
-                    return Some((EventKind::Detachment, edit));
+                    return Some((EventKind::Detachment, edit, None));
                 }
                 continue;
             }
@@ -177,8 +219,35 @@ fn next_event(
                 .map(|&s| packed.segs.length[s as usize])
                 .fold(f64::INFINITY, f64::min);
             let length = l_short.map_or(0.5 * shortest, |l| contact.exchange_ratio * l);
-            if let Some(edit) = junction_split(packed, inc, node, length, blocked) {
-                return Some((EventKind::NeighbourExchange, edit));
+            let mut cells: Vec<u32> = inc
+                .cells_at(topo, node)
+                .iter()
+                .map(|&c| engine.cell_ids[c as usize])
+                .collect();
+            cells.sort_unstable();
+            // A junction of these cells formed again: its remembered splits
+            // hold as long as it is there.
+            for r in hysteresis.recent_splits.iter_mut() {
+                if r.cells == cells {
+                    r.t = engine.clock.t;
+                }
+            }
+            let side = |c: Option<u32>| c.map_or(OUTSIDE, |c| engine.cell_ids[c as usize]);
+            let sides = |a: Option<u32>, b: Option<u32>| ordered(side(a), side(b));
+            let recent = &hysteresis.recent_splits;
+            let forbidden = |a: Option<u32>, b: Option<u32>| {
+                matches!((a, b), (Some(a), Some(b)) if blocked(a, b))
+                    || recent
+                        .iter()
+                        .any(|r| r.cells == cells && r.sides == sides(a, b))
+            };
+            if let Some((edit, (a, b))) = junction_split(packed, inc, node, length, forbidden) {
+                let split = RecentSplit {
+                    sides: sides(a, b),
+                    cells,
+                    t: engine.clock.t,
+                };
+                return Some((EventKind::NeighbourExchange, edit, Some(split)));
             }
         }
         scratch.junctions_done = true;
@@ -214,7 +283,7 @@ fn next_event(
                 && !young.contains(&ids(a, b))
                 && let Some(edit) = detachment(packed, inc, a, b, gap)
             {
-                return Some((EventKind::Detachment, edit));
+                return Some((EventKind::Detachment, edit, None));
             }
         }
     }
@@ -238,7 +307,7 @@ fn next_event(
                 continue;
             }
             if let Some(edit) = attachment(packed, inc, node, segment, contact.attach_distance) {
-                return Some((EventKind::Attachment, edit));
+                return Some((EventKind::Attachment, edit, None));
             }
         }
     }

@@ -181,6 +181,7 @@ pub(crate) struct FailedStep {
 /// remesh event runs this, so the world is read through query states (their
 /// columns resolved once, not at every lookup).
 pub fn rebuild(world: &mut World) {
+    keep_rotational_polarity(world);
     let mut cell_query = world.query::<(
         &Cell,
         Option<&Mechanics>,
@@ -267,6 +268,28 @@ pub fn rebuild(world: &mut World) {
     engine.cell_ids = cells.iter().map(|&(id, _)| id).collect();
     engine.cell_entities = cell_entities;
     engine.segment_entities = segment_entities;
+}
+
+/// Writes the polarity each rotational-rule cell last acted with into its
+/// `Polarity`, before a rebuild: a cell that the new topology leaves alone
+/// (or at its cluster's centre) acts with it
+/// ([`tension::effective_polarity`](crate::physics::tension::effective_polarity)).
+/// Bypasses change detection: the rebuild reads it anyway.
+fn keep_rotational_polarity(world: &mut World) {
+    let Some(engine) = world.get_resource::<Engine>() else {
+        return;
+    };
+    let packed = &engine.packed;
+    let last: Vec<(Entity, f64)> = (0..packed.rules.len().min(packed.phi.len()))
+        .filter(|&c| matches!(packed.rules[c], TensionRule::Rotational { .. }))
+        .filter_map(|c| Some((*engine.cell_entities.get(c)?, packed.phi[c])))
+        .filter(|(_, phi)| phi.is_finite())
+        .collect();
+    for (cell, phi) in last {
+        if let Some(mut polarity) = world.get_mut::<Polarity>(cell) {
+            polarity.bypass_change_detection().0 = phi;
+        }
+    }
 }
 
 /// Gives `entities[i]` the index component `index(i)`: overwritten where the
