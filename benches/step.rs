@@ -30,7 +30,8 @@
 //! so junctions are three-way) with the Fig. 4 parameters.
 //!
 //! Run: `cargo bench --bench step` (the summary table alone: `-- --summary`;
-//! some sizes only: `-- --summary --cells 1000`).
+//! some sizes only: `-- --summary --cells 1000`; the contact table alone:
+//! `-- --contact`).
 
 use cellflow::model::components::NodeId;
 use cellflow::physics::packed::Packed;
@@ -631,6 +632,7 @@ fn contact_summary() {
     })
     .collect();
     scenes.push(("100 separate round cells".to_string(), separate_cells()));
+    warm_up(&scenes[0].1);
     for (name, scene) in scenes {
         let mut on = EcsCase::new(&scene);
         let mut off = EcsCase::new(&without_contact(&scene));
@@ -646,6 +648,11 @@ fn contact_summary() {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let summary_only = args.iter().any(|a| a == "--summary");
+    // `--contact`: the contact on/off table alone.
+    if args.iter().any(|a| a == "--contact") {
+        contact_summary();
+        return;
+    }
     // `--cells N` (repeatable) limits the summary to those sizes.
     let sizes: Vec<u32> = args
         .windows(2)

@@ -26,6 +26,7 @@
 
 use super::geometry::closest_on_segment;
 use super::mesh::{NO_CELL, Topology};
+use super::move_bound::MoveBound;
 use glam::DVec2;
 
 /// Pairs whose node is joined to an end of the segment by a path no longer
@@ -80,6 +81,14 @@ pub struct ContactPairs {
     bins: Vec<(u64, u32)>,
     /// Number of builds so far (for tests and benchmarks).
     builds: u64,
+    /// The move bound when the nodes were last checked against `built_at`,
+    /// and the farthest any node was then from its position there.
+    checked: Option<(MoveBound, f64)>,
+    /// The distance of the closest candidate at the last build.
+    nearest: f64,
+    /// How far any node may have moved since the last build, as of the last
+    /// update.
+    drift: f64,
 }
 
 /// Marks node items in the bins (segments are untagged).
@@ -111,11 +120,21 @@ impl ContactPairs {
 
     /// Brings the list up to date for positions `pos` of `topo` and contact
     /// `range` (> 0): rebuilds it if the topology changed, the range did, or
-    /// a node moved more than skin / 2 since the last build.
-    pub fn update(&mut self, topo: &Topology, pos: &[DVec2], range: f64) {
+    /// a node moved more than skin / 2 since the last build. With `moved`,
+    /// the running bound on how far the nodes moved (`None`: not known), the
+    /// nodes are compared with their positions at the build only when the
+    /// bound no longer keeps them within skin / 2.
+    pub fn update(&mut self, topo: &Topology, pos: &[DVec2], range: f64, moved: Option<MoveBound>) {
         let skin = SKIN_PER_RANGE * range;
         let reach = range + skin;
         if self.valid && self.reach == reach && self.built_at.len() == pos.len() {
+            let bounded = |(mark, farthest): (MoveBound, f64)| {
+                moved.is_some_and(|now| farthest + now.since(mark) <= 0.5 * self.skin)
+            };
+            if let Some((mark, farthest)) = self.checked.filter(|&c| bounded(c)) {
+                self.drift = farthest + moved.map_or(f64::INFINITY, |now| now.since(mark));
+                return;
+            }
             // Every node, free or not: one branch-free pass over two
             // contiguous arrays is cheaper than gathering the free ones.
             let farthest = pos
@@ -124,6 +143,8 @@ impl ContactPairs {
                 .map(|(p, q)| p.distance_squared(*q))
                 .fold(0.0, f64::max);
             if farthest <= 0.25 * self.skin * self.skin {
+                self.drift = farthest.sqrt();
+                self.checked = moved.map(|now| (now, self.drift));
                 return;
             }
         } else {
@@ -132,7 +153,17 @@ impl ContactPairs {
         self.reach = reach;
         self.skin = skin;
         self.build(topo, pos);
+        self.drift = 0.0;
+        self.checked = moved.map(|now| (now, 0.0));
         self.valid = true;
+    }
+
+    /// Whether some candidate may now be closer than `distance`: false when
+    /// the closest one at the last build was farther than `distance` by more
+    /// than twice the drift since (a node and a segment's ends each moved at
+    /// most that far), so that terms can skip measuring the candidates.
+    pub fn may_be_within(&self, distance: f64) -> bool {
+        self.valid && self.nearest - 2.0 * self.drift < distance
     }
 
     /// The free nodes and segments and the node neighbours of `topo`.
@@ -184,6 +215,7 @@ impl ContactPairs {
         self.built_at.extend_from_slice(pos);
         self.pairs.clear();
         self.bins.clear();
+        let mut nearest_squared = f64::INFINITY;
         let longest = self
             .free_segments
             .iter()
@@ -239,10 +271,10 @@ impl ContactPairs {
                         continue;
                     }
                     let (pa, pb) = (pos[a as usize], pos[b as usize]);
-                    if distance_squared_to_segment(p, pa, pb) < reach_squared
-                        && !self.excluded(topo, pos, node, segment)
-                    {
+                    let d2 = distance_squared_to_segment(p, pa, pb);
+                    if d2 < reach_squared && !self.excluded(topo, pos, node, segment) {
                         self.pairs.push(ContactPair { node, segment });
+                        nearest_squared = nearest_squared.min(d2);
                     }
                 }
             }
@@ -251,6 +283,7 @@ impl ContactPairs {
         // A node is in one bin, so each pair was found once; sorted for a
         // fixed order of the force sums.
         self.pairs.sort_unstable();
+        self.nearest = nearest_squared.sqrt();
     }
 }
 
@@ -382,7 +415,7 @@ mod tests {
     fn two_round_cells_apart_have_no_contacts_and_close_ones_have_facing_pairs() {
         let (mut pos, topo) = two_round_cells_apart(0.03);
         let mut pairs = ContactPairs::default();
-        pairs.update(&topo, &pos, 0.05);
+        pairs.update(&topo, &pos, 0.05, None);
         // 0.03 apart at the facing nodes, within reach 0.1: only facing parts.
         assert!(!pairs.pairs().is_empty());
         for p in pairs.pairs() {
@@ -403,7 +436,7 @@ mod tests {
         for p in &mut pos[32..] {
             p.x += 0.5;
         }
-        pairs.update(&topo, &pos, 0.05);
+        pairs.update(&topo, &pos, 0.05, None);
         assert!(pairs.pairs().is_empty());
     }
 
@@ -411,17 +444,52 @@ mod tests {
     fn the_list_is_rebuilt_only_when_a_node_moved_half_the_skin() {
         let (mut pos, topo) = two_round_cells_apart(0.03);
         let mut pairs = ContactPairs::default();
-        pairs.update(&topo, &pos, 0.05);
+        pairs.update(&topo, &pos, 0.05, None);
         assert_eq!(pairs.builds(), 1);
         pos[40].y += 0.02; // less than skin / 2 = 0.025
-        pairs.update(&topo, &pos, 0.05);
+        pairs.update(&topo, &pos, 0.05, None);
         assert_eq!(pairs.builds(), 1);
         pos[40].y += 0.01;
-        pairs.update(&topo, &pos, 0.05);
+        pairs.update(&topo, &pos, 0.05, None);
         assert_eq!(pairs.builds(), 2);
         pairs.invalidate();
-        pairs.update(&topo, &pos, 0.05);
+        pairs.update(&topo, &pos, 0.05, None);
         assert_eq!(pairs.builds(), 3);
+    }
+
+    #[test]
+    fn a_move_bound_within_half_the_skin_spares_the_node_check() {
+        let (mut pos, topo) = two_round_cells_apart(0.03);
+        let mut pairs = ContactPairs::default();
+        let mut moved = MoveBound::default();
+        pairs.update(&topo, &pos, 0.05, Some(moved));
+        let (builds, nearest) = (pairs.builds(), pairs.nearest);
+        assert!(pairs.may_be_within(0.05), "the cells are 0.03 apart");
+        // Steps that moved no node more than 0.02 in all: the list stands
+        // without comparing the nodes (so a node moved against the bound's
+        // word is not seen, which shows the check was skipped).
+        pos[40].y += 0.5;
+        moved.add(Some(0.02));
+        pairs.update(&topo, &pos, 0.05, Some(moved));
+        assert_eq!(pairs.builds(), builds);
+        assert_eq!(pairs.drift, 0.02);
+        // Past skin / 2 = 0.025 the nodes are compared, and the list rebuilt.
+        moved.add(Some(0.01));
+        pairs.update(&topo, &pos, 0.05, Some(moved));
+        assert_eq!(pairs.builds(), builds + 1);
+        // A move of unknown size always compares them.
+        pos[40].y -= 0.5;
+        moved.add(None);
+        pairs.update(&topo, &pos, 0.05, Some(moved));
+        assert_eq!(pairs.builds(), builds + 2);
+        assert_eq!(pairs.nearest, nearest);
+        // Far apart, no candidate can be in range until they drift back.
+        for p in &mut pos[32..] {
+            p.x += 0.04;
+        }
+        pairs.update(&topo, &pos, 0.05, None);
+        assert!(!pairs.pairs().is_empty(), "0.07 apart: within reach 0.1");
+        assert!(!pairs.may_be_within(0.05), "but none within the range");
     }
 
     #[test]
@@ -452,7 +520,7 @@ mod tests {
                 .unwrap() as u32
         };
         // Range 0.25: paths up to 0.5 are excluded.
-        pairs.update(&topo, &pos, 0.25);
+        pairs.update(&topo, &pos, 0.25, None);
         // Along the bottom: node 1 and the segment 2-3 (path 0.25), 3-4
         // (0.5), but not 4-5 (0.75).
         assert!(pairs.excluded(&topo, &pos, 1, seg(2, 3)));
@@ -466,11 +534,11 @@ mod tests {
         assert!(!pairs.excluded(&topo, &pos, 3, seg(13, 14)));
         // A node is always excluded from the segments one segment away,
         // however long: at range 0.05 node 1 and 2-3 (path 0.25 > 0.1).
-        pairs.update(&topo, &pos, 0.05);
+        pairs.update(&topo, &pos, 0.05, None);
         assert!(pairs.excluded(&topo, &pos, 1, seg(2, 3)));
         assert!(!pairs.excluded(&topo, &pos, 1, seg(3, 4)));
         // Nothing is closer than 0.4 except joined neighbours.
-        pairs.update(&topo, &pos, 0.1);
+        pairs.update(&topo, &pos, 0.1, None);
         assert!(pairs.pairs().is_empty(), "{:?}", pairs.pairs());
     }
 
@@ -491,7 +559,7 @@ mod tests {
         let ring: Vec<u32> = (0..pos.len() as u32).collect();
         let topo = Topology::from_rings(pos.len(), &[ring]).unwrap();
         let mut pairs = ContactPairs::default();
-        pairs.update(&topo, &pos, 0.1);
+        pairs.update(&topo, &pos, 0.1, None);
         assert!(pairs.pairs().is_empty(), "{:?}", pairs.pairs());
     }
 
@@ -513,7 +581,7 @@ mod tests {
         }
         let topo = Topology::from_rings(pos.len(), &rings).unwrap();
         let mut pairs = ContactPairs::default();
-        pairs.update(&topo, &pos, 0.05);
+        pairs.update(&topo, &pos, 0.05, None);
         let expected = brute_force(&pairs, &topo, &pos, 0.1);
         assert!(expected.len() > 10);
         assert_eq!(pairs.pairs(), expected.as_slice());
@@ -540,7 +608,7 @@ mod tests {
         pos[3] = DVec2::new(f64::INFINITY, -f64::INFINITY);
         pos[40] = DVec2::NAN;
         let mut pairs = ContactPairs::default();
-        pairs.update(&topo, &pos, 0.05);
+        pairs.update(&topo, &pos, 0.05, None);
         assert!(pairs.pairs().iter().all(|p| p.node != 3 && p.node != 40));
     }
 

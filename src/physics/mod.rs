@@ -9,6 +9,7 @@ pub mod geometry;
 pub mod kinds;
 pub mod kinematics;
 pub mod mesh;
+pub mod move_bound;
 pub mod overlap;
 pub mod packed;
 pub mod params;

@@ -8,6 +8,7 @@ use super::friction::{self, FrictionBlocks, SegmentFriction};
 use super::geometry::{CellGeometry, SegmentGeometry};
 use super::kinds::KindTensions;
 use super::mesh::{MeshError, NO_CELL, Topology, node_flags};
+use super::move_bound::MoveBound;
 use super::params::{CellParams, Contact, InnerTension, TensionRule, Walls};
 use super::tension::{self, TensionFamily};
 use super::topology_patch::SegmentChanges;
@@ -132,17 +133,24 @@ impl Packed {
     /// Updates segment and cell geometry, cluster centres and the contact
     /// candidates from positions.
     pub fn update_geometry(&mut self) {
+        self.update_geometry_moved(None);
+    }
+
+    /// [`Packed::update_geometry`] with `moved`, the running bound on how far
+    /// the nodes moved (see [`ContactPairs::update`]).
+    pub fn update_geometry_moved(&mut self, moved: Option<MoveBound>) {
         self.segs.update(&self.topo, &self.pos);
         self.cells.update(&self.topo, &self.pos, &self.segs);
         self.update_clusters();
-        self.update_contacts();
+        self.update_contacts(moved);
     }
 
     /// Brings the contact candidates up to date (nothing without repulsion
-    /// or attachment).
-    pub fn update_contacts(&mut self) {
+    /// or attachment), with `moved` as in [`ContactPairs::update`].
+    pub fn update_contacts(&mut self, moved: Option<MoveBound>) {
         if let Some(contact) = self.contact.filter(|c| c.finds_pairs()) {
-            self.contacts.update(&self.topo, &self.pos, contact.range);
+            self.contacts
+                .update(&self.topo, &self.pos, contact.range, moved);
         }
     }
 

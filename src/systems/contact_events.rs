@@ -7,7 +7,7 @@
 //! packed state rebuilt from it, then the search goes on, so that several
 //! events of one step each see the topology the last one left.
 
-use super::engine::{Engine, rebuild, sync_to_ecs};
+use super::engine::{Engine, MoveBound, rebuild, sync_to_ecs};
 use crate::model::components::{NodeId, Position, Velocity};
 use crate::model::relink::relink_rings;
 use crate::model::resources::{IdCounter, Remeshing};
@@ -69,7 +69,7 @@ fn ordered(a: u32, b: u32) -> (u32, u32) {
 }
 
 /// What the searches keep from step to step.
-#[derive(Default)]
+#[derive(Resource, Default)]
 pub struct EventScratch {
     /// The topology generation the incidence is for.
     generation: Option<u64>,
@@ -82,6 +82,16 @@ pub struct EventScratch {
     surface: Vec<((u32, u32), Vec<u32>)>,
     boundaries: Vec<((u32, u32), f64)>,
     candidates: Vec<(f64, u32, u32)>,
+    /// How far the nodes may move, from `quiet_since`, before a common
+    /// boundary at the surface could cross the detachment length or a
+    /// contact candidate come within the attachment distance (see
+    /// [`EventScratch::settle`]); 0 when not known.
+    quiet_for: f64,
+    /// The engine's move bound when `quiet_for` was found.
+    quiet_since: MoveBound,
+    /// The contact list's build count then: a rebuilt list may hold new
+    /// candidates.
+    quiet_builds: u64,
 }
 
 impl EventScratch {
@@ -99,55 +109,113 @@ impl EventScratch {
         let inc = &self.incidence;
         self.junctions_done = (0..topo.node_count as u32).all(|n| inc.segments_at(n).len() < 4);
         self.surface = surface_boundaries(&engine.packed, &self.incidence);
+        self.quiet_for = 0.0;
         true
+    }
+
+    /// Finds how far the nodes may move from now before a detachment or an
+    /// attachment could be due: a boundary of k segments changes its length
+    /// by at most 2 k d when no node moves more than d, and a node's distance
+    /// to a segment by at most 2 d. Boundaries count on both sides of the
+    /// detachment length, since young ones stop being young above it.
+    fn settle(&mut self, engine: &Engine, contact: &Contact) {
+        let packed = &engine.packed;
+        let mut quiet = f64::INFINITY;
+        if contact.detaches() {
+            for (_, shared) in &self.surface {
+                let length: f64 = shared.iter().map(|&s| packed.segs.length[s as usize]).sum();
+                let k = shared.len().max(1) as f64;
+                quiet = quiet.min((length - contact.detach_length).abs() / (2.0 * k));
+            }
+        }
+        if contact.attaches() {
+            for pair in packed.contacts.pairs() {
+                let d = pair.distance(&packed.topo, &packed.pos);
+                quiet = quiet.min(0.5 * (d - contact.attach_distance));
+            }
+        }
+        self.quiet_for = quiet.max(0.0);
+        self.quiet_since = engine.moved;
+        self.quiet_builds = packed.contacts.builds();
+    }
+
+    /// Whether, by [`EventScratch::settle`], no detachment or attachment can
+    /// be due now.
+    fn quiet(&self, engine: &Engine) -> bool {
+        let contacts = &engine.packed.contacts;
+        contacts.is_current()
+            && contacts.builds() == self.quiet_builds
+            && engine.moved.since(self.quiet_since) < self.quiet_for
     }
 }
 
 /// Whether this step can have no event and no hysteresis to update, found
 /// from the packed state alone (most steps of most scenes): the topology is
-/// the one whose junctions were searched, no common boundary could detach,
-/// and no contact candidate is closer than the attachment distance.
-fn nothing_to_do(world: &World, scratch: &EventScratch, contact: &Contact) -> bool {
-    let engine = world.resource::<Engine>();
+/// the one whose junctions were searched, no detached pair waits to be
+/// re-armed, no remembered split runs out, and the nodes have not moved far
+/// enough since the last search for a boundary to cross the detachment
+/// length or a contact candidate to come within the attachment distance.
+fn nothing_to_do(engine: &Engine, scratch: &EventScratch, hysteresis: Option<&Hysteresis>) -> bool {
     if scratch.generation != Some(engine.topology_generation) || !scratch.junctions_done {
         return false;
     }
-    if contact.detaches() && !scratch.surface.is_empty() {
-        return false;
-    }
-    if world
-        .get_resource::<Hysteresis>()
-        .is_some_and(|h| !h.detached.is_empty())
+    if let Some(h) = hysteresis
+        && (!h.detached.is_empty() || splits_run_out(h, engine.clock.t))
     {
         return false;
     }
-    let packed = &engine.packed;
-    !contact.attaches()
-        || packed
-            .contacts
-            .pairs()
-            .iter()
-            .all(|pair| pair.distance(&packed.topo, &packed.pos) >= contact.attach_distance)
+    scratch.quiet(engine)
 }
 
-/// The adhesion event system: see the module documentation.
-pub fn contact_events(world: &mut World, mut scratch: Local<EventScratch>) {
+/// Whether some remembered split runs out at time `now`.
+fn splits_run_out(hysteresis: &Hysteresis, now: f64) -> bool {
+    hysteresis
+        .recent_splits
+        .iter()
+        .any(|r| now - r.t >= SPLIT_MEMORY)
+}
+
+/// Run condition of [`contact_events`]: whether this step may have an event
+/// or hysteresis to update. A plain system reading three resources, so
+/// that the steps with nothing to do (most steps of most scenes) cost no
+/// more than this check.
+pub fn adhesion_events_due(
+    engine: Res<Engine>,
+    scratch: Option<Res<EventScratch>>,
+    hysteresis: Option<Res<Hysteresis>>,
+) -> bool {
+    engine.packed.contact.is_some()
+        && scratch.is_none_or(|s| !nothing_to_do(&engine, &s, hysteresis.as_deref()))
+}
+
+/// The adhesion event system: see the module documentation. Scheduled with
+/// the run condition [`adhesion_events_due`].
+pub fn contact_events(world: &mut World) {
+    // Taken out and put back rather than scoped: a resource scope logs a
+    // removal, which allocates.
+    let mut scratch =
+        std::mem::take(&mut *world.get_resource_or_insert_with(EventScratch::default));
+    find_and_apply_events(world, &mut scratch);
+    *world.resource_mut::<EventScratch>() = scratch;
+}
+
+/// The searches and edits of [`contact_events`], with its scratch.
+fn find_and_apply_events(world: &mut World, scratch: &mut EventScratch) {
     let Some(contact) = world.resource::<Engine>().packed.contact else {
         return;
     };
     let fresh = scratch.refresh(world.resource::<Engine>());
-    let now = world.resource::<Engine>().clock.t;
-    if world
-        .get_resource::<Hysteresis>()
-        .is_some_and(|h| h.recent_splits.iter().any(|r| now - r.t >= SPLIT_MEMORY))
-    {
+    let engine = world.resource::<Engine>();
+    let hysteresis = world.get_resource::<Hysteresis>();
+    if hysteresis.is_some_and(|h| splits_run_out(h, engine.clock.t)) {
         // Remembered splits run out: search the junctions again, which
         // renews those of junctions that are still there.
         scratch.junctions_done = false;
     }
-    if nothing_to_do(world, &scratch, &contact) {
+    if nothing_to_do(engine, scratch, hysteresis) {
         return;
     }
+    let now = engine.clock.t;
     let l_short = world.get_resource::<Remeshing>().map(|r| r.0.l_short);
     if fresh && !scratch.junctions_done {
         // Remeshing changed the topology after this step's evaluation: the
@@ -159,7 +227,7 @@ pub fn contact_events(world: &mut World, mut scratch: Local<EventScratch>) {
     let mut hysteresis =
         std::mem::take(&mut *world.get_resource_or_insert_with(Hysteresis::default));
     for _ in 0..MAX_EVENTS_PER_STEP {
-        let found = next_event(world, &mut scratch, &mut hysteresis, &contact, l_short);
+        let found = next_event(world, scratch, &mut hysteresis, &contact, l_short);
         let Some((kind, edit, split)) = found else {
             break;
         };
@@ -173,8 +241,11 @@ pub fn contact_events(world: &mut World, mut scratch: Local<EventScratch>) {
     hysteresis
         .recent_splits
         .retain(|r| now - r.t < SPLIT_MEMORY);
-    rearm_detached(world, &contact, &mut scratch, &mut hysteresis);
+    rearm_detached(world, &contact, scratch, &mut hysteresis);
     *world.resource_mut::<Hysteresis>() = hysteresis;
+    let engine = world.resource::<Engine>();
+    scratch.refresh(engine);
+    scratch.settle(engine, &contact);
 }
 
 /// An event found: what it is, its edit, and the split to remember if it

@@ -14,7 +14,10 @@ use std::sync::Arc;
 /// empties the tensions and the force accumulator the next systems add into.
 pub fn measure(mut engine: ResMut<Engine>) {
     let engine = &mut *engine;
-    engine.packed.update_geometry();
+    // The move bound counts accepted steps; an adaptive step evaluates trial
+    // positions it has not counted.
+    let moved = engine.stepper.tolerance.is_none().then_some(engine.moved);
+    engine.packed.update_geometry_moved(moved);
     engine.packed.reset_tensions();
     engine
         .forces

@@ -13,7 +13,7 @@
 //! that adaptive step doubling runs to evaluate the state at the midpoint of
 //! a step (as avian runs its substep schedule from one system).
 
-use super::contact_events::contact_events;
+use super::contact_events::{adhesion_events_due, contact_events};
 use super::engine::Engine;
 use super::evaluate::{family_tensions, force_term, inner_tension, measure};
 use super::integrate::{
@@ -121,7 +121,10 @@ impl StepFeatures {
                 .iter()
                 .any(|r| matches!(r, TensionRule::Aligning { .. })),
             remeshing: world.contains_resource::<Remeshing>(),
-            adhesion_events: packed.contact.is_some_and(|c| c.has_events()),
+            // Every adhesion event involves two cells, and only edits add
+            // cells (and reinstall the schedule).
+            adhesion_events: packed.contact.is_some_and(|c| c.has_events())
+                && packed.topo.cell_count() >= 2,
         }
     }
 }
@@ -212,11 +215,17 @@ pub fn step_schedule(
         schedule.add_systems(align_polarity.in_set(Polarity));
     }
     match (features.remeshing, features.adhesion_events) {
-        (true, true) => {
-            schedule.add_systems((remesh, contact_events).chain().in_set(TopologyEvents))
-        }
+        (true, true) => schedule.add_systems(
+            (remesh, contact_events.run_if(adhesion_events_due))
+                .chain()
+                .in_set(TopologyEvents),
+        ),
         (true, false) => schedule.add_systems(remesh.in_set(TopologyEvents)),
-        (false, true) => schedule.add_systems(contact_events.in_set(TopologyEvents)),
+        (false, true) => schedule.add_systems(
+            contact_events
+                .run_if(adhesion_events_due)
+                .in_set(TopologyEvents),
+        ),
         (false, false) => &mut schedule,
     };
     schedule.add_systems(record.run_if(sample_due).in_set(Observe));

@@ -39,6 +39,9 @@ impl ContactRepulsion {
             return;
         };
         let range = contact.range;
+        if !state.contacts.may_be_within(range) {
+            return;
+        }
         for pair in state.contacts.pairs() {
             let n = pair.node as usize;
             let [a, b] = state.topo.segments[pair.segment as usize];
