@@ -488,6 +488,10 @@ fn the_inspector_gives_selected_cells_a_kind() {
         view.state.kind[c]
     };
     assert_eq!(kind_of_cell_0(h.state_mut()), 1, "cell 0 starts light");
+    assert!(
+        h.query_all_by_label("gamma_b light-dark").next().is_some(),
+        "the inspector shows the pair's boundary tension"
+    );
     h.get_by_label("kind").click();
     h.run_steps(2);
     h.get_by_label("dark").click();

@@ -160,6 +160,13 @@ impl Inspector {
             let r = doc.set_param("inner_tension.gamma_b", &v.to_string());
             self.report(r);
         }
+        for (i, b) in s.boundary_tensions.iter().enumerate() {
+            let label = format!("gamma_b {}-{}", b.kinds.0, b.kinds.1);
+            if let Some(v) = number(ui, &label, b.gamma_b, 0.01) {
+                let r = doc.set_param(&format!("boundary_tensions[{i}].gamma_b"), &v.to_string());
+                self.report(r);
+            }
+        }
         let mut walls = s.walls.is_some();
         if ui.checkbox(&mut walls, "walls").changed() {
             let w = walls.then_some(Walls { d: 1.0, w: 1.0 });
