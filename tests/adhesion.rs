@@ -321,6 +321,42 @@ fn a_lone_cell_with_the_rotational_rule_migrates_along_its_polarity() {
     assert!((v.length() - 0.2).abs() < 0.02, "{v}");
 }
 
+#[test]
+fn a_detachment_length_set_while_running_applies_at_the_next_step() {
+    // Two halves of a disc of radius sqrt 2: a common boundary of about 2.8.
+    let scene = Scene {
+        inner_tension: InnerTension::Total { gamma_b: 0.5 },
+        remesh: Some(Remesh {
+            l_long: 0.6,
+            l_short: 0.08,
+        }),
+        geometry: cellflow::scene::Geometry::Cluster {
+            cells: 2,
+            segment_length: 0.2,
+            center: (0.0, 0.0),
+            rotation: 0.0,
+            layout: Default::default(),
+        },
+        ..Default::default()
+    };
+    let mut sim = Simulation::from_scene(&scene).unwrap();
+    for _ in 0..100 {
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.events().counts().detachments, 0);
+    // The event search had found nothing due for a while; the new length
+    // ends that at once.
+    sim.set("contact.detach_length", "3.0").unwrap();
+    sim.step().unwrap();
+    assert_eq!(
+        sim.events().counts().detachments,
+        1,
+        "{:?}",
+        sim.events().events()
+    );
+    assert_eq!(sim.clusters().len(), 2);
+}
+
 /// A random hand-drawn layout: `n` round cells of radii 0.5-0.8 on a loose
 /// grid with random gaps, random polarities and polar strengths.
 fn random_layout(seed: u64) -> Scene {

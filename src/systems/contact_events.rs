@@ -92,6 +92,9 @@ pub struct EventScratch {
     /// The contact list's build count then: a rebuilt list may hold new
     /// candidates.
     quiet_builds: u64,
+    /// The contact parameters `quiet_for` was found with (an edit of them
+    /// ends the quiet).
+    quiet_contact: Option<Contact>,
 }
 
 impl EventScratch {
@@ -137,14 +140,22 @@ impl EventScratch {
         self.quiet_for = quiet.max(0.0);
         self.quiet_since = engine.moved;
         self.quiet_builds = packed.contacts.builds();
+        self.quiet_contact = Some(*contact);
     }
 
     /// Whether, by [`EventScratch::settle`], no detachment or attachment can
     /// be due now.
     fn quiet(&self, engine: &Engine) -> bool {
+        let Some(contact) = engine
+            .packed
+            .contact
+            .filter(|&c| Some(c) == self.quiet_contact)
+        else {
+            return false;
+        };
         let contacts = &engine.packed.contacts;
-        contacts.is_current()
-            && contacts.builds() == self.quiet_builds
+        let same_candidates = || contacts.is_current() && contacts.builds() == self.quiet_builds;
+        (!contact.attaches() || same_candidates())
             && engine.moved.since(self.quiet_since) < self.quiet_for
     }
 }
