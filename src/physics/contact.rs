@@ -20,7 +20,10 @@
 //! (a Verlet list) built with a uniform grid over the free segments; the
 //! list stays valid until a node has moved skin / 2 from where it was at the
 //! build (two surfaces then approach by at most skin), or until the
-//! topology changes. Between builds each evaluation measures only the
+//! topology changes. A move common to every node changes no distance, so
+//! the moves are measured against the move of the first node as well, and
+//! the smaller of the two counts: a cell or a cluster migrating as a whole
+//! keeps its list. Between builds each evaluation measures only the
 //! listed pairs; a build costs one sort of the binned free segments and
 //! nodes. No allocation once the buffers have grown.
 
@@ -61,6 +64,8 @@ impl ContactPair {
 pub struct ContactPairs {
     /// Candidates closer than `reach` at the last build, sorted.
     pairs: Vec<ContactPair>,
+    /// The contact range at the last build.
+    range: f64,
     /// range + skin at the last build.
     reach: f64,
     /// The skin at the last build.
@@ -77,22 +82,86 @@ pub struct ContactPairs {
     neighbours: Neighbours,
     /// Scratch: whether each node is free.
     is_free: Vec<bool>,
-    /// Scratch: (bin key, item) of the build, nodes tagged by the top bit.
-    bins: Vec<(u64, u32)>,
+    /// Scratch: the free nodes binned at the last build.
+    grid: NodeGrid,
     /// Number of builds so far (for tests and benchmarks).
     builds: u64,
     /// The move bound when the nodes were last checked against `built_at`,
-    /// and the farthest any node was then from its position there.
-    checked: Option<(MoveBound, f64)>,
+    /// how far they had moved then, and how much farther the bound may
+    /// grow before they could have moved skin / 2.
+    checked: Option<Checked>,
     /// The distance of the closest candidate at the last build.
     nearest: f64,
-    /// How far any node may have moved since the last build, as of the last
-    /// update.
+    /// How far any node may have moved since the last build, after taking
+    /// out a move common to all (see [`Drift`]), as of the last update.
     drift: f64,
 }
 
-/// Marks node items in the bins (segments are untagged).
-const NODE_TAG: u32 = 1 << 31;
+/// How far the nodes moved from their positions at a build, measured two
+/// ways: `absolute`, the largest displacement, and `relative`, the largest
+/// displacement less that of the first node. Distances between nodes and
+/// segments change by at most twice either (the common part cancels), so
+/// the smaller one bounds the change; after the nodes moved by at most b
+/// more, they are bounded by `absolute` + b and `relative` + 2 b.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Drift {
+    absolute: f64,
+    relative: f64,
+}
+
+impl Drift {
+    /// The drift of `pos` from `built_at` (equal lengths).
+    fn measure(pos: &[DVec2], built_at: &[DVec2]) -> Self {
+        let Some(common) = pos.first().zip(built_at.first()).map(|(p, q)| *p - *q) else {
+            return Self::default();
+        };
+        let (absolute, relative) = pos.iter().zip(built_at).fold((0.0, 0.0), |(a, r), (p, q)| {
+            let moved = *p - *q;
+            (
+                f64::max(a, moved.length_squared()),
+                f64::max(r, (moved - common).length_squared()),
+            )
+        });
+        Self {
+            absolute: absolute.sqrt(),
+            relative: relative.sqrt(),
+        }
+    }
+
+    /// The bound after a further move of every node by at most `more`.
+    fn after(self, more: f64) -> f64 {
+        f64::min(self.absolute + more, self.relative + 2.0 * more)
+    }
+
+    /// The largest further move that keeps [`Drift::after`] within `limit`.
+    fn budget(self, limit: f64) -> f64 {
+        f64::max(limit - self.absolute, 0.5 * (limit - self.relative))
+    }
+}
+
+/// A check of the nodes against their positions at the build.
+#[derive(Clone, Copy, Debug)]
+struct Checked {
+    /// The move bound then.
+    mark: MoveBound,
+    /// The drift then.
+    drift: Drift,
+    /// How far the bound may grow from `mark` with the list kept.
+    budget: f64,
+}
+
+impl Checked {
+    /// A check at `mark` that found `drift`, for a list kept while the drift
+    /// stays within `limit`.
+    fn new(mark: MoveBound, drift: Drift, limit: f64) -> Self {
+        let budget = drift.budget(limit);
+        Self {
+            mark,
+            drift,
+            budget,
+        }
+    }
+}
 
 impl ContactPairs {
     /// Forgets the list: the topology changed (indices moved).
@@ -120,41 +189,61 @@ impl ContactPairs {
 
     /// Brings the list up to date for positions `pos` of `topo` and contact
     /// `range` (> 0): rebuilds it if the topology changed, the range did, or
-    /// a node moved more than skin / 2 since the last build. With `moved`,
-    /// the running bound on how far the nodes moved (`None`: not known), the
-    /// nodes are compared with their positions at the build only when the
-    /// bound no longer keeps them within skin / 2.
+    /// the nodes moved more than skin / 2 since the last build (after taking
+    /// out a common move, see [`Drift`]). With `moved`, the running bound on
+    /// how far the nodes moved (`None`: not known), the nodes are compared
+    /// with their positions at the build only when the bound no longer keeps
+    /// them within skin / 2.
+    ///
+    /// The bound's case is the common one, a few comparisons inline; the
+    /// node check and the build are out of line.
+    #[inline]
     pub fn update(&mut self, topo: &Topology, pos: &[DVec2], range: f64, moved: Option<MoveBound>) {
+        if let (Some(now), Some(checked)) = (moved, &self.checked)
+            && let Some(more) = now.within(checked.mark, checked.budget)
+            && self.valid
+            && self.range == range
+            && self.built_at.len() == pos.len()
+        {
+            self.drift = checked.drift.after(more);
+            return;
+        }
+        self.check_or_build(topo, pos, range, moved);
+    }
+
+    /// The part of [`ContactPairs::update`] that looks at the nodes: compares
+    /// them with their positions at the build, and rebuilds the list if they
+    /// moved too far or anything else changed.
+    #[inline(never)]
+    fn check_or_build(
+        &mut self,
+        topo: &Topology,
+        pos: &[DVec2],
+        range: f64,
+        moved: Option<MoveBound>,
+    ) {
         let skin = SKIN_PER_RANGE * range;
-        let reach = range + skin;
-        if self.valid && self.reach == reach && self.built_at.len() == pos.len() {
-            let bounded = |(mark, farthest): (MoveBound, f64)| {
-                moved.is_some_and(|now| farthest + now.since(mark) <= 0.5 * self.skin)
-            };
-            if let Some((mark, farthest)) = self.checked.filter(|&c| bounded(c)) {
-                self.drift = farthest + moved.map_or(f64::INFINITY, |now| now.since(mark));
-                return;
-            }
-            // Every node, free or not: one branch-free pass over two
-            // contiguous arrays is cheaper than gathering the free ones.
-            let farthest = pos
-                .iter()
-                .zip(&self.built_at)
-                .map(|(p, q)| p.distance_squared(*q))
-                .fold(0.0, f64::max);
-            if farthest <= 0.25 * self.skin * self.skin {
-                self.drift = farthest.sqrt();
-                self.checked = moved.map(|now| (now, self.drift));
+        if self.valid && self.range == range && self.built_at.len() == pos.len() {
+            // With a move bound, a check that leaves the bound less than a
+            // quarter of its slack rebuilds: the slack would shrink with
+            // every check (the bound grows as fast as the nodes move), and
+            // the checks come ever more often.
+            let drift = Drift::measure(pos, &self.built_at);
+            let keep = if moved.is_some() { 0.375 } else { 0.5 };
+            if drift.after(0.0) <= keep * skin {
+                self.drift = drift.after(0.0);
+                self.checked = moved.map(|now| Checked::new(now, drift, 0.5 * skin));
                 return;
             }
         } else {
             self.index_topology(topo);
         }
-        self.reach = reach;
+        self.range = range;
+        self.reach = range + skin;
         self.skin = skin;
         self.build(topo, pos);
         self.drift = 0.0;
-        self.checked = moved.map(|now| (now, 0.0));
+        self.checked = moved.map(|now| Checked::new(now, Drift::default(), 0.5 * skin));
         self.valid = true;
     }
 
@@ -185,11 +274,9 @@ impl ContactPairs {
             .extend((0..topo.node_count as u32).filter(|&n| is_free[n as usize]));
         self.neighbours.rebuild(topo);
         // Room for what a build can need, so that builds between topology
-        // changes do not allocate: a segment's box grown by the reach spans
-        // at most 3 x 3 bins, each node one bin; a node rarely faces more
-        // than a few segments.
-        let bins = 9 * self.free_segments.len() + self.free_nodes.len();
-        self.bins.reserve(bins.saturating_sub(self.bins.len()));
+        // changes do not allocate (a node rarely faces more than a few
+        // segments).
+        self.grid.reserve(self.free_nodes.len());
         let pairs = 4 * self.free_nodes.len();
         self.pairs.reserve(pairs.saturating_sub(self.pairs.len()));
         self.built_at
@@ -214,7 +301,6 @@ impl ContactPairs {
         self.built_at.clear();
         self.built_at.extend_from_slice(pos);
         self.pairs.clear();
-        self.bins.clear();
         let mut nearest_squared = f64::INFINITY;
         let longest = self
             .free_segments
@@ -224,66 +310,165 @@ impl ContactPairs {
                 pos[a as usize].distance(pos[b as usize])
             })
             .fold(0.0, f64::max);
-        // A bin at least as wide as reach + the longest segment: a segment's
-        // box grown by reach touches at most 3 x 3 bins, a node one.
-        let bin = (self.reach + longest).max(1e-12);
-        let key = |ix: i64, iy: i64| ((ix as u64) << 32) ^ (iy as u64 & 0xffff_ffff);
-        let cell_of = |p: DVec2| ((p.x / bin).floor() as i64, (p.y / bin).floor() as i64);
-        // A diverged state (non-finite positions) has no contacts: the
-        // divergence checks stop it; binning it would span unbounded ranges.
-        for &s in &self.free_segments {
-            let [a, b] = topo.segments[s as usize];
-            let (p, q) = (pos[a as usize], pos[b as usize]);
-            if !(p.is_finite() && q.is_finite()) {
+        // Bins at least as wide as reach + the longest segment: a segment's
+        // box grown by the reach spans at most 3 x 3 of them.
+        self.grid.build(&self.free_nodes, pos, self.reach + longest);
+        let reach = DVec2::splat(self.reach);
+        let reach_squared = self.reach * self.reach;
+        for &segment in &self.free_segments {
+            let [a, b] = topo.segments[segment as usize];
+            let (pa, pb) = (pos[a as usize], pos[b as usize]);
+            // A diverged state (non-finite positions) has no contacts: the
+            // divergence checks stop it.
+            if !(pa.is_finite() && pb.is_finite()) {
                 continue;
             }
-            let lo = cell_of(p.min(q) - DVec2::splat(self.reach));
-            let hi = cell_of(p.max(q) + DVec2::splat(self.reach));
-            for ix in lo.0..=hi.0 {
-                for iy in lo.1..=hi.1 {
-                    self.bins.push((key(ix, iy), s));
-                }
-            }
-        }
-        for &n in self
-            .free_nodes
-            .iter()
-            .filter(|&&n| pos[n as usize].is_finite())
-        {
-            let (ix, iy) = cell_of(pos[n as usize]);
-            self.bins.push((key(ix, iy), n | NODE_TAG));
-        }
-        self.bins.sort_unstable();
-        let reach_squared = self.reach * self.reach;
-        let mut start = 0;
-        while start < self.bins.len() {
-            let k = self.bins[start].0;
-            let end = start + self.bins[start..].iter().take_while(|e| e.0 == k).count();
-            // Untagged segments sort before tagged nodes within a bin.
-            let split = start + self.bins[start..end].partition_point(|e| e.1 & NODE_TAG == 0);
-            for i in split..end {
-                let node = self.bins[i].1 & !NODE_TAG;
-                let p = pos[node as usize];
-                for j in start..split {
-                    let segment = self.bins[j].1;
-                    let [a, b] = topo.segments[segment as usize];
-                    if node == a || node == b {
-                        continue;
-                    }
-                    let (pa, pb) = (pos[a as usize], pos[b as usize]);
-                    let d2 = distance_squared_to_segment(p, pa, pb);
-                    if d2 < reach_squared && !self.excluded(topo, pos, node, segment) {
-                        self.pairs.push(ContactPair { node, segment });
-                        nearest_squared = nearest_squared.min(d2);
+            let (xs, ys) = self.grid.spanned(pa.min(pb) - reach, pa.max(pb) + reach);
+            for iy in ys {
+                for ix in xs.clone() {
+                    for &node in self.grid.at(ix, iy) {
+                        if node == a || node == b {
+                            continue;
+                        }
+                        let d2 = distance_squared_to_segment(pos[node as usize], pa, pb);
+                        if d2 < reach_squared && !self.excluded(topo, pos, node, segment) {
+                            self.pairs.push(ContactPair { node, segment });
+                            nearest_squared = nearest_squared.min(d2);
+                        }
                     }
                 }
             }
-            start = end;
         }
-        // A node is in one bin, so each pair was found once; sorted for a
-        // fixed order of the force sums.
+        // A node is in one bin and a segment visits a bin once, so each pair
+        // was found once; sorted for a fixed order of the force sums.
         self.pairs.sort_unstable();
         self.nearest = nearest_squared.sqrt();
+    }
+}
+
+/// Nodes binned on a uniform grid over their bounding box, in compressed
+/// rows filled by a counting sort: a build costs two passes over the nodes
+/// and one over the bins, with no comparison sort and no hashing. The
+/// number of bins is capped by the number of nodes (bins grow wider when a
+/// layout is sparse), so the buffers stay proportional to the nodes.
+#[derive(Clone, Debug, Default)]
+struct NodeGrid {
+    /// The lower corner of the bounding box.
+    origin: DVec2,
+    /// The width of a bin.
+    width: f64,
+    /// Bins along x and y.
+    nx: usize,
+    ny: usize,
+    /// Start of each bin's nodes in `nodes` (row-major, y outer); length
+    /// nx ny + 1.
+    start: Vec<u32>,
+    /// The binned nodes, bin by bin.
+    nodes: Vec<u32>,
+    /// Scratch: (bin, node) of each binned node.
+    binned: Vec<(u32, u32)>,
+}
+
+impl NodeGrid {
+    /// Bins per node at most (and a few more for small layouts).
+    const BINS_PER_NODE: usize = 4;
+
+    /// The largest number of bins for `nodes` nodes.
+    fn max_bins(nodes: usize) -> usize {
+        Self::BINS_PER_NODE * nodes + 16
+    }
+
+    /// Makes room for grids of up to `nodes` nodes.
+    fn reserve(&mut self, nodes: usize) {
+        let bins = Self::max_bins(nodes) + 1;
+        self.start.reserve(bins.saturating_sub(self.start.len()));
+        self.nodes.reserve(nodes.saturating_sub(self.nodes.len()));
+        self.binned.reserve(nodes.saturating_sub(self.binned.len()));
+    }
+
+    /// Bins the nodes of `nodes` with finite positions in `pos`, in bins at
+    /// least `width` wide.
+    fn build(&mut self, nodes: &[u32], pos: &[DVec2], width: f64) {
+        let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
+        for p in nodes.iter().map(|&n| pos[n as usize]).filter(|p| p.is_finite()) {
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        self.start.clear();
+        self.nodes.clear();
+        self.binned.clear();
+        if lo.x > hi.x {
+            (self.nx, self.ny) = (0, 0);
+            self.start.push(0);
+            return;
+        }
+        let extent = hi - lo;
+        let max_bins = Self::max_bins(nodes.len());
+        // Wide enough that each axis has at most max_bins bins, then doubled
+        // until both together do.
+        let mut width = width.max(extent.max_element() / max_bins as f64).max(1e-12);
+        let bins_along = |length: f64, width: f64| (length / width) as usize + 1;
+        while bins_along(extent.x, width).saturating_mul(bins_along(extent.y, width)) > max_bins {
+            width *= 2.0;
+        }
+        (self.origin, self.width) = (lo, width);
+        (self.nx, self.ny) = (bins_along(extent.x, width), bins_along(extent.y, width));
+        self.start.resize(self.nx * self.ny + 1, 0);
+        for &n in nodes {
+            let p = pos[n as usize];
+            if p.is_finite() {
+                let (ix, iy) = (self.column(p.x), self.row(p.y));
+                let bin = (iy * self.nx + ix) as u32;
+                self.binned.push((bin, n));
+                self.start[bin as usize + 1] += 1;
+            }
+        }
+        for i in 0..self.nx * self.ny {
+            self.start[i + 1] += self.start[i];
+        }
+        // Fill each bin from its end, counting its end back down to its start.
+        self.nodes.resize(self.binned.len(), 0);
+        for &(bin, n) in &self.binned {
+            let end = &mut self.start[bin as usize + 1];
+            *end -= 1;
+            self.nodes[*end as usize] = n;
+        }
+        // Bin b's end, start[b + 1], was counted down to bin b's start.
+        self.start.rotate_left(1);
+        *self.start.last_mut().expect("one more than the bins") = self.nodes.len() as u32;
+    }
+
+    /// The column of x (clamped to the grid).
+    fn column(&self, x: f64) -> usize {
+        (((x - self.origin.x) / self.width).max(0.0) as usize).min(self.nx - 1)
+    }
+
+    /// The row of y (clamped to the grid).
+    fn row(&self, y: f64) -> usize {
+        (((y - self.origin.y) / self.width).max(0.0) as usize).min(self.ny - 1)
+    }
+
+    /// The columns and rows of the bins the box [lo, hi] overlaps (clamped
+    /// to the grid: no node is outside it); empty for an empty grid.
+    fn spanned(
+        &self,
+        lo: DVec2,
+        hi: DVec2,
+    ) -> (std::ops::RangeInclusive<usize>, std::ops::RangeInclusive<usize>) {
+        if self.nx == 0 {
+            #[allow(clippy::reversed_empty_ranges)]
+            return (1..=0, 1..=0);
+        }
+        (
+            self.column(lo.x)..=self.column(hi.x),
+            self.row(lo.y)..=self.row(hi.y),
+        )
+    }
+
+    /// The nodes in bin (ix, iy).
+    fn at(&self, ix: usize, iy: usize) -> &[u32] {
+        let bin = iy * self.nx + ix;
+        &self.nodes[self.start[bin] as usize..self.start[bin + 1] as usize]
     }
 }
 
@@ -585,6 +770,54 @@ mod tests {
         let expected = brute_force(&pairs, &topo, &pos, 0.1);
         assert!(expected.len() > 10);
         assert_eq!(pairs.pairs(), expected.as_slice());
+    }
+
+    #[test]
+    fn a_sparse_layout_caps_the_bins_and_finds_the_same_pairs() {
+        // Two close pairs of cells a million ranges apart: the grid over
+        // their bounding box would need 10^11 bins of the reach.
+        let (mut pos, topo) = two_round_cells_apart(0.03);
+        let far = DVec2::new(1e5, -3e4);
+        let (pos2, _) = two_round_cells_apart(0.04);
+        pos.extend(pos2.iter().map(|p| *p + far));
+        let rings: Vec<Vec<u32>> = (0..4)
+            .map(|c| (32 * c..32 * (c + 1)).collect())
+            .collect();
+        let topo = Topology::from_rings(pos.len(), &rings).unwrap();
+        let mut pairs = ContactPairs::default();
+        pairs.update(&topo, &pos, 0.05, None);
+        assert!(pairs.grid.nx * pairs.grid.ny <= NodeGrid::max_bins(pos.len()));
+        let expected = brute_force(&pairs, &topo, &pos, 0.1);
+        assert!(expected.iter().any(|p| p.node < 64) && expected.iter().any(|p| p.node >= 64));
+        assert_eq!(pairs.pairs(), expected.as_slice());
+    }
+
+    #[test]
+    fn a_move_common_to_every_node_keeps_the_list() {
+        let (mut pos, topo) = two_round_cells_apart(0.03);
+        let mut pairs = ContactPairs::default();
+        let mut moved = MoveBound::default();
+        pairs.update(&topo, &pos, 0.05, Some(moved));
+        let found = pairs.pairs().to_vec();
+        // Both cells migrate together by ten skins, in steps of 0.004.
+        for _ in 0..250 {
+            for p in &mut pos {
+                *p += DVec2::new(0.004, 0.0);
+            }
+            moved.add(Some(0.004));
+            pairs.update(&topo, &pos, 0.05, Some(moved));
+        }
+        assert_eq!(pairs.builds(), 1, "a common move changes no distance");
+        assert_eq!(pairs.pairs(), found.as_slice());
+        assert!(pairs.drift < 0.025 && pairs.may_be_within(0.05));
+        // One cell moving alone is a relative move: past half the skin the
+        // list is built again.
+        for p in &mut pos[32..] {
+            p.x += 0.03;
+        }
+        moved.add(Some(0.03));
+        pairs.update(&topo, &pos, 0.05, Some(moved));
+        assert_eq!(pairs.builds(), 2);
     }
 
     #[test]

@@ -30,4 +30,11 @@ impl MoveBound {
             f64::INFINITY
         }
     }
+
+    /// [`MoveBound::since`] if it is at most `budget`.
+    #[inline]
+    pub fn within(&self, mark: MoveBound, budget: f64) -> Option<f64> {
+        let since = self.total - mark.total;
+        (mark.epoch == self.epoch && since <= budget).then_some(since)
+    }
 }

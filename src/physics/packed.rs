@@ -148,7 +148,9 @@ impl Packed {
     /// Brings the contact candidates up to date (nothing without repulsion
     /// or attachment), with `moved` as in [`ContactPairs::update`].
     pub fn update_contacts(&mut self, moved: Option<MoveBound>) {
-        if let Some(contact) = self.contact.filter(|c| c.finds_pairs()) {
+        if let Some(contact) = &self.contact
+            && contact.finds_pairs()
+        {
             self.contacts
                 .update(&self.topo, &self.pos, contact.range, moved);
         }

@@ -13,6 +13,7 @@
 use super::{ForceTerm, LimitScale, StiffnessSink, limit_of_rate};
 use crate::physics::geometry::closest_on_segment;
 use crate::physics::packed::Packed;
+use crate::physics::params::Contact;
 use glam::{DMat2, DVec2};
 
 /// Repulsion between free surfaces closer than `Packed::contact`'s range.
@@ -29,19 +30,24 @@ use glam::{DMat2, DVec2};
 pub struct ContactRepulsion;
 
 impl ContactRepulsion {
+    /// The contact parameters if the surfaces repel and some candidate may
+    /// be in range (the list says when none can be, without measuring).
+    #[inline]
+    fn active(state: &Packed) -> Option<&Contact> {
+        state
+            .contact
+            .as_ref()
+            .filter(|c| state.contacts.may_be_within(c.range) && c.repels())
+    }
+
     /// Calls `each(node, a, b, u, normal, depth)` for every contact pair of
-    /// `state` inside the range.
+    /// `state` inside the range of `contact`.
     fn for_each_contact(
         state: &Packed,
+        contact: &Contact,
         mut each: impl FnMut(usize, usize, usize, f64, DVec2, f64),
     ) {
-        let Some(contact) = state.contact.filter(|c| c.repels()) else {
-            return;
-        };
         let range = contact.range;
-        if !state.contacts.may_be_within(range) {
-            return;
-        }
         for pair in state.contacts.pairs() {
             let n = pair.node as usize;
             let [a, b] = state.topo.segments[pair.segment as usize];
@@ -55,6 +61,22 @@ impl ContactRepulsion {
             }
         }
     }
+
+    /// The forces and the energy of the pairs in range (out of line: most
+    /// steps have none, and return before).
+    #[inline(never)]
+    fn add_contact_forces(state: &Packed, contact: &Contact, forces: &mut [DVec2]) -> f64 {
+        let k = contact.stiffness;
+        let mut energy = 0.0;
+        Self::for_each_contact(state, contact, |n, a, b, u, normal, depth| {
+            let f = k * depth * normal;
+            forces[n] += f;
+            forces[a] -= (1.0 - u) * f;
+            forces[b] -= u * f;
+            energy += 0.5 * k * depth * depth;
+        });
+        energy
+    }
 }
 
 impl ForceTerm for ContactRepulsion {
@@ -67,29 +89,18 @@ impl ForceTerm for ContactRepulsion {
     }
 
     fn add_forces(&self, state: &Packed, forces: &mut [DVec2]) -> f64 {
-        let Some(k) = state.contact.map(|c| c.stiffness) else {
-            return 0.0;
-        };
-        let mut energy = 0.0;
-        Self::for_each_contact(state, |n, a, b, u, normal, depth| {
-            let f = k * depth * normal;
-            forces[n] += f;
-            forces[a] -= (1.0 - u) * f;
-            forces[b] -= u * f;
-            energy += 0.5 * k * depth * depth;
-        });
-        energy
+        match Self::active(state) {
+            Some(contact) => Self::add_contact_forces(state, contact, forces),
+            None => 0.0,
+        }
     }
 
     fn add_stiffness(&self, state: &Packed, sink: &mut dyn StiffnessSink) {
-        let Some(k) = state
-            .contact
-            .map(|c| c.stiffness)
-            .filter(|_| sink.is_step())
-        else {
+        let Some(contact) = Self::active(state).filter(|_| sink.is_step()) else {
             return;
         };
-        Self::for_each_contact(state, |n, a, b, u, normal, _| {
+        let k = contact.stiffness;
+        Self::for_each_contact(state, contact, |n, a, b, u, normal, _| {
             let block = |g: f64| {
                 let nn = DMat2::from_cols(normal * normal.x, normal * normal.y);
                 nn * (3.0 * k * g * g)
@@ -113,7 +124,7 @@ impl ForceTerm for ContactRepulsion {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::params::{CellParams, Contact, InnerTension, TensionRule};
+    use crate::physics::params::{CellParams, InnerTension, TensionRule};
 
     /// Two squares of side 1 whose facing sides are `gap` apart, with nodes
     /// every `h` along them, contact on.
