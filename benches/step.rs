@@ -24,7 +24,9 @@
 //! - `contact`: `Simulation::step()` with contact handling on (the defaults:
 //!   repulsion, attachment, detachment, neighbour exchange) against all of it
 //!   off, as the ratio on / off - 1; a second table gives the same for the
-//!   paper's scenes and for 100 separate round cells (every surface free).
+//!   paper's scenes and for 100 separate round cells (every surface free),
+//!   each stepped from its start with its remeshing and never reset (a reset
+//!   is an edit that moves every node at once, which no run has).
 //!
 //! Multi-cell cases are brick-wall tissues (rows of cells offset by half a cell,
 //! so junctions are three-way) with the Fig. 4 parameters.
@@ -328,11 +330,25 @@ struct EcsCase {
     start: Vec<(NodeId, DVec2)>,
     steps: u64,
     failures: u64,
+    /// Whether the positions go back to the start every `RESET_EVERY` steps.
+    resets: bool,
 }
 
 impl EcsCase {
     fn new(scene: &Scene) -> Self {
-        let scene = without_remeshing(scene);
+        Self::with(without_remeshing(scene), true)
+    }
+
+    /// A run of `scene` as it is (with its remeshing) from its start, never
+    /// reset: what contact handling costs in a run. A reset is an edit that
+    /// moves every node back at once, which ends the engine's move bound and
+    /// leaves the contact list built where the nodes no longer are: costs a
+    /// run does not have.
+    fn from_start(scene: &Scene) -> Self {
+        Self::with(scene.clone(), false)
+    }
+
+    fn with(scene: Scene, resets: bool) -> Self {
         let sim = Simulation::from_scene(&scene).expect("scene builds");
         let start = sim.nodes().iter().map(|n| (n.id, n.position)).collect();
         Self {
@@ -341,12 +357,13 @@ impl EcsCase {
             start,
             steps: 0,
             failures: 0,
+            resets,
         }
     }
 
     fn step(&mut self) {
         self.steps += 1;
-        if self.steps.is_multiple_of(RESET_EVERY) {
+        if self.resets && self.steps.is_multiple_of(RESET_EVERY) {
             let start = self.start.iter().copied();
             self.sim
                 .move_nodes(start)
@@ -606,10 +623,11 @@ fn separate_cells() -> Scene {
     scene
 }
 
-/// Contact on against off on the paper's scenes and on 100 separate cells.
+/// Contact on against off on the paper's scenes and on 100 separate cells,
+/// each run from its start with its remeshing.
 fn contact_summary() {
     println!(
-        "\ncontact handling on against off, ns per node-step of Simulation::step() (fastest of 5, taking turns)"
+        "\ncontact handling on against off, ns per node-step of Simulation::step() on runs from the start with the scene's remeshing (fastest of 5, taking turns)"
     );
     println!(
         "{:<34} {:>6} {:>8} {:>8} {:>8}",
@@ -624,18 +642,13 @@ fn contact_summary() {
         "fig5_rotation_gb02.ron",
     ]
     .iter()
-    .map(|f| {
-        let mut scene = load(&dir.join(f)).expect("scene file loads");
-        // The ECS case steps without remeshing, which some expectations need.
-        scene.expectations.clear();
-        (f.to_string(), scene)
-    })
+    .map(|f| (f.to_string(), load(&dir.join(f)).expect("scene file loads")))
     .collect();
     scenes.push(("100 separate round cells".to_string(), separate_cells()));
     warm_up(&scenes[0].1);
     for (name, scene) in scenes {
-        let mut on = EcsCase::new(&scene);
-        let mut off = EcsCase::new(&without_contact(&scene));
+        let mut on = EcsCase::from_start(&scene);
+        let mut off = EcsCase::from_start(&without_contact(&scene));
         let n = on.sim.nodes().len();
         let [t_on, t_off] = best_interleaved(n, [&mut || on.step(), &mut || off.step()]);
         println!(

@@ -1,6 +1,7 @@
 //! The step allocates nothing in steady state (no heap allocation per step
 //! outside remesh events and sample recording), for every integrator.
 
+use cellflow::physics::terms::{ContactRepulsion, ForceTerm};
 use cellflow::scene::load;
 use cellflow::simulation::Simulation;
 use cellflow::solver::Method;
@@ -30,7 +31,22 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-fn allocations_per_step(scene_file: &str, method: Method, tolerance: Option<f64>) -> (u64, u64) {
+/// One step's allocations, and whether the contact repulsion was in use
+/// after it (the one force term whose use follows the contact candidates,
+/// which changes the step schedule).
+struct StepAllocations {
+    allocations: u64,
+    repels: bool,
+}
+
+/// The allocations of `steps` steps of `scene_file` after a warm-up of 50,
+/// without remeshing or sampling, and the repulsion's use after the warm-up.
+fn allocations_per_step(
+    scene_file: &str,
+    method: Method,
+    tolerance: Option<f64>,
+    steps: usize,
+) -> (bool, Vec<StepAllocations>) {
     let mut scene = load(
         &Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("scenes")
@@ -49,16 +65,30 @@ fn allocations_per_step(scene_file: &str, method: Method, tolerance: Option<f64>
     for _ in 0..50 {
         sim.step().unwrap();
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    let steps = 500;
+    let repels = |sim: &Simulation| ContactRepulsion.is_used(sim.packed().state);
+    let at_start = repels(&sim);
+    let mut log = Vec::with_capacity(steps);
     for _ in 0..steps {
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
         sim.step().unwrap();
+        let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let repels = repels(&sim);
+        log.push(StepAllocations {
+            allocations,
+            repels,
+        });
     }
-    (ALLOCATIONS.load(Ordering::Relaxed) - before, steps)
+    (at_start, log)
 }
 
+/// No step allocates but one after which the repulsion joins or leaves the
+/// schedule for the first time in the run (its schedule is built then, and
+/// kept): a lone cell without remeshing bunches its nodes at the rear until
+/// its surface comes within the contact range of itself and the repulsion
+/// joins, and when it leaves again the schedule before is taken back.
 #[test]
 fn steps_allocate_nothing_in_steady_state() {
+    let mut switches = 0;
     for (scene, method, tolerance) in [
         ("fig4_cluster_n4.ron", Method::Explicit, None),
         ("fig4_cluster_n4.ron", Method::Implicit, None),
@@ -67,10 +97,25 @@ fn steps_allocate_nothing_in_steady_state() {
         ("fig2a_round_cell.ron", Method::Implicit, Some(1e-4)),
         ("fig3a_walls.ron", Method::Explicit, None),
     ] {
-        let (allocs, steps) = allocations_per_step(scene, method, tolerance);
-        assert_eq!(
-            allocs, 0,
-            "{scene} {method:?} tolerance {tolerance:?}: {allocs} allocations in {steps} steps"
-        );
+        let (at_start, log) = allocations_per_step(scene, method, tolerance, 600);
+        let mut seen = [false; 2];
+        seen[usize::from(at_start)] = true;
+        let mut repels = at_start;
+        for (k, step) in log.iter().enumerate() {
+            let first_time = step.repels != repels && !seen[usize::from(step.repels)];
+            switches += usize::from(step.repels != repels);
+            if step.allocations > 0 {
+                assert!(
+                    first_time,
+                    "{scene} {method:?} tolerance {tolerance:?}: {} allocations in step {k} \
+                     of 600 (repulsion in use before {repels}, after {})",
+                    step.allocations, step.repels
+                );
+            }
+            seen[usize::from(step.repels)] = true;
+            repels = step.repels;
+        }
     }
+    // The adaptive round cells each let the repulsion join and leave once.
+    assert!(switches >= 2, "the schedule switches were not exercised");
 }

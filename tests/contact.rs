@@ -123,6 +123,33 @@ fn cells_drawn_apart_meet_and_press_without_crossing() {
     }
 }
 
+/// Without adhesion events the repulsion is scheduled only while the
+/// contact list holds candidates: the cells start farther apart than its
+/// reach and come into it on the way. The run must be the one with the
+/// repulsion scheduled throughout (detachment and exchange on, which never
+/// fire between two free cells), to the last bit.
+#[test]
+fn repulsion_scheduled_on_demand_runs_as_if_always_scheduled() {
+    for (method, dt) in [(Method::Explicit, 1e-4), (Method::Implicit, 1e-2)] {
+        let always = head_on(0.6, method, dt);
+        let mut on_demand = always.clone();
+        on_demand.contact.detach_length = 0.0;
+        on_demand.contact.exchange_ratio = 0.0;
+        let mut runs = [&always, &on_demand].map(|s| Simulation::from_scene(s).unwrap());
+        for sim in &mut runs {
+            sim.run_until(6.0, |_| {})
+                .unwrap_or_else(|e| panic!("{method:?}: {e}"));
+            assert_eq!(crossing(sim), None, "{method:?}: surfaces crossed");
+        }
+        assert!(
+            gap_between_cells(&runs[1]) < 0.1,
+            "{method:?}: the cells met"
+        );
+        let positions = runs.each_ref().map(|sim| &sim.packed().state.pos);
+        assert!(positions[0] == positions[1], "{method:?}: the runs differ");
+    }
+}
+
 #[test]
 fn with_contact_off_the_meeting_stops_the_run_naming_contact() {
     let mut scene = head_on(0.6, Method::Explicit, 1e-4);

@@ -187,6 +187,12 @@ impl ContactPairs {
         self.builds
     }
 
+    /// Whether the list is current and holds a candidate (a pair closer than
+    /// range + skin at the last build).
+    pub fn has_candidates(&self) -> bool {
+        self.valid && !self.pairs.is_empty()
+    }
+
     /// Brings the list up to date for positions `pos` of `topo` and contact
     /// `range` (> 0): rebuilds it if the topology changed, the range did, or
     /// the nodes moved more than skin / 2 since the last build (after taking
@@ -390,7 +396,11 @@ impl NodeGrid {
     /// least `width` wide.
     fn build(&mut self, nodes: &[u32], pos: &[DVec2], width: f64) {
         let (mut lo, mut hi) = (DVec2::INFINITY, DVec2::NEG_INFINITY);
-        for p in nodes.iter().map(|&n| pos[n as usize]).filter(|p| p.is_finite()) {
+        for p in nodes
+            .iter()
+            .map(|&n| pos[n as usize])
+            .filter(|p| p.is_finite())
+        {
             lo = lo.min(p);
             hi = hi.max(p);
         }
@@ -454,7 +464,10 @@ impl NodeGrid {
         &self,
         lo: DVec2,
         hi: DVec2,
-    ) -> (std::ops::RangeInclusive<usize>, std::ops::RangeInclusive<usize>) {
+    ) -> (
+        std::ops::RangeInclusive<usize>,
+        std::ops::RangeInclusive<usize>,
+    ) {
         if self.nx == 0 {
             #[allow(clippy::reversed_empty_ranges)]
             return (1..=0, 1..=0);
@@ -776,13 +789,11 @@ mod tests {
     fn a_sparse_layout_caps_the_bins_and_finds_the_same_pairs() {
         // Two close pairs of cells a million ranges apart: the grid over
         // their bounding box would need 10^11 bins of the reach.
-        let (mut pos, topo) = two_round_cells_apart(0.03);
+        let (mut pos, _) = two_round_cells_apart(0.03);
         let far = DVec2::new(1e5, -3e4);
         let (pos2, _) = two_round_cells_apart(0.04);
         pos.extend(pos2.iter().map(|p| *p + far));
-        let rings: Vec<Vec<u32>> = (0..4)
-            .map(|c| (32 * c..32 * (c + 1)).collect())
-            .collect();
+        let rings: Vec<Vec<u32>> = (0..4).map(|c| (32 * c..32 * (c + 1)).collect()).collect();
         let topo = Topology::from_rings(pos.len(), &rings).unwrap();
         let mut pairs = ContactPairs::default();
         pairs.update(&topo, &pos, 0.05, None);

@@ -42,11 +42,24 @@ use crate::solver::failure::StepError;
 use crate::solver::stability::{ExplicitLimit, explicit_limit};
 use crate::solver::stepper::Stepper;
 use crate::systems::engine::{Clock, Engine, pack, rebuild};
-use crate::systems::schedule::{StepFeatures, StepSchedule, evaluation_schedule, step_schedule};
+use crate::systems::schedule::{
+    EvaluationSchedule, StepFeatures, StepSchedule, evaluation_schedule, step_schedule,
+};
 use bevy_ecs::prelude::*;
 use std::path::Path;
 
 pub use crate::systems::remesh::RemeshStats;
+
+/// How many schedules built for other features a simulation keeps.
+const SPARE_SCHEDULES: usize = 3;
+
+/// A step schedule, the features it was built for, and the evaluation
+/// sub-schedule of an adaptive step.
+struct BuiltSchedules {
+    features: StepFeatures,
+    step: Schedule,
+    evaluation: Option<Schedule>,
+}
 
 /// One running simulation.
 pub struct Simulation {
@@ -54,6 +67,13 @@ pub struct Simulation {
     schedule: Schedule,
     /// The features `schedule` was built for.
     features: StepFeatures,
+    /// The contact list's build count when the terms' use was last asked.
+    contact_builds: u64,
+    /// Schedules built before for other features (the oldest first): a
+    /// scene whose use of a force term comes and goes (the contact
+    /// repulsion, with its candidates) switches back without building them
+    /// again, which allocates and costs as much as hundreds of steps.
+    spare: Vec<BuiltSchedules>,
     /// The scene the simulation runs: its parameters as last set, and its
     /// initial geometry.
     scene: Scene,
@@ -101,6 +121,8 @@ impl Simulation {
             world,
             schedule: Schedule::new(StepSchedule),
             features,
+            contact_builds: 0,
+            spare: Vec::new(),
             scene: scene.clone(),
         };
         sim.install_schedules(true);
@@ -144,7 +166,11 @@ impl Simulation {
     pub fn step(&mut self) -> Result<(), StepError> {
         self.schedule.run(&mut self.world);
         // Read before writing: a good step leaves the engine untouched here.
-        if self.engine().failure.is_none() {
+        let engine = self.engine();
+        if engine.failure.is_none() {
+            if engine.packed.contacts.builds() != self.contact_builds {
+                self.contact_list_rebuilt();
+            }
             return Ok(());
         }
         let failed = self.engine_mut().failure.take();
@@ -258,26 +284,102 @@ impl Simulation {
         self.world.resource_mut::<Engine>().into_inner()
     }
 
-    /// Builds the step schedule (and the evaluation sub-schedule, when the
-    /// integrator evaluates more than once per step) for the features the
-    /// scene uses now, unless they are those of the current one; `force`
-    /// builds them anyway.
-    fn install_schedules(&mut self, force: bool) {
-        let features = StepFeatures::of(&self.world);
-        let terms = self.engine().terms.clone();
-        let engine = self.engine_mut();
-        engine.gradient_flow = engine.is_gradient_flow();
-        if features == self.features && !force {
+    /// After a step that rebuilt the contact list: a force term may depend
+    /// on its candidates ([`ForceTerm::is_used`]), so the schedule changes
+    /// if a term's use did, to one built before for the same features where
+    /// there is one. Asks each term, and switches to a spare schedule,
+    /// without allocating.
+    fn contact_list_rebuilt(&mut self) {
+        let engine = self.world.resource::<Engine>();
+        self.contact_builds = engine.packed.contacts.builds();
+        let uses_now = |features: &StepFeatures| {
+            features.terms.len() == engine.terms.len()
+                && (engine.terms.iter().zip(&features.terms))
+                    .all(|(term, &used)| term.is_used(&engine.packed) == used)
+        };
+        if uses_now(&self.features) {
             return;
         }
-        self.schedule = step_schedule(&features, &terms, &mut self.world)
-            .expect("every combination of step features builds (tested)");
-        if features.adaptive {
-            let evaluation = evaluation_schedule(&features, &terms, &mut self.world)
-                .expect("every combination of step features builds (tested)");
-            self.world.add_schedule(evaluation);
+        let current = &self.features;
+        let spare = (self.spare.iter())
+            .position(|built| built.features.same_but_terms(current) && uses_now(&built.features));
+        match spare {
+            Some(i) => {
+                let built = self.spare.remove(i);
+                let previous = self.replace_schedules(built);
+                self.spare.push(previous);
+            }
+            None => self.install_schedules(false),
         }
-        self.features = features;
+    }
+
+    /// Builds the step schedule (and the evaluation sub-schedule, when the
+    /// integrator evaluates more than once per step) for the features the
+    /// scene uses now, unless they are those of the current one or of a
+    /// spare one; `force` builds them anyway and drops the spares (the
+    /// force terms changed).
+    fn install_schedules(&mut self, force: bool) {
+        let features = StepFeatures::of(&self.world);
+        self.contact_builds = self.engine().packed.contacts.builds();
+        if features == self.features && !force {
+            self.update_gradient_flow();
+            return;
+        }
+        let spare = (self.spare.iter()).position(|built| built.features == features);
+        let built = match spare {
+            Some(i) if !force => self.spare.remove(i),
+            _ => {
+                let terms = self.engine().terms.clone();
+                let step = step_schedule(&features, &terms, &mut self.world)
+                    .expect("every combination of step features builds (tested)");
+                let evaluation = features.adaptive.then(|| {
+                    evaluation_schedule(&features, &terms, &mut self.world)
+                        .expect("every combination of step features builds (tested)")
+                });
+                BuiltSchedules {
+                    features,
+                    step,
+                    evaluation,
+                }
+            }
+        };
+        let previous = self.replace_schedules(built);
+        if force {
+            self.spare.clear();
+        } else {
+            if self.spare.len() == SPARE_SCHEDULES {
+                self.spare.remove(0);
+            }
+            self.spare.push(previous);
+        }
+    }
+
+    /// Makes `built` the schedules the steps run and returns the ones they
+    /// ran before. Moves schedules only, so allocates nothing once the
+    /// world holds an evaluation schedule.
+    fn replace_schedules(&mut self, built: BuiltSchedules) -> BuiltSchedules {
+        let evaluation = match self.features.adaptive {
+            true => (self.world.get_resource_mut::<Schedules>())
+                .and_then(|mut schedules| schedules.remove(EvaluationSchedule)),
+            false => None,
+        };
+        if let Some(next) = built.evaluation {
+            self.world.add_schedule(next);
+        }
+        let previous = BuiltSchedules {
+            features: std::mem::replace(&mut self.features, built.features),
+            step: std::mem::replace(&mut self.schedule, built.step),
+            evaluation,
+        };
+        self.update_gradient_flow();
+        previous
+    }
+
+    /// Whether the step is a gradient flow depends on the rules and terms
+    /// in use: asked again whenever they may have changed.
+    fn update_gradient_flow(&mut self) {
+        let engine = self.engine_mut();
+        engine.gradient_flow = engine.is_gradient_flow();
     }
 
     /// Brings the packed state up to date with edits made to the world (a

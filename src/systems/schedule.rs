@@ -102,6 +102,28 @@ pub struct StepFeatures {
 }
 
 impl StepFeatures {
+    /// Whether `self` and `other` differ at most in the force terms' use.
+    pub fn same_but_terms(&self, other: &Self) -> bool {
+        // Taken apart field by field, so that a new feature is compared too.
+        let Self {
+            families,
+            fixed_inner,
+            terms: _,
+            method,
+            adaptive,
+            aligning,
+            remeshing,
+            adhesion_events,
+        } = self;
+        *families == other.families
+            && *fixed_inner == other.fixed_inner
+            && *method == other.method
+            && *adaptive == other.adaptive
+            && *aligning == other.aligning
+            && *remeshing == other.remeshing
+            && *adhesion_events == other.adhesion_events
+    }
+
     /// The features the scene in `world` uses now (after its packed arrays
     /// caught up with the last edits).
     pub fn of(world: &World) -> Self {
