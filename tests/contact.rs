@@ -7,13 +7,18 @@ mod common;
 
 use cellflow::physics::crossing::CrossingFinder;
 use cellflow::physics::geometry::distance_to_segment;
+use cellflow::physics::packed::Packed;
 use cellflow::physics::params::{InnerTension, TensionRule};
-use cellflow::scene::{CellOverride, Remesh, Scene};
+use cellflow::physics::terms::{
+    ContactRepulsion, ForceTerm, LimitScale, StiffnessPattern, StiffnessSink,
+};
+use cellflow::scene::{CellOverride, Remesh, Scene, load};
 use cellflow::simulation::Simulation;
 use cellflow::solver::Method;
 use cellflow::solver::failure::StepFailure;
 use common::round_cells;
 use glam::DVec2;
+use std::path::Path;
 
 /// Two round cells of radius 1 (32 nodes each) with centres `2 + gap`
 /// apart on the x axis, polarised towards each other (polar rule, a 0.2,
@@ -123,30 +128,108 @@ fn cells_drawn_apart_meet_and_press_without_crossing() {
     }
 }
 
-/// Without adhesion events the repulsion is scheduled only while the
-/// contact list holds candidates: the cells start farther apart than its
-/// reach and come into it on the way. The run must be the one with the
-/// repulsion scheduled throughout (detachment and exchange on, which never
-/// fire between two free cells), to the last bit.
+/// The contact repulsion with its own stiffness, in every step: beside a
+/// scene whose own repulsion is as good as off, the reference for a run in
+/// which the repulsion is always scheduled. It is registered after the
+/// built-in terms, whose last is the repulsion, so the forces are summed
+/// in the same order.
+struct AlwaysRepelling {
+    stiffness: f64,
+}
+
+impl AlwaysRepelling {
+    /// `state` with this term's stiffness.
+    fn with_stiffness(&self, state: &Packed) -> Packed {
+        let mut state = state.clone();
+        if let Some(contact) = &mut state.contact {
+            contact.stiffness = self.stiffness;
+        }
+        state
+    }
+}
+
+impl ForceTerm for AlwaysRepelling {
+    fn name(&self) -> &'static str {
+        "always repelling"
+    }
+
+    fn is_used(&self, state: &Packed) -> bool {
+        state.contact.is_some()
+    }
+
+    fn add_forces(&self, state: &Packed, forces: &mut [DVec2]) -> f64 {
+        ContactRepulsion.add_forces(&self.with_stiffness(state), forces)
+    }
+
+    fn declare_stiffness(&self, state: &Packed, pattern: &mut StiffnessPattern) {
+        ContactRepulsion.declare_stiffness(&self.with_stiffness(state), pattern)
+    }
+
+    fn add_stiffness(&self, state: &Packed, sink: &mut dyn StiffnessSink) {
+        ContactRepulsion.add_stiffness(&self.with_stiffness(state), sink)
+    }
+
+    fn stability_limit(&self, state: &Packed, scale: LimitScale) -> Option<f64> {
+        ContactRepulsion.stability_limit(&self.with_stiffness(state), scale)
+    }
+}
+
+/// The repulsion is scheduled only while the contact list holds candidates
+/// or has not been brought up to date after a topology change. The run must
+/// be the one with the repulsion scheduled throughout, to the last bit:
+/// two cells coming into reach on the way (attachment off, explicit and
+/// implicit), attaching, and a doublet detaching. The reference keeps the
+/// scene's repulsion at a stiffness of 1e-300, which finds the same
+/// candidates and adds nothing a force of order one keeps (x + 1e-300 = x).
 #[test]
 fn repulsion_scheduled_on_demand_runs_as_if_always_scheduled() {
-    for (method, dt) in [(Method::Explicit, 1e-4), (Method::Implicit, 1e-2)] {
-        let always = head_on(0.6, method, dt);
-        let mut on_demand = always.clone();
-        on_demand.contact.detach_length = 0.0;
-        on_demand.contact.exchange_ratio = 0.0;
-        let mut runs = [&always, &on_demand].map(|s| Simulation::from_scene(s).unwrap());
+    let doublet = load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join("contact_doublet_detach.ron"),
+    )
+    .unwrap();
+    let mut attaching = head_on(0.6, Method::Explicit, 1e-4);
+    attaching.contact.attach_distance = 0.1;
+    let cases = [
+        (
+            "repulsion, explicit",
+            head_on(0.6, Method::Explicit, 1e-4),
+            6.0,
+        ),
+        (
+            "repulsion, implicit",
+            head_on(0.6, Method::Implicit, 1e-2),
+            6.0,
+        ),
+        ("attachment", attaching, 4.0),
+        ("detachment", doublet, 5.0),
+    ];
+    for (case, on_demand, until) in cases {
+        let mut always = on_demand.clone();
+        always.contact.stiffness = 1e-300;
+        let reference = AlwaysRepelling {
+            stiffness: on_demand.contact.stiffness,
+        };
+        let mut runs = [
+            Simulation::from_scene(&on_demand).unwrap(),
+            Simulation::from_scene(&always)
+                .unwrap()
+                .with_force_term(reference),
+        ];
         for sim in &mut runs {
-            sim.run_until(6.0, |_| {})
-                .unwrap_or_else(|e| panic!("{method:?}: {e}"));
-            assert_eq!(crossing(sim), None, "{method:?}: surfaces crossed");
+            sim.run_until(until, |_| {})
+                .unwrap_or_else(|e| panic!("{case}: {e}"));
+            assert_eq!(crossing(sim), None, "{case}: surfaces crossed");
         }
-        assert!(
-            gap_between_cells(&runs[1]) < 0.1,
-            "{method:?}: the cells met"
-        );
+        let counts = runs[0].events().counts();
+        match case {
+            "attachment" => assert!(counts.attachments > 0, "{case}: the cells did not attach"),
+            "detachment" => assert!(counts.detachments > 0, "{case}: the doublet did not detach"),
+            _ => assert!(gap_between_cells(&runs[0]) < 0.1, "{case}: the cells met"),
+        }
         let positions = runs.each_ref().map(|sim| &sim.packed().state.pos);
-        assert!(positions[0] == positions[1], "{method:?}: the runs differ");
+        assert!(positions[0] == positions[1], "{case}: the runs differ");
     }
 }
 

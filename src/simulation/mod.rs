@@ -67,8 +67,9 @@ pub struct Simulation {
     schedule: Schedule,
     /// The features `schedule` was built for.
     features: StepFeatures,
-    /// The contact list's build count when the terms' use was last asked.
-    contact_builds: u64,
+    /// The contact list's build count and the topology generation when the
+    /// terms' use was last asked.
+    asked_at: (u64, u64),
     /// Schedules built before for other features (the oldest first): a
     /// scene whose use of a force term comes and goes (the contact
     /// repulsion, with its candidates) switches back without building them
@@ -121,7 +122,7 @@ impl Simulation {
             world,
             schedule: Schedule::new(StepSchedule),
             features,
-            contact_builds: 0,
+            asked_at: (0, 0),
             spare: Vec::new(),
             scene: scene.clone(),
         };
@@ -168,8 +169,8 @@ impl Simulation {
         // Read before writing: a good step leaves the engine untouched here.
         let engine = self.engine();
         if engine.failure.is_none() {
-            if engine.packed.contacts.builds() != self.contact_builds {
-                self.contact_list_rebuilt();
+            if Self::term_use_inputs(engine) != self.asked_at {
+                self.check_term_use();
             }
             return Ok(());
         }
@@ -284,14 +285,20 @@ impl Simulation {
         self.world.resource_mut::<Engine>().into_inner()
     }
 
-    /// After a step that rebuilt the contact list: a force term may depend
-    /// on its candidates ([`ForceTerm::is_used`]), so the schedule changes
-    /// if a term's use did, to one built before for the same features where
-    /// there is one. Asks each term, and switches to a spare schedule,
-    /// without allocating.
-    fn contact_list_rebuilt(&mut self) {
+    /// What a force term's use may change with during a run, besides edits:
+    /// the contact list's build count and the topology generation.
+    fn term_use_inputs(engine: &Engine) -> (u64, u64) {
+        (engine.packed.contacts.builds(), engine.topology_generation)
+    }
+
+    /// After a step that rebuilt the contact list or changed the topology:
+    /// a force term may depend on the contact candidates
+    /// ([`ForceTerm::is_used`]), so the schedule changes if a term's use
+    /// did, to one built before for the same features where there is one.
+    /// Asks each term, and switches to a spare schedule, without allocating.
+    fn check_term_use(&mut self) {
         let engine = self.world.resource::<Engine>();
-        self.contact_builds = engine.packed.contacts.builds();
+        self.asked_at = Self::term_use_inputs(engine);
         let uses_now = |features: &StepFeatures| {
             features.terms.len() == engine.terms.len()
                 && (engine.terms.iter().zip(&features.terms))
@@ -320,7 +327,7 @@ impl Simulation {
     /// force terms changed).
     fn install_schedules(&mut self, force: bool) {
         let features = StepFeatures::of(&self.world);
-        self.contact_builds = self.engine().packed.contacts.builds();
+        self.asked_at = Self::term_use_inputs(self.engine());
         if features == self.features && !force {
             self.update_gradient_flow();
             return;
@@ -384,8 +391,8 @@ impl Simulation {
 
     /// Brings the packed state up to date with edits made to the world (a
     /// rebuild of the packed index after a topology edit, then a copy of the
-    /// edited values), the schedule with the features the scene now uses,
-    /// and the evaluation (geometry, tensions, forces) with the edit.
+    /// edited values), the evaluation (geometry, tensions, forces) with the
+    /// edit, and the schedule with the features the scene now uses.
     fn catch_up(&mut self, topology: bool) {
         if topology {
             rebuild(&mut self.world);
@@ -393,8 +400,10 @@ impl Simulation {
         self.world
             .run_system_cached(pack)
             .expect("pack's resources exist after a rebuild");
-        self.install_schedules(false);
+        // Evaluated first: a term's use may depend on the contact list,
+        // which the evaluation brings up to date with the edit.
         self.evaluate_now();
+        self.install_schedules(false);
     }
 
     /// Evaluates geometry, tensions and forces at the current positions into

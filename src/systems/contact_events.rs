@@ -82,19 +82,34 @@ pub struct EventScratch {
     surface: Vec<((u32, u32), Vec<u32>)>,
     boundaries: Vec<((u32, u32), f64)>,
     candidates: Vec<(f64, u32, u32)>,
-    /// How far the nodes may move, from `quiet_since`, before a common
-    /// boundary at the surface could cross the detachment length or a
-    /// contact candidate come within the attachment distance (see
-    /// [`EventScratch::settle`]); 0 when not known.
+}
+
+/// What the run condition of [`contact_events`] reads to find a step with
+/// nothing to do, left in the engine by the event system's last run so that
+/// the condition looks up one resource (a lookup costs about as much as the
+/// check).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct QuietEvents {
+    /// The topology generation whose junctions were searched with none
+    /// left to resolve.
+    searched: Option<u64>,
+    /// Whether a detached pair waits to be re-armed.
+    rearming: bool,
+    /// When the oldest remembered junction split was made.
+    oldest_split: Option<f64>,
+    /// How far the nodes may move, from `since`, before a common boundary
+    /// at the surface could cross the detachment length or a contact
+    /// candidate come within the attachment distance (see
+    /// [`QuietEvents::settle`]); 0 when not known.
     quiet_for: f64,
     /// The engine's move bound when `quiet_for` was found.
-    quiet_since: MoveBound,
+    since: MoveBound,
     /// The contact list's build count then: a rebuilt list may hold new
     /// candidates.
-    quiet_builds: u64,
+    builds: u64,
     /// The contact parameters `quiet_for` was found with (an edit of them
     /// ends the quiet).
-    quiet_contact: Option<Contact>,
+    contact: Option<Contact>,
 }
 
 impl EventScratch {
@@ -112,8 +127,19 @@ impl EventScratch {
         let inc = &self.incidence;
         self.junctions_done = (0..topo.node_count as u32).all(|n| inc.segments_at(n).len() < 4);
         self.surface = surface_boundaries(&engine.packed, &self.incidence);
-        self.quiet_for = 0.0;
         true
+    }
+}
+
+impl QuietEvents {
+    /// Notes what the search left: `scratch`'s topology, if its junctions
+    /// are done, and the hysteresis to update.
+    fn note(&mut self, scratch: &EventScratch, hysteresis: Option<&Hysteresis>) {
+        self.searched = scratch.generation.filter(|_| scratch.junctions_done);
+        self.rearming = hysteresis.is_some_and(|h| !h.detached.is_empty());
+        self.oldest_split = (hysteresis.into_iter())
+            .flat_map(|h| h.recent_splits.iter().map(|r| r.t))
+            .reduce(f64::min);
     }
 
     /// Finds how far the nodes may move from now before a detachment or an
@@ -121,11 +147,11 @@ impl EventScratch {
     /// by at most 2 k d when no node moves more than d, and a node's distance
     /// to a segment by at most 2 d. Boundaries count on both sides of the
     /// detachment length, since young ones stop being young above it.
-    fn settle(&mut self, engine: &Engine, contact: &Contact) {
+    fn settle(&mut self, scratch: &EventScratch, engine: &Engine, contact: &Contact) {
         let packed = &engine.packed;
         let mut quiet = f64::INFINITY;
         if contact.detaches() {
-            for (_, shared) in &self.surface {
+            for (_, shared) in &scratch.surface {
                 let length: f64 = shared.iter().map(|&s| packed.segs.length[s as usize]).sum();
                 let k = shared.len().max(1) as f64;
                 quiet = quiet.min((length - contact.detach_length).abs() / (2.0 * k));
@@ -138,44 +164,36 @@ impl EventScratch {
             }
         }
         self.quiet_for = quiet.max(0.0);
-        self.quiet_since = engine.moved;
-        self.quiet_builds = packed.contacts.builds();
-        self.quiet_contact = Some(*contact);
+        self.since = engine.moved;
+        self.builds = packed.contacts.builds();
+        self.contact = Some(*contact);
     }
 
-    /// Whether, by [`EventScratch::settle`], no detachment or attachment can
+    /// Whether, by [`QuietEvents::settle`], no detachment or attachment can
     /// be due now.
     fn quiet(&self, engine: &Engine) -> bool {
-        let Some(contact) = engine
-            .packed
-            .contact
-            .filter(|&c| Some(c) == self.quiet_contact)
-        else {
+        let Some(contact) = engine.packed.contact.filter(|&c| Some(c) == self.contact) else {
             return false;
         };
         let contacts = &engine.packed.contacts;
-        let same_candidates = || contacts.is_current() && contacts.builds() == self.quiet_builds;
+        let same_candidates = || contacts.is_current() && contacts.builds() == self.builds;
         (!contact.attaches() || same_candidates())
-            && engine.moved.since(self.quiet_since) < self.quiet_for
+            && engine.moved.since(self.since) < self.quiet_for
     }
-}
 
-/// Whether this step can have no event and no hysteresis to update, found
-/// from the packed state alone (most steps of most scenes): the topology is
-/// the one whose junctions were searched, no detached pair waits to be
-/// re-armed, no remembered split runs out, and the nodes have not moved far
-/// enough since the last search for a boundary to cross the detachment
-/// length or a contact candidate to come within the attachment distance.
-fn nothing_to_do(engine: &Engine, scratch: &EventScratch, hysteresis: Option<&Hysteresis>) -> bool {
-    if scratch.generation != Some(engine.topology_generation) || !scratch.junctions_done {
-        return false;
+    /// Whether this step can have no event and no hysteresis to update,
+    /// found from the packed state alone (most steps of most scenes): the
+    /// topology is the one whose junctions were searched, no detached pair
+    /// waits to be re-armed, no remembered split runs out, and the nodes
+    /// have not moved far enough since the last search for a boundary to
+    /// cross the detachment length or a contact candidate to come within
+    /// the attachment distance.
+    fn nothing_to_do(&self, engine: &Engine) -> bool {
+        self.searched == Some(engine.topology_generation)
+            && !self.rearming
+            && !(self.oldest_split).is_some_and(|t| engine.clock.t - t >= SPLIT_MEMORY)
+            && self.quiet(engine)
     }
-    if let Some(h) = hysteresis
-        && (!h.detached.is_empty() || splits_run_out(h, engine.clock.t))
-    {
-        return false;
-    }
-    scratch.quiet(engine)
 }
 
 /// Whether some remembered split runs out at time `now`.
@@ -187,16 +205,11 @@ fn splits_run_out(hysteresis: &Hysteresis, now: f64) -> bool {
 }
 
 /// Run condition of [`contact_events`]: whether this step may have an event
-/// or hysteresis to update. A plain system reading three resources, so
+/// or hysteresis to update. A plain system reading the engine alone, so
 /// that the steps with nothing to do (most steps of most scenes) cost no
 /// more than this check.
-pub fn adhesion_events_due(
-    engine: Res<Engine>,
-    scratch: Option<Res<EventScratch>>,
-    hysteresis: Option<Res<Hysteresis>>,
-) -> bool {
-    engine.packed.contact.is_some()
-        && scratch.is_none_or(|s| !nothing_to_do(&engine, &s, hysteresis.as_deref()))
+pub fn adhesion_events_due(engine: Res<Engine>) -> bool {
+    engine.packed.contact.is_some() && !engine.quiet_events.nothing_to_do(&engine)
 }
 
 /// The adhesion event system: see the module documentation. Scheduled with
@@ -223,7 +236,14 @@ fn find_and_apply_events(world: &mut World, scratch: &mut EventScratch) {
         // renews those of junctions that are still there.
         scratch.junctions_done = false;
     }
-    if nothing_to_do(engine, scratch, hysteresis) {
+    let mut quiet = engine.quiet_events;
+    if fresh {
+        // The quiet spell was found for the topology before.
+        quiet.quiet_for = 0.0;
+    }
+    quiet.note(scratch, hysteresis);
+    if quiet.nothing_to_do(engine) {
+        world.resource_mut::<Engine>().quiet_events = quiet;
         return;
     }
     let now = engine.clock.t;
@@ -253,10 +273,13 @@ fn find_and_apply_events(world: &mut World, scratch: &mut EventScratch) {
         .recent_splits
         .retain(|r| now - r.t < SPLIT_MEMORY);
     rearm_detached(world, &contact, scratch, &mut hysteresis);
-    *world.resource_mut::<Hysteresis>() = hysteresis;
     let engine = world.resource::<Engine>();
     scratch.refresh(engine);
-    scratch.settle(engine, &contact);
+    let mut quiet = QuietEvents::default();
+    quiet.note(scratch, Some(&hysteresis));
+    quiet.settle(scratch, engine, &contact);
+    world.resource_mut::<Engine>().quiet_events = quiet;
+    *world.resource_mut::<Hysteresis>() = hysteresis;
 }
 
 /// An event found: what it is, its edit, and the split to remember if it

@@ -9,6 +9,7 @@
 //! several resources. Systems still own one job each and touch only their
 //! part of it.
 
+use super::contact_events::QuietEvents;
 use super::integrate::Taken;
 use crate::model::components::{
     Cell, Kind, Mechanics, PackedCell, PackedIndex, Polarity, Position, Tension, Velocity,
@@ -77,6 +78,8 @@ pub struct Engine {
     pub(crate) topology_generation: u64,
     /// Whether the ECS positions and velocities lag the packed ones (see [`sync_to_ecs`]).
     pub(crate) ecs_stale: bool,
+    /// What the adhesion events' last run leaves for its run condition.
+    pub(crate) quiet_events: QuietEvents,
 }
 
 impl Engine {

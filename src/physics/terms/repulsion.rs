@@ -86,20 +86,18 @@ impl ForceTerm for ContactRepulsion {
 
     /// Used while some pair may come into range before the schedule is
     /// checked again: when the contact list holds candidates or is not
-    /// known yet, and always where adhesion events run (an event can make
-    /// surfaces meet at once; a detachment leaves two in contact). Without
-    /// candidates, no pair is within range + skin, and none can come within
-    /// the range before the list is rebuilt, after which the simulation asks
-    /// again at the end of the step (so a lone round cell does not pay for a
-    /// system that has nothing to repel). A rebuild at a later stage of a
+    /// current (after a topology change, which can make surfaces meet at
+    /// once: a detachment leaves two in contact). Without candidates, no
+    /// pair is within range + skin, and none can come within the range
+    /// before the list is rebuilt; the simulation asks again after every
+    /// step that rebuilt the list or changed the topology, so a round cell
+    /// or a cluster whose free surfaces are apart does not pay for a system
+    /// that has nothing to repel. A rebuild at a later stage of a
     /// multi-stage step finds every pair at least the range apart; the term
     /// then joins from the next step.
     fn is_used(&self, state: &Packed) -> bool {
         state.contact.is_some_and(|c| {
-            c.repels()
-                && (!state.contacts.is_current()
-                    || state.contacts.has_candidates()
-                    || (c.has_events() && state.topo.cell_count() >= 2))
+            c.repels() && (!state.contacts.is_current() || state.contacts.has_candidates())
         })
     }
 
