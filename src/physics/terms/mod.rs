@@ -75,9 +75,10 @@ pub trait ForceTerm: Send + Sync + 'static {
 
     /// Whether the term contributes to `state` at all (some cell has a
     /// non-zero coefficient, the scene has walls, ...). Asked when the step
-    /// schedule is built, after every parameter edit, and after every step
-    /// that rebuilt the contact list (so a term may depend on the contact
-    /// candidates): a term that is not used is not scheduled.
+    /// schedule is built, after every edit, and after every step that
+    /// rebuilt the contact list or changed the topology (so a term may
+    /// depend on the contact candidates, but on nothing else that changes
+    /// from step to step): a term that is not used is not scheduled.
     fn is_used(&self, state: &Packed) -> bool;
 
     /// Adds the term's forces F = -dU/dr into `forces` (one per node, packed
