@@ -191,17 +191,15 @@ impl QuietEvents {
     fn nothing_to_do(&self, engine: &Engine) -> bool {
         self.searched == Some(engine.topology_generation)
             && !self.rearming
-            && !(self.oldest_split).is_some_and(|t| engine.clock.t - t >= SPLIT_MEMORY)
+            && !self.splits_run_out(engine.clock.t)
             && self.quiet(engine)
     }
-}
 
-/// Whether some remembered split runs out at time `now`.
-fn splits_run_out(hysteresis: &Hysteresis, now: f64) -> bool {
-    hysteresis
-        .recent_splits
-        .iter()
-        .any(|r| now - r.t >= SPLIT_MEMORY)
+    /// Whether some remembered split runs out at time `now` (the oldest
+    /// does if any does).
+    fn splits_run_out(&self, now: f64) -> bool {
+        self.oldest_split.is_some_and(|t| now - t >= SPLIT_MEMORY)
+    }
 }
 
 /// Run condition of [`contact_events`]: whether this step may have an event
@@ -231,18 +229,17 @@ fn find_and_apply_events(world: &mut World, scratch: &mut EventScratch) {
     let fresh = scratch.refresh(world.resource::<Engine>());
     let engine = world.resource::<Engine>();
     let hysteresis = world.get_resource::<Hysteresis>();
-    if hysteresis.is_some_and(|h| splits_run_out(h, engine.clock.t)) {
-        // Remembered splits run out: search the junctions again, which
-        // renews those of junctions that are still there.
-        scratch.junctions_done = false;
-    }
     let mut quiet = engine.quiet_events;
     if fresh {
         // The quiet spell was found for the topology before.
         quiet.quiet_for = 0.0;
     }
     quiet.note(scratch, hysteresis);
-    if quiet.nothing_to_do(engine) {
+    if quiet.splits_run_out(engine.clock.t) {
+        // Remembered splits run out: search the junctions again, which
+        // renews those of junctions that are still there.
+        scratch.junctions_done = false;
+    } else if quiet.nothing_to_do(engine) {
         world.resource_mut::<Engine>().quiet_events = quiet;
         return;
     }
