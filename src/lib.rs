@@ -25,6 +25,7 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+pub mod atomic_file;
 pub mod bench;
 pub mod figures;
 #[cfg(feature = "gui")]

@@ -36,7 +36,7 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
         /// End time (overrides run.t_end).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         t_end: Option<f64>,
         /// Output directory [default: out/<scene name>].
         #[arg(long)]
@@ -47,6 +47,9 @@ enum Command {
         /// Also write ParaView files (one .vtp per sample and states.pvd) into this directory.
         #[arg(long)]
         vtk: Option<PathBuf>,
+        /// Allow the run to write up to this many gigabytes [default: 10].
+        #[arg(long, value_name = "GB")]
+        max_output_gb: Option<f64>,
     },
     /// Run scenes headless and check their expectations; exit code 1 if any fails.
     Check {
@@ -57,7 +60,7 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
         /// End time (overrides run.t_end).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         t_end: Option<f64>,
         /// Sweep specs (`*.sweep.ron`): run their quick variant.
         #[arg(long)]
@@ -118,7 +121,18 @@ fn main() -> ExitCode {
             out,
             frames,
             vtk,
-        } => cli::run::run(scene, &set, t_end, out, frames, vtk),
+            max_output_gb,
+        } => cli::run::run(
+            scene,
+            cli::run::RunArgs {
+                set,
+                t_end,
+                out,
+                frames,
+                vtk,
+                max_output_gb,
+            },
+        ),
         Command::Check {
             scenes,
             set,

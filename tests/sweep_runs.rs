@@ -35,6 +35,7 @@ fn opts(out: &Path, shard: Shard) -> RunnerOptions {
         shard,
         threads: Some(2),
         progress: false,
+        stop: None,
     }
 }
 

@@ -1,21 +1,32 @@
 //! `cellflow run`: one scene headless.
 
 use super::scene_args::prepare;
-use cellflow::run::headless::{RunOptions, run_scene};
+use cellflow::run::headless::{RunError, RunOptions, run_scene};
+use cellflow::run::output::{format_time, time_decimals};
+use cellflow::run::stop::{INTERRUPTED_EXIT_CODE, StopRequest};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// What `cellflow run` was given besides the scene.
+pub struct RunArgs {
+    /// `--set` overrides.
+    pub set: Vec<String>,
+    /// `--t-end`.
+    pub t_end: Option<f64>,
+    /// `--out`.
+    pub out: Option<PathBuf>,
+    /// `--frames`.
+    pub frames: Option<PathBuf>,
+    /// `--vtk`.
+    pub vtk: Option<PathBuf>,
+    /// `--max-output-gb`.
+    pub max_output_gb: Option<f64>,
+}
+
 /// Runs one scene and prints its summary.
-pub fn run(
-    path: Option<PathBuf>,
-    set: &[String],
-    t_end: Option<f64>,
-    out: Option<PathBuf>,
-    frames: Option<PathBuf>,
-    vtk: Option<PathBuf>,
-) -> ExitCode {
-    let scene = match prepare(path.as_ref(), set, t_end) {
+pub fn run(path: Option<PathBuf>, args: RunArgs) -> ExitCode {
+    let scene = match prepare(path.as_ref(), &args.set, args.t_end) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
@@ -27,21 +38,41 @@ pub fn run(
     } else {
         scene.name.clone()
     };
-    let out = out.unwrap_or_else(|| PathBuf::from("out").join(&name));
+    let out = args.out.unwrap_or_else(|| PathBuf::from("out").join(&name));
+    let stop = match StopRequest::on_signals() {
+        Ok(s) => Some(s),
+        Err(e) => {
+            eprintln!("warning: Ctrl-C will not stop the run cleanly: {e}");
+            None
+        }
+    };
+    if let Some(gb) = args.max_output_gb
+        && !(gb.is_finite() && gb > 0.0)
+    {
+        eprintln!("error: --max-output-gb {gb}: write a positive number of gigabytes, e.g. --max-output-gb 20");
+        return ExitCode::from(2);
+    }
+    let defaults = RunOptions::default();
     let opts = RunOptions {
         out: Some(out.clone()),
-        frames,
-        vtk,
+        frames: args.frames,
+        vtk: args.vtk,
         progress: std::io::stderr().is_terminal(),
-        ..Default::default()
+        max_output_bytes: args
+            .max_output_gb
+            .map(|gb| (gb * 1e9) as u64)
+            .or(defaults.max_output_bytes),
+        stop,
+        ..defaults
     };
+    let time = |t: f64| format_time(t, time_decimals(&scene));
     match run_scene(&scene, &opts) {
         Ok(report) => {
             let s = &report.summary;
             println!(
-                "{name}: {} steps to t = {:.4} in {:.2} s; output in {}",
+                "{name}: {} steps to t = {} in {:.2} s; output in {}",
                 s.steps,
-                s.final_time,
+                time(s.final_time),
                 s.wall_time_s,
                 out.display()
             );
@@ -51,14 +82,31 @@ pub fn run(
                     c.cluster, c.cells, c.velocity[0], c.velocity[1], c.speed, c.omega
                 );
             }
+            let final_ron = out.join("final.ron");
+            if s.interrupted {
+                eprintln!(
+                    "interrupted at t = {} (step {}): the outputs so far are in {}; continue with\n  cellflow run {}",
+                    time(s.final_time),
+                    s.steps,
+                    out.display(),
+                    final_ron.display()
+                );
+                return ExitCode::from(INTERRUPTED_EXIT_CODE);
+            }
             if let Some(err) = &s.error {
                 eprintln!(
                     "error: the run stopped early: {err}\n  the last good state is in {}",
-                    out.join("final.ron").display()
+                    final_ron.display()
                 );
                 return ExitCode::FAILURE;
             }
             ExitCode::SUCCESS
+        }
+        Err(e @ RunError::Io { .. }) => {
+            eprintln!(
+                "error: {e}\n  help: check that the disk has space and the directory can be written, or choose another with --out DIR"
+            );
+            ExitCode::from(2)
         }
         Err(e) => {
             eprintln!("error: {e}");

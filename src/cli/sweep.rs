@@ -3,6 +3,7 @@
 //! the sweep half of `cellflow check`.
 
 use cellflow::run::check::Outcome;
+use cellflow::run::stop::StopRequest;
 use cellflow::sweep::{
     RunnerOptions, Shard, SweepError, SweepSpec, evaluate, merge_tables, run_jobs,
 };
@@ -51,6 +52,10 @@ pub fn sweep(args: &[PathBuf], opts: &SweepArgs) -> ExitCode {
                 ExitCode::SUCCESS
             }
         }
+        Err(e @ SweepError::Interrupted { .. }) => {
+            eprintln!("{e}");
+            ExitCode::from(cellflow::run::stop::INTERRUPTED_EXIT_CODE)
+        }
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(2)
@@ -90,6 +95,7 @@ fn run(
         shard,
         threads: jobs,
         progress: std::io::stderr().is_terminal(),
+        stop: StopRequest::on_signals().ok(),
     };
     let (table, counts) = run_jobs(&all, &swept, &opts)?;
     eprintln!(

@@ -67,6 +67,7 @@ pub fn alignment(ctx: &Context) -> Result<Finding, FigureError> {
         shard: Shard::ALL,
         threads: ctx.threads,
         progress: false,
+        stop: None,
     };
     let (table, _) = run_jobs(&jobs, &swept, &opts)?;
     let out = ctx.dir("alignment")?;

@@ -102,6 +102,7 @@ impl Context {
             shard: Shard::ALL,
             threads: self.threads,
             progress: self.verbose && std::io::IsTerminal::is_terminal(&std::io::stderr()),
+            stop: None,
         };
         let (table, _) = run_jobs(&jobs, &spec.swept_paths(), &opts)?;
         Ok((table, dir))

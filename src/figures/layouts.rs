@@ -115,6 +115,7 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, FigureError> {
         shard: Shard::ALL,
         threads: ctx.threads,
         progress: false,
+        stop: None,
     };
     let (table, _) = run_jobs(&jobs, &swept, &opts)?;
     let out = ctx.dir("layouts")?;

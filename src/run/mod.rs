@@ -4,4 +4,5 @@
 pub mod check;
 pub mod headless;
 pub mod output;
+pub mod stop;
 pub mod summary;

@@ -3,10 +3,12 @@
 //! per topology event).
 
 use crate::observe::events::EventLog;
-use crate::observe::recorder::Recorder;
+use crate::observe::recorder::{CellSample, ClusterSample, Recorder, SystemSample};
+use crate::scene::Scene;
+use std::fmt::Write as _;
 use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::Path;
+use std::io::{Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
 
 /// Header of `timeseries.csv` (one row per cell per sample).
 pub const CELL_COLUMNS: &str =
@@ -19,40 +21,158 @@ pub const SYSTEM_COLUMNS: &str = "t,steps,energy,min_segment,max_segment,nodes,c
 /// stable ids separated by spaces).
 pub const EVENT_COLUMNS: &str = "t,step,kind,cells,nodes";
 
-/// Appends the recorder's and the event log's new rows to the four CSV files
-/// of a run directory.
+/// Most decimals a time is written with.
+const MAX_TIME_DECIMALS: usize = 12;
+
+/// Decimals that show the times of a run of `scene` to the precision its
+/// clock has: with a fixed step every time is the start time plus a whole
+/// number of steps, so the decimals of the start time, the step and the
+/// sample interval suffice (t = 2.9, not 2.9000000000016954); an adaptive
+/// step samples at the first step past each sample time, so its times get
+/// six decimals more than the sample interval's.
+pub fn time_decimals(scene: &Scene) -> usize {
+    let run = &scene.run;
+    let integrator = scene.integrator.resolve(scene);
+    let sampling = decimals(run.sample_interval).max(decimals(run.start_time));
+    let decimals = if integrator.tolerance.is_some() {
+        sampling + 6
+    } else {
+        sampling.max(decimals(integrator.dt))
+    };
+    decimals.min(MAX_TIME_DECIMALS)
+}
+
+/// The fewest decimals (up to [`MAX_TIME_DECIMALS`]) that write `x` to within
+/// a millionth of its last decimal.
+fn decimals(x: f64) -> usize {
+    (0..MAX_TIME_DECIMALS)
+        .find(|&d| {
+            let scaled = x * 10f64.powi(d as i32);
+            (scaled - scaled.round()).abs() < 1e-6
+        })
+        .unwrap_or(MAX_TIME_DECIMALS)
+}
+
+/// `t` with `decimals` decimals, trailing zeros left out (`2.9`, `3`, `0.0125`).
+pub fn format_time(t: f64, decimals: usize) -> String {
+    let text = format!("{t:.decimals$}");
+    if !text.contains('.') {
+        return text;
+    }
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_string()
+    } else {
+        text.to_string()
+    }
+}
+
+/// One CSV file of a run, grown a batch of whole rows at a time: a batch is
+/// formatted in memory and written at once, and a write that fails part way
+/// is cut back to the last whole row, so the file always ends on a complete
+/// row (a full disk leaves what was written before, readable).
+struct CsvFile {
+    path: PathBuf,
+    file: File,
+    /// Bytes of whole rows on disk.
+    length: u64,
+    /// The batch being formatted.
+    batch: String,
+}
+
+impl CsvFile {
+    fn create(path: PathBuf, header: &str) -> Result<Self, WriteError> {
+        let file = File::create(&path).map_err(|source| WriteError {
+            path: path.clone(),
+            source,
+        })?;
+        let mut csv = Self {
+            path,
+            file,
+            length: 0,
+            batch: String::new(),
+        };
+        csv.batch.push_str(header);
+        csv.batch.push('\n');
+        csv.commit()?;
+        Ok(csv)
+    }
+
+    /// Writes the batch; on failure cuts the file back to its whole rows.
+    fn commit(&mut self) -> Result<(), WriteError> {
+        if self.batch.is_empty() {
+            return Ok(());
+        }
+        let written = self.file.write_all(self.batch.as_bytes());
+        let result = match written {
+            Ok(()) => {
+                self.length += self.batch.len() as u64;
+                Ok(())
+            }
+            Err(source) => {
+                // Best effort: the length of whole rows, at the end.
+                let _ = self.file.set_len(self.length);
+                let _ = self.file.seek(SeekFrom::Start(self.length));
+                Err(WriteError {
+                    path: self.path.clone(),
+                    source,
+                })
+            }
+        };
+        self.batch.clear();
+        result
+    }
+}
+
+/// A file that could not be written, and why.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot write {}: {source}", path.display())]
+pub struct WriteError {
+    /// The file.
+    pub path: PathBuf,
+    /// What the operating system said.
+    pub source: std::io::Error,
+}
+
+/// Appends samples and topology events to the four CSV files of a run
+/// directory, in batches of whole rows.
 pub struct SeriesWriter {
-    cells: BufWriter<File>,
-    clusters: BufWriter<File>,
-    system: BufWriter<File>,
-    events: BufWriter<File>,
-    written: (usize, usize, usize, usize),
+    cells: CsvFile,
+    clusters: CsvFile,
+    system: CsvFile,
+    events: CsvFile,
+    /// Events written so far (the event log keeps them all).
+    events_written: usize,
+    /// Decimals of the time column ([`time_decimals`]).
+    time_decimals: usize,
 }
 
 impl SeriesWriter {
-    /// Creates (truncating) the CSV files in `dir` and writes their headers.
-    pub fn create(dir: &Path) -> std::io::Result<Self> {
-        let open = |name: &str, header: &str| -> std::io::Result<BufWriter<File>> {
-            let mut w = BufWriter::new(File::create(dir.join(name))?);
-            writeln!(w, "{header}")?;
-            Ok(w)
-        };
+    /// Creates (truncating) the CSV files in `dir` and writes their headers;
+    /// times will be written with `time_decimals` decimals at most.
+    pub fn create(dir: &Path, time_decimals: usize) -> Result<Self, WriteError> {
         Ok(Self {
-            cells: open("timeseries.csv", CELL_COLUMNS)?,
-            clusters: open("clusters.csv", CLUSTER_COLUMNS)?,
-            system: open("system.csv", SYSTEM_COLUMNS)?,
-            events: open("events.csv", EVENT_COLUMNS)?,
-            written: (0, 0, 0, 0),
+            cells: CsvFile::create(dir.join("timeseries.csv"), CELL_COLUMNS)?,
+            clusters: CsvFile::create(dir.join("clusters.csv"), CLUSTER_COLUMNS)?,
+            system: CsvFile::create(dir.join("system.csv"), SYSTEM_COLUMNS)?,
+            events: CsvFile::create(dir.join("events.csv"), EVENT_COLUMNS)?,
+            events_written: 0,
+            time_decimals,
         })
     }
 
-    /// Writes the rows recorded since the last call and flushes them to disk.
-    pub fn append(&mut self, rec: &Recorder, log: &EventLog) -> std::io::Result<()> {
-        for s in &rec.cells[self.written.0..] {
-            writeln!(
-                self.cells,
+    /// Writes `rows` (the samples recorded since the last call) and the
+    /// events of `log` not written yet; stops at the first file that cannot
+    /// be written.
+    pub fn append(&mut self, rows: &Samples<'_>, log: &EventLog) -> Result<(), WriteError> {
+        let decimals = self.time_decimals;
+        let time = |t: f64| format_time(t, decimals);
+        // Writing into a String cannot fail.
+        for s in rows.cells {
+            let _ = writeln!(
+                self.cells.batch,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                s.t,
+                time(s.t),
                 s.cell,
                 s.cluster,
                 s.centroid.x,
@@ -67,14 +187,14 @@ impl SeriesWriter {
                 s.turnover.x,
                 s.turnover.y,
                 s.kind
-            )?;
+            );
         }
-        for s in &rec.clusters[self.written.1..] {
+        for s in rows.clusters {
             let m = &s.motion;
-            writeln!(
-                self.clusters,
+            let _ = writeln!(
+                self.clusters.batch,
                 "{},{},{},{},{},{},{},{},{},{}",
-                s.t,
+                time(s.t),
                 s.cluster,
                 m.cells,
                 m.centre.x,
@@ -84,13 +204,13 @@ impl SeriesWriter {
                 m.omega,
                 m.n_z,
                 m.zeta
-            )?;
+            );
         }
-        for s in &rec.system[self.written.2..] {
-            writeln!(
-                self.system,
+        for s in rows.system {
+            let _ = writeln!(
+                self.system.batch,
                 "{},{},{},{},{},{},{},{},{},{},{}",
-                s.t,
+                time(s.t),
                 s.steps,
                 s.energy,
                 s.segment_length.0,
@@ -101,33 +221,50 @@ impl SeriesWriter {
                 s.events.detachments,
                 s.events.neighbour_exchanges,
                 s.heterotypic_share
-            )?;
+            );
         }
         let ids = |ids: &[u32]| {
             let ids: Vec<String> = ids.iter().map(u32::to_string).collect();
             ids.join(" ")
         };
-        for e in &log.events()[self.written.3..] {
-            writeln!(
-                self.events,
+        for e in &log.events()[self.events_written..] {
+            let _ = writeln!(
+                self.events.batch,
                 "{},{},{},{},{}",
-                e.t,
+                time(e.t),
                 e.step,
                 e.kind.name(),
                 ids(&e.cells),
                 ids(&e.nodes)
-            )?;
+            );
         }
-        self.written = (
-            rec.cells.len(),
-            rec.clusters.len(),
-            rec.system.len(),
-            log.events().len(),
-        );
-        self.cells.flush()?;
-        self.clusters.flush()?;
-        self.system.flush()?;
-        self.events.flush()
+        self.events_written = log.events().len();
+        self.cells.commit()?;
+        self.clusters.commit()?;
+        self.system.commit()?;
+        self.events.commit()
+    }
+}
+
+/// Samples of the three kinds recorded over the same span of a run.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Samples<'a> {
+    /// Cell rows.
+    pub cells: &'a [CellSample],
+    /// Cluster rows.
+    pub clusters: &'a [ClusterSample],
+    /// System rows.
+    pub system: &'a [SystemSample],
+}
+
+impl<'a> Samples<'a> {
+    /// The rows of `rec` from the given counts of each kind on.
+    pub fn of(rec: &'a Recorder, from: (usize, usize, usize)) -> Self {
+        Self {
+            cells: &rec.cells[from.0..],
+            clusters: &rec.clusters[from.1..],
+            system: &rec.system[from.2..],
+        }
     }
 }
 
@@ -139,7 +276,7 @@ mod tests {
     #[test]
     fn events_are_written_once_each_as_they_come() {
         let dir = tempfile::tempdir().unwrap();
-        let mut writer = SeriesWriter::create(dir.path()).unwrap();
+        let mut writer = SeriesWriter::create(dir.path(), 12).unwrap();
         let mut log = EventLog::default();
         let rec = Recorder::default();
         log.push(TopologyEvent {
@@ -149,7 +286,7 @@ mod tests {
             cells: vec![3, 1],
             nodes: vec![40, 12, 41],
         });
-        writer.append(&rec, &log).unwrap();
+        writer.append(&Samples::of(&rec, (0, 0, 0)), &log).unwrap();
         log.push(TopologyEvent {
             t: 0.75,
             step: 7500,
@@ -157,8 +294,8 @@ mod tests {
             cells: vec![0, 1, 2, 3],
             nodes: vec![7, 8],
         });
-        writer.append(&rec, &log).unwrap();
-        writer.append(&rec, &log).unwrap();
+        writer.append(&Samples::of(&rec, (0, 0, 0)), &log).unwrap();
+        writer.append(&Samples::of(&rec, (0, 0, 0)), &log).unwrap();
         let text = std::fs::read_to_string(dir.path().join("events.csv")).unwrap();
         assert_eq!(
             text,
@@ -166,5 +303,18 @@ mod tests {
              0.5,5000,attachment,1 3,12 40 41\n\
              0.75,7500,neighbour_exchange,0 1 2 3,7 8\n"
         );
+    }
+
+    #[test]
+    fn times_are_written_to_the_clock_s_precision() {
+        assert_eq!(decimals(1e-4), 4);
+        assert_eq!(decimals(0.1), 1);
+        assert_eq!(decimals(2.0), 0);
+        assert_eq!(decimals(0.0125), 4);
+        assert_eq!(decimals(1.0 / 3.0), MAX_TIME_DECIMALS);
+        assert_eq!(format_time(2.9000000000016954, 4), "2.9");
+        assert_eq!(format_time(3.0, 4), "3");
+        assert_eq!(format_time(0.0125, 4), "0.0125");
+        assert_eq!(format_time(-1e-17, 4), "0");
     }
 }

@@ -2,11 +2,12 @@
 //! window, written as `summary.json`.
 
 use crate::observe::events::EventCounts;
-use crate::observe::recorder::Recorder;
-use crate::observe::summary::{mean, slope};
+use crate::observe::recorder::{CellSample, ClusterSample, SystemSample};
+use crate::observe::summary::LineFit;
 use crate::solver::stability::ExplicitLimit;
 use crate::systems::remesh::RemeshStats;
 use serde::Serialize;
+use std::collections::BTreeMap;
 
 /// Steady motion of one cell over the measurement window.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -99,73 +100,166 @@ pub struct RunSummary {
     pub heterotypic_share: [f64; 2],
     /// The error that stopped the run early, if any.
     pub error: Option<String>,
+    /// Whether the run was stopped on request (Ctrl-C, SIGTERM) before its
+    /// end: its outputs hold the state up to `final_time`.
+    pub interrupted: bool,
     /// The explicit Euler stability limit estimated at the start.
     pub explicit_limit: ExplicitLimit,
 }
 
-/// Fits the steady observables of the samples in [from, end of run].
-pub fn summarise(
-    recorder: &Recorder,
+/// The steady observables of a run, fitted as its samples come, so that a
+/// run of any length keeps a bounded number of them in memory: per cell and
+/// per cluster a line through the centre over the measurement window (from
+/// `from` on) and the means of the turnover velocity, rotation and torque
+/// terms, plus the last sample of each. A run that stops before the window
+/// is summarised by its last sample (no velocity).
+#[derive(Clone, Debug)]
+pub struct WindowSummary {
     from: f64,
-) -> (Vec<CellSummary>, Vec<ClusterSummary>, [f64; 2]) {
-    let end = recorder.system.last().map_or(from, |s| s.t);
-    let from = from.min(end);
-    let mut ids: Vec<u32> = recorder.cells.iter().map(|s| s.cell).collect();
-    ids.sort_unstable();
-    ids.dedup();
-    let cells = ids
-        .into_iter()
-        .filter_map(|id| {
-            let rows: Vec<_> = recorder
-                .cells
-                .iter()
-                .filter(|s| s.cell == id && s.t >= from)
-                .collect();
-            let last = *rows.last()?;
-            let t: Vec<f64> = rows.iter().map(|s| s.t).collect();
-            let fit = |f: &dyn Fn(&&crate::observe::recorder::CellSample) -> f64| {
-                slope(&t, &rows.iter().map(f).collect::<Vec<_>>()).unwrap_or(0.0)
-            };
-            let velocity = [fit(&|s| s.centroid.x), fit(&|s| s.centroid.y)];
-            let tx = mean(&rows.iter().map(|s| s.turnover.x).collect::<Vec<_>>()).unwrap_or(0.0);
-            let ty = mean(&rows.iter().map(|s| s.turnover.y).collect::<Vec<_>>()).unwrap_or(0.0);
-            Some(CellSummary {
-                id,
-                speed: velocity[0].hypot(velocity[1]),
-                velocity,
-                turnover_velocity: [tx, ty],
-                final_area: last.area,
-                final_nodes: last.nodes,
+    cells: BTreeMap<u32, CellWindow>,
+    clusters: Vec<Option<ClusterWindow>>,
+    first_system: Option<SystemSample>,
+    last_system: Option<SystemSample>,
+    max_clusters: usize,
+}
+
+#[derive(Clone, Debug)]
+struct CellWindow {
+    centroid: LineFit,
+    turnover: LineFit,
+    last: CellSample,
+}
+
+#[derive(Clone, Debug)]
+struct ClusterWindow {
+    centre: LineFit,
+    omega_and_torque: LineFit,
+    zeta: LineFit,
+    last: ClusterSample,
+}
+
+impl WindowSummary {
+    /// An empty summary whose measurement window starts at `from`.
+    pub fn new(from: f64) -> Self {
+        Self {
+            from,
+            cells: BTreeMap::new(),
+            clusters: Vec::new(),
+            first_system: None,
+            last_system: None,
+            max_clusters: 0,
+        }
+    }
+
+    /// Adds samples recorded after the ones added before.
+    pub fn add(&mut self, cells: &[CellSample], clusters: &[ClusterSample], system: &[SystemSample]) {
+        let from = self.from;
+        for s in cells {
+            let w = self.cells.entry(s.cell).or_insert_with(|| CellWindow {
+                centroid: LineFit::default(),
+                turnover: LineFit::default(),
+                last: *s,
+            });
+            w.last = *s;
+            if s.t >= from {
+                w.centroid.add(s.t, s.centroid.to_array());
+                w.turnover.add(s.t, s.turnover.to_array());
+            }
+        }
+        for s in clusters {
+            let k = s.cluster as usize;
+            if self.clusters.len() <= k {
+                self.clusters.resize(k + 1, None);
+            }
+            let w = self.clusters[k].get_or_insert_with(|| ClusterWindow {
+                centre: LineFit::default(),
+                omega_and_torque: LineFit::default(),
+                zeta: LineFit::default(),
+                last: *s,
+            });
+            w.last = *s;
+            if s.t >= from {
+                let m = &s.motion;
+                w.centre.add(s.t, m.centre.to_array());
+                w.omega_and_torque.add(s.t, [m.omega, m.n_z]);
+                w.zeta.add(s.t, [m.zeta, 0.0]);
+            }
+        }
+        for s in system {
+            self.first_system.get_or_insert(*s);
+            self.last_system = Some(*s);
+            self.max_clusters = self.max_clusters.max(s.clusters);
+        }
+    }
+
+    /// The last system sample added.
+    pub fn last_system(&self) -> Option<&SystemSample> {
+        self.last_system.as_ref()
+    }
+
+    /// The first system sample added.
+    pub fn first_system(&self) -> Option<&SystemSample> {
+        self.first_system.as_ref()
+    }
+
+    /// The largest cluster count of any sample.
+    pub fn max_clusters(&self) -> usize {
+        self.max_clusters
+    }
+
+    /// The cells, the clusters at the end and the window [from, end] that
+    /// was fitted.
+    pub fn finish(&self) -> (Vec<CellSummary>, Vec<ClusterSummary>, [f64; 2]) {
+        let end = self.last_system.map_or(self.from, |s| s.t);
+        let from = self.from.min(end);
+        // A sample is in the summary if it falls in the window, or (for a
+        // run that ended before the window) is the one at the end.
+        let present = |samples: usize, last_t: f64| samples > 0 || last_t >= end;
+        let cells = self
+            .cells
+            .iter()
+            .filter(|(_, w)| present(w.centroid.samples(), w.last.t))
+            .map(|(&id, w)| {
+                let (velocity, turnover) = if w.centroid.samples() > 0 {
+                    (w.centroid.slope(), w.turnover.mean())
+                } else {
+                    ([0.0; 2], w.last.turnover.to_array())
+                };
+                CellSummary {
+                    id,
+                    speed: velocity[0].hypot(velocity[1]),
+                    velocity,
+                    turnover_velocity: turnover,
+                    final_area: w.last.area,
+                    final_nodes: w.last.nodes,
+                }
             })
-        })
-        .collect();
-    let final_clusters = recorder.system.last().map_or(0, |s| s.clusters);
-    let clusters = (0..final_clusters as u32)
-        .filter_map(|k| {
-            let rows: Vec<_> = recorder
-                .clusters
-                .iter()
-                .filter(|s| s.cluster == k && s.t >= from)
-                .collect();
-            let last = *rows.last()?;
-            let t: Vec<f64> = rows.iter().map(|s| s.t).collect();
-            let series = |f: &dyn Fn(&&crate::observe::recorder::ClusterSample) -> f64| {
-                rows.iter().map(f).collect::<Vec<_>>()
-            };
-            let velocity = [
-                slope(&t, &series(&|s| s.motion.centre.x)).unwrap_or(0.0),
-                slope(&t, &series(&|s| s.motion.centre.y)).unwrap_or(0.0),
-            ];
-            Some(ClusterSummary {
-                cluster: k,
-                cells: last.motion.cells,
-                speed: velocity[0].hypot(velocity[1]),
-                velocity,
-                omega: mean(&series(&|s| s.motion.omega)).unwrap_or(0.0),
-                n_z: mean(&series(&|s| s.motion.n_z)).unwrap_or(0.0),
-                zeta: mean(&series(&|s| s.motion.zeta)).unwrap_or(0.0),
+            .collect();
+        let final_clusters = self.last_system.map_or(0, |s| s.clusters);
+        let clusters = self
+            .clusters
+            .iter()
+            .take(final_clusters)
+            .flatten()
+            .filter(|w| present(w.centre.samples(), w.last.t))
+            .map(|w| {
+                let m = &w.last.motion;
+                let (velocity, [omega, n_z], zeta) = if w.centre.samples() > 0 {
+                    (w.centre.slope(), w.omega_and_torque.mean(), w.zeta.mean()[0])
+                } else {
+                    ([0.0; 2], [m.omega, m.n_z], m.zeta)
+                };
+                ClusterSummary {
+                    cluster: w.last.cluster,
+                    cells: m.cells,
+                    speed: velocity[0].hypot(velocity[1]),
+                    velocity,
+                    omega,
+                    n_z,
+                    zeta,
+                }
             })
-        })
-        .collect();
-    (cells, clusters, [from, end])
+            .collect();
+        (cells, clusters, [from, end])
+    }
 }

@@ -62,5 +62,6 @@ pub fn default_scene() -> Scene {
                 max: f64::INFINITY,
             },
         ],
+        resume: None,
     }
 }

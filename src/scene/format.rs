@@ -61,6 +61,53 @@ pub struct Scene {
     pub cells: Vec<CellOverride>,
     /// What a run of this scene is expected to show.
     pub expectations: Vec<Expectation>,
+    /// The state of a run beyond its geometry, written into `final.ron` so
+    /// that a run continued from it takes the same steps as one that was
+    /// never stopped; `None` in a scene that starts a run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub resume: Option<Resume>,
+}
+
+impl Scene {
+    /// The first step's dt: the resumed run's, or the integrator's (as its
+    /// accuracy target resolves it).
+    pub fn first_dt(&self) -> f64 {
+        self.resume
+            .as_ref()
+            .map_or_else(|| self.integrator.resolve(self).dt, |r| r.dt)
+    }
+}
+
+/// What a run carries from step to step besides the geometry, the
+/// polarities and the parameters (node velocities are not part of it: they
+/// follow from the positions by the force balance).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resume {
+    /// Steps taken so far (the count goes on in `system.csv`).
+    pub steps: u64,
+    /// The next step's dt (an adaptive step's current size); replaces the
+    /// integrator's dt and accuracy target.
+    pub dt: f64,
+    /// The round-off of the clock not yet added to `run.start_time`.
+    pub clock_carry: f64,
+    /// The state of the random number stream of the polarity noise.
+    pub random_state: u64,
+    /// Time of the next sample.
+    pub next_sample: f64,
+    /// Next free stable node id.
+    pub next_node_id: u32,
+    /// Next free stable cell id.
+    pub next_cell_id: u32,
+    /// Pairs of cells that detached and may not attach again yet.
+    pub detached: Vec<(u32, u32)>,
+    /// Pairs whose boundary has not yet been long enough to detach.
+    pub young: Vec<(u32, u32)>,
+    /// Whether the boundaries as drawn were counted into `young`.
+    pub young_seeded: bool,
+    /// Recent junction splits: the cells at the junction, the cells on the
+    /// new segment's sides, and when it was made.
+    pub recent_splits: Vec<(Vec<u32>, (u32, u32), f64)>,
 }
 
 impl Default for Scene {
@@ -86,6 +133,7 @@ impl Default for Scene {
             geometry: Geometry::default(),
             cells: Vec::new(),
             expectations: Vec::new(),
+            resume: None,
         }
     }
 }

@@ -67,6 +67,16 @@ fn check_center(c: Point) -> Result<(), SceneError> {
     finite("geometry.center", c.1)
 }
 
+/// Most nodes a generator makes (a 10 000-cell cluster has about 190 000):
+/// beyond this a scene would take the machine's memory before it runs.
+pub const MAX_GENERATED_NODES: usize = 2_000_000;
+
+/// The most Lloyd relaxation a Voronoi layout computes, as cells² × relax
+/// steps: one step costs about the square of the cell count, so this bounds
+/// the time (about a minute at 1000 cells and 50 steps). Larger requests are
+/// refused at `geometry.layout.relax` instead of running for days.
+pub const MAX_LLOYD_WORK: f64 = 5e7;
+
 /// How many segments of about `sl` fit on a perimeter of length `perimeter`;
 /// an error at `geometry.segment_length` if fewer than 3.
 fn closed_count(perimeter: f64, sl: f64) -> Result<usize, SceneError> {
@@ -192,6 +202,22 @@ pub fn generate(geometry: &Geometry, a0: f64) -> Result<Generated, SceneError> {
             check_center(center)?;
             finite("geometry.rotation", rotation)?;
             positive("params.a0", a0, "3.141592653589793")?;
+            // At most each cell's round perimeter in nodes (shared
+            // boundaries make it fewer).
+            let perimeters = f64::from(cells) * 2.0 * (PI * a0).sqrt();
+            let nodes = perimeters / segment_length;
+            if nodes > MAX_GENERATED_NODES as f64 {
+                return Err(SceneError::at(
+                    "geometry.segment_length",
+                    format!(
+                        "segment_length {segment_length:e} gives up to {nodes:.3e} nodes for {cells} cells, more than a generator makes ({MAX_GENERATED_NODES})"
+                    ),
+                )
+                .help(format!(
+                    "use a segment_length of at least {:.3e}, or fewer cells",
+                    perimeters / MAX_GENERATED_NODES as f64
+                )));
+            }
             cluster(cells, segment_length, pt(center), rotation, layout, a0)
         }
         Geometry::Explicit { .. } => Err(SceneError::at(
@@ -707,6 +733,19 @@ fn voronoi_layout(
             format!("{n} cells is more than the Voronoi layout supports (1000)"),
         )
         .help("use fewer cells, or an Explicit geometry"));
+    }
+    let work = (n as f64).powi(2) * f64::from(relax);
+    if work > MAX_LLOYD_WORK {
+        let most = (MAX_LLOYD_WORK / (n as f64).powi(2)).floor();
+        return Err(SceneError::at(
+            "geometry.layout.relax",
+            format!(
+                "{relax} Lloyd steps for {n} cells is more than the layout computes (cells\u{b2} \u{d7} relax at most {MAX_LLOYD_WORK:.0e})"
+            ),
+        )
+        .help(format!(
+            "use relax {most} or fewer: the relaxation stops by itself once the layout has settled"
+        )));
     }
     let cell_r = (d.a0 / PI).sqrt();
     segment_at_most(

@@ -20,6 +20,7 @@ struct VersionProbe {
 /// Parses and validates a scene from RON text. `file_label` names the source in
 /// error messages (a path, or e.g. `<memory>`).
 pub fn parse(src: &str, file_label: &str) -> Result<Scene, SceneError> {
+    let src = without_byte_order_mark(src);
     let scene = parse_unvalidated(src, file_label)?;
     scene
         .validate()
@@ -30,6 +31,7 @@ pub fn parse(src: &str, file_label: &str) -> Result<Scene, SceneError> {
 /// Parses a scene from RON text without checking its values (syntax, types and
 /// field names are still checked). Useful to load a scene in order to fix it.
 pub fn parse_unvalidated(src: &str, file_label: &str) -> Result<Scene, SceneError> {
+    let src = without_byte_order_mark(src);
     let options = ron_options();
     if let Ok(probe) = options.from_str::<VersionProbe>(src)
         && probe.version != FORMAT_VERSION
@@ -50,6 +52,13 @@ pub fn parse_unvalidated(src: &str, file_label: &str) -> Result<Scene, SceneErro
     options
         .from_str::<Scene>(src)
         .map_err(|e| ron_error(&e, src, file_label))
+}
+
+/// `src` without a leading UTF-8 byte-order mark, which some editors (on
+/// Windows) write at the start of a file: it is invisible, so an error at it
+/// would be one the user cannot see.
+fn without_byte_order_mark(src: &str) -> &str {
+    src.strip_prefix('\u{FEFF}').unwrap_or(src)
 }
 
 /// Reading options: `implicit_some` is on, so an optional value may be written
@@ -83,32 +92,10 @@ impl Scene {
 /// Writes `scene` to `path` atomically: a temporary file in the same directory,
 /// flushed, then renamed over `path`.
 pub fn save_atomic(scene: &Scene, path: &Path) -> Result<(), SceneError> {
-    use std::io::Write;
-    let label = path.display().to_string();
-    let io_err = |what: &str, e: std::io::Error| {
-        SceneError::at("", format!("cannot {what}: {e}")).in_file(label.clone())
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "scene.ron".to_string());
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut f =
-            std::fs::File::create(&tmp).map_err(|e| io_err("create a temporary file", e))?;
-        f.write_all(scene.to_ron().as_bytes())
-            .map_err(|e| io_err("write the scene", e))?;
-        f.sync_all().map_err(|e| io_err("flush the scene", e))?;
-        std::fs::rename(&tmp, path).map_err(|e| io_err("replace the scene file", e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    crate::atomic_file::write_atomic(path, scene.to_ron().as_bytes()).map_err(|e| {
+        SceneError::at("", format!("cannot write the scene: {e}"))
+            .in_file(path.display().to_string())
+    })
 }
 
 /// Splits serde's "..., expected one of `a`, `b`" into the list of names.

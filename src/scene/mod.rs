@@ -27,7 +27,8 @@ pub use defaults::default_scene;
 pub use error::SceneError;
 pub use format::{
     BoundaryTension, CellKind, CellOverride, Expectation, ExplicitCell, FORMAT_VERSION, Geometry,
-    Integrator, Layout, Method, Point, Reference, Remesh, RunSettings, Scene, default_tension,
+    Integrator, Layout, Method, Point, Reference, Remesh, Resume, RunSettings, Scene,
+    default_tension,
 };
 pub use geometry::{Generated, generate, ring_area};
 pub use io::{load, parse, parse_unvalidated, save_atomic};

@@ -291,6 +291,25 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
         ValueRule::Positive,
         "0.1",
     )?;
+    if let Some(r) = &scene.resume {
+        check("resume.dt", r.dt, ValueRule::Positive, "1e-4")?;
+        check("resume.clock_carry", r.clock_carry, ValueRule::Finite, "0.0")?;
+        check("resume.next_sample", r.next_sample, ValueRule::Finite, "0.1")?;
+    }
+    let span = run.t_end - run.start_time;
+    let dt = scene.first_dt();
+    // A step is taken while t < t_end - dt / 2.
+    if span > 0.0 && dt >= 2.0 * span {
+        return Err(SceneError::at(
+            "integrator.dt",
+            format!(
+                "dt = {dt:e} is at least twice the run's length ({span:e} from start_time to t_end): the run would take no step"
+            ),
+        )
+        .help(format!(
+            "write a dt below {span:e} (e.g. 1e-4), or t_end = start_time to write only the initial state"
+        )));
+    }
     if let Some(m) = run.measure_from {
         check("run.measure_from", m, ValueRule::Finite, "5.0")?;
         if m < run.start_time || m > run.t_end {

@@ -259,6 +259,10 @@ fn exact(seeds: &[DVec2], w: &[f64], radius: f64) -> Option<Tiling> {
     Some(t)
 }
 
+/// A Lloyd step that moves no seed by more than this share of the cell
+/// spacing ends the relaxation: the layout has settled (to round-off).
+const SETTLED_MOVE: f64 = 1e-10;
+
 /// Builds the tiling of `n` cells in a disc of radius `radius` from `seed`,
 /// with `relax` Lloyd steps. `min_cut` is the shortest allowed cut between two
 /// junctions: shorter ones are lengthened symmetrically (so no near four-way
@@ -283,13 +287,20 @@ pub fn tiling(
     let mut w = vec![0.0; n];
     let disc = disc_polygon(radius, 720);
     let target = disc.area_centroid().0 / n as f64;
+    // Lloyd steps, until the seeds stop moving.
+    let settled = SETTLED_MOVE * radius / (n as f64).sqrt();
     for _ in 0..relax {
         let cells: Vec<Poly> = (0..n).map(|i| cell(&disc, &seeds, &w, i)).collect();
+        let mut largest_move: f64 = 0.0;
         for i in 0..n {
             let (a, c) = cells[i].area_centroid();
             if a > 0.0 {
+                largest_move = largest_move.max(c.distance(seeds[i]));
                 seeds[i] = c;
             }
+        }
+        if largest_move < settled {
+            break;
         }
     }
     // Then even out the areas with the weights alone (seeds fixed).

@@ -8,8 +8,11 @@
 use super::Simulation;
 use crate::model::components::{Cell, Kind, Mechanics, NodeId, Polarity, Position, Tension};
 use crate::model::draw::{DrawRefusal, DrawnCell, add_cell, delete_cell, spawn_cluster};
-use crate::model::resources::{ContactRes, InnerTensionRes, KindTensionsRes, Remeshing, WallsRes};
-use crate::scene::{CellOverride, ExplicitCell, Geometry, Scene, SceneError};
+use crate::model::resources::{
+    ContactRes, IdCounter, InnerTensionRes, KindTensionsRes, Remeshing, Rng, WallsRes,
+};
+use crate::scene::{CellOverride, ExplicitCell, Geometry, Resume, Scene, SceneError};
+use crate::systems::contact_events::Hysteresis;
 use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -271,6 +274,53 @@ impl Simulation {
         out.run.start_time = t;
         out.run.t_end = t + (self.scene.run.t_end - self.scene.run.start_time);
         out.run.measure_from = None;
+        out.resume = None;
+        out
+    }
+
+    /// [`Simulation::to_scene`] with the run's state beyond the geometry
+    /// ([`Resume`]: the step count, the next dt, the clock's round-off, the
+    /// random stream, the sampling phase, the id counters and the adhesion
+    /// hysteresis): a run continued from it (`final.ron`) takes the steps
+    /// the uninterrupted run would have taken.
+    pub fn to_checkpoint(&self) -> Scene {
+        let mut out = self.to_scene();
+        // A run stopped before its end continues to it, measured over the
+        // window it would have had.
+        let run = &self.scene.run;
+        if self.time() < run.t_end {
+            out.run.t_end = run.t_end;
+            let from = run.measure_start();
+            out.run.measure_from = (from >= self.time()).then_some(from);
+        }
+        let clock = self.engine().clock;
+        let ids = self
+            .world
+            .get_resource::<IdCounter>()
+            .copied()
+            .unwrap_or_default();
+        let hysteresis = self
+            .world
+            .get_resource::<Hysteresis>()
+            .cloned()
+            .unwrap_or_default();
+        out.resume = Some(Resume {
+            steps: clock.steps,
+            dt: clock.dt,
+            clock_carry: clock.carry,
+            random_state: self.world.resource::<Rng>().0.0,
+            next_sample: self.recorder().next,
+            next_node_id: ids.next_node,
+            next_cell_id: ids.next_cell,
+            detached: hysteresis.detached,
+            young: hysteresis.young,
+            young_seeded: hysteresis.seeded,
+            recent_splits: hysteresis
+                .recent_splits
+                .into_iter()
+                .map(|r| (r.cells, r.sides, r.t))
+                .collect(),
+        });
         out
     }
 

@@ -41,6 +41,7 @@ use crate::scene::{Scene, SceneError};
 use crate::solver::failure::StepError;
 use crate::solver::stability::{ExplicitLimit, explicit_limit};
 use crate::solver::stepper::Stepper;
+use crate::systems::contact_events::{Hysteresis, RecentSplit};
 use crate::systems::engine::{Clock, Engine, pack, rebuild};
 use crate::systems::schedule::{
     EvaluationSchedule, StepFeatures, StepSchedule, evaluation_schedule, step_schedule,
@@ -100,13 +101,35 @@ impl Simulation {
         if let Some(remesh) = scene.remesh {
             world.insert_resource(Remeshing(remesh));
         }
-        world.insert_resource(Rng(SplitMix64(scene.seed)));
+        let resume = scene.resume.as_ref();
+        world.insert_resource(Rng(SplitMix64(
+            resume.map_or(scene.seed, |r| r.random_state),
+        )));
+        if let Some(r) = resume {
+            let mut ids = world.resource_mut::<IdCounter>();
+            ids.next_node = ids.next_node.max(r.next_node_id);
+            ids.next_cell = ids.next_cell.max(r.next_cell_id);
+            world.insert_resource(Hysteresis {
+                detached: r.detached.clone(),
+                young: r.young.clone(),
+                seeded: r.young_seeded,
+                recent_splits: r
+                    .recent_splits
+                    .iter()
+                    .map(|(cells, sides, t)| RecentSplit {
+                        cells: cells.clone(),
+                        sides: *sides,
+                        t: *t,
+                    })
+                    .collect(),
+            });
+        }
         world.insert_resource(RemeshStats::default());
         world.insert_resource(EventLog::default());
         let t0 = scene.run.start_time;
         world.insert_resource(Recorder {
             interval: scene.run.sample_interval,
-            next: t0 + scene.run.sample_interval,
+            next: resume.map_or(t0 + scene.run.sample_interval, |r| r.next_sample),
             ..Default::default()
         });
         rebuild(&mut world);
@@ -116,7 +139,13 @@ impl Simulation {
             t: t0,
             dt: integrator.dt,
             steps: 0,
+            carry: 0.0,
         };
+        if let Some(r) = resume {
+            engine.clock.dt = r.dt;
+            engine.clock.steps = r.steps;
+            engine.clock.carry = r.clock_carry;
+        }
         let features = StepFeatures::of(&world);
         let mut sim = Self {
             world,

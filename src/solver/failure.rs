@@ -138,7 +138,9 @@ pub struct StepError {
 
 impl std::fmt::Display for StepError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "step {} (t = {})", self.step, self.t)?;
+        // Twelve decimals: the clock's round-off (0.13090000000000002) is noise.
+        let t = (self.t * 1e12).round() / 1e12;
+        write!(f, "step {} (t = {t})", self.step)?;
         match (self.node, self.cells.as_slice()) {
             (Some(node), [cell, ..]) => write!(f, " at node {node} of cell {cell}")?,
             (Some(node), []) => write!(f, " at node {node}")?,

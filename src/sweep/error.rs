@@ -64,6 +64,16 @@ pub enum SweepError {
         /// What is wrong with it.
         source: CsvError,
     },
+    /// A stop was requested (Ctrl-C, SIGTERM) before every run finished.
+    #[error(
+        "interrupted: {finished} of {total} runs are done; run the same command again to compute the rest (done runs are kept)"
+    )]
+    Interrupted {
+        /// Runs done (now or before).
+        finished: usize,
+        /// Runs of the slice.
+        total: usize,
+    },
     /// `sweep merge` found no result table in what it was given.
     #[error("no results*.csv tables found")]
     NoTables,

@@ -8,8 +8,10 @@
 use super::error::SweepError;
 use super::shard::Shard;
 use super::spec::Job;
-use super::table::{Table, header, row, write_atomic};
+use super::table::{Table, header, row};
+use crate::atomic_file::write_atomic;
 use crate::run::headless::{RunOptions, run_scene};
+use crate::run::stop::StopRequest;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -26,6 +28,10 @@ pub struct RunnerOptions {
     pub threads: Option<usize>,
     /// Draw a progress bar with ETA.
     pub progress: bool,
+    /// Once requested, the running runs stop after their current step (and
+    /// are not counted as done: their `row.csv` is not written) and no other
+    /// run starts.
+    pub stop: Option<StopRequest>,
 }
 
 /// What a call to [`run_jobs`] did.
@@ -72,11 +78,16 @@ pub fn run_jobs(
     let table_path = opts.out.join(opts.shard.table_name());
     let bar = progress_bar(opts.progress, todo.len());
     let first_error: Mutex<Option<SweepError>> = Mutex::new(None);
+    let stop_requested = || opts.stop.as_ref().is_some_and(StopRequest::is_requested);
     let work = || {
         todo.par_iter().for_each(|job| {
+            if stop_requested() {
+                return;
+            }
             let dir = runs.join(job.dir_name());
-            match run_one(job, &dir, &head, swept) {
-                Ok((r, failed)) => {
+            match run_one(job, &dir, &head, swept, opts.stop.as_ref()) {
+                Ok(None) => {}
+                Ok(Some((r, failed))) => {
                     let mut t = table.lock().expect("no panics under the lock");
                     t.rows.push(r);
                     let mut sorted = t.clone();
@@ -113,6 +124,13 @@ pub fn run_jobs(
     if let Some(e) = first_error.into_inner().expect("no panics") {
         return Err(e);
     }
+    if stop_requested() {
+        let c = counts.into_inner().expect("no panics");
+        return Err(SweepError::Interrupted {
+            finished: c.ran + c.skipped,
+            total: mine.len(),
+        });
+    }
     let mut table = table.into_inner().expect("no panics");
     table.sort_by_run();
     table.write(&table_path).map_err(io(&table_path))?;
@@ -129,22 +147,26 @@ fn finished_row(dir: &Path, head: &[String], swept: &[String], job: &Job) -> Opt
     (t.header == head && r[..2 + swept.len()] == expected[..2 + swept.len()]).then(|| r.clone())
 }
 
-/// Runs one job into `dir`; returns its row and whether it failed.
+/// Runs one job into `dir`; returns its row and whether it failed, or None
+/// if it was stopped on request (it is then not done).
 fn run_one(
     job: &Job,
     dir: &Path,
     head: &[String],
     swept: &[String],
-) -> Result<(Vec<String>, bool), SweepError> {
+    stop: Option<&StopRequest>,
+) -> Result<Option<(Vec<String>, bool)>, SweepError> {
     let io = |path: PathBuf| move |source| SweepError::Io { path, source };
     std::fs::create_dir_all(dir).map_err(io(dir.to_path_buf()))?;
     let scene_path = dir.join("scene.ron");
     std::fs::write(&scene_path, job.scene.to_ron()).map_err(io(scene_path))?;
     let opts = RunOptions {
         out: Some(dir.to_path_buf()),
+        stop: stop.cloned(),
         ..Default::default()
     };
     let (r, failed) = match run_scene(&job.scene, &opts) {
+        Ok(report) if report.summary.interrupted => return Ok(None),
         Ok(report) => {
             let failed = report.summary.error.is_some();
             (row(job, swept, Ok(&report.summary)), failed)
@@ -157,7 +179,7 @@ fn run_one(
     };
     let path = dir.join("row.csv");
     write_atomic(&path, one.to_csv().as_bytes()).map_err(io(path))?;
-    Ok((r, failed))
+    Ok(Some((r, failed)))
 }
 
 fn progress_bar(show: bool, len: usize) -> ProgressBar {

@@ -5,7 +5,6 @@
 use super::error::SweepError;
 use super::spec::Job;
 use crate::run::summary::RunSummary;
-use std::io::Write;
 use std::path::Path;
 
 /// The summary columns after the swept ones. Cluster numbers are those of
@@ -183,7 +182,7 @@ impl Table {
 
     /// Writes the table atomically (temporary file, then rename).
     pub fn write(&self, path: &Path) -> std::io::Result<()> {
-        write_atomic(path, self.to_csv().as_bytes())
+        crate::atomic_file::write_atomic(path, self.to_csv().as_bytes())
     }
 
     /// Sorts the rows by their `run` number.
@@ -212,18 +211,3 @@ pub enum CsvError {
     },
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
-}

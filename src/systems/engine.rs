@@ -35,6 +35,21 @@ pub struct Clock {
     pub dt: f64,
     /// Steps taken since the simulation was built.
     pub steps: u64,
+    /// The round-off of `t` not yet added (compensated summation), so that
+    /// `t` after n steps of a fixed dt is start + n dt to the last bit or
+    /// two, not start + n dt plus n roundings (`--t-end 1` at dt = 1e-4 ends
+    /// at 1, not at 0.9999999999999062).
+    pub carry: f64,
+}
+
+impl Clock {
+    /// Moves the time on by `dt` (Kahan's compensated summation).
+    pub fn advance(&mut self, dt: f64) {
+        let y = dt - self.carry;
+        let t = self.t + y;
+        self.carry = (t - self.t) - y;
+        self.t = t;
+    }
 }
 
 /// Packed state, force terms, integrator, checks and index maps.

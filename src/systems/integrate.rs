@@ -122,7 +122,7 @@ pub fn check_divergence(mut engine: ResMut<Engine>) {
         Some(failed) => engine.fail(failed),
         None => {
             let clock = &mut engine.clock;
-            clock.t += taken.dt;
+            clock.advance(taken.dt);
             clock.dt = taken.next;
             clock.steps += 1;
         }
