@@ -51,9 +51,9 @@ fn a_huge_lloyd_relaxation_is_refused_at_once() {
 
 #[test]
 fn a_settled_lloyd_relaxation_stops_early() {
-    // 100 000 Lloyd steps of 10 cells would take over a minute; the layout
-    // settles long before, where the relaxation stops: the same cells as
-    // after 2000 steps, in a fraction of the time.
+    // 50 000 Lloyd steps of 10 cells would take about 25 s; the layout
+    // settles within a few hundred, where the relaxation stops: the same
+    // cells as after 2000 steps, in a fraction of the time.
     let build = |relax: u32| {
         let src = cluster_scene(&format!(
             "Cluster(cells: 10, segment_length: 0.2, layout: Voronoi(seed: 3, relax: {relax}))"
@@ -61,9 +61,9 @@ fn a_settled_lloyd_relaxation_stops_early() {
         parse(&src, "settles.ron").unwrap().build().unwrap().nodes
     };
     let started = Instant::now();
-    let long = build(100_000);
+    let long = build(50_000);
     let took = started.elapsed();
-    assert!(took < Duration::from_secs(20), "{took:?}");
+    assert!(took < Duration::from_secs(5), "{took:?}");
     assert_eq!(long, build(2000));
 }
 
@@ -116,10 +116,12 @@ fn a_byte_order_mark_is_read_past() {
     std::fs::write(&path, bytes).unwrap();
     let with_mark = load(&path).unwrap();
     assert_eq!(with_mark, load(&scene_file("fig2a_round_cell.ron")).unwrap());
-    // Errors after it keep their columns.
-    std::fs::write(&path, "\u{FEFF}(version: 1, nme: \"x\")").unwrap();
+    // Errors after it are where they are without it.
+    let faulty = "(version: 1,\n nme: \"x\")";
+    std::fs::write(&path, format!("\u{FEFF}{faulty}")).unwrap();
     let e = load(&path).unwrap_err();
-    assert_eq!((e.line, e.col), (1, 13), "{e}");
+    assert_eq!((e.line, e.col), (2, 2), "{e}");
+    assert_eq!(e.path, "nme", "{e}");
 }
 
 /// Every row of a CSV file has the header's number of fields, and the file
@@ -185,8 +187,9 @@ fn run_into(scene: &Scene, dir: &Path) -> Scene {
 }
 
 /// A run split at `split` and continued from its `final.ron` ends in the
-/// state of the run that was never split, to the last bit.
-fn assert_split_run_matches(mut scene: Scene, split: f64) {
+/// state of the run that was never split, to the last bit. Returns the
+/// steps remeshing edited in each half.
+fn assert_split_run_matches(mut scene: Scene, split: f64) -> (u64, u64) {
     let t_end = scene.run.t_end;
     let whole_dir = tempfile::tempdir().unwrap();
     let whole = run_into(&scene, whole_dir.path());
@@ -211,15 +214,24 @@ fn assert_split_run_matches(mut scene: Scene, split: f64) {
             .collect()
     };
     assert_eq!(rows(second_dir.path(), split), rows(whole_dir.path(), split));
+    let edited = |dir: &Path| {
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+        summary["remesh"]["edited_steps"].as_u64().unwrap()
+    };
+    (edited(first_dir.path()), edited(second_dir.path()))
 }
 
 #[test]
 fn a_run_continued_from_its_final_state_is_the_run_never_stopped() {
-    // The polarity noise draws from the random stream every step.
-    let mut noisy = load(&scene_file("velocity_alignment.ron")).unwrap();
-    noisy.run.t_end = 0.6;
+    // The polarity noise draws from the random stream every step, and
+    // remeshing edits the mesh before and after the split.
+    let text = std::fs::read_to_string(scene_file("velocity_alignment.ron")).unwrap();
+    let mut noisy = parse(&text.replace("noise: 0.0", "noise: 0.05"), "noisy.ron").unwrap();
+    noisy.run.t_end = 2.0;
     noisy.run.sample_interval = 0.1;
-    assert_split_run_matches(noisy, 0.3);
+    let edits = assert_split_run_matches(noisy, 1.0);
+    assert!(edits.0 > 0 && edits.1 > 0, "remesh edits {edits:?}");
     // An adaptive step carries its step size over.
     let mut adaptive = load(&scene_file("fig2a_round_cell.ron")).unwrap();
     adaptive.integrator.tolerance = Some(1e-4);
@@ -371,7 +383,7 @@ fn a_diverging_mesh_stops_the_run_within_a_few_steps() {
 fn the_same_scene_writes_the_same_bytes() {
     let run = |dir: &Path| {
         let status = cellflow()
-            .args(["run", "scenes/contact_head_on.ron", "--t-end", "1", "--out"])
+            .args(["run", "scenes/contact_head_on.ron", "--t-end", "6", "--out"])
             .arg(dir)
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()

@@ -1,7 +1,7 @@
 //! `cellflow run`: a scene run headless with a progress bar, streaming CSV
 //! output, a summary, the final state as a scene, and optional PNG frames.
 
-use super::output::{Samples, SeriesWriter, WriteError, time_decimals};
+use super::output::{Samples, SeriesWriter, WriteError, format_time, time_decimals};
 use super::stop::StopRequest;
 use super::summary::{RunSummary, WindowSummary};
 use crate::atomic_file::write_atomic;
@@ -24,6 +24,10 @@ pub const DEFAULT_MAX_NODES: usize = 2_000_000;
 /// Largest output (CSV time series, frames, ParaView files) a run writes
 /// unless asked for more: 10 GB.
 pub const DEFAULT_MAX_OUTPUT_BYTES: u64 = 10_000_000_000;
+
+/// How long a stop request lets the run go on to the next sample, where its
+/// state continues bit for bit.
+const STOP_GRACE: Duration = Duration::from_secs(3);
 
 /// Expected output from which a run says how much it will write: 1 GB.
 const OUTPUT_WARNING_BYTES: u64 = 1_000_000_000;
@@ -220,14 +224,47 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
         written
     };
     let mut stopped = None;
+    let mut renewed_at = sim.packed().topology_generation;
+    let mut stop_seen = None;
     while sim.time() < t_end - 0.5 * sim.dt() {
         if opts.stop.as_ref().is_some_and(StopRequest::is_requested) {
-            stopped = Some(EarlyStop::Interrupted);
-            break;
+            // Stopped where the state is as a continued run builds it, the
+            // run continues bit for bit; after a topology change the run
+            // goes on to the next sample for that, for a few seconds at most.
+            let since = *stop_seen.get_or_insert_with(Instant::now);
+            if sim.packed().topology_generation == renewed_at {
+                stopped = Some(EarlyStop::Interrupted);
+                break;
+            }
+            if since.elapsed() > STOP_GRACE {
+                eprintln!(
+                    "note: stopped between samples after a remesh edit: a run continued from \
+                     final.ron agrees with an uninterrupted one to round-off, not bit for bit"
+                );
+                stopped = Some(EarlyStop::Interrupted);
+                break;
+            }
         }
+        let next_sample = sim.recorder().next;
         if let Err(e) = sim.step() {
             stopped = Some(EarlyStop::Failed(e.to_string()));
             break;
+        }
+        // At a sample after a topology change the state is rebuilt as a
+        // continued run would build it, so a run split at a sample time
+        // continues bit for bit.
+        if sim.recorder().next != next_sample && sim.packed().topology_generation != renewed_at {
+            if let Err(e) = sim.renew() {
+                stopped = Some(EarlyStop::Failed(format!(
+                    "step {}, t = {}: the cells are no longer valid (at `{}`: {}); the positions are diverging: reduce dt or use integrator.method = Implicit",
+                    sim.steps(),
+                    format_time(sim.time(), time_decimals(scene)),
+                    e.path,
+                    e.message
+                )));
+                break;
+            }
+            renewed_at = sim.packed().topology_generation;
         }
         let samples = sim.recorder().system.len();
         if frames.pending(samples)
@@ -367,12 +404,12 @@ fn warn_beyond_explicit_limit(scene: &Scene, explicit_limit: &ExplicitLimit) {
 
 /// Bytes of one row of `timeseries.csv`, `clusters.csv`, `system.csv`, of
 /// one PNG frame and of one node in a ParaView file (measured on the
-/// bundled scenes, rounded up).
-const CELL_ROW_BYTES: u64 = 300;
-const CLUSTER_ROW_BYTES: u64 = 200;
-const SYSTEM_ROW_BYTES: u64 = 150;
-const FRAME_BYTES: u64 = 100_000;
-const VTK_NODE_BYTES: u64 = 150;
+/// bundled scenes: about 195, 155, 80-100, 108 000 and 89; rounded up).
+const CELL_ROW_BYTES: u64 = 220;
+const CLUSTER_ROW_BYTES: u64 = 170;
+const SYSTEM_ROW_BYTES: u64 = 110;
+const FRAME_BYTES: u64 = 120_000;
+const VTK_NODE_BYTES: u64 = 100;
 
 /// What a run is expected to write.
 struct OutputSize {
@@ -386,8 +423,8 @@ struct OutputSize {
 }
 
 impl OutputSize {
-    /// The output of a run of `scene` with `opts`, at the start's cell and
-    /// node counts.
+    /// The output of a run of `scene` with `opts`, at the start's cell,
+    /// cluster and node counts.
     fn of(scene: &Scene, sim: &Simulation, opts: &RunOptions) -> Self {
         let run = &scene.run;
         let span = run.t_end - run.start_time;
@@ -398,7 +435,9 @@ impl OutputSize {
         let mut per_sample = 0;
         let mut extras = String::new();
         if opts.out.is_some() {
-            per_sample += cells as u64 * (CELL_ROW_BYTES + CLUSTER_ROW_BYTES) + SYSTEM_ROW_BYTES;
+            let clusters = sim.clusters().len() as u64;
+            per_sample +=
+                cells as u64 * CELL_ROW_BYTES + clusters * CLUSTER_ROW_BYTES + SYSTEM_ROW_BYTES;
         }
         if opts.frames.is_some() {
             per_sample += FRAME_BYTES;

@@ -26,14 +26,21 @@ const MAX_TIME_DECIMALS: usize = 12;
 
 /// Decimals that show the times of a run of `scene` to the precision its
 /// clock has: with a fixed step every time is the start time plus a whole
-/// number of steps, so the decimals of the start time, the step and the
-/// sample interval suffice (t = 2.9, not 2.9000000000016954); an adaptive
+/// number of steps, so the decimals of the start time (unless the run is a
+/// continued one), the step and the sample interval suffice (t = 2.9, not 2.9000000000016954); an adaptive
 /// step samples at the first step past each sample time, so its times get
 /// six decimals more than the sample interval's.
 pub fn time_decimals(scene: &Scene) -> usize {
     let run = &scene.run;
     let integrator = scene.integrator.resolve(scene);
-    let sampling = decimals(run.sample_interval).max(decimals(run.start_time));
+    // A continued run's start time is where the run stopped, not a time
+    // anyone chose: its decimals say nothing.
+    let start = if scene.resume.is_some() {
+        0
+    } else {
+        decimals(run.start_time)
+    };
+    let sampling = decimals(run.sample_interval).max(start);
     let decimals = if integrator.tolerance.is_some() {
         sampling + 6
     } else {

@@ -298,8 +298,9 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
     }
     let span = run.t_end - run.start_time;
     let dt = scene.first_dt();
-    // A step is taken while t < t_end - dt / 2.
-    if span > 0.0 && dt >= 2.0 * span {
+    // A step is taken while t < t_end - dt / 2. (A continued run with less
+    // than half its step left had finished: its final state is valid.)
+    if span > 0.0 && dt >= 2.0 * span && scene.resume.is_none() {
         return Err(SceneError::at(
             "integrator.dt",
             format!(

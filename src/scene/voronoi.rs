@@ -260,8 +260,11 @@ fn exact(seeds: &[DVec2], w: &[f64], radius: f64) -> Option<Tiling> {
 }
 
 /// A Lloyd step that moves no seed by more than this share of the cell
-/// spacing ends the relaxation: the layout has settled (to round-off).
-const SETTLED_MOVE: f64 = 1e-10;
+/// spacing ends the relaxation: the layout has settled. (What is left is a
+/// slow drift, mostly a rotation of the whole pattern in the disc: 10 cells
+/// reach 4e-8 of the spacing in 200 steps and take tens of thousands more
+/// to halve it.)
+const SETTLED_MOVE: f64 = 1e-6;
 
 /// Builds the tiling of `n` cells in a disc of radius `radius` from `seed`,
 /// with `relax` Lloyd steps. `min_cut` is the shortest allowed cut between two

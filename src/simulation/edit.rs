@@ -12,7 +12,10 @@ use crate::model::resources::{
     ContactRes, IdCounter, InnerTensionRes, KindTensionsRes, Remeshing, Rng, WallsRes,
 };
 use crate::scene::{CellOverride, ExplicitCell, Geometry, Resume, Scene, SceneError};
+use crate::observe::events::EventLog;
+use crate::observe::recorder::Recorder;
 use crate::systems::contact_events::Hysteresis;
+use crate::systems::remesh::RemeshStats;
 use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
@@ -322,6 +325,28 @@ impl Simulation {
                 .collect(),
         });
         out
+    }
+
+    /// Rebuilds this simulation from its own checkpoint
+    /// ([`Simulation::to_checkpoint`]), keeping its samples, event log and
+    /// remesh counts. Remeshing patches the packed arrays in place, so after
+    /// an edit they hold the nodes and segments in another order than a
+    /// simulation built afresh, and sums round differently; renewed, the
+    /// state is exactly the one a run continued from `final.ron` starts
+    /// from. Headless runs renew at every sample after a topology change, so
+    /// a run split at a sample time continues bit for bit. Force terms added
+    /// with [`Simulation::add_force_term`] are not carried over.
+    pub fn renew(&mut self) -> Result<(), SceneError> {
+        let mut renewed = Simulation::from_scene(&self.to_checkpoint())?;
+        let events = std::mem::take(&mut *self.world.resource_mut::<EventLog>());
+        let remesh = *self.world.resource::<RemeshStats>();
+        let recorder = std::mem::take(&mut *self.world.resource_mut::<Recorder>());
+        renewed.world.insert_resource(events);
+        renewed.world.insert_resource(remesh);
+        renewed.world.insert_resource(recorder);
+        renewed.scene = std::mem::take(&mut self.scene);
+        *self = renewed;
+        Ok(())
     }
 
     /// The entity of cell `id`.
