@@ -46,6 +46,23 @@ fn corpus() -> Vec<(String, Vec<u8>)> {
         .collect()
 }
 
+/// The scenes of the corpus that load, build and take their steps within
+/// a second as bundled: the normal test suite mutates these (a scene whose
+/// layout takes seconds to generate would take its time in every case);
+/// the long run takes them all.
+fn quick_corpus() -> Vec<(String, Vec<u8>)> {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("case.ron");
+    corpus()
+        .into_iter()
+        .filter(|(_, text)| {
+            let begun = Instant::now();
+            run_case(&path, text);
+            begun.elapsed() < Duration::from_secs(1)
+        })
+        .collect()
+}
+
 fn below(rng: &mut SplitMix64, n: usize) -> usize {
     ((rng.uniform() * n as f64) as usize).min(n.saturating_sub(1))
 }
@@ -192,10 +209,13 @@ struct Tally {
     slowest: Duration,
 }
 
-/// Runs mutated cases from `seed` until `enough` says stop; panics (with the
-/// case written to a file) on a panic or a hang.
-fn fuzz(seed: u64, mut enough: impl FnMut(&Tally) -> bool) -> Tally {
-    let corpus = corpus();
+/// Runs cases mutated from `corpus` with `seed` until `enough` says stop;
+/// panics (with the case written to a file) on a panic or a hang.
+fn fuzz(
+    corpus: &[(String, Vec<u8>)],
+    seed: u64,
+    mut enough: impl FnMut(&Tally) -> bool,
+) -> Tally {
     assert!(corpus.len() >= 10, "the corpus is the bundled scenes");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("case.ron");
@@ -265,7 +285,7 @@ fn fuzz(seed: u64, mut enough: impl FnMut(&Tally) -> bool) -> Tally {
 
 #[test]
 fn mutated_scene_files_get_an_error_or_a_valid_run() {
-    let tally = fuzz(0x5CE4E, |t| t.cases >= 400);
+    let tally = fuzz(&quick_corpus(), 0x5CE4E, |t| t.cases >= 400);
     println!("{tally:?}");
     // The mutations reach every stage: some files are refused, some build
     // and run.
@@ -281,7 +301,7 @@ fn every_number_of_the_generated_scenes_takes_strange_values() {
     let path = dir.path().join("case.ron");
     let mut rng = SplitMix64(0xF1E1D);
     let mut cases = 0;
-    for (name, text) in corpus() {
+    for (name, text) in quick_corpus() {
         let spans = numbers(&text);
         if spans.len() > 120 {
             continue;
@@ -314,10 +334,11 @@ fn fuzz_for_a_while() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(1);
     let start = Instant::now();
-    let tally = fuzz(seed, |_| start.elapsed() > Duration::from_secs(seconds));
+    let corpus = corpus();
+    let tally = fuzz(&corpus, seed, |_| start.elapsed() > Duration::from_secs(seconds));
     println!(
         "fuzzed {} s from seed {seed} over {} scene files: {tally:?}",
         start.elapsed().as_secs(),
-        corpus().len()
+        corpus.len()
     );
 }

@@ -70,13 +70,13 @@ pub enum StepFailure {
         /// Edits per step as a share of the segments.
         share: f64,
     },
-    /// Remeshing grew the mesh by more than half in several steps in a row
-    /// and would again: segments stretch far beyond l_long, so the positions
-    /// diverge.
+    /// Remeshing would grow the mesh more than 16-fold in one step, or grew
+    /// it by more than half in several steps in a row and would again:
+    /// segments stretch far beyond l_long, so the positions diverge.
     #[error(
-        "remeshing would add {splits} nodes to a mesh of {nodes} in one step, after growing it by \
-         more than half in each of the steps before: segments stretch far beyond l_long, the \
-         positions are diverging"
+        "remeshing would add {splits} nodes to a mesh of {nodes} in one step (more than 16 times \
+         the mesh, or more than half of it after growing by half in each of the steps before): \
+         segments stretch far beyond l_long, the positions are diverging"
     )]
     RunawayRemeshing {
         /// Nodes before the step's remeshing.

@@ -188,6 +188,13 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
 /// lengths set live grows it in one or two steps, then stops.
 const RUNAWAY_STEPS: u64 = 3;
 
+/// Growth within one step that counts as running away at once: more than
+/// this many times the mesh (or [`RUNAWAY_MIN_NODES`]) in new nodes. A coarse
+/// drawing resolves within that; positions thrown far in one step (a huge
+/// force) would otherwise be split into millions of nodes before any later
+/// step could notice.
+const RUNAWAY_AT_ONCE: usize = 16;
+
 /// Mesh growth through consecutive steps (see [`watch_growth`]).
 #[derive(Resource, Clone, Copy, Debug, Default)]
 struct GrowthWatch {
@@ -199,12 +206,15 @@ struct GrowthWatch {
 
 /// Watches this step's splits (`splits` so far, about to be made, for a mesh
 /// of `nodes` nodes at the step's start; `long_segment` one of them): a mesh
-/// growing by more than half in [`RUNAWAY_STEPS`] steps in a row has
+/// growing by more than [`RUNAWAY_AT_ONCE`] times itself in one step, or by
+/// more than half in [`RUNAWAY_STEPS`] steps in a row, has
 /// diverging positions (segments stretched far beyond l_long); the step
 /// fails before its remeshing splits them, which would otherwise go on
 /// without bound and slow every later step. Returns whether it failed.
 fn watch_growth(world: &mut World, nodes: usize, splits: usize, long_segment: u32) -> bool {
-    if 2 * splits <= nodes.max(RUNAWAY_MIN_NODES) {
+    let base = nodes.max(RUNAWAY_MIN_NODES);
+    let at_once = splits > RUNAWAY_AT_ONCE * base;
+    if 2 * splits <= base {
         return false;
     }
     let step = world.resource::<Engine>().clock.steps;
@@ -218,7 +228,7 @@ fn watch_growth(world: &mut World, nodes: usize, splits: usize, long_segment: u3
     }
     watch.last_step = step;
     world.insert_resource(watch);
-    if watch.streak < RUNAWAY_STEPS {
+    if watch.streak < RUNAWAY_STEPS && !at_once {
         return false;
     }
     let engine = world.resource::<Engine>();
