@@ -16,7 +16,9 @@ fn cellflow() -> Command {
 }
 
 fn scene_file(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(name)
 }
 
 fn text(o: &Output) -> String {
@@ -39,7 +41,9 @@ fn cluster_scene(geometry: &str) -> String {
 fn a_huge_lloyd_relaxation_is_refused_at_once() {
     let started = Instant::now();
     let e = parse(
-        &cluster_scene("Cluster(cells: 10, segment_length: 0.2, layout: Voronoi(seed: 1, relax: 4000000000))"),
+        &cluster_scene(
+            "Cluster(cells: 10, segment_length: 0.2, layout: Voronoi(seed: 1, relax: 4000000000))",
+        ),
         "relax.ron",
     )
     .and_then(|s| s.build().map(|_| ()))
@@ -115,7 +119,10 @@ fn a_byte_order_mark_is_read_past() {
     bytes.extend(std::fs::read(scene_file("fig2a_round_cell.ron")).unwrap());
     std::fs::write(&path, bytes).unwrap();
     let with_mark = load(&path).unwrap();
-    assert_eq!(with_mark, load(&scene_file("fig2a_round_cell.ron")).unwrap());
+    assert_eq!(
+        with_mark,
+        load(&scene_file("fig2a_round_cell.ron")).unwrap()
+    );
     // Errors after it are where they are without it.
     let faulty = "(version: 1,\n nme: \"x\")";
     std::fs::write(&path, format!("\u{FEFF}{faulty}")).unwrap();
@@ -133,7 +140,12 @@ fn assert_whole_rows(path: &Path) -> usize {
     let fields = lines.next().expect("a header").split(',').count();
     let mut rows = 0;
     for line in lines {
-        assert_eq!(line.split(',').count(), fields, "{}: {line}", path.display());
+        assert_eq!(
+            line.split(',').count(),
+            fields,
+            "{}: {line}",
+            path.display()
+        );
         rows += 1;
     }
     rows
@@ -199,9 +211,17 @@ fn assert_split_run_matches(mut scene: Scene, split: f64) -> (u64, u64) {
     middle.run.t_end = t_end;
     let second_dir = tempfile::tempdir().unwrap();
     let end = run_into(&middle, second_dir.path());
-    assert_eq!(end.geometry, whole.geometry, "{}: positions differ", scene.name);
+    assert_eq!(
+        end.geometry, whole.geometry,
+        "{}: positions differ",
+        scene.name
+    );
     assert_eq!(end.cells, whole.cells, "{}: polarities differ", scene.name);
-    assert_eq!(end.resume, whole.resume, "{}: run state differs", scene.name);
+    assert_eq!(
+        end.resume, whole.resume,
+        "{}: run state differs",
+        scene.name
+    );
     assert_eq!(end.run.start_time, whole.run.start_time);
     // The second half's samples are the uninterrupted run's.
     let rows = |dir: &Path, from: f64| -> Vec<String> {
@@ -213,7 +233,10 @@ fn assert_split_run_matches(mut scene: Scene, split: f64) -> (u64, u64) {
             .map(str::to_string)
             .collect()
     };
-    assert_eq!(rows(second_dir.path(), split), rows(whole_dir.path(), split));
+    assert_eq!(
+        rows(second_dir.path(), split),
+        rows(whole_dir.path(), split)
+    );
     let edited = |dir: &Path| {
         let summary: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
@@ -374,7 +397,11 @@ fn a_diverging_mesh_stops_the_run_within_a_few_steps() {
     )
     .unwrap();
     let error = report.summary.error.expect("the run stops");
-    assert!(report.summary.steps < 30, "{} steps: {error}", report.summary.steps);
+    assert!(
+        report.summary.steps < 30,
+        "{} steps: {error}",
+        report.summary.steps
+    );
     assert!(error.contains("dt"), "the remedy: {error}");
     assert!(started.elapsed() < Duration::from_secs(30));
 }
@@ -423,9 +450,7 @@ fn long_run(out: &Path) -> std::process::Child {
 /// Waits until the run has written samples.
 fn wait_for_samples(out: &Path) {
     let started = Instant::now();
-    while std::fs::read_to_string(out.join("system.csv"))
-        .map_or(true, |t| t.lines().count() < 3)
-    {
+    while std::fs::read_to_string(out.join("system.csv")).map_or(true, |t| t.lines().count() < 3) {
         assert!(started.elapsed() < Duration::from_secs(60), "no samples");
         std::thread::sleep(Duration::from_millis(100));
     }
@@ -529,7 +554,16 @@ fn an_interrupted_sweep_counts_no_run_as_done() {
         stop: Some(stop),
     };
     let e = run_jobs(&spec.jobs().unwrap(), &spec.swept_paths(), &opts).unwrap_err();
-    assert!(matches!(e, SweepError::Interrupted { finished: 0, total: 2 }), "{e}");
+    assert!(
+        matches!(
+            e,
+            SweepError::Interrupted {
+                finished: 0,
+                total: 2
+            }
+        ),
+        "{e}"
+    );
     // No run left a row that a later call would take as done.
     let rows = walk(dir.path())
         .into_iter()

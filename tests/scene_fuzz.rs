@@ -78,9 +78,7 @@ fn numbers(text: &[u8]) -> Vec<(usize, usize)> {
         if starts && !after_word {
             let start = i;
             i += 1;
-            while i < text.len()
-                && (text[i].is_ascii_digit() || b".eE+-".contains(&text[i]))
-            {
+            while i < text.len() && (text[i].is_ascii_digit() || b".eE+-".contains(&text[i])) {
                 i += 1;
             }
             out.push((start, i));
@@ -211,11 +209,7 @@ struct Tally {
 
 /// Runs cases mutated from `corpus` with `seed` until `enough` says stop;
 /// panics (with the case written to a file) on a panic or a hang.
-fn fuzz(
-    corpus: &[(String, Vec<u8>)],
-    seed: u64,
-    mut enough: impl FnMut(&Tally) -> bool,
-) -> Tally {
+fn fuzz(corpus: &[(String, Vec<u8>)], seed: u64, mut enough: impl FnMut(&Tally) -> bool) -> Tally {
     assert!(corpus.len() >= 10, "the corpus is the bundled scenes");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("case.ron");
@@ -335,7 +329,9 @@ fn fuzz_for_a_while() {
         .unwrap_or(1);
     let start = Instant::now();
     let corpus = corpus();
-    let tally = fuzz(&corpus, seed, |_| start.elapsed() > Duration::from_secs(seconds));
+    let tally = fuzz(&corpus, seed, |_| {
+        start.elapsed() > Duration::from_secs(seconds)
+    });
     println!(
         "fuzzed {} s from seed {seed} over {} scene files: {tally:?}",
         start.elapsed().as_secs(),

@@ -49,7 +49,9 @@ pub fn run(path: Option<PathBuf>, args: RunArgs) -> ExitCode {
     if let Some(gb) = args.max_output_gb
         && !(gb.is_finite() && gb > 0.0)
     {
-        eprintln!("error: --max-output-gb {gb}: write a positive number of gigabytes, e.g. --max-output-gb 20");
+        eprintln!(
+            "error: --max-output-gb {gb}: write a positive number of gigabytes, e.g. --max-output-gb 20"
+        );
         return ExitCode::from(2);
     }
     let defaults = RunOptions::default();

@@ -46,9 +46,9 @@ pub fn prepare(
                 assignment: assignment.clone(),
             });
         };
-        scene.set(key.trim(), value.trim()).map_err(|e| {
-            SceneArgsError::Set(Box::new(e.in_file(format!("--set {assignment}"))))
-        })?;
+        scene
+            .set(key.trim(), value.trim())
+            .map_err(|e| SceneArgsError::Set(Box::new(e.in_file(format!("--set {assignment}")))))?;
     }
     if let Some(t) = t_end {
         scene.run.t_end = t;

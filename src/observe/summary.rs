@@ -39,10 +39,10 @@ impl LineFit {
         self.samples += 1.0;
         let dt = t - self.mean_t;
         self.mean_t += dt / self.samples;
-        for k in 0..2 {
-            let dy = y[k] - self.mean_y[k];
+        for (k, &yk) in y.iter().enumerate() {
+            let dy = yk - self.mean_y[k];
             self.mean_y[k] += dy / self.samples;
-            self.moment_ty[k] += dt * (y[k] - self.mean_y[k]);
+            self.moment_ty[k] += dt * (yk - self.mean_y[k]);
         }
         self.moment_tt += dt * (t - self.mean_t);
     }

@@ -152,7 +152,12 @@ impl WindowSummary {
     }
 
     /// Adds samples recorded after the ones added before.
-    pub fn add(&mut self, cells: &[CellSample], clusters: &[ClusterSample], system: &[SystemSample]) {
+    pub fn add(
+        &mut self,
+        cells: &[CellSample],
+        clusters: &[ClusterSample],
+        system: &[SystemSample],
+    ) {
         let from = self.from;
         for s in cells {
             let w = self.cells.entry(s.cell).or_insert_with(|| CellWindow {
@@ -245,7 +250,11 @@ impl WindowSummary {
             .map(|w| {
                 let m = &w.last.motion;
                 let (velocity, [omega, n_z], zeta) = if w.centre.samples() > 0 {
-                    (w.centre.slope(), w.omega_and_torque.mean(), w.zeta.mean()[0])
+                    (
+                        w.centre.slope(),
+                        w.omega_and_torque.mean(),
+                        w.zeta.mean()[0],
+                    )
                 } else {
                     ([0.0; 2], [m.omega, m.n_z], m.zeta)
                 };

@@ -293,8 +293,18 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
     )?;
     if let Some(r) = &scene.resume {
         check("resume.dt", r.dt, ValueRule::Positive, "1e-4")?;
-        check("resume.clock_carry", r.clock_carry, ValueRule::Finite, "0.0")?;
-        check("resume.next_sample", r.next_sample, ValueRule::Finite, "0.1")?;
+        check(
+            "resume.clock_carry",
+            r.clock_carry,
+            ValueRule::Finite,
+            "0.0",
+        )?;
+        check(
+            "resume.next_sample",
+            r.next_sample,
+            ValueRule::Finite,
+            "0.1",
+        )?;
     }
     let span = run.t_end - run.start_time;
     let dt = scene.first_dt();

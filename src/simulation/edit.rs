@@ -11,12 +11,12 @@ use crate::model::draw::{DrawRefusal, DrawnCell, add_cell, delete_cell, spawn_cl
 use crate::model::resources::{
     ContactRes, IdCounter, InnerTensionRes, KindTensionsRes, Remeshing, Rng, WallsRes,
 };
-use crate::scene::{CellOverride, ExplicitCell, Geometry, Resume, Scene, SceneError};
 use crate::observe::events::EventLog;
 use crate::observe::recorder::Recorder;
+use crate::scene::{CellOverride, ExplicitCell, Geometry, Resume, Scene, SceneError};
+use crate::solver::stepper::Stepper;
 use crate::systems::contact_events::Hysteresis;
 use crate::systems::remesh::RemeshStats;
-use crate::solver::stepper::Stepper;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 

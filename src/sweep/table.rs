@@ -210,4 +210,3 @@ pub enum CsvError {
         columns: usize,
     },
 }
-
