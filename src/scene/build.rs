@@ -114,6 +114,7 @@ impl Scene {
                 (specs, cell_ids, rings)
             }
         };
+        check_contact_resolution(self, &nodes, &rings)?;
         let rings32: Vec<Vec<u32>> = rings
             .iter()
             .map(|r| r.iter().map(|&i| i as u32).collect())
@@ -274,6 +275,51 @@ fn explicit_table(
     Ok((positions, rings))
 }
 
+/// The most times the contact range may exceed the mean segment length.
+/// Contact compares every node with the segments within its reach and
+/// excludes those joined to it along the boundary, a cost that grows with
+/// the square of this ratio: at 250 (range 0.1 over segments of 4e-4) a
+/// 2-cell cluster of 18 000 nodes takes 90 s for its first contact search.
+/// The bundled scenes have ratios below 1.
+pub const MAX_RANGE_PER_SEGMENT: f64 = 50.0;
+
+/// Refuses a mesh much finer than the contact range (see
+/// [`MAX_RANGE_PER_SEGMENT`]), unless contact is off.
+fn check_contact_resolution(
+    scene: &Scene,
+    nodes: &[NodeSpec],
+    rings: &[Vec<usize>],
+) -> Result<(), SceneError> {
+    let range = scene.contact.range;
+    let (mut length, mut segments) = (0.0, 0usize);
+    for ring in rings {
+        for k in 0..ring.len() {
+            let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+            length += nodes[a].pos.distance(nodes[b].pos);
+            segments += 1;
+        }
+    }
+    let mean = length / segments.max(1) as f64;
+    if range > 0.0 && range > MAX_RANGE_PER_SEGMENT * mean {
+        let path = match scene.geometry {
+            Geometry::Explicit { .. } => "geometry.nodes",
+            Geometry::Polygon { .. } => "geometry.n",
+            _ => "geometry.segment_length",
+        };
+        return Err(SceneError::at(
+            path,
+            format!(
+                "the mean segment ({mean:.3e}) is more than {MAX_RANGE_PER_SEGMENT} times finer than contact.range ({range}): finding contacts would take minutes per step"
+            ),
+        )
+        .help(format!(
+            "use segments of at least {:.1e}, a smaller contact.range, or contact.range = 0 to switch contact off",
+            range / MAX_RANGE_PER_SEGMENT
+        )));
+    }
+    Ok(())
+}
+
 /// Whether segments p0-p1 and q0-q1 intersect (including touching).
 fn segments_intersect(p0: DVec2, p1: DVec2, q0: DVec2, q1: DVec2) -> bool {
     let d1 = (p1 - p0).perp_dot(q0 - p0);
@@ -293,6 +339,61 @@ fn segments_intersect(p0: DVec2, p1: DVec2, q0: DVec2, q1: DVec2) -> bool {
             && p.y <= a.y.max(b.y)
     };
     on(p0, p1, q0, d1) || on(p0, p1, q1, d2) || on(q0, q1, p0, d3) || on(q0, q1, p1, d4)
+}
+
+/// The first pair (k, j), k < j, of non-adjacent segments of `ring` (segment
+/// k runs from entry k to entry k + 1) that intersect. Segments are binned in
+/// a grid of about the mean segment length, and only segments sharing a bin
+/// are compared, so a ring of a million nodes is checked in about a second
+/// (all pairs would take hours).
+fn first_self_crossing(nodes: &[DVec2], ring: &[usize]) -> Option<(usize, usize)> {
+    let n = ring.len();
+    let segment = |k: usize| (nodes[ring[k]], nodes[ring[(k + 1) % n]]);
+    let adjacent = |k: usize, j: usize| j == k + 1 || (k == 0 && j == n - 1);
+    let crossing = |k: usize, j: usize| {
+        let ((a, b), (p, q)) = (segment(k), segment(j));
+        !adjacent(k, j) && segments_intersect(a, b, p, q)
+    };
+    if n <= 64 {
+        return (0..n).find_map(|k| (k + 2..n).find(|&j| crossing(k, j)).map(|j| (k, j)));
+    }
+    let (lo, hi) = ring.iter().fold(
+        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+        |(lo, hi), &i| (lo.min(nodes[i]), hi.max(nodes[i])),
+    );
+    let length: f64 = (0..n).map(|k| segment(k).0.distance(segment(k).1)).sum();
+    // Bins of the mean segment length, but no more than about 4n of them
+    // along the box's longer side.
+    let h = (length / n as f64).max((hi - lo).max_element() / (4 * n) as f64);
+    if !(h.is_finite() && h > 0.0) {
+        return None;
+    }
+    let bin = |p: DVec2| {
+        let c = ((p - lo) / h).floor();
+        (c.x as i64, c.y as i64)
+    };
+    let mut bins: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for k in 0..n {
+        let (a, b) = segment(k);
+        let (c0, c1) = (bin(a.min(b)), bin(a.max(b)));
+        for x in c0.0..=c1.0 {
+            for y in c0.1..=c1.1 {
+                bins.entry((x, y)).or_default().push(k);
+            }
+        }
+    }
+    let mut first: Option<(usize, usize)> = None;
+    for members in bins.values() {
+        for (i, &k) in members.iter().enumerate() {
+            for &j in &members[i + 1..] {
+                let pair = (k.min(j), k.max(j));
+                if first.is_none_or(|f| pair < f) && crossing(pair.0, pair.1) {
+                    first = Some(pair);
+                }
+            }
+        }
+    }
+    first
 }
 
 /// Checks every ring: no repeated node, no zero-length segment, simple, nonzero
@@ -341,24 +442,17 @@ fn check_rings(
                 .help("move one of the nodes, or drop it from the ring"));
             }
         }
-        for k in 0..n {
-            for j in k + 2..n {
-                if k == 0 && j == n - 1 {
-                    continue; // adjacent through the closing segment
-                }
-                let (a, b) = (ring[k], ring[(k + 1) % n]);
-                let (p, q) = (ring[j], ring[(j + 1) % n]);
-                if segments_intersect(nodes[a], nodes[b], nodes[p], nodes[q]) {
-                    return Err(SceneError::at(
-                        path(c, None),
-                        format!(
-                            "the ring crosses itself: segment {}-{} meets segment {}-{}",
-                            ids[a], ids[b], ids[p], ids[q]
-                        ),
-                    )
-                    .help("order the nodes along the cell boundary, counter-clockwise"));
-                }
-            }
+        if let Some((k, j)) = first_self_crossing(nodes, ring) {
+            let (a, b) = (ring[k], ring[(k + 1) % n]);
+            let (p, q) = (ring[j], ring[(j + 1) % n]);
+            return Err(SceneError::at(
+                path(c, None),
+                format!(
+                    "the ring crosses itself: segment {}-{} meets segment {}-{}",
+                    ids[a], ids[b], ids[p], ids[q]
+                ),
+            )
+            .help("order the nodes along the cell boundary, counter-clockwise"));
         }
         let area = ring_area(nodes, ring);
         if area.abs() <= 1e-12 * scale * scale {

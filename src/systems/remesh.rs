@@ -189,10 +189,10 @@ pub fn remesh(world: &mut World, mut near: Local<NearBounds>) {
 const RUNAWAY_STEPS: u64 = 3;
 
 /// Growth within one step that counts as running away at once: more than
-/// this many times the mesh (or [`RUNAWAY_MIN_NODES`]) in new nodes. A coarse
-/// drawing resolves within that; positions thrown far in one step (a huge
-/// force) would otherwise be split into millions of nodes before any later
-/// step could notice.
+/// this many times the mesh (or [`RUNAWAY_MIN_NODES`]) in new nodes, in a
+/// step that moved some node further than l_long. Positions thrown far in
+/// one step (a huge force) would otherwise be split into millions of nodes
+/// before any later step could notice.
 const RUNAWAY_AT_ONCE: usize = 16;
 
 /// Mesh growth through consecutive steps (see [`watch_growth`]).
@@ -206,17 +206,25 @@ struct GrowthWatch {
 
 /// Watches this step's splits (`splits` so far, about to be made, for a mesh
 /// of `nodes` nodes at the step's start; `long_segment` one of them): a mesh
-/// growing by more than [`RUNAWAY_AT_ONCE`] times itself in one step, or by
+/// growing by more than [`RUNAWAY_AT_ONCE`] times itself in a step that threw
+/// nodes further than l_long, or by
 /// more than half in [`RUNAWAY_STEPS`] steps in a row, has
 /// diverging positions (segments stretched far beyond l_long); the step
 /// fails before its remeshing splits them, which would otherwise go on
 /// without bound and slow every later step. Returns whether it failed.
 fn watch_growth(world: &mut World, nodes: usize, splits: usize, long_segment: u32) -> bool {
     let base = nodes.max(RUNAWAY_MIN_NODES);
-    let at_once = splits > RUNAWAY_AT_ONCE * base;
     if 2 * splits <= base {
         return false;
     }
+    // Growth at once counts only if this step threw nodes further than
+    // l_long (a coarse drawing or l_long shortened live grows the mesh as
+    // much, but with the nodes where they were).
+    let at_once = splits > RUNAWAY_AT_ONCE * base && {
+        let engine = world.resource::<Engine>();
+        let fastest = engine.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
+        fastest * engine.clock.dt > world.resource::<Remeshing>().0.l_long
+    };
     let step = world.resource::<Engine>().clock.steps;
     let mut watch = *world.get_resource_or_insert_with(GrowthWatch::default);
     if watch.last_step == step {
