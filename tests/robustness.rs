@@ -87,6 +87,56 @@ fn a_cluster_of_too_many_nodes_is_refused_before_it_is_made() {
 }
 
 #[test]
+fn a_mesh_far_finer_than_the_contact_range_is_refused_unless_contact_is_off() {
+    let started = Instant::now();
+    let fine = "Cluster(cells: 2, segment_length: 4e-4, layout: Sectors)";
+    let e = parse(&cluster_scene(fine), "fine.ron")
+        .and_then(|s| s.build().map(|_| ()))
+        .unwrap_err();
+    assert_eq!(e.path, "geometry.segment_length", "{e}");
+    assert!(
+        e.help
+            .as_deref()
+            .unwrap_or("")
+            .contains("contact.range = 0"),
+        "{e}"
+    );
+    assert!(started.elapsed() < Duration::from_secs(5));
+    let off = cluster_scene(fine).replace("geometry:", "contact: (range: 0.0), geometry:");
+    parse(&off, "off.ron").unwrap().build().unwrap();
+}
+
+#[test]
+fn a_huge_force_stops_the_run_at_its_first_step() {
+    // One cell's tension anisotropy of 4e9 throws its nodes far in one step;
+    // remeshing them would make millions of nodes.
+    let text = std::fs::read_to_string(scene_file("sheet_leaders.ron")).unwrap();
+    let huge = text.replace(
+        "(id: 45, tension: Polar(gamma0: 1.0, a: 0.6))",
+        "(id: 45, tension: Polar(gamma0: 1.0, a: 4294967295))",
+    );
+    assert_ne!(huge, text);
+    let dir = tempfile::tempdir().unwrap();
+    let started = Instant::now();
+    let report = run_scene(
+        &parse(&huge, "huge.ron").unwrap(),
+        &RunOptions {
+            out: Some(dir.path().to_path_buf()),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let error = report.summary.error.expect("the run stops");
+    assert!(
+        report.summary.steps <= 2,
+        "{} steps: {error}",
+        report.summary.steps
+    );
+    assert!(error.contains("remeshing would add"), "{error}");
+    assert!(started.elapsed() < Duration::from_secs(60));
+}
+
+#[test]
 fn a_run_that_would_take_no_step_is_an_error() {
     let mut scene = default_scene();
     scene.integrator.dt = 1e300;

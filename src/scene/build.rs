@@ -548,3 +548,56 @@ fn check_overlaps(
     )
     .help("move the cells apart, or let them share the boundary: list the common nodes in both rings, in opposite directions"))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A regular `n`-gon of radius 1 and its ring.
+    fn circle(n: usize) -> (Vec<DVec2>, Vec<usize>) {
+        let nodes = (0..n)
+            .map(|k| DVec2::from_angle(std::f64::consts::TAU * k as f64 / n as f64))
+            .collect();
+        (nodes, (0..n).collect())
+    }
+
+    /// All pairs, the reference for the grid.
+    fn brute_force(nodes: &[DVec2], ring: &[usize]) -> Option<(usize, usize)> {
+        let n = ring.len();
+        let seg = |k: usize| (nodes[ring[k]], nodes[ring[(k + 1) % n]]);
+        (0..n).find_map(|k| {
+            (k + 2..n)
+                .filter(|&j| !(k == 0 && j == n - 1))
+                .find(|&j| segments_intersect(seg(k).0, seg(k).1, seg(j).0, seg(j).1))
+                .map(|j| (k, j))
+        })
+    }
+
+    #[test]
+    fn the_grid_finds_the_crossings_all_pairs_find() {
+        for n in [5, 64, 65, 300] {
+            let (mut nodes, ring) = circle(n);
+            assert_eq!(first_self_crossing(&nodes, &ring), None, "{n}-gon");
+            // Two nodes swapped: the ring crosses itself there.
+            nodes.swap(n / 3, n / 3 + 1);
+            let found = first_self_crossing(&nodes, &ring);
+            assert!(found.is_some(), "{n}-gon");
+            assert_eq!(found, brute_force(&nodes, &ring), "{n}-gon");
+            // A node thrown across the whole ring crosses many segments.
+            nodes.swap(n / 3, n / 3 + 1);
+            nodes[n / 2] = DVec2::new(3.0, 0.1);
+            assert_eq!(
+                first_self_crossing(&nodes, &ring),
+                brute_force(&nodes, &ring)
+            );
+        }
+    }
+
+    #[test]
+    fn a_ring_of_a_million_nodes_is_checked_quickly() {
+        let (nodes, ring) = circle(1_000_000);
+        let started = std::time::Instant::now();
+        assert_eq!(first_self_crossing(&nodes, &ring), None);
+        assert!(started.elapsed() < std::time::Duration::from_secs(20));
+    }
+}

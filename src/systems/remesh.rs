@@ -222,7 +222,11 @@ fn watch_growth(world: &mut World, nodes: usize, splits: usize, long_segment: u3
     // much, but with the nodes where they were).
     let at_once = splits > RUNAWAY_AT_ONCE * base && {
         let engine = world.resource::<Engine>();
-        let fastest = engine.velocity.iter().map(|v| v.length()).fold(0.0, f64::max);
+        let fastest = engine
+            .velocity
+            .iter()
+            .map(|v| v.length())
+            .fold(0.0, f64::max);
         fastest * engine.clock.dt > world.resource::<Remeshing>().0.l_long
     };
     let step = world.resource::<Engine>().clock.steps;
