@@ -137,6 +137,17 @@ fn a_huge_force_stops_the_run_at_its_first_step() {
 }
 
 #[test]
+fn a_sample_interval_below_the_clock_s_resolution_samples_every_step() {
+    let mut scene = default_scene();
+    scene.run.sample_interval = 1e-300;
+    let mut sim = Simulation::from_scene(&scene).unwrap();
+    for _ in 0..5 {
+        sim.step().unwrap();
+    }
+    assert_eq!(sim.recorder().system.len(), 5);
+}
+
+#[test]
 fn a_run_that_would_take_no_step_is_an_error() {
     let mut scene = default_scene();
     scene.integrator.dt = 1e300;

@@ -107,8 +107,15 @@ pub fn record(mut engine: ResMut<Engine>, mut recorder: ResMut<Recorder>, events
         &mut recorder,
     );
     recorder.next += recorder.interval;
-    while recorder.next <= clock.t {
-        recorder.next += recorder.interval;
+    if recorder.next <= clock.t {
+        // Steps longer than the interval skip the sample times they passed
+        // (in one go: an interval far below the step would take forever one
+        // by one, and one below the clock's resolution would never advance).
+        let behind = ((clock.t - recorder.next) / recorder.interval).floor() + 1.0;
+        recorder.next += behind * recorder.interval;
+        if recorder.next <= clock.t {
+            recorder.next = clock.t + recorder.interval;
+        }
     }
 }
 
