@@ -3,7 +3,7 @@
 //! disk or a diverging mesh keeps its outputs whole; a stopped run continues
 //! as if it had never stopped; the same scene writes the same bytes.
 
-use cellflow::run::headless::{RunError, RunOptions, run_scene};
+use cellflow::run::headless::{RunError, RunOptions, RunReport, run_scene};
 use cellflow::run::stop::StopRequest;
 use cellflow::scene::{Scene, default_scene, load, parse};
 use cellflow::simulation::Simulation;
@@ -160,14 +160,7 @@ fn a_run_that_would_take_no_step_is_an_error() {
     scene.run.t_end = scene.run.start_time;
     scene.validate().unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let report = run_scene(
-        &scene,
-        &RunOptions {
-            out: Some(dir.path().to_path_buf()),
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let report = report_into(&scene, dir.path());
     assert_eq!(report.summary.steps, 0);
     assert!(dir.path().join("final.ron").exists());
 }
@@ -245,16 +238,21 @@ fn a_stop_request_ends_the_run_with_its_outputs_whole() {
     assert!(resumed.resume.is_some());
 }
 
-/// Runs `scene` into `dir` and returns the final state.
-fn run_into(scene: &Scene, dir: &Path) -> Scene {
-    let report = run_scene(
+/// Runs `scene` into `dir` with the default options.
+fn report_into(scene: &Scene, dir: &Path) -> RunReport {
+    run_scene(
         scene,
         &RunOptions {
             out: Some(dir.to_path_buf()),
             ..Default::default()
         },
     )
-    .unwrap();
+    .unwrap()
+}
+
+/// Runs `scene` into `dir` and returns the final state.
+fn run_into(scene: &Scene, dir: &Path) -> Scene {
+    let report = report_into(scene, dir);
     assert_eq!(report.summary.error, None);
     load(&dir.join("final.ron")).unwrap()
 }
@@ -330,14 +328,7 @@ fn time_is_exact_for_a_fixed_step() {
     scene.run.t_end = 1.0;
     scene.run.sample_interval = 0.1;
     let dir = tempfile::tempdir().unwrap();
-    let report = run_scene(
-        &scene,
-        &RunOptions {
-            out: Some(dir.path().to_path_buf()),
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let report = report_into(&scene, dir.path());
     assert_eq!(report.summary.final_time, 1.0);
     let text = std::fs::read_to_string(dir.path().join("system.csv")).unwrap();
     let times: Vec<&str> = text
@@ -357,14 +348,7 @@ fn samples_leave_memory_once_written() {
     let mut scene = default_scene();
     scene.run.t_end = 2.0;
     scene.run.sample_interval = 0.01;
-    let report = run_scene(
-        &scene,
-        &RunOptions {
-            out: Some(dir.path().to_path_buf()),
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let report = report_into(&scene, dir.path());
     assert!(report.simulation.recorder().cells.is_empty());
     assert_eq!(assert_whole_rows(&dir.path().join("system.csv")), 200);
     // Without an output directory the report keeps them.
@@ -449,14 +433,7 @@ fn a_diverging_mesh_stops_the_run_within_a_few_steps() {
     let mut scene = load(&scene_file("fig4_cluster_n4.ron")).unwrap();
     scene.integrator.dt = 0.0187;
     let started = Instant::now();
-    let report = run_scene(
-        &scene,
-        &RunOptions {
-            out: Some(dir.path().to_path_buf()),
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let report = report_into(&scene, dir.path());
     let error = report.summary.error.expect("the run stops");
     assert!(
         report.summary.steps < 30,
