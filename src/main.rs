@@ -32,24 +32,8 @@ enum Command {
     Run {
         /// Scene file (RON); the built-in default scene (a migrating 4-cell cluster) if omitted.
         scene: Option<PathBuf>,
-        /// Override a scalar field by its dotted path (repeatable), e.g. --set params.mu=0.1.
-        #[arg(long = "set", value_name = "PATH=VALUE")]
-        set: Vec<String>,
-        /// End time (overrides run.t_end).
-        #[arg(long, allow_negative_numbers = true)]
-        t_end: Option<f64>,
-        /// Output directory [default: out/<scene name>].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Also write a PNG snapshot per sample into this directory.
-        #[arg(long)]
-        frames: Option<PathBuf>,
-        /// Also write ParaView files (one .vtp per sample and states.pvd) into this directory.
-        #[arg(long)]
-        vtk: Option<PathBuf>,
-        /// Allow the run to write up to this many gigabytes [default: 10].
-        #[arg(long, value_name = "GB")]
-        max_output_gb: Option<f64>,
+        #[command(flatten)]
+        args: cli::run::RunArgs,
     },
     /// Run scenes headless and check their expectations; exit code 1 if any fails.
     Check {
@@ -114,25 +98,7 @@ fn main() -> ExitCode {
     let command = cli.command.unwrap_or(Command::Gui { scene: None });
     match command {
         Command::Gui { scene } => cli::gui::gui(scene),
-        Command::Run {
-            scene,
-            set,
-            t_end,
-            out,
-            frames,
-            vtk,
-            max_output_gb,
-        } => cli::run::run(
-            scene,
-            cli::run::RunArgs {
-                set,
-                t_end,
-                out,
-                frames,
-                vtk,
-                max_output_gb,
-            },
-        ),
+        Command::Run { scene, args } => cli::run::run(scene, args),
         Command::Check {
             scenes,
             set,

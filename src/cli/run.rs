@@ -8,20 +8,27 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// What `cellflow run` was given besides the scene.
+/// What `cellflow run` was given besides the scene (its command-line options).
+#[derive(clap::Args)]
 pub struct RunArgs {
-    /// `--set` overrides.
-    pub set: Vec<String>,
-    /// `--t-end`.
-    pub t_end: Option<f64>,
-    /// `--out`.
-    pub out: Option<PathBuf>,
-    /// `--frames`.
-    pub frames: Option<PathBuf>,
-    /// `--vtk`.
-    pub vtk: Option<PathBuf>,
-    /// `--max-output-gb`.
-    pub max_output_gb: Option<f64>,
+    /// Override a scalar field by its dotted path (repeatable), e.g. --set params.mu=0.1.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
+    /// End time (overrides run.t_end).
+    #[arg(long, allow_negative_numbers = true)]
+    t_end: Option<f64>,
+    /// Output directory [default: out/<scene name>].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also write a PNG snapshot per sample into this directory.
+    #[arg(long)]
+    frames: Option<PathBuf>,
+    /// Also write ParaView files (one .vtp per sample and states.pvd) into this directory.
+    #[arg(long)]
+    vtk: Option<PathBuf>,
+    /// Allow the run to write up to this many gigabytes [default: 10].
+    #[arg(long, value_name = "GB")]
+    max_output_gb: Option<f64>,
 }
 
 /// Runs one scene and prints its summary.
