@@ -3,7 +3,7 @@
 //! dialogs, dropped files, exports). No GPU is needed (nothing is rendered to
 //! pixels here; see gui_snapshots.rs for images).
 
-use cellflow::gui::files::Dialogs;
+use cellflow::gui::files::{Answer, Dialogs};
 use cellflow::gui::picture::Picture;
 use cellflow::gui::view::View;
 use cellflow::gui::{Document, EditorApp, tools::Tool};
@@ -125,7 +125,7 @@ fn drawn_cell_with_clicks_is_a_valid_ccw_cell() {
         let l = pts[k].distance(pts[(k + 1) % pts.len()]);
         assert!((0.5 * seg..1.5 * seg).contains(&l), "segment {k}: {l}");
     }
-    assert!(app.doc.dirty);
+    assert!(app.doc.dirty());
 }
 
 #[test]
@@ -229,7 +229,7 @@ fn save_then_load_gives_an_identical_scene() {
     draw_square(&mut h, DVec2::new(5.0, 0.0), 0.9);
     let app = h.state_mut();
     assert!(app.save_to(&path));
-    assert!(!app.doc.dirty);
+    assert!(!app.doc.dirty());
     let saved = app.doc.current_state();
     let loaded = load(&path).unwrap();
     assert_eq!(loaded, saved);
@@ -282,14 +282,14 @@ struct FakeDialogs {
 }
 
 impl Dialogs for FakeDialogs {
-    fn pick_open(&mut self) -> Option<PathBuf> {
+    fn pick_open(&mut self) -> Answer {
         self.asked.borrow_mut().push("open".into());
-        Some(self.answer.clone())
+        Answer::Picked(self.answer.clone())
     }
 
-    fn pick_save(&mut self, _name: &str, ext: &str, _what: &str) -> Option<PathBuf> {
+    fn pick_save(&mut self, _name: &str, ext: &str, _what: &str) -> Answer {
         self.asked.borrow_mut().push(ext.into());
-        Some(self.answer.clone())
+        Answer::Picked(self.answer.clone())
     }
 }
 
@@ -307,7 +307,8 @@ fn dialogs_answer(h: &mut Harness<EditorApp>, path: &Path) -> Rc<RefCell<Vec<Str
 fn file_menu(h: &mut Harness<EditorApp>, item: &str) {
     h.get_by_label("File").click();
     h.run_steps(2);
-    h.get_by_label(item).click();
+    // Items with a shortcut carry it in their label ("Save As... Ctrl+Shift+S").
+    h.get_by_label_contains(item).click();
     h.run_steps(2);
 }
 
@@ -380,12 +381,12 @@ fn save_as_from_the_menu_writes_the_chosen_file() {
     let path = dir.path().join("chosen.ron");
     let mut h = editor();
     draw_square(&mut h, DVec2::new(5.0, 0.0), 0.9);
-    assert!(h.state().doc.dirty);
+    assert!(h.state().doc.dirty());
     let asked = dialogs_answer(&mut h, &path);
     file_menu(&mut h, "Save As...");
     assert_eq!(*asked.borrow(), ["ron"]);
     let app = h.state_mut();
-    assert!(!app.doc.dirty);
+    assert!(!app.doc.dirty());
     assert_eq!(app.doc.path.as_deref(), Some(path.as_path()));
     assert_eq!(load(&path).unwrap(), app.doc.current_state());
 }
@@ -489,7 +490,9 @@ fn the_inspector_gives_selected_cells_a_kind() {
     };
     assert_eq!(kind_of_cell_0(h.state_mut()), 1, "cell 0 starts light");
     assert!(
-        h.query_all_by_label("gamma_b light-dark").next().is_some(),
+        h.query_all_by_label_contains("gamma_b light-dark")
+            .next()
+            .is_some(),
         "the inspector shows the pair's boundary tension"
     );
     h.get_by_label("kind").click();

@@ -34,9 +34,21 @@ pub fn gui(scene: Option<PathBuf>) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let doc = match &scene {
-        Some(path) => Document::load(path),
-        None => Document::new(default_scene(), None),
+    // A scene that does not open still opens the editor: on the default
+    // scene, with the located error shown (and printed, for the terminal).
+    let (doc, error) = match &scene {
+        None => (Document::new(default_scene(), None), None),
+        Some(path) => match Document::load(path) {
+            Ok(doc) => (Ok(doc), None),
+            Err(e) => {
+                eprintln!("{e}");
+                let error = format!(
+                    "cannot open {}:\n{e}\n\nThe editor shows the default scene instead.",
+                    path.display()
+                );
+                (Document::new(default_scene(), None), Some(error))
+            }
+        },
     };
     let doc = match doc {
         Ok(d) => d,
@@ -45,7 +57,7 @@ pub fn gui(scene: Option<PathBuf>) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match cellflow::gui::run(doc) {
+    match cellflow::gui::run(doc, error) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!(

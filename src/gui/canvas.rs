@@ -3,11 +3,10 @@
 //! colours, and turns pointer input into view changes and tool edits.
 
 use super::document::{Document, EditRefused};
-use super::picture::{EVENT_MARK_TIME, Picture};
+use super::picture::{EVENT_MARK_TIME, Picture, event_colour};
 use super::tools::{Tool, ToolState};
 use super::view::View;
 use crate::model::components::NodeId;
-use crate::observe::events::EventKind;
 use crate::render::colour::{self, Rgb};
 use crate::render::grid_spacing;
 use crate::simulation::Simulation;
@@ -63,6 +62,8 @@ pub struct Canvas<'a> {
     pub overlays: &'a Overlays,
     /// Paint the background (see `EditorApp::paint_background`).
     pub paint_background: bool,
+    /// Set when the user panned or zoomed (which suspends following).
+    pub view_moved: &'a mut bool,
 }
 
 impl Canvas<'_> {
@@ -166,6 +167,7 @@ impl Canvas<'_> {
             let factor = zoom as f64 * (scroll as f64 * 0.002).exp();
             if factor != 1.0 {
                 self.view.zoom_about(rect, pos, factor);
+                *self.view_moved = true;
             }
         }
         let panning = r.dragged_by(PointerButton::Middle)
@@ -173,6 +175,7 @@ impl Canvas<'_> {
             || (space && r.dragged_by(PointerButton::Primary));
         if panning {
             self.view.pan(rect, r.drag_delta());
+            *self.view_moved = true;
         }
         panning
     }
@@ -460,20 +463,27 @@ impl Canvas<'_> {
                 painter.circle_filled(screen.pos(p), r, ink);
             }
         }
+        let mut legend = Vec::new();
         if o.node_velocities {
-            let k = velocity_scale(&pic.velocity);
+            let k = arrow_scale(pic.velocity.iter().map(|v| v.length()), 0.5);
+            let stroke = Stroke::new(1.0, NODE_VELOCITY);
             for (p, v) in pic.pos.iter().zip(&pic.velocity) {
                 let d = screen.pos(*p + k * *v) - screen.pos(*p);
-                painter.arrow(
-                    screen.pos(*p),
-                    d,
-                    Stroke::new(1.0, Color32::from_rgb(0, 120, 0)),
-                );
+                painter.arrow(screen.pos(*p), d, stroke);
             }
+            legend.push(ArrowKey::Speed("node velocity", NODE_VELOCITY, k));
         }
-        if o.polarity || o.cell_velocities {
-            paint_cell_arrows(painter, screen, pic, o.polarity, o.cell_velocities);
+        if o.cell_velocities {
+            let radius = mean_radius(pic);
+            let k = arrow_scale(pic.cells.iter().map(|c| c.velocity.length()), radius);
+            paint_cell_velocities(painter, screen, pic, k);
+            legend.push(ArrowKey::Speed("cell velocity", CELL_VELOCITY, k));
         }
+        if o.polarity {
+            paint_polarity(painter, screen, pic);
+            legend.push(ArrowKey::Direction("polarity", c32(colour::INK)));
+        }
+        arrow_legend(painter, screen, &legend);
         if o.cluster {
             for &(centre, omega) in &pic.clusters {
                 paint_cluster_marker(painter, screen.pos(centre), omega);
@@ -673,32 +683,135 @@ fn paint_segments(painter: &egui::Painter, screen: &Screen, pic: &Picture, width
     }
 }
 
-/// Per cell, from its centroid: the polarity arrow and the velocity arrow (its
-/// length saturating with speed), each if asked for.
-fn paint_cell_arrows(
-    painter: &egui::Painter,
-    screen: &Screen,
-    pic: &Picture,
-    polarity: bool,
-    velocity: bool,
-) {
-    let ink = c32(colour::INK);
+/// Colour of the node velocity arrows.
+const NODE_VELOCITY: Color32 = Color32::from_rgb(0, 120, 0);
+
+/// Colour of the cell velocity arrows.
+const CELL_VELOCITY: Color32 = Color32::from_rgb(0, 150, 0);
+
+/// The longest reference arrow of the arrow legend, in pixels.
+const LEGEND_ARROW: f32 = 60.0;
+
+/// Per cell, from its centroid, the polarity arrow: direction only, 0.6 of
+/// the cell's radius long.
+fn paint_polarity(painter: &egui::Painter, screen: &Screen, pic: &Picture) {
+    let stroke = Stroke::new(2.0, c32(colour::INK));
     for cell in &pic.cells {
         let r = (cell.area.abs() / std::f64::consts::PI).sqrt();
         let from = screen.pos(cell.centroid);
-        if polarity {
-            let tip = cell.centroid + 0.6 * r * DVec2::from_angle(cell.phi);
-            painter.arrow(from, screen.pos(tip) - from, Stroke::new(2.0, ink));
-        }
-        if velocity {
-            let v = cell.velocity;
-            let speed = v.length();
-            if speed > 0.0 {
-                let tip = cell.centroid + (0.8 * r * (speed / (speed + 0.05))) * v / speed;
-                let s = Stroke::new(2.0, Color32::from_rgb(0, 150, 0));
-                painter.arrow(from, screen.pos(tip) - from, s);
+        let tip = cell.centroid + 0.6 * r * DVec2::from_angle(cell.phi);
+        painter.arrow(from, screen.pos(tip) - from, stroke);
+    }
+}
+
+/// Per cell, from its centroid, the velocity arrow: `k` model units of
+/// length per unit of speed.
+fn paint_cell_velocities(painter: &egui::Painter, screen: &Screen, pic: &Picture, k: f64) {
+    let stroke = Stroke::new(2.0, CELL_VELOCITY);
+    for cell in &pic.cells {
+        let from = screen.pos(cell.centroid);
+        let tip = cell.centroid + k * cell.velocity;
+        painter.arrow(from, screen.pos(tip) - from, stroke);
+    }
+}
+
+/// The mean radius of the cells (of their areas), 1 without cells.
+fn mean_radius(pic: &Picture) -> f64 {
+    if pic.cells.is_empty() {
+        return 1.0;
+    }
+    let sum: f64 = pic
+        .cells
+        .iter()
+        .map(|c| (c.area.abs() / std::f64::consts::PI).sqrt())
+        .sum();
+    sum / pic.cells.len() as f64
+}
+
+/// The largest 1-2-5 number (1, 2, 5, 10, 20, ...) not above `x` (> 0).
+fn one_two_five_below(x: f64) -> f64 {
+    let decade = 10f64.powf(x.log10().floor());
+    let m = x / decade;
+    let step = if m >= 5.0 {
+        5.0
+    } else if m >= 2.0 {
+        2.0
+    } else {
+        1.0
+    };
+    step * decade
+}
+
+/// Model units of arrow per unit of speed, so that the fastest of `speeds`
+/// gets an arrow of at most `longest` model units: a 1-2-5 number, so the
+/// scale (and the legend) changes in steps, not every frame. 0 when nothing
+/// moves.
+fn arrow_scale(speeds: impl Iterator<Item = f64>, longest: f64) -> f64 {
+    let max = speeds.fold(0.0, f64::max);
+    if max > 0.0 && max.is_finite() {
+        one_two_five_below(longest / max)
+    } else {
+        0.0
+    }
+}
+
+/// One entry of the arrow legend.
+enum ArrowKey {
+    /// Arrows whose length is speed times the scale (model units per unit
+    /// of speed).
+    Speed(&'static str, Color32, f64),
+    /// Arrows that show a direction only.
+    Direction(&'static str, Color32),
+}
+
+/// The legend of the arrow overlays, above the scale bar: for a speed arrow
+/// a reference arrow with the speed it stands for, for a direction arrow a
+/// note that its length means nothing.
+fn arrow_legend(painter: &egui::Painter, screen: &Screen, keys: &[ArrowKey]) {
+    if keys.is_empty() {
+        return;
+    }
+    let ink = c32(colour::INK);
+    let font = egui::FontId::proportional(12.0);
+    let row = 18.0;
+    let rect = screen.rect;
+    let top = rect.max.y - 44.0 - row * keys.len() as f32;
+    let left = rect.min.x + 16.0;
+    let back = Rect::from_min_size(
+        Pos2::new(left - 6.0, top - 4.0),
+        Vec2::new(LEGEND_ARROW + 190.0, row * keys.len() as f32 + 4.0),
+    );
+    painter.rect_filled(back, 2.0, Color32::from_white_alpha(220));
+    for (k, key) in keys.iter().enumerate() {
+        let y = top + row * (k as f32 + 0.5);
+        let from = Pos2::new(left, y);
+        let (colour, length, text) = match *key {
+            ArrowKey::Speed(name, colour, scale) => {
+                let px_per_speed = (scale * screen.scale() as f64) as f32;
+                if px_per_speed > 0.0 {
+                    let speed = one_two_five_below(f64::from(LEGEND_ARROW / px_per_speed));
+                    let length = speed as f32 * px_per_speed;
+                    (colour, length, format!("{name}: {speed} L/T"))
+                } else {
+                    (colour, 0.0, format!("{name}: at rest"))
+                }
             }
+            ArrowKey::Direction(name, colour) => (
+                colour,
+                0.5 * LEGEND_ARROW,
+                format!("{name} (direction only)"),
+            ),
+        };
+        if length > 0.0 {
+            painter.arrow(from, Vec2::new(length, 0.0), Stroke::new(2.0, colour));
         }
+        painter.text(
+            Pos2::new(left + LEGEND_ARROW + 8.0, y),
+            egui::Align2::LEFT_CENTER,
+            text,
+            font.clone(),
+            ink,
+        );
     }
 }
 
@@ -709,11 +822,7 @@ fn paint_cell_arrows(
 fn paint_event_marks(painter: &egui::Painter, screen: &Screen, pic: &Picture) {
     for &(at, kind, age) in &pic.events {
         let fade = (1.0 - age / EVENT_MARK_TIME).clamp(0.0, 1.0);
-        let [r, g, b] = match kind {
-            EventKind::Attachment => [0, 160, 60],
-            EventKind::Detachment => [220, 40, 40],
-            EventKind::NeighbourExchange => [140, 60, 200],
-        };
+        let [r, g, b] = event_colour(kind);
         let colour = Color32::from_rgba_unmultiplied(r, g, b, (255.0 * fade) as u8);
         let radius = (0.25 * screen.scale()).clamp(8.0, 40.0);
         painter.circle_stroke(screen.pos(at), radius, Stroke::new(3.0, colour));
@@ -738,13 +847,6 @@ fn paint_cluster_marker(painter: &egui::Painter, c: Pos2, omega: f64) {
         painter.add(Shape::line(pts, Stroke::new(2.0, ink)));
         painter.arrow(prev, (end - prev) * 2.0, Stroke::new(2.0, ink));
     }
-}
-
-/// Model seconds of velocity drawn per model unit: the fastest node gets an
-/// arrow of 0.5.
-fn velocity_scale(v: &[DVec2]) -> f64 {
-    let max = v.iter().map(|v| v.length()).fold(0.0, f64::max);
-    if max > 0.0 { 0.5 / max } else { 0.0 }
 }
 
 fn scale_bar(painter: &egui::Painter, rect: Rect, scale: f32) {

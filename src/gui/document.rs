@@ -6,7 +6,7 @@
 //! (`move_nodes`, `add_cell`, `remove_cell`, ...), and the state after them,
 //! read back with `Simulation::to_scene`, is also what Save writes.
 
-use super::history::History;
+use super::history::{History, Snapshot};
 use crate::model::invariants::TopologyError;
 use crate::scene::{CellOverride, Scene, SceneError, save_atomic};
 use crate::simulation::{EditError, Simulation};
@@ -38,8 +38,13 @@ pub struct Document {
     pub sim: Simulation,
     /// The file the scene was loaded from or saved to.
     pub path: Option<PathBuf>,
-    /// Whether there are changes not saved to `path`.
-    pub dirty: bool,
+    /// The revision of `scene`: a new number for every edit, the old one
+    /// back on undo and redo.
+    revision: u64,
+    /// The revision last saved to (or loaded from) `path`.
+    saved_revision: u64,
+    /// The number the next edit gets.
+    next_revision: u64,
     /// Undo/redo snapshots.
     pub history: History,
     /// Path of the last parameter edit, to merge the snapshots of one drag.
@@ -57,7 +62,9 @@ impl Document {
             scene,
             sim,
             path,
-            dirty: false,
+            revision: 0,
+            saved_revision: 0,
+            next_revision: 1,
             history: History::default(),
             last_param: None,
             drag_before: None,
@@ -88,8 +95,40 @@ impl Document {
         let state = self.current_state();
         save_atomic(&state, path)?;
         self.path = Some(path.to_path_buf());
-        self.dirty = false;
+        self.saved_revision = self.revision;
         Ok(())
+    }
+
+    /// Whether the scene differs from the one last saved or loaded (undoing
+    /// back to the saved state makes it clean again).
+    pub fn dirty(&self) -> bool {
+        self.revision != self.saved_revision
+    }
+
+    /// The revision of the current scene: changes with every edit, undo and
+    /// redo (what the autosave compares against).
+    pub fn revision(&self) -> u64 {
+        self.revision
+    }
+
+    /// Marks the current scene as changed since it was saved (a restored
+    /// recovery file, which is not the file at `path`).
+    pub fn mark_unsaved(&mut self) {
+        self.saved_revision = u64::MAX;
+    }
+
+    /// The snapshot of the current scene for the undo history.
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            scene: self.scene.clone(),
+            revision: self.revision,
+        }
+    }
+
+    /// Gives the current scene a new revision number (after an edit).
+    fn new_revision(&mut self) {
+        self.revision = self.next_revision;
+        self.next_revision += 1;
     }
 
     /// Target segment length of drawn cells: half the remeshing split length,
@@ -116,8 +155,7 @@ impl Document {
     /// validated as in scene files, and applies it to the running simulation
     /// from the next step on. On error nothing changes.
     pub fn set_param(&mut self, path: &str, value: &str) -> Result<(), SceneError> {
-        let mut scene = self.scene.clone();
-        scene.set(path, value)?;
+        let scene = with_value(self.scene.clone(), path, value)?;
         self.commit_params(scene, path)
     }
 
@@ -136,33 +174,43 @@ impl Document {
     /// override, creating the override (and a copy of the effective tension rule
     /// when a tension field is set) first.
     pub fn set_cell_param(&mut self, id: u32, field: &str, value: &str) -> Result<(), SceneError> {
-        let mut scene = self.scene.clone();
-        let index = match scene.cells.iter().position(|o| o.id == id) {
-            Some(i) => i,
-            None => {
-                scene.cells.push(CellOverride {
-                    id,
-                    ..Default::default()
-                });
-                scene.cells.len() - 1
-            }
-        };
-        if field.starts_with("tension") && scene.cells[index].tension.is_none() {
-            scene.cells[index].tension = Some(scene.tension);
+        let scene = with_cell_value(self.scene.clone(), id, field, value)?;
+        self.commit_params(scene, &format!("cells.{id}.{field}"))
+    }
+
+    /// Applies the parameters of `scene` (a candidate made from the current
+    /// scene with [`with_value`] or [`with_cell_value`]) to the running
+    /// simulation; `label` names the edit, so that the changes of one drag
+    /// make one undo step. On error nothing changes.
+    pub fn apply_params(&mut self, scene: Scene, label: &str) -> Result<(), SceneError> {
+        self.commit_params(scene, label)
+    }
+
+    /// The explicit stability limit the running state would have with the
+    /// parameters of `candidate`, if `candidate` steps explicitly with a fixed
+    /// dt above it (`None`: stable, implicit, adaptive, or not estimable).
+    /// Costs a copy of the state and a power iteration: milliseconds at tens
+    /// of cells.
+    pub fn unstable_with(&self, candidate: &Scene) -> Option<f64> {
+        let fixed_explicit = candidate.integrator.method == crate::solver::Method::Explicit
+            && candidate.integrator.tolerance.is_none();
+        if !fixed_explicit {
+            return None;
         }
-        let path = format!("cells[{index}].{field}");
-        scene.set(&path, value)?;
-        self.commit_params(scene, &path)
+        let mut probe = Simulation::from_scene(&self.sim.to_scene()).ok()?;
+        probe.set_parameters(candidate).ok()?;
+        let limit = probe.explicit_limit().estimate();
+        (limit.is_finite() && candidate.integrator.dt > limit).then_some(limit)
     }
 
     fn commit_params(&mut self, scene: Scene, label: &str) -> Result<(), SceneError> {
         self.sim.set_parameters(&scene)?;
         if self.last_param.as_deref() != Some(label) {
-            self.history.push(self.scene.clone());
+            self.history.push(self.snapshot());
+            self.new_revision();
         }
         self.last_param = Some(label.to_string());
         self.scene = scene;
-        self.dirty = true;
         Ok(())
     }
 
@@ -195,10 +243,13 @@ impl Document {
         });
         match result {
             Ok(after) => {
-                self.history.push(before);
+                self.history.push(Snapshot {
+                    scene: before,
+                    revision: self.revision,
+                });
+                self.new_revision();
                 self.last_param = None;
                 self.scene = after;
-                self.dirty = true;
                 Ok(())
             }
             Err(e) => {
@@ -236,21 +287,22 @@ impl Document {
         self.commit_checked(before, Ok(()))
     }
 
-    fn restore(&mut self, target: Scene) {
-        let same_state = target.geometry == self.scene.geometry
-            && target.run.start_time == self.scene.run.start_time;
-        if same_state && self.sim.set_parameters(&target).is_ok() {
-            self.scene = target;
+    fn restore(&mut self, target: Snapshot) {
+        let Snapshot { scene, revision } = target;
+        let same_state = scene.geometry == self.scene.geometry
+            && scene.run.start_time == self.scene.run.start_time;
+        if same_state && self.sim.set_parameters(&scene).is_ok() {
+            self.scene = scene;
         } else {
-            let _ = self.rebuild_from(target);
+            let _ = self.rebuild_from(scene);
         }
+        self.revision = revision;
         self.last_param = None;
-        self.dirty = true;
     }
 
     /// Undoes the last edit; false if there is none.
     pub fn undo(&mut self) -> bool {
-        let current = self.scene.clone();
+        let current = self.snapshot();
         match self.history.undo(current) {
             Some(s) => {
                 self.restore(s);
@@ -262,7 +314,7 @@ impl Document {
 
     /// Redoes the last undone edit; false if there is none.
     pub fn redo(&mut self) -> bool {
-        let current = self.scene.clone();
+        let current = self.snapshot();
         match self.history.redo(current) {
             Some(s) => {
                 self.restore(s);
@@ -285,4 +337,37 @@ impl Document {
         }
         Ok(steps)
     }
+}
+
+/// `scene` with the value at dotted `path` set to `value` (as in scene files
+/// and `--set`) and validated.
+pub fn with_value(mut scene: Scene, path: &str, value: &str) -> Result<Scene, SceneError> {
+    scene.set(path, value)?;
+    scene.validate()?;
+    Ok(scene)
+}
+
+/// `scene` with field `field` (e.g. `mu`, `tension.a`) of cell `id`'s
+/// override set to `value` and validated, creating the override (and a copy
+/// of the effective tension rule when a tension field is set) first.
+pub fn with_cell_value(
+    mut scene: Scene,
+    id: u32,
+    field: &str,
+    value: &str,
+) -> Result<Scene, SceneError> {
+    let index = match scene.cells.iter().position(|o| o.id == id) {
+        Some(i) => i,
+        None => {
+            scene.cells.push(CellOverride {
+                id,
+                ..Default::default()
+            });
+            scene.cells.len() - 1
+        }
+    };
+    if field.starts_with("tension") && scene.cells[index].tension.is_none() {
+        scene.cells[index].tension = Some(scene.tension);
+    }
+    with_value(scene, &format!("cells[{index}].{field}"), value)
 }

@@ -1,8 +1,10 @@
 //! File handling of the editor: the file dialogs (rfd, behind [`Dialogs`]),
-//! the recent-files list, and the actions that must first ask about unsaved
+//! the in-app path prompt they fall back to when no native dialog exists, the
+//! recent-files list, and the actions that must first ask about unsaved
 //! changes.
 
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 /// Most recent files remembered.
 const RECENT_MAX: usize = 8;
@@ -19,34 +21,154 @@ pub enum Pending {
     Close,
 }
 
+/// What a file dialog answered.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Answer {
+    /// The user picked this path.
+    Picked(PathBuf),
+    /// The user closed the dialog.
+    Cancelled,
+    /// No dialog could be shown, for this reason; the editor asks in-app.
+    Unavailable(String),
+}
+
 /// Where the editor asks for file paths: the native dialogs ([`NativeDialogs`])
 /// in the application, a fake in headless tests, so that Open, Save As and the
 /// exports run the same code either way.
 pub trait Dialogs {
-    /// A scene file to open; `None` if cancelled.
-    fn pick_open(&mut self) -> Option<PathBuf>;
+    /// A scene file to open.
+    fn pick_open(&mut self) -> Answer;
 
     /// Where to save a `what` file with extension `ext`, suggesting the file
-    /// name `name`; `None` if cancelled.
-    fn pick_save(&mut self, name: &str, ext: &str, what: &str) -> Option<PathBuf>;
+    /// name `name`.
+    fn pick_save(&mut self, name: &str, ext: &str, what: &str) -> Answer;
 }
 
-/// The platform's file dialogs (rfd).
-#[derive(Clone, Copy, Debug, Default)]
-pub struct NativeDialogs;
+/// A dialog that answers sooner than this without a path was not shown: no
+/// one cancels a file dialog that fast.
+const NO_DIALOG_WITHIN: Duration = Duration::from_millis(300);
+
+/// The platform's file dialogs (rfd). On Linux rfd asks the desktop portal
+/// and then zenity; with neither it returns at once without a path, which
+/// would look like a cancel. That case is told apart by the time it took
+/// (under [`NO_DIALOG_WITHIN`], with no zenity on the PATH) and reported as
+/// [`Answer::Unavailable`]; later requests then go straight to the in-app
+/// prompt.
+#[derive(Clone, Debug, Default)]
+pub struct NativeDialogs {
+    unavailable: Option<String>,
+}
+
+impl NativeDialogs {
+    /// Runs `dialog`, telling an absent dialog from a cancel.
+    fn ask(&mut self, dialog: impl FnOnce() -> Option<PathBuf>) -> Answer {
+        if let Some(why) = &self.unavailable {
+            return Answer::Unavailable(why.clone());
+        }
+        let start = Instant::now();
+        match dialog() {
+            Some(p) => Answer::Picked(p),
+            None if start.elapsed() < NO_DIALOG_WITHIN && !on_path("zenity") => {
+                let why = "no file dialog could be shown: no desktop portal \
+                           (xdg-desktop-portal) answered and zenity is not installed"
+                    .to_string();
+                self.unavailable = Some(why.clone());
+                Answer::Unavailable(why)
+            }
+            None => Answer::Cancelled,
+        }
+    }
+}
 
 impl Dialogs for NativeDialogs {
-    fn pick_open(&mut self) -> Option<PathBuf> {
-        rfd::FileDialog::new()
-            .add_filter("cellflow scene", &["ron"])
-            .pick_file()
+    fn pick_open(&mut self) -> Answer {
+        self.ask(|| {
+            rfd::FileDialog::new()
+                .add_filter("cellflow scene", &["ron"])
+                .pick_file()
+        })
     }
 
-    fn pick_save(&mut self, name: &str, ext: &str, what: &str) -> Option<PathBuf> {
-        rfd::FileDialog::new()
-            .add_filter(what, &[ext])
-            .set_file_name(name)
-            .save_file()
+    fn pick_save(&mut self, name: &str, ext: &str, what: &str) -> Answer {
+        self.ask(|| {
+            rfd::FileDialog::new()
+                .add_filter(what, &[ext])
+                .set_file_name(name)
+                .save_file()
+        })
+    }
+}
+
+/// Whether an executable named `program` is on the PATH.
+fn on_path(program: &str) -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|dir| dir.join(program).is_file()))
+}
+
+/// What a path asked for in-app is for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PathPurpose {
+    /// Open a scene.
+    Open,
+    /// Save the scene, then go on with the action that asked (if any).
+    SaveScene(Option<Pending>),
+    /// Export the canvas as PNG.
+    ExportPng,
+    /// Export the plotted series as CSV.
+    ExportCsv,
+}
+
+impl PathPurpose {
+    /// The prompt's title.
+    pub fn title(&self) -> &'static str {
+        match self {
+            PathPurpose::Open => "Open scene",
+            PathPurpose::SaveScene(_) => "Save scene as",
+            PathPurpose::ExportPng => "Export canvas as PNG",
+            PathPurpose::ExportCsv => "Export plotted series as CSV",
+        }
+    }
+}
+
+/// The in-app path prompt, shown when no native file dialog is available:
+/// a path field (relative paths are taken from the working directory) and
+/// the recent files to pick from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathPrompt {
+    /// What the path is for.
+    pub purpose: PathPurpose,
+    /// The path typed so far.
+    pub text: String,
+    /// Why the native dialog was not used.
+    pub why: String,
+}
+
+impl PathPrompt {
+    /// A prompt for `purpose`, suggesting `name` in the working directory.
+    pub fn new(purpose: PathPurpose, name: &str, why: String) -> Self {
+        let dir = std::env::current_dir().unwrap_or_default();
+        let text = if name.is_empty() {
+            format!("{}{}", dir.display(), std::path::MAIN_SEPARATOR)
+        } else {
+            dir.join(name).display().to_string()
+        };
+        Self { purpose, text, why }
+    }
+
+    /// What is wrong with the typed path, if anything: empty, a directory,
+    /// or (to open) a file that does not exist.
+    pub fn problem(&self) -> Option<String> {
+        let p = Path::new(self.text.trim());
+        if self.text.trim().is_empty() {
+            return Some("type a path".into());
+        }
+        if p.is_dir() {
+            return Some(format!("{} is a directory: add a file name", p.display()));
+        }
+        match self.purpose {
+            PathPurpose::Open if !p.is_file() => Some(format!("{} does not exist", p.display())),
+            _ => None,
+        }
     }
 }
 

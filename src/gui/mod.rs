@@ -6,8 +6,9 @@
 //! (undo/redo snapshots), [`canvas`] (drawing and pointer input), [`picture`]
 //! (what the canvas reads from the engine each frame), [`view`] (pan/zoom on
 //! the renderer's camera), [`tools`] (tools, presets, selection),
-//! [`inspector`] (parameters), [`plots`] (live plots, CSV), [`files`]
-//! (dialogs, recent files).
+//! [`inspector`] (parameters), [`param_help`] (what each parameter means,
+//! its unit and valid range), [`plots`] (live plots, CSV), [`files`]
+//! (dialogs, recent files), [`recovery`] (autosave for crash recovery).
 
 pub mod app;
 pub mod canvas;
@@ -15,20 +16,26 @@ pub mod document;
 pub mod files;
 pub mod history;
 pub mod inspector;
+pub mod param_help;
 pub mod picture;
 pub mod plots;
+pub mod recovery;
 pub mod tools;
 pub mod view;
 
 pub use app::EditorApp;
 pub use document::Document;
 
-/// Opens the editor window on `doc` (glow renderer) and blocks until it closes.
-pub fn run(doc: Document) -> Result<(), eframe::Error> {
+/// Opens the editor window on `doc` (glow renderer) and blocks until it
+/// closes. `error` (a scene that failed to open, say) is shown in a modal
+/// window at start. Work that editors ended without saving is offered for
+/// restoring, and this editor autosaves to the user's data directory.
+pub fn run(doc: Document, error: Option<String>) -> Result<(), eframe::Error> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("cellflow")
             .with_inner_size([1280.0, 800.0])
+            .with_min_inner_size([480.0, 360.0])
             .with_drag_and_drop(true),
         renderer: eframe::Renderer::Glow,
         // The flat colours have no banding to dither away, and on a software
@@ -42,10 +49,16 @@ pub fn run(doc: Document) -> Result<(), eframe::Error> {
         options,
         Box::new(move |_cc| {
             let mut app = EditorApp::new(doc);
+            app.file_error = error;
             app.recent = files::Recent::from_config_dir();
             if let Some(p) = app.doc.path.clone() {
                 app.recent.add(&p);
             }
+            let store = recovery::RecoveryStore::in_user_data_dir();
+            if let Some(store) = &store {
+                app.recovery_offer = store.orphans();
+            }
+            app.autosaver = recovery::Autosaver::new(store);
             Ok(Box::new(app))
         }),
     )

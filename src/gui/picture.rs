@@ -55,6 +55,17 @@ pub struct Picture {
     pub events: Vec<(DVec2, EventKind, f64)>,
 }
 
+/// The colour topology events are marked with, on the canvas and in the
+/// plots: green for an attachment, red for a detachment, violet for a
+/// neighbour exchange.
+pub fn event_colour(kind: EventKind) -> Rgb {
+    match kind {
+        EventKind::Attachment => [0, 160, 60],
+        EventKind::Detachment => [220, 40, 40],
+        EventKind::NeighbourExchange => [140, 60, 200],
+    }
+}
+
 /// How long (simulated time) the canvas marks a topology event.
 pub const EVENT_MARK_TIME: f64 = 1.0;
 

@@ -17,6 +17,27 @@ pub enum ValueRule {
     Positive,
 }
 
+impl ValueRule {
+    /// Whether `v` satisfies the rule.
+    pub fn admits(self, v: f64) -> bool {
+        match self {
+            Self::Finite => v.is_finite(),
+            Self::NonNegative => v.is_finite() && v >= 0.0,
+            Self::Positive => v.is_finite() && v > 0.0,
+        }
+    }
+
+    /// What a valid value is, in the words of the scene errors and the
+    /// editor's help: "a finite number > 0".
+    pub const fn describe(self) -> &'static str {
+        match self {
+            Self::Finite => "a finite number",
+            Self::NonNegative => "a finite number >= 0",
+            Self::Positive => "a finite number > 0",
+        }
+    }
+}
+
 /// One coefficient of [`CellParams`], for the code that treats them all alike
 /// (validation, per-cell overrides, the editor). The kernels read the fields
 /// directly.

@@ -7,15 +7,11 @@ use super::error::SceneError;
 use super::format::{Expectation, FORMAT_VERSION, Scene};
 
 fn check(path: &str, v: f64, rule: ValueRule, example: &str) -> Result<(), SceneError> {
-    let (ok, what) = match rule {
-        ValueRule::Finite => (v.is_finite(), "a finite number"),
-        ValueRule::NonNegative => (v.is_finite() && v >= 0.0, "a finite number >= 0"),
-        ValueRule::Positive => (v.is_finite() && v > 0.0, "a finite number > 0"),
-    };
-    if ok {
+    if rule.admits(v) {
         return Ok(());
     }
     let field = path.rsplit('.').next().unwrap_or(path);
+    let what = rule.describe();
     Err(
         SceneError::at(path, format!("`{field}` must be {what}, found {v}"))
             .help(format!("write e.g. `{field}: {example}`")),
