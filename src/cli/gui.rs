@@ -24,9 +24,6 @@ fn has_display() -> bool {
 /// Opens the editor on `scene` (the built-in default scene if `None`).
 #[cfg(feature = "gui")]
 pub fn gui(scene: Option<PathBuf>) -> ExitCode {
-    use cellflow::gui::Document;
-    use cellflow::scene::default_scene;
-
     if !has_display() {
         eprintln!(
             "cellflow: no display (neither DISPLAY nor WAYLAND_DISPLAY is set), so the editor cannot open.\n  \
@@ -36,27 +33,16 @@ pub fn gui(scene: Option<PathBuf>) -> ExitCode {
     }
     // A scene that does not open still opens the editor: on the default
     // scene, with the located error shown (and printed, for the terminal).
-    let (doc, error) = match &scene {
-        None => (Document::new(default_scene(), None), None),
-        Some(path) => match Document::load(path) {
-            Ok(doc) => (Ok(doc), None),
-            Err(e) => {
-                eprintln!("{e}");
-                let error = format!(
-                    "cannot open {}:\n{e}\n\nThe editor shows the default scene instead.",
-                    path.display()
-                );
-                (Document::new(default_scene(), None), Some(error))
-            }
-        },
-    };
-    let doc = match doc {
-        Ok(d) => d,
+    let (doc, error) = match cellflow::gui::starting_document(scene.as_deref()) {
+        Ok(started) => started,
         Err(e) => {
             eprintln!("{e}");
             return ExitCode::from(2);
         }
     };
+    if let Some(e) = &error {
+        eprintln!("{e}");
+    }
     match cellflow::gui::run(doc, error) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

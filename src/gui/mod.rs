@@ -26,6 +26,27 @@ pub mod view;
 pub use app::EditorApp;
 pub use document::Document;
 
+/// The document the editor starts on: the scene at `path` (the built-in
+/// default scene without one), or, if that file does not open, the default
+/// scene and the located error to show, so that a broken file still opens
+/// the editor. Fails only if the default scene itself does not build.
+pub fn starting_document(
+    path: Option<&std::path::Path>,
+) -> Result<(Document, Option<String>), crate::scene::SceneError> {
+    let default = || Document::new(crate::scene::default_scene(), None);
+    match path.map(|p| (p, Document::load(p))) {
+        None => Ok((default()?, None)),
+        Some((_, Ok(doc))) => Ok((doc, None)),
+        Some((p, Err(e))) => {
+            let error = format!(
+                "cannot open {}:\n{e}\n\nThe editor shows the default scene instead.",
+                p.display()
+            );
+            Ok((default()?, Some(error)))
+        }
+    }
+}
+
 /// Opens the editor window on `doc` (glow renderer) and blocks until it
 /// closes. `error` (a scene that failed to open, say) is shown in a modal
 /// window at start. Work that editors ended without saving is offered for

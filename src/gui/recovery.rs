@@ -86,11 +86,7 @@ impl RecoveryStore {
 
     /// [`Self::orphans`] for an editor with process id `own_pid` (whose files
     /// are never orphans), with `alive` telling whether a process is running.
-    pub(crate) fn orphans_given(
-        &self,
-        own_pid: u32,
-        alive: impl Fn(u32) -> bool,
-    ) -> Vec<Recovered> {
+    pub fn orphans_given(&self, own_pid: u32, alive: impl Fn(u32) -> bool) -> Vec<Recovered> {
         let Ok(entries) = std::fs::read_dir(&self.dir) else {
             return Vec::new();
         };
