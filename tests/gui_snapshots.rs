@@ -67,3 +67,39 @@ fn default_scene_with_overlays_snapshot() {
     });
     h.snapshot_options("editor_overlays_selection", &options());
 }
+
+/// Steps the default scene for `t` time units, feeding the plots as the
+/// editor does.
+fn run_for(app: &mut EditorApp, t: f64) {
+    while app.doc.sim.time() < t {
+        app.doc.sim.step().unwrap();
+        let mut rec = app.doc.sim.recorder_mut();
+        app.plots.ingest(&mut rec);
+    }
+}
+
+#[test]
+fn selected_cell_inspector_snapshot() {
+    if !have_gpu_adapter() {
+        return;
+    }
+    let mut h = editor(|app| {
+        run_for(app, 0.5);
+        app.doc.sim.evaluate_now();
+        app.tools.cells.insert(0);
+        app.overlays.cell_velocities = true;
+    });
+    h.snapshot_options("editor_selected_cell_inspector", &options());
+}
+
+#[test]
+fn plots_snapshot() {
+    if !have_gpu_adapter() {
+        return;
+    }
+    let mut h = editor(|app| {
+        run_for(app, 3.0);
+        app.tools.cells.insert(2);
+    });
+    h.snapshot_options("editor_plots_speed_smoothed", &options());
+}

@@ -405,8 +405,9 @@ impl Plots {
 
     /// The lines of the shown quantity, before smoothing and hiding: the
     /// cells (one each, or their mean and range above [`AGGREGATE_ABOVE`]
-    /// cells; only the `selected` ones when asked), then the clusters.
-    fn series(&self, selected: &BTreeSet<u32>) -> Vec<Series> {
+    /// cells; only the `selected` ones when asked), then the clusters, drawn
+    /// in `ink` (the theme's strong text colour) where not in the palette.
+    fn series(&self, selected: &BTreeSet<u32>, ink: Color32) -> Vec<Series> {
         let d = &self.display;
         let mut out = Vec::new();
         let line = |name: String, colour, points: &[[f64; 2]], width| Series {
@@ -423,7 +424,7 @@ impl Plots {
         if let (Some(cells), Some(stats)) = (cells, stats) {
             let aggregate = cells.len() > AGGREGATE_ABOVE && !d.selected_only;
             if aggregate {
-                let grey = Color32::from_gray(110);
+                let grey = ink.gamma_multiply(0.6);
                 for (k, name, width) in [
                     (1, "cells mean", 2.0),
                     (2, "cells min", 1.0),
@@ -444,7 +445,6 @@ impl Plots {
                 }
             }
         }
-        let ink = Color32::from_gray(20);
         match d.shown {
             Quantity::Speed => {
                 for (id, v) in &self.cluster_speed {
@@ -543,7 +543,7 @@ impl Plots {
     ) {
         self.controls_ui(ui, self.cell_speed.len());
         let d = self.display.clone();
-        let series = self.series(selected);
+        let series = self.series(selected, ui.visuals().strong_text_color());
         let reference = reference_speed(scene).filter(|_| d.shown == Quantity::Speed);
         let legend_width = if d.legend_open { LEGEND_WIDTH } else { 0.0 };
         let plot_width = (ui.available_width() - legend_width).max(50.0);
