@@ -785,28 +785,45 @@ fn arrow_legend(painter: &egui::Painter, screen: &Screen, keys: &[ArrowKey]) {
                     let px_per_speed = (scale * screen.scale() as f64) as f32;
                     if px_per_speed > 0.0 {
                         let speed = one_two_five_below(f64::from(LEGEND_ARROW / px_per_speed));
-                        (colour, speed as f32 * px_per_speed, format!("{name}: {speed} L/T"))
+                        (
+                            colour,
+                            speed as f32 * px_per_speed,
+                            format!("{name}: {speed} L/T"),
+                        )
                     } else {
                         (colour, 0.0, format!("{name}: at rest"))
                     }
                 }
-                ArrowKey::Direction(name, colour) => {
-                    (colour, 0.5 * LEGEND_ARROW, format!("{name} (direction only)"))
-                }
+                ArrowKey::Direction(name, colour) => (
+                    colour,
+                    0.5 * LEGEND_ARROW,
+                    format!("{name} (direction only)"),
+                ),
             };
-            (colour, length, painter.layout_no_wrap(text, font.clone(), ink))
+            (
+                colour,
+                length,
+                painter.layout_no_wrap(text, font.clone(), ink),
+            )
         })
         .collect();
     let text_width = entries.iter().map(|e| e.2.size().x).fold(0.0, f32::max);
     let back = Rect::from_min_size(
         Pos2::new(left - 6.0, top - 4.0),
-        Vec2::new(LEGEND_ARROW + 20.0 + text_width, row * keys.len() as f32 + 4.0),
+        Vec2::new(
+            LEGEND_ARROW + 20.0 + text_width,
+            row * keys.len() as f32 + 4.0,
+        ),
     );
     painter.rect_filled(back, 2.0, Color32::from_white_alpha(220));
     for (k, (colour, length, galley)) in entries.into_iter().enumerate() {
         let y = top + row * (k as f32 + 0.5);
         if length > 0.0 {
-            painter.arrow(Pos2::new(left, y), Vec2::new(length, 0.0), Stroke::new(2.0, colour));
+            painter.arrow(
+                Pos2::new(left, y),
+                Vec2::new(length, 0.0),
+                Stroke::new(2.0, colour),
+            );
         }
         let at = Pos2::new(left + LEGEND_ARROW + 8.0, y - 0.5 * galley.size().y);
         painter.galley(at, galley, ink);

@@ -134,7 +134,7 @@ impl Valid {
         match self {
             Self::RuleAnd(rule, more) => {
                 // Built once, for the table that lives as long as the program.
-                let text = format!("{}, {}", rule.describe(), more());
+                let text = format!("{}; {}", rule.describe(), more());
                 Box::leak(text.into_boxed_str())
             }
             other => other.rule().describe(),
@@ -197,8 +197,8 @@ const ENTRIES: &[Entry] = &[
         key: "params.eta_par",
         plain: "friction along the membrane",
         meaning: "Substrate friction per unit length of membrane moving along itself, as the \
-            cortical flow does. The paper uses eta_par = eta_perp = 1, which sets the unit of \
-            time; lowering it lets the surface flow, and so the cell, move faster.",
+            cortical flow does. With eta_perp it sets how fast everything moves (the paper's \
+            eta = 1 is the unit of time): with mu = 0, halving both doubles every speed.",
         unit: FRICTION,
         valid: Valid::Coefficient("eta_par"),
     },
@@ -224,7 +224,7 @@ const ENTRIES: &[Entry] = &[
         key: "params.k",
         plain: "area stiffness",
         meaning: "How strongly each cell holds its area at A0, with energy K/2 (A - A0)². \
-            Large values (the paper's 100) keep cells near incompressible; 0 lets the tension \
+            Large values (the paper's 100) keep the area close to A0; 0 lets the tension \
             shrink them.",
         unit: "force/length³",
         valid: Valid::Coefficient("k"),
@@ -296,7 +296,7 @@ const ENTRIES: &[Entry] = &[
         key: "tension.front",
         plain: "tension at the front",
         meaning: "Tension of the membrane at the front (theta = phi) of the linear-gradient \
-            rule, from which it rises linearly with the angle to the rear's value. Below the \
+            rule, from which it changes linearly with the angle to the rear's value. Below the \
             rear value the cell migrates along its polarity (Fig. S2: 0.8 and 1.2).",
         unit: TENSION,
         valid: Valid::TensionField("front"),
@@ -356,7 +356,7 @@ const ENTRIES: &[Entry] = &[
             Cheaper boundaries within a kind than between kinds make the cells sort out.",
         unit: TENSION,
         valid: Valid::RuleAnd(ValueRule::Finite, || {
-            "with inner_tension Total or PerSide (not SumOfRules)".to_string()
+            "needs inner_tension Total or PerSide (not SumOfRules)".to_string()
         }),
     },
     // Channel walls (Sec. 3.4).
@@ -398,7 +398,7 @@ const ENTRIES: &[Entry] = &[
             l_short needs a smaller dt.",
         unit: "length",
         valid: Valid::RuleAnd(ValueRule::Positive, || {
-            "below remesh.l_long / 2, and below contact.detach_length while detachment is on"
+            "below remesh.l_long / 2; below contact.detach_length while detachment is on"
                 .to_string()
         }),
     },
@@ -413,7 +413,7 @@ const ENTRIES: &[Entry] = &[
         unit: "length",
         valid: Valid::RuleAnd(ValueRule::NonNegative, || {
             format!(
-                "either 0 (off) or at least contact.attach_distance, and at most \
+                "0 (off) or at least contact.attach_distance; at most \
                  {MAX_RANGE_PER_SEGMENT} times the mean segment length of the scene's geometry"
             )
         }),
@@ -423,7 +423,7 @@ const ENTRIES: &[Entry] = &[
         plain: "contact stiffness",
         meaning: "Force on a node per unit depth inside the contact range, for each free \
             segment it faces (energy k/2 (range - distance)²). Raise it if surfaces still \
-            cross; the explicit step is then stable only below eta l / (6 k).",
+            cross; the explicit step needs a dt below eta l / (6 k).",
         unit: "force/length",
         valid: Valid::Rule(ValueRule::NonNegative),
     },
@@ -446,7 +446,7 @@ const ENTRIES: &[Entry] = &[
             switches detachment off.",
         unit: "length",
         valid: Valid::RuleAnd(ValueRule::NonNegative, || {
-            "either 0 (off) or above remesh.l_short when the scene remeshes".to_string()
+            "0 (off) or above remesh.l_short when the scene remeshes".to_string()
         }),
     },
     Entry {
@@ -457,9 +457,7 @@ const ENTRIES: &[Entry] = &[
             exchange neighbours. 0 switches it off and keeps four-way junctions, as the \
             paper's clusters do.",
         unit: "multiple of remesh.l_short (dimensionless)",
-        valid: Valid::RuleAnd(ValueRule::NonNegative, || {
-            "either 0 (off) or above 1".to_string()
-        }),
+        valid: Valid::RuleAnd(ValueRule::NonNegative, || "0 (off) or above 1".to_string()),
     },
     // Time stepping and sampling.
     Entry {
@@ -467,13 +465,13 @@ const ENTRIES: &[Entry] = &[
         plain: "time step",
         meaning: "The integrator's time step (with an adaptive tolerance, only its first). \
             Explicit Euler is stable only below about eta l_short² / (6 gamma), 2.4e-3 at the \
-            paper's values; the implicit method allows larger steps, smaller ones are more \
-            accurate and slower.",
+            paper's values. Smaller steps are more accurate and slower; the implicit method stays \
+            stable at larger ones.",
         unit: "time",
         valid: Valid::RuleAnd(ValueRule::Positive, || {
             format!(
                 "below twice the run's length (run.t_end - run.start_time) when that is above \
-                 0 and the scene does not continue a saved run, and left at {:e} while \
+                 0 and the scene does not continue a saved run; left at {:e} while \
                  integrator.accuracy is set",
                 Integrator::default().dt
             )

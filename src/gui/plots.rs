@@ -217,7 +217,7 @@ fn tick_label(mark: GridMark, range: &RangeInclusive<f64>) -> String {
     if !(span.is_finite() && span > 0.0) {
         return format!("{}", mark.value);
     }
-    if span < 1e-4 || span > 1e6 {
+    if !(1e-4..=1e6).contains(&span) {
         return format!("{:.2e}", mark.value);
     }
     let decimals = (2.0 - span.log10().floor()).clamp(0.0, 8.0) as usize;

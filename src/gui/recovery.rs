@@ -96,7 +96,7 @@ impl RecoveryStore {
             .filter(|file| writer_pid(file).is_some_and(|pid| pid != own_pid && !alive(pid)))
             .filter_map(Recovered::read)
             .collect();
-        found.sort_by(|a, b| b.saved.cmp(&a.saved));
+        found.sort_by_key(|recovered| std::cmp::Reverse(recovered.saved));
         found
     }
 
@@ -706,12 +706,16 @@ mod tests {
         let document = dir.path().join("layout.ron");
         let start = Instant::now();
         autosaver.tick(start, 1, true, None, &default_scene());
-        // Saved as `layout.ron`, then edited again at once.
+        // Saved as `layout.ron` and edited again: the untitled file goes at
+        // once, the new one is written an interval after the last write.
         autosaver.tick(start, 2, true, Some(&document), &default_scene());
+        assert!(file_names(dir.path()).is_empty());
+        let later = start + AUTOSAVE_INTERVAL;
+        autosaver.tick(later, 2, true, Some(&document), &default_scene());
         let names = file_names(dir.path());
         assert_eq!(names.len(), 1);
         assert!(!names[0].starts_with(UNTITLED_KEY), "{names:?}");
-        autosaver.tick(start, 2, false, Some(&document), &default_scene());
+        autosaver.tick(later, 2, false, Some(&document), &default_scene());
         assert!(file_names(dir.path()).is_empty());
         assert!(store.orphans_given(DEAD_PID, |_| false).is_empty());
     }
