@@ -19,6 +19,7 @@ use crate::physics::params::TensionRule;
 use crate::scene::Scene;
 use egui::Color32;
 use egui_plot::{GridMark, HLine, HoverPosition, Line, Plot, PlotPoints, VLine};
+use std::borrow::Cow;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write;
 use std::ops::RangeInclusive;
@@ -288,12 +289,24 @@ fn swatch(ui: &mut egui::Ui, colour: Color32) {
     );
 }
 
-/// One line to draw: its legend name, colour, points and width.
-struct Series {
+/// One line to draw: its legend name, colour, points (borrowed from the
+/// recorded series, or made for the aggregates) and width.
+struct Series<'a> {
     name: String,
     colour: Color32,
-    points: Vec<[f64; 2]>,
+    points: Cow<'a, [[f64; 2]]>,
     width: f32,
+}
+
+impl<'a> Series<'a> {
+    fn new(name: String, colour: Color32, points: Cow<'a, [[f64; 2]]>, width: f32) -> Self {
+        Self {
+            name,
+            colour,
+            points,
+            width,
+        }
+    }
 }
 
 impl Plots {
@@ -407,15 +420,10 @@ impl Plots {
     /// cells (one each, or their mean and range above [`AGGREGATE_ABOVE`]
     /// cells; only the `selected` ones when asked), then the clusters, drawn
     /// in `ink` (the theme's strong text colour) where not in the palette.
-    fn series(&self, selected: &BTreeSet<u32>, ink: Color32) -> Vec<Series> {
+    fn series(&self, selected: &BTreeSet<u32>, ink: Color32) -> Vec<Series<'_>> {
         let d = &self.display;
         let mut out = Vec::new();
-        let line = |name: String, colour, points: &[[f64; 2]], width| Series {
-            name,
-            colour,
-            points: points.to_vec(),
-            width,
-        };
+        let line = Series::new;
         let (cells, stats) = match d.shown {
             Quantity::Speed => (Some(&self.cell_speed), Some(&self.speed_stats)),
             Quantity::Area => (Some(&self.cell_area), Some(&self.area_stats)),
@@ -431,7 +439,7 @@ impl Plots {
                     (3, "cells max", 1.0),
                 ] {
                     let pts: Vec<[f64; 2]> = stats.iter().map(|s| [s[0], s[k]]).collect();
-                    out.push(line(name.into(), grey, &pts, width));
+                    out.push(line(name.into(), grey, Cow::Owned(pts), width));
                 }
             }
             for (k, (id, v)) in cells.iter().enumerate() {
@@ -441,14 +449,24 @@ impl Plots {
                     true
                 };
                 if wanted {
-                    out.push(line(format!("cell {id}"), palette(k), v, LINE_WIDTH));
+                    out.push(line(
+                        format!("cell {id}"),
+                        palette(k),
+                        Cow::Borrowed(v),
+                        LINE_WIDTH,
+                    ));
                 }
             }
         }
         match d.shown {
             Quantity::Speed => {
                 for (id, v) in &self.cluster_speed {
-                    out.push(line(format!("cluster {id}"), ink, v, CLUSTER_LINE_WIDTH));
+                    out.push(line(
+                        format!("cluster {id}"),
+                        ink,
+                        Cow::Borrowed(v),
+                        CLUSTER_LINE_WIDTH,
+                    ));
                 }
             }
             Quantity::Omega => {
@@ -456,14 +474,17 @@ impl Plots {
                     out.push(line(
                         format!("cluster {id}"),
                         palette(k),
-                        v,
+                        Cow::Borrowed(v),
                         CLUSTER_LINE_WIDTH,
                     ));
                 }
             }
-            Quantity::Energy => {
-                out.push(line("energy".into(), ink, &self.energy, CLUSTER_LINE_WIDTH))
-            }
+            Quantity::Energy => out.push(line(
+                "energy".into(),
+                ink,
+                Cow::Borrowed(&self.energy),
+                CLUSTER_LINE_WIDTH,
+            )),
             Quantity::Area => {}
         }
         out
@@ -508,7 +529,7 @@ impl Plots {
 
     /// The legend beside the plot: each series' colour and a box to show or
     /// hide it.
-    fn legend_ui(ui: &mut egui::Ui, series: &[Series], hidden: &mut BTreeSet<String>) {
+    fn legend_ui(ui: &mut egui::Ui, series: &[Series<'_>], hidden: &mut BTreeSet<String>) {
         egui::ScrollArea::vertical()
             .id_salt("plot_legend")
             .show(ui, |ui| {
@@ -576,7 +597,7 @@ impl Plots {
                             // egui_plot's banding is off: it would fill the span between
                             // points less than a pixel apart, which a bucket's two
                             // extremes often are.
-                            let draw = |name: String, pts: &[[f64; 2]], colour, width| {
+                            let draw = |name: String, pts: &[[f64; 2]], buckets, colour, width| {
                                 Line::new(name, PlotPoints::from(decimate(pts, buckets)))
                                     .color(colour)
                                     .width(width)
@@ -585,17 +606,20 @@ impl Plots {
                             if smoothing {
                                 if d.show_raw {
                                     let faded = s.colour.gamma_multiply(0.35);
+                                    // Half the buckets: the faded line is context,
+                                    // and its spikes stay (each bucket's extremes).
                                     p.line(draw(
                                         format!("{} (raw)", s.name),
                                         &s.points,
+                                        buckets / 2,
                                         faded,
                                         LINE_WIDTH,
                                     ));
                                 }
                                 let smoothed = smooth(&s.points, d.smooth_window);
-                                p.line(draw(s.name.clone(), &smoothed, s.colour, s.width.max(1.5)));
+                                p.line(draw(s.name.clone(), &smoothed, buckets, s.colour, s.width));
                             } else {
-                                p.line(draw(s.name.clone(), &s.points, s.colour, s.width));
+                                p.line(draw(s.name.clone(), &s.points, buckets, s.colour, s.width));
                             }
                         }
                         if let Some((name, v)) = &reference {
