@@ -363,13 +363,15 @@ fn remove_if_present(file: &Path) {
     let _ = std::fs::remove_file(file);
 }
 
-/// Whether the process `pid` is a running editor: `/proc/<pid>` exists and
-/// runs a program of the same name as this one. The name check keeps a pid
-/// reused after a reboot by another program from hiding a recovery file.
+/// Whether the process `pid` is a running editor: `/proc/<pid>` exists, is
+/// not a zombie (a killed editor stays in `/proc` until its parent reaps it,
+/// which can take a while), and runs a program of the same name as this one.
+/// The name check keeps a pid reused after a reboot by another program from
+/// hiding a recovery file.
 #[cfg(target_os = "linux")]
 fn process_alive(pid: u32) -> bool {
     let proc_dir = PathBuf::from(format!("/proc/{pid}"));
-    if !proc_dir.exists() {
+    if !proc_dir.exists() || is_zombie(&proc_dir) {
         return false;
     }
     match (
@@ -379,6 +381,22 @@ fn process_alive(pid: u32) -> bool {
         (Ok(theirs), Ok(ours)) => theirs == ours,
         _ => true,
     }
+}
+
+/// Whether the process whose `/proc` directory is `proc_dir` has ended and
+/// waits to be reaped: the state after the command name in its `stat` is
+/// `Z` (zombie) or `X` (dead).
+#[cfg(target_os = "linux")]
+fn is_zombie(proc_dir: &Path) -> bool {
+    let Ok(stat) = std::fs::read_to_string(proc_dir.join("stat")) else {
+        return false;
+    };
+    // The command name is in parentheses and may itself hold spaces or
+    // parentheses, so the state is the first field after the last ')'.
+    let state = stat
+        .rfind(')')
+        .and_then(|end| stat[end + 1..].split_whitespace().next());
+    matches!(state, Some("Z") | Some("X"))
 }
 
 /// Whether the process `pid` is running. Without `/proc` there is no way to
@@ -651,6 +669,21 @@ mod tests {
     fn this_process_is_alive_and_an_impossible_pid_is_not() {
         assert!(process_alive(std::process::id()));
         assert!(!process_alive(DEAD_PID));
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn an_ended_process_not_yet_reaped_counts_as_dead() {
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let proc_dir = PathBuf::from(format!("/proc/{}", child.id()));
+        // Until this process waits for it, the ended child stays a zombie.
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while !is_zombie(&proc_dir) && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        assert!(proc_dir.exists() && is_zombie(&proc_dir));
+        assert!(!is_zombie(Path::new("/proc/self")));
+        child.wait().unwrap();
     }
 
     #[test]
