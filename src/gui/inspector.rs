@@ -238,7 +238,7 @@ impl Inspector {
     /// Submits `value` for the field `key`: refused (kept red with the
     /// reason) when `candidate` failed validation, held back when it would
     /// make the fixed explicit step unstable, else applied to the document
-    /// (`label` groups the changes of one drag into one undo step).
+    /// (under `key`, which groups the changes of one drag into one undo step).
     fn submit(
         &mut self,
         doc: &mut Document,

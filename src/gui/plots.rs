@@ -565,6 +565,9 @@ impl Plots {
         self.controls_ui(ui, self.cell_speed.len());
         let d = self.display.clone();
         let series = self.series(selected, ui.visuals().strong_text_color());
+        if series.iter().all(|s| s.points.is_empty()) {
+            ui.weak("No samples yet: press Play or Step (one sample every run.sample_interval).");
+        }
         let reference = reference_speed(scene).filter(|_| d.shown == Quantity::Speed);
         let legend_width = if d.legend_open { LEGEND_WIDTH } else { 0.0 };
         let plot_width = (ui.available_width() - legend_width).max(50.0);
