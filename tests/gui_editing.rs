@@ -6,34 +6,22 @@
 
 use cellflow::gui::files::{Answer, Dialogs};
 use cellflow::gui::recovery::{Autosaver, RecoveryStore};
-use cellflow::gui::view::View;
 use cellflow::gui::{Document, EditorApp, starting_document, tools::Tool};
 use cellflow::scene::default_scene;
 use egui::accesskit::Role;
 use egui::{Event, Key, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
+
+mod editor_harness;
+use editor_harness::{editor_sized, file_menu, harness_sized};
+
 use egui_kittest::kittest::Queryable;
 use glam::DVec2;
 use std::path::Path;
 
-fn harness_sized(app: EditorApp, size: egui::Vec2) -> Harness<'static, EditorApp> {
-    Harness::builder()
-        .with_size(size)
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app)
-}
-
-/// The editor on the default scene (the 4-cell cluster, explicit dt 1e-4),
-/// its view fixed so that model points land on known pixels.
+/// The editor on the default scene with a fixed view (see `editor_sized`).
 fn editor() -> Harness<'static, EditorApp> {
-    let mut app = EditorApp::new(Document::new(default_scene(), None).unwrap());
-    app.fit = false;
-    app.view = View {
-        centre: DVec2::new(4.0, 0.0),
-        half_width: 6.0,
-    };
-    let mut h = harness_sized(app, egui::vec2(1300.0, 900.0));
-    h.step();
-    h
+    editor_sized(egui::vec2(1300.0, 900.0))
 }
 
 /// The scene inspector's field for the area stiffness K.
@@ -279,13 +267,6 @@ fn answer_prompt(h: &mut Harness<EditorApp>, path: &Path) {
     h.event(Event::Text(path.display().to_string()));
     h.run_steps(2);
     h.get_by_label("OK").click();
-    h.run_steps(2);
-}
-
-fn file_menu(h: &mut Harness<EditorApp>, item: &str) {
-    h.get_by_label("File").click();
-    h.run_steps(2);
-    h.get_by_label_contains(item).click();
     h.run_steps(2);
 }
 

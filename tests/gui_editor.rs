@@ -5,12 +5,15 @@
 
 use cellflow::gui::files::{Answer, Dialogs};
 use cellflow::gui::picture::Picture;
-use cellflow::gui::view::View;
-use cellflow::gui::{Document, EditorApp, tools::Tool};
+use cellflow::gui::{EditorApp, tools::Tool};
 use cellflow::model::components::NodeId;
 use cellflow::scene::{default_scene, load};
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
+
+mod editor_harness;
+use editor_harness::{editor_sized, file_menu};
+
 use egui_kittest::kittest::Queryable;
 use glam::DVec2;
 use std::cell::RefCell;
@@ -19,22 +22,8 @@ use std::path::{Path, PathBuf};
 use std::rc::Rc;
 use std::sync::Arc;
 
-fn harness(app: EditorApp) -> Harness<'static, EditorApp> {
-    Harness::builder()
-        .with_size(egui::vec2(1300.0, 850.0))
-        .build_ui_state(|ui, app: &mut EditorApp| app.show(ui), app)
-}
-
 fn editor() -> Harness<'static, EditorApp> {
-    let mut app = EditorApp::new(Document::new(default_scene(), None).unwrap());
-    app.fit = false;
-    app.view = View {
-        centre: DVec2::new(4.0, 0.0),
-        half_width: 6.0,
-    };
-    let mut h = harness(app);
-    h.step();
-    h
+    editor_sized(egui::vec2(1300.0, 850.0))
 }
 
 fn press(h: &mut Harness<EditorApp>, pos: Pos2, pressed: bool) {
@@ -301,15 +290,6 @@ fn dialogs_answer(h: &mut Harness<EditorApp>, path: &Path) -> Rc<RefCell<Vec<Str
         asked: asked.clone(),
     });
     asked
-}
-
-/// Clicks `item` in the File menu.
-fn file_menu(h: &mut Harness<EditorApp>, item: &str) {
-    h.get_by_label("File").click();
-    h.run_steps(2);
-    // Items with a shortcut carry it in their label ("Save As... Ctrl+Shift+S").
-    h.get_by_label_contains(item).click();
-    h.run_steps(2);
 }
 
 /// A file dropped onto the window, as the windowing integration hands it over.
