@@ -156,7 +156,7 @@ impl Document {
     /// from the next step on. On error nothing changes.
     pub fn set_param(&mut self, path: &str, value: &str) -> Result<(), SceneError> {
         let scene = with_value(self.scene.clone(), path, value)?;
-        self.commit_params(scene, path)
+        self.apply_params(scene, path)
     }
 
     /// Replaces scene values directly (toggles such as walls on/off), validated.
@@ -167,15 +167,7 @@ impl Document {
     ) -> Result<(), SceneError> {
         let mut scene = self.scene.clone();
         edit(&mut scene);
-        self.commit_params(scene, label)
-    }
-
-    /// Sets field `field` (e.g. `mu`, `tension.a`, `polarity`) of cell `id`'s
-    /// override, creating the override (and a copy of the effective tension rule
-    /// when a tension field is set) first.
-    pub fn set_cell_param(&mut self, id: u32, field: &str, value: &str) -> Result<(), SceneError> {
-        let scene = with_cell_value(self.scene.clone(), id, field, value)?;
-        self.commit_params(scene, &format!("cells.{id}.{field}"))
+        self.apply_params(scene, label)
     }
 
     /// Applies the parameters of `scene` (a candidate made from the current
@@ -183,7 +175,14 @@ impl Document {
     /// simulation; `label` names the edit, so that the changes of one drag
     /// make one undo step. On error nothing changes.
     pub fn apply_params(&mut self, scene: Scene, label: &str) -> Result<(), SceneError> {
-        self.commit_params(scene, label)
+        self.sim.set_parameters(&scene)?;
+        if self.last_param.as_deref() != Some(label) {
+            self.history.push(self.snapshot());
+            self.new_revision();
+        }
+        self.last_param = Some(label.to_string());
+        self.scene = scene;
+        Ok(())
     }
 
     /// The explicit stability limit the running state would have with the
@@ -201,17 +200,6 @@ impl Document {
         probe.set_parameters(candidate).ok()?;
         let limit = probe.explicit_limit().estimate();
         (limit.is_finite() && candidate.integrator.dt > limit).then_some(limit)
-    }
-
-    fn commit_params(&mut self, scene: Scene, label: &str) -> Result<(), SceneError> {
-        self.sim.set_parameters(&scene)?;
-        if self.last_param.as_deref() != Some(label) {
-            self.history.push(self.snapshot());
-            self.new_revision();
-        }
-        self.last_param = Some(label.to_string());
-        self.scene = scene;
-        Ok(())
     }
 
     /// Applies a geometric edit of the simulation. On success the state before the edit
@@ -356,7 +344,17 @@ pub fn with_cell_value(
     field: &str,
     value: &str,
 ) -> Result<Scene, SceneError> {
-    let index = match scene.cells.iter().position(|o| o.id == id) {
+    let index = override_index(&mut scene, id);
+    if field.starts_with("tension") && scene.cells[index].tension.is_none() {
+        scene.cells[index].tension = Some(scene.tension);
+    }
+    with_value(scene, &format!("cells[{index}].{field}"), value)
+}
+
+/// The index of cell `id`'s override in `scene.cells`, adding an empty one
+/// (every value inherited from the scene) if it has none.
+pub fn override_index(scene: &mut Scene, id: u32) -> usize {
+    match scene.cells.iter().position(|o| o.id == id) {
         Some(i) => i,
         None => {
             scene.cells.push(CellOverride {
@@ -365,9 +363,5 @@ pub fn with_cell_value(
             });
             scene.cells.len() - 1
         }
-    };
-    if field.starts_with("tension") && scene.cells[index].tension.is_none() {
-        scene.cells[index].tension = Some(scene.tension);
     }
-    with_value(scene, &format!("cells[{index}].{field}"), value)
 }

@@ -11,7 +11,7 @@
 //! held back with the choice to apply it anyway, with a stable dt, with the
 //! implicit integrator, or not at all.
 
-use super::document::{Document, with_cell_value, with_value};
+use super::document::{Document, override_index, with_cell_value, with_value};
 use super::param_help;
 use crate::physics::params::{CellParams, InnerTension, TensionRule, Walls};
 use crate::scene::{Remesh, Scene, SceneError};
@@ -506,14 +506,8 @@ impl Inspector {
                 if let Some(picked) = kind_ui(ui, &s, kind.as_deref()) {
                     for &id in selected {
                         let r = doc.edit_scene("cell kind", |s| {
-                            match s.cells.iter_mut().find(|o| o.id == id) {
-                                Some(o) => o.kind = picked.clone(),
-                                None => s.cells.push(crate::scene::CellOverride {
-                                    id,
-                                    kind: picked.clone(),
-                                    ..Default::default()
-                                }),
-                            }
+                            let i = override_index(s, id);
+                            s.cells[i].kind = picked.clone();
                         });
                         self.report(r);
                     }
@@ -526,14 +520,8 @@ impl Inspector {
             if let Some(rule) = kind {
                 for &id in selected {
                     let r = doc.edit_scene("cell tension", |s| {
-                        match s.cells.iter_mut().find(|o| o.id == id) {
-                            Some(o) => o.tension = Some(rule),
-                            None => s.cells.push(crate::scene::CellOverride {
-                                id,
-                                tension: Some(rule),
-                                ..Default::default()
-                            }),
-                        }
+                        let i = override_index(s, id);
+                        s.cells[i].tension = Some(rule);
                     });
                     self.report(r);
                 }
