@@ -50,7 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let m = &cluster.motion;
         println!(
             "cluster {k} ({} cells): velocity ({:.4}, {:.4}), angular velocity {:.4}",
-            m.cells, m.velocity.x, m.velocity.y, m.omega
+            m.cells, m.velocity.x, m.velocity.y, m.omega_fit
         );
     }
 

@@ -154,9 +154,9 @@ pub fn fig5de(ctx: &Context) -> Result<Finding, FigureError> {
             1 + 2 * k,
         ));
         lines.push(format!(
-            "- gamma_b = {g}: N_z = {nz:.4} (sum of the density x length), mean |cos| of the angle between the surface velocity and the surface = {:.3}, omega = {:+.4}",
+            "- gamma_b = {g}: N_z = {nz:.4} (sum of the density x length), mean |cos| of the angle between the surface velocity and the surface = {:.3}, instantaneous omega fit of the final state = {:+.4}",
             tangential / total_len,
-            m.omega
+            m.omega_fit
         ));
     }
     write_csv(

@@ -80,7 +80,7 @@ impl Picture {
         let cell_vel = cell_velocities(packed, &velocity);
         let clusters = cluster_motion(packed, &velocity, &cell_vel)
             .into_iter()
-            .map(|m| (m.centre, m.omega))
+            .map(|m| (m.centre, m.omega_fit))
             .collect();
         let fills = colour::cell_fills(packed);
         let cells: Vec<CellPicture> = (0..packed.topo.cell_count())

@@ -339,7 +339,7 @@ impl Plots {
             );
             push(
                 self.omega.entry(s.cluster).or_default(),
-                [s.t, s.motion.omega],
+                [s.t, s.motion.omega_fit],
             );
         }
         for s in recorder.system.drain(..) {

@@ -37,9 +37,14 @@ pub struct ClusterMotion {
     pub centre: DVec2,
     /// Area-weighted mean of the cell velocities.
     pub velocity: DVec2,
-    /// Rigid-rotation fit of the cell centroids about the centre (CCW positive;
-    /// 0 for a single cell).
-    pub omega: f64,
+    /// Instantaneous angular velocity: the area-weighted least-squares rigid
+    /// rotation of the cells' centroid velocities about the centre (CCW
+    /// positive; 0 for a single cell). It sees only the motion of the nodes,
+    /// not the small jumps of the centroids when remeshing moves nodes, which
+    /// add up to a few per cent of the rotation; the steady angular velocity
+    /// of a run (`ClusterSummary::omega`) is the slope of the centroids'
+    /// angles instead.
+    pub omega_fit: f64,
     /// Torque of the outer surface flow, N_z = -eta sum_outer ((R - r_c) x (Rdot - rdot_c)) l.
     pub n_z: f64,
     /// Rotational friction of the inner boundaries, zeta = eta sum_inner |R - r_c|^2 l.
@@ -87,7 +92,7 @@ pub fn cluster_motion(packed: &Packed, vel: &[DVec2], cell_vel: &[DVec2]) -> Vec
         }
     }
     for (m, (num, den)) in out.iter_mut().zip(moment) {
-        m.omega = if m.cells > 1 && den > 0.0 {
+        m.omega_fit = if m.cells > 1 && den > 0.0 {
             num / den
         } else {
             0.0

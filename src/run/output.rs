@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 pub const CELL_COLUMNS: &str =
     "t,cell,cluster,cx,cy,vx,vy,area,perimeter,radius,nodes,polarity,turnover_vx,turnover_vy,kind";
 /// Header of `clusters.csv` (one row per cluster per sample).
-pub const CLUSTER_COLUMNS: &str = "t,cluster,cells,cx,cy,vx,vy,omega,n_z,zeta";
+pub const CLUSTER_COLUMNS: &str = "t,cluster,cells,cx,cy,vx,vy,omega_fit,n_z,zeta";
 /// Header of `system.csv` (one row per sample).
 pub const SYSTEM_COLUMNS: &str = "t,steps,energy,min_segment,max_segment,nodes,clusters,attachments,detachments,neighbour_exchanges,heterotypic_share";
 /// Header of `events.csv` (one row per topology event; cells and nodes are
@@ -208,7 +208,7 @@ impl SeriesWriter {
                 m.centre.y,
                 m.velocity.x,
                 m.velocity.y,
-                m.omega,
+                m.omega_fit,
                 m.n_z,
                 m.zeta
             );

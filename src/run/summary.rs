@@ -37,8 +37,16 @@ pub struct ClusterSummary {
     pub velocity: [f64; 2],
     /// Length of `velocity`.
     pub speed: f64,
-    /// Mean angular velocity (CCW positive).
+    /// Steady angular velocity (CCW positive), measured like the speed: the
+    /// least-squares slope of each cell centroid's unwrapped angle about the
+    /// cluster centre over the window, averaged with the weights area x
+    /// squared distance from the centre (those of a rigid-rotation fit, so
+    /// a cell at the centre, whose angle is ill-defined, hardly counts).
     pub omega: f64,
+    /// Window mean of the instantaneous rigid-rotation fit of the cells'
+    /// centroid velocities (`ClusterMotion::omega_fit`): it misses the
+    /// centroids' jumps at remesh events, a few per cent of the rotation.
+    pub omega_fit: f64,
     /// Mean torque of the outer surface flow.
     pub n_z: f64,
     /// Mean rotational friction of the inner boundaries.
@@ -127,7 +135,38 @@ pub struct WindowSummary {
 struct CellWindow {
     centroid: LineFit,
     turnover: LineFit,
+    turning: Turning,
     last: CellSample,
+}
+
+/// The unwrapped angle of one cell's centroid about its cluster's centre,
+/// fitted against time over the window; restarted when the cell changes
+/// cluster (a new centre).
+#[derive(Clone, Copy, Debug, Default)]
+struct Turning {
+    cluster: u32,
+    angle: f64,
+    fit: LineFit,
+    weight: f64,
+}
+
+impl Turning {
+    fn add(&mut self, t: f64, cluster: u32, r: glam::DVec2, area: f64) {
+        let raw = r.y.atan2(r.x);
+        if self.fit.samples() == 0 || cluster != self.cluster {
+            *self = Turning {
+                cluster,
+                angle: raw,
+                ..Default::default()
+            };
+        } else {
+            let turn = raw - self.angle.rem_euclid(std::f64::consts::TAU);
+            self.angle += (turn + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                - std::f64::consts::PI;
+        }
+        self.fit.add(t, [self.angle, 0.0]);
+        self.weight += area * r.length_squared();
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -137,6 +176,9 @@ struct ClusterWindow {
     zeta: LineFit,
     last: ClusterSample,
 }
+
+/// Cluster centres by sample time (bit pattern) and cluster index.
+type Centres = std::collections::HashMap<(u64, u32), glam::DVec2>;
 
 impl WindowSummary {
     /// An empty summary whose measurement window starts at `from`.
@@ -159,18 +201,7 @@ impl WindowSummary {
         system: &[SystemSample],
     ) {
         let from = self.from;
-        for s in cells {
-            let w = self.cells.entry(s.cell).or_insert_with(|| CellWindow {
-                centroid: LineFit::default(),
-                turnover: LineFit::default(),
-                last: *s,
-            });
-            w.last = *s;
-            if s.t >= from {
-                w.centroid.add(s.t, s.centroid.to_array());
-                w.turnover.add(s.t, s.turnover.to_array());
-            }
-        }
+        let mut centres = Centres::new();
         for s in clusters {
             let k = s.cluster as usize;
             if self.clusters.len() <= k {
@@ -186,8 +217,25 @@ impl WindowSummary {
             if s.t >= from {
                 let m = &s.motion;
                 w.centre.add(s.t, m.centre.to_array());
-                w.omega_and_torque.add(s.t, [m.omega, m.n_z]);
+                w.omega_and_torque.add(s.t, [m.omega_fit, m.n_z]);
                 w.zeta.add(s.t, [m.zeta, 0.0]);
+                centres.insert((s.t.to_bits(), s.cluster), m.centre);
+            }
+        }
+        for s in cells {
+            let w = self.cells.entry(s.cell).or_insert_with(|| CellWindow {
+                centroid: LineFit::default(),
+                turnover: LineFit::default(),
+                turning: Turning::default(),
+                last: *s,
+            });
+            w.last = *s;
+            if s.t >= from {
+                w.centroid.add(s.t, s.centroid.to_array());
+                w.turnover.add(s.t, s.turnover.to_array());
+                if let Some(&centre) = centres.get(&(s.t.to_bits(), s.cluster)) {
+                    w.turning.add(s.t, s.cluster, s.centroid - centre, s.area);
+                }
             }
         }
         for s in system {
@@ -249,26 +297,171 @@ impl WindowSummary {
             .filter(|w| present(w.centre.samples(), w.last.t))
             .map(|w| {
                 let m = &w.last.motion;
-                let (velocity, [omega, n_z], zeta) = if w.centre.samples() > 0 {
+                let omega = if m.cells > 1 {
+                    self.turning_of(w.last.cluster)
+                } else {
+                    Some(0.0)
+                };
+                let (velocity, [omega_fit, n_z], zeta) = if w.centre.samples() > 0 {
                     (
                         w.centre.slope(),
                         w.omega_and_torque.mean(),
                         w.zeta.mean()[0],
                     )
                 } else {
-                    ([0.0; 2], [m.omega, m.n_z], m.zeta)
+                    ([0.0; 2], [m.omega_fit, m.n_z], m.zeta)
                 };
                 ClusterSummary {
                     cluster: w.last.cluster,
                     cells: m.cells,
                     speed: velocity[0].hypot(velocity[1]),
                     velocity,
-                    omega,
+                    omega: omega.unwrap_or(omega_fit),
+                    omega_fit,
                     n_z,
                     zeta,
                 }
             })
             .collect();
         (cells, clusters, [from, end])
+    }
+
+    /// The steady angular velocity of cluster `k` at the end: the weighted
+    /// mean of its cells' angle slopes (None if no cell has two samples in
+    /// the window about this cluster's centre).
+    fn turning_of(&self, k: u32) -> Option<f64> {
+        let (mut sum, mut weight) = (0.0, 0.0);
+        for w in self.cells.values() {
+            let turning = &w.turning;
+            if w.last.cluster == k && turning.cluster == k && turning.fit.samples() >= 2 {
+                let mean_weight = turning.weight / turning.fit.samples() as f64;
+                sum += mean_weight * turning.fit.slope()[0];
+                weight += mean_weight;
+            }
+        }
+        (weight > 0.0).then(|| sum / weight)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::observe::measures::ClusterMotion;
+    use glam::DVec2;
+
+    fn cell(t: f64, id: u32, cluster: u32, centroid: DVec2) -> CellSample {
+        CellSample {
+            t,
+            cell: id,
+            cluster,
+            centroid,
+            velocity: DVec2::ZERO,
+            turnover: DVec2::ZERO,
+            area: 1.0,
+            perimeter: 3.5,
+            radius: 0.56,
+            nodes: 20,
+            polarity: 0.0,
+            kind: 0,
+        }
+    }
+
+    fn cluster(t: f64, centre: DVec2, cells: usize, omega_fit: f64) -> ClusterSample {
+        ClusterSample {
+            t,
+            cluster: 0,
+            motion: ClusterMotion {
+                centre,
+                cells,
+                omega_fit,
+                ..Default::default()
+            },
+        }
+    }
+
+    fn system(t: f64) -> SystemSample {
+        SystemSample {
+            t,
+            steps: 0,
+            energy: 0.0,
+            segment_length: (0.1, 0.2),
+            nodes: 60,
+            clusters: 1,
+            events: EventCounts::default(),
+            heterotypic_share: 0.0,
+        }
+    }
+
+    /// Three cells turning rigidly at `omega` about a centre moving at
+    /// `drift`, through several full turns (the angles wrap at +-pi); the
+    /// instantaneous fit is reported as given.
+    fn turning_summary(omega: f64, drift: DVec2) -> ClusterSummary {
+        let mut summary = WindowSummary::new(0.0);
+        for k in 0..400 {
+            let t = 0.1 * k as f64;
+            let centre = drift * t;
+            let cells: Vec<CellSample> = (0..3)
+                .map(|i| {
+                    let angle = omega * t + 2.1 * i as f64;
+                    let r = 1.0 + 0.3 * i as f64;
+                    cell(t, i, 0, centre + r * DVec2::from_angle(angle))
+                })
+                .collect();
+            summary.add(&cells, &[cluster(t, centre, 3, 0.9 * omega)], &[system(t)]);
+        }
+        summary.finish().1.remove(0)
+    }
+
+    #[test]
+    fn omega_is_the_slope_of_the_unwrapped_centroid_angles() {
+        for omega in [0.7, -1.3, 0.02] {
+            let c = turning_summary(omega, DVec2::new(0.3, -0.1));
+            assert!((c.omega - omega).abs() < 1e-9, "{} vs {omega}", c.omega);
+            assert!((c.omega_fit - 0.9 * omega).abs() < 1e-12);
+            assert!((c.velocity[0] - 0.3).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_single_cell_does_not_turn_and_a_cell_changing_cluster_restarts_its_angle() {
+        let mut single = WindowSummary::new(0.0);
+        for k in 0..10 {
+            let t = k as f64;
+            let wobble = 1e-12 * DVec2::from_angle(3.0 * t);
+            single.add(
+                &[cell(t, 0, 0, DVec2::X * t + wobble)],
+                &[cluster(t, DVec2::X * t, 1, 0.0)],
+                &[system(t)],
+            );
+        }
+        assert_eq!(single.finish().1[0].omega, 0.0);
+
+        // Cell 1 belongs to cluster 1 (centre far away) first, then joins
+        // cluster 0: only its samples about cluster 0's centre count.
+        let mut joined = WindowSummary::new(0.0);
+        for k in 0..100 {
+            let t = 0.1 * k as f64;
+            let a = 0.5 * t;
+            let far = DVec2::new(50.0, 0.0);
+            let (c1, k1) = if k < 50 {
+                (far + DVec2::from_angle(-4.0 * t), 1)
+            } else {
+                (-DVec2::from_angle(a), 0)
+            };
+            let mut clusters = vec![cluster(t, DVec2::ZERO, 2, 0.5)];
+            if k < 50 {
+                clusters.push(ClusterSample {
+                    cluster: 1,
+                    ..cluster(t, far, 1, 0.0)
+                });
+            }
+            joined.add(
+                &[cell(t, 0, 0, DVec2::from_angle(a)), cell(t, 1, k1, c1)],
+                &clusters,
+                &[system(t)],
+            );
+        }
+        let c = &joined.finish().1[0];
+        assert!((c.omega - 0.5).abs() < 1e-9, "{}", c.omega);
     }
 }

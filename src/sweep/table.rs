@@ -9,7 +9,7 @@ use std::path::Path;
 
 /// The summary columns after the swept ones. Cluster numbers are those of
 /// cluster 0 at the end of the run, cell numbers those of the first cell.
-pub const SUMMARY_COLUMNS: [&str; 23] = [
+pub const SUMMARY_COLUMNS: [&str; 24] = [
     "status",
     "final_time",
     "steps",
@@ -20,6 +20,7 @@ pub const SUMMARY_COLUMNS: [&str; 23] = [
     "vy",
     "speed",
     "omega",
+    "omega_fit",
     "n_z",
     "zeta",
     "cell_vx",
@@ -92,6 +93,7 @@ pub fn row(job: &Job, swept: &[String], outcome: Result<&RunSummary, &str>) -> V
         f(k.map(|k| k.velocity[1])),
         f(k.map(|k| k.speed)),
         f(k.map(|k| k.omega)),
+        f(k.map(|k| k.omega_fit)),
         f(k.map(|k| k.n_z)),
         f(k.map(|k| k.zeta)),
         f(c.map(|c| c.velocity[0])),
