@@ -134,6 +134,10 @@ fn clusters_are_ccw_equal_area_shared_and_fine() {
         (5, Layout::Rings { inner: 1 }),
         (6, Layout::Rings { inner: 2 }),
         (12, Layout::Rings { inner: 4 }),
+        (2, Layout::Row),
+        (3, Layout::Row),
+        (4, Layout::Row),
+        (10, Layout::Row),
     ];
     for sl in [0.2, 0.35] {
         for (n, layout) in cases {
@@ -185,7 +189,7 @@ fn clusters_are_ccw_equal_area_shared_and_fine() {
                 // (Only the centre of 4+ central sectors may have more.)
                 let inner = match layout {
                     Layout::Rings { inner } => inner as usize,
-                    Layout::Sectors | Layout::Voronoi { .. } => 0,
+                    Layout::Sectors | Layout::Row | Layout::Voronoi { .. } => 0,
                 };
                 let big = around.iter().filter(|&&k| k > 3).count();
                 let allowed = usize::from(inner > 3);
@@ -223,6 +227,41 @@ fn two_cells_sit_one_behind_the_other_in_x() {
     for s in (0..topo.segments.len()).filter(|&s| topo.is_shared(s)) {
         for &i in &topo.segments[s] {
             assert!((pos[i as usize].x - 0.3).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn a_row_puts_the_cells_one_behind_the_other_elongated_in_y() {
+    for n in [3, 4, 10] {
+        let b = cluster(n, 0.1, Layout::Row).build().unwrap();
+        let pos = b.positions();
+        let centroids: Vec<glam::DVec2> = b
+            .cells
+            .iter()
+            .map(|c| c.ring.iter().map(|&i| pos[i]).sum::<glam::DVec2>() / c.ring.len() as f64)
+            .collect();
+        // In order along x, on the axis of the disc (centre (0.3, -0.2)).
+        for w in centroids.windows(2) {
+            assert!(w[1].x > w[0].x + 0.1, "{n}: {centroids:?}");
+        }
+        for c in &centroids {
+            assert!((c.y + 0.2).abs() < 1e-9, "{n}: centroid {c}");
+        }
+        // The inner cells are taller (y) than wide (x); every cut is along y.
+        for c in &b.cells[1..n as usize - 1] {
+            let (lo, hi) = c.ring.iter().fold(
+                (glam::DVec2::INFINITY, glam::DVec2::NEG_INFINITY),
+                |(lo, hi), &i| (lo.min(pos[i]), hi.max(pos[i])),
+            );
+            let size = hi - lo;
+            assert!(size.y > 1.3 * size.x, "{n}: inner cell {size}");
+        }
+        let topo = b.topology().unwrap();
+        for s in (0..topo.segments.len()).filter(|&s| topo.is_shared(s)) {
+            let [a, b] = topo.segments[s];
+            let d = pos[b as usize] - pos[a as usize];
+            assert!(d.x.abs() < 1e-9, "{n}: shared segment {d} is not along y");
         }
     }
 }

@@ -380,6 +380,11 @@ pub enum Layout {
     /// `rotation`), so two cells sit one behind the other in x.
     #[default]
     Sectors,
+    /// Cells in a row along x (turned by `rotation`): the disc cut into
+    /// stripes of equal area by straight cuts parallel to y, so the cells sit
+    /// one behind the other in the direction of motion, the inner ones
+    /// elongated in y; only three-way junctions on the rim.
+    Row,
     /// A central disc of `inner` sectors surrounded by an annulus of the other
     /// cells, with the annulus cuts offset so that no four-way junction appears.
     Rings {

@@ -515,6 +515,7 @@ fn cluster(
     let mut g = Graph::default();
     let rings = match layout {
         Layout::Sectors => sectors_layout(&mut g, &disc)?,
+        Layout::Row => row_layout(&mut g, &disc)?,
         Layout::Rings { inner } => rings_layout(&mut g, &disc, inner as usize)?,
         Layout::Voronoi { seed, relax } => voronoi_layout(&mut g, &disc, seed, relax)?,
     };
@@ -553,6 +554,80 @@ fn sectors_layout(g: &mut Graph, d: &Disc) -> Result<Vec<Vec<usize>>, SceneError
     let spokes: Vec<usize> = rim.iter().map(|&p| g.line(centre, p, sl)).collect();
     let arcs = g.rim_arcs(&rim, c, radius, base, sl);
     Ok((0..n).map(|k| g.ring(&wedge(&spokes, &arcs, k))).collect())
+}
+
+/// The signed distance from the centre of a chord that cuts off `share` of a
+/// circle's area on its left (share in [0, 1]); by bisection, the segment
+/// area being monotonic in the chord's position.
+fn chord_offset(radius: f64, share: f64) -> f64 {
+    let left_area = |h: f64| {
+        let h = h.clamp(-radius, radius);
+        radius * radius * (-h / radius).acos() + h * (radius * radius - h * h).sqrt()
+    };
+    let target = share * PI * radius * radius;
+    let (mut lo, mut hi) = (-radius, radius);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if left_area(mid) < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// [`Layout::Row`]: `n` stripes of equal area between `n - 1` straight cuts
+/// parallel to the layout's y axis, ordered along its x axis.
+fn row_layout(g: &mut Graph, d: &Disc) -> Result<Vec<Vec<usize>>, SceneError> {
+    let (c, radius, sl, n) = (d.centre, d.radius, d.sl, d.cells);
+    if n == 1 {
+        return sectors_layout(g, d);
+    }
+    let offsets: Vec<f64> = (1..n)
+        .map(|k| chord_offset(radius, k as f64 / n as f64))
+        .collect();
+    // The narrowest stripe is the middle one, the shortest cut the first.
+    let narrowest = offsets
+        .windows(2)
+        .map(|w| w[1] - w[0])
+        .fold(radius + offsets[0], f64::min);
+    let shortest_cut = 2.0 * (radius * radius - offsets[0] * offsets[0]).sqrt();
+    let smallest = narrowest.min(shortest_cut);
+    segment_at_most(
+        sl,
+        smallest,
+        &format!("the narrowest stripe or the shortest cut ({smallest:.4})"),
+    )?;
+    // Cut k meets the rim at angle +-alpha_k from the layout's +x axis.
+    let alpha: Vec<f64> = offsets.iter().map(|&h| (h / radius).acos()).collect();
+    let at = |angle: f64| c + radius * DVec2::from_angle(d.rotation + angle);
+    let top: Vec<usize> = alpha.iter().map(|&a| g.vertex(at(a))).collect();
+    let bottom: Vec<usize> = alpha.iter().map(|&a| g.vertex(at(-a))).collect();
+    let cuts: Vec<usize> = (0..n - 1).map(|k| g.line(bottom[k], top[k], sl)).collect();
+    let rot = d.rotation;
+    let arc = |g: &mut Graph, a: usize, b: usize, t0: f64, t1: f64| {
+        g.arc(a, b, c, radius, rot + t0, rot + t1, sl, 1)
+    };
+    let mut rings = Vec::with_capacity(n);
+    // The first stripe: round the back of the disc from the top of cut 0 to
+    // its bottom, then up the cut.
+    let back = arc(g, top[0], bottom[0], alpha[0], TAU - alpha[0]);
+    rings.push(g.ring(&[(back, true), (cuts[0], true)]));
+    for k in 1..n - 1 {
+        let below = arc(g, bottom[k - 1], bottom[k], -alpha[k - 1], -alpha[k]);
+        let above = arc(g, top[k], top[k - 1], alpha[k], alpha[k - 1]);
+        rings.push(g.ring(&[
+            (below, true),
+            (cuts[k], true),
+            (above, true),
+            (cuts[k - 1], false),
+        ]));
+    }
+    let last = n - 2;
+    let front = arc(g, bottom[last], top[last], -alpha[last], alpha[last]);
+    rings.push(g.ring(&[(front, true), (cuts[last], false)]));
+    Ok(rings)
 }
 
 /// Which cut of a [`Layout::Rings`] cluster meets the inner circle at a vertex.
