@@ -49,6 +49,14 @@ enum Command {
         /// Sweep specs (`*.sweep.ron`): run their quick variant.
         #[arg(long)]
         quick: bool,
+        /// Write each scene's regression record (its sampled observables)
+        /// instead of checking: beside the scene as `<stem>.record.csv`, or
+        /// where its `MatchesRecord(file: ...)` says.
+        #[arg(long, conflicts_with_all = ["set", "t_end", "quick"])]
+        record: bool,
+        /// With --record and one scene: write the record to this file.
+        #[arg(long, value_name = "FILE", requires = "record")]
+        record_to: Option<PathBuf>,
     },
     /// Regenerate the paper's figures (CSV, SVG, PNG, GIF) and a summary of the numbers.
     Reproduce {
@@ -104,7 +112,15 @@ fn main() -> ExitCode {
             set,
             t_end,
             quick,
-        } => cli::check::check(&scenes, &set, t_end, quick),
+            record,
+            record_to,
+        } => {
+            if record {
+                cli::check::record(&scenes, record_to.as_deref())
+            } else {
+                cli::check::check(&scenes, &set, t_end, quick)
+            }
+        }
         Command::Reproduce {
             quick: _,
             full,

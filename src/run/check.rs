@@ -2,9 +2,11 @@
 //! outcome line each.
 
 use super::headless::RunReport;
+use super::record::{Record, Tolerances, record_path};
 use crate::analytic::{round_cell_speed, shrinking_circle_radius, walls_speed};
 use crate::physics::params::TensionRule;
 use crate::scene::{Expectation, Reference, Scene};
+use std::path::Path;
 
 /// The result of one expectation.
 #[derive(Clone, Debug, PartialEq)]
@@ -15,12 +17,13 @@ pub struct Outcome {
     pub detail: String,
 }
 
-/// Evaluates every expectation of `scene` on the report of its run.
-pub fn evaluate(scene: &Scene, report: &RunReport) -> Vec<Outcome> {
+/// Evaluates every expectation of `scene` on the report of its run;
+/// `scene_path` (the scene's file, if it has one) locates its record.
+pub fn evaluate(scene: &Scene, report: &RunReport, scene_path: Option<&Path>) -> Vec<Outcome> {
     let mut out: Vec<Outcome> = scene
         .expectations
         .iter()
-        .map(|e| evaluate_one(scene, report, e))
+        .map(|e| evaluate_one(scene, report, e, scene_path))
         .collect();
     if let Some(err) = &report.summary.error {
         out.push(Outcome {
@@ -84,7 +87,12 @@ fn all_of(name: &str, outcomes: Vec<Outcome>) -> Outcome {
     }
 }
 
-fn evaluate_one(scene: &Scene, report: &RunReport, e: &Expectation) -> Outcome {
+fn evaluate_one(
+    scene: &Scene,
+    report: &RunReport,
+    e: &Expectation,
+    scene_path: Option<&Path>,
+) -> Outcome {
     let s = &report.summary;
     match *e {
         Expectation::Speed { cell, min, max } => all_of(
@@ -158,6 +166,73 @@ fn evaluate_one(scene: &Scene, report: &RunReport, e: &Expectation) -> Outcome {
             reference,
             tolerance,
         } => analytic(scene, report, reference, tolerance),
+        Expectation::MatchesRecord {
+            ref file,
+            tolerance,
+            ref quantities,
+            ref exclude,
+            until,
+        } => {
+            let tol = Tolerances {
+                default: tolerance,
+                per_quantity: quantities,
+                exclude,
+                until,
+            };
+            matches_record(report, scene_path, file.as_deref(), &tol)
+        }
+    }
+}
+
+/// The run against its record: the first divergence, or how much matched.
+fn matches_record(
+    report: &RunReport,
+    scene_path: Option<&Path>,
+    file: Option<&str>,
+    tol: &Tolerances,
+) -> Outcome {
+    let failed = |detail: String| Outcome {
+        passed: false,
+        detail,
+    };
+    let Some(scene_path) = scene_path else {
+        return failed("matches record: the scene has no file to find its record beside".into());
+    };
+    let path = record_path(scene_path, file);
+    let recorded = match Record::load(&path) {
+        Ok(r) => r,
+        Err(e) => {
+            return failed(format!(
+                "matches record: {e} (write it with `cellflow check --record {}`)",
+                scene_path.display()
+            ));
+        }
+    };
+    let now = Record::of_run(report);
+    let c = recorded.compare(&now, report.summary.final_time, tol);
+    let short = if c.beyond_run > 0 {
+        format!(
+            "; {} recorded values after t = {} not compared",
+            c.beyond_run, report.summary.final_time
+        )
+    } else {
+        String::new()
+    };
+    match c.first {
+        Some(first) => failed(format!(
+            "matches record {}: {first}; {} of {} values diverge{short}",
+            path.display(),
+            c.diverged,
+            c.compared
+        )),
+        None => Outcome {
+            passed: c.compared > 0,
+            detail: format!(
+                "matches record {}: {} values within tolerance{short}",
+                path.display(),
+                c.compared
+            ),
+        },
     }
 }
 

@@ -4,5 +4,6 @@
 pub mod check;
 pub mod headless;
 pub mod output;
+pub mod record;
 pub mod stop;
 pub mod summary;

@@ -548,6 +548,38 @@ pub enum Expectation {
         /// Smallest relative fall, in (0, 1).
         min_drop: f64,
     },
+    /// The run reproduces the scene's regression record (written by
+    /// `cellflow check --record`): every recorded value within its absolute
+    /// tolerance; the check names the first value that is not.
+    MatchesRecord {
+        /// The record file, relative to the scene's directory; `None`:
+        /// `<scene file stem>.record.csv` beside the scene.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        file: Option<String>,
+        /// Largest absolute difference of every quantity not listed in
+        /// `quantities` (> 0).
+        #[serde(default = "default_record_tolerance")]
+        tolerance: f64,
+        /// Tolerances of single quantities, as `(name, tolerance)`.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        quantities: Vec<(String, f64)>,
+        /// Quantities not compared: those that round-off alone moves in
+        /// this scene.
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        exclude: Vec<String>,
+        /// Values recorded after this time are not compared.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        until: Option<f64>,
+    },
+}
+
+/// The default absolute tolerance of a `MatchesRecord` expectation: far
+/// above the round-off of one machine's run, far below any change of the
+/// physics.
+pub const DEFAULT_RECORD_TOLERANCE: f64 = 1e-6;
+
+fn default_record_tolerance() -> f64 {
+    DEFAULT_RECORD_TOLERANCE
 }
 
 /// Analytical results of docs/model.md section 6.

@@ -374,6 +374,42 @@ pub(crate) fn check_values(scene: &Scene) -> Result<(), SceneError> {
             Expectation::Analytic { tolerance, .. } => {
                 check(&path("tolerance"), tolerance, ValueRule::Positive, "0.05")?;
             }
+            Expectation::MatchesRecord {
+                tolerance,
+                ref quantities,
+                ref exclude,
+                until,
+                ..
+            } => {
+                check(&path("tolerance"), tolerance, ValueRule::Positive, "1e-6")?;
+                let names = crate::run::record::quantity_names();
+                let known = |q: &str, at: String| {
+                    if names.contains(&q) {
+                        Ok(())
+                    } else {
+                        Err(SceneError::at(at, format!("unknown record quantity `{q}`"))
+                            .help(format!("use one of {}", names.join(", "))))
+                    }
+                };
+                for (k, (q, tol)) in quantities.iter().enumerate() {
+                    known(q, path(&format!("quantities[{k}]")))?;
+                    check(
+                        &path(&format!("quantities[{k}]")),
+                        *tol,
+                        ValueRule::Positive,
+                        "1e-3",
+                    )?;
+                }
+                for (k, q) in exclude.iter().enumerate() {
+                    known(q, path(&format!("exclude[{k}]")))?;
+                }
+                if let Some(u) = until
+                    && u.is_nan()
+                {
+                    return Err(SceneError::at(path("until"), "`until` is NaN")
+                        .help("write a time, or leave `until` out to compare the whole run"));
+                }
+            }
             Expectation::SegmentLengths => {
                 if scene.remesh.is_none() {
                     return Err(SceneError::at(
