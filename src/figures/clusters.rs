@@ -16,7 +16,7 @@ pub fn fig4b(ctx: &Context) -> Result<Finding, FigureError> {
     let mut chart = Chart {
         y_from_zero: true,
         ..Chart::new(
-            "Fig. 4B: cluster speed against gamma_b (total)",
+            "Fig. 4B: cluster speed against gamma_b (per side)",
             "gamma_b",
             "steady speed v",
         )
@@ -71,6 +71,20 @@ pub fn fig4b(ctx: &Context) -> Result<Finding, FigureError> {
     })
 }
 
+/// The state of a run's `final.ron` as a 400 x 300 PNG.
+pub fn render_final(state: &std::path::Path, png: &std::path::Path) -> Result<(), FigureError> {
+    let scene = load(state)?;
+    let sim = Simulation::from_scene(&scene)?;
+    let packed = packed_now(&sim);
+    let opts = RenderOptions {
+        width: 400,
+        height: 300,
+        ..RenderOptions::default()
+    };
+    save_png(png, &packed, scene.walls.as_ref(), &opts)?;
+    Ok(())
+}
+
 /// Fig. 4C: the final state of every Fig. 4B run as a PNG.
 pub fn fig4c(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, dir) = ctx.sweep("fig4b_clusters.sweep.ron")?;
@@ -79,16 +93,11 @@ pub fn fig4c(ctx: &Context) -> Result<Finding, FigureError> {
     for r in 0..table.rows.len() {
         let case = table.text(r, "case").unwrap_or("");
         let g = table.text(r, "inner_tension.gamma_b").unwrap_or("");
-        let scene = load(&dir.join(format!("runs/{r:05}/final.ron")))?;
-        let sim = Simulation::from_scene(&scene)?;
-        let packed = packed_now(&sim);
         let name = format!("{case}_gb{g}.png");
-        let opts = RenderOptions {
-            width: 400,
-            height: 300,
-            ..RenderOptions::default()
-        };
-        save_png(out.join(&name), &packed, scene.walls.as_ref(), &opts)?;
+        render_final(
+            &dir.join(format!("runs/{r:05}/final.ron")),
+            &out.join(&name),
+        )?;
         files.push(format!("fig4c/{name}"));
     }
     Ok(Finding {

@@ -1,6 +1,7 @@
 //! How much the steady cluster speed depends on the initial layout, which the
 //! paper does not give: the same N and gamma_b from different layouts.
 
+use super::clusters::render_final;
 use super::context::{Context, Finding, write_csv};
 use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
@@ -12,7 +13,7 @@ use crate::sweep::{Job, RunnerOptions, Shard, run_jobs};
 fn layout_list(seeds: u64) -> Vec<(String, u32, Layout, f64)> {
     let mut list = vec![
         (
-            "N2 sectors cut across x".to_string(),
+            "N2 sectors cut across x (= row)".to_string(),
             2,
             Layout::Sectors,
             0.0,
@@ -23,6 +24,10 @@ fn layout_list(seeds: u64) -> Vec<(String, u32, Layout, f64)> {
             Layout::Sectors,
             std::f64::consts::FRAC_PI_2,
         ),
+        ("N3 row".to_string(), 3, Layout::Row, 0.0),
+        ("N3 sectors".to_string(), 3, Layout::Sectors, 0.0),
+        ("N4 row".to_string(), 4, Layout::Row, 0.0),
+        ("N10 row".to_string(), 10, Layout::Row, 0.0),
         (
             "N4 sectors (quadrants)".to_string(),
             4,
@@ -123,7 +128,7 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, FigureError> {
         y_from_zero: true,
         ..Chart::new(
             "Cluster speed against gamma_b for different initial layouts",
-            "gamma_b (total)",
+            "gamma_b (per side)",
             "steady speed v",
         )
     };
@@ -155,7 +160,7 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, FigureError> {
             .into(),
     );
     lines.push("|---|---|---|---|---|---|---|".into());
-    for n in [2.0, 4.0, 10.0] {
+    for n in [2.0, 3.0, 4.0, 10.0] {
         for &g in gammas {
             let sel: Vec<&Vec<f64>> = rows
                 .iter()
@@ -206,12 +211,55 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, FigureError> {
         &rows,
     )?;
     chart.save(&out.join("layouts"))?;
+    // The steady shapes (Fig. 4C) of every layout at the smallest and the
+    // largest gamma_b, where the paper describes them.
+    let (lo, hi) = (gammas[0], gammas[gammas.len() - 1]);
+    let shapes = ctx.dir("layouts/shapes")?;
+    for (r, job) in jobs.iter().enumerate() {
+        let Some(g) = job
+            .values
+            .iter()
+            .find(|(p, _)| p == "inner_tension.gamma_b")
+            .and_then(|(_, v)| v.parse::<f64>().ok())
+        else {
+            continue;
+        };
+        if g != lo && g != hi {
+            continue;
+        }
+        let name = format!("{}_gb{g}.png", file_name(&job.case));
+        render_final(
+            &opts.out.join(format!("runs/{r:05}/final.ron")),
+            &shapes.join(name),
+        )?;
+    }
     Ok(Finding {
         figure: "Cluster layouts".into(),
         claim: "The paper gives no initial layouts for N = 2, 3, 4, 10.".into(),
         lines,
-        files: vec!["layouts/layouts.{csv,svg,png}".into()],
+        files: vec![
+            "layouts/layouts.{csv,svg,png}".into(),
+            format!("layouts/shapes/<layout>_gb{{{lo},{hi}}}.png (steady shapes)"),
+        ],
     })
+}
+
+/// A layout label as a file name: lower case, words joined by `_`.
+fn file_name(label: &str) -> String {
+    label
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_lowercase()
+            } else {
+                '_'
+            }
+        })
+        .collect::<String>()
+        .split('_')
+        .filter(|w| !w.is_empty())
+        .collect::<Vec<_>>()
+        .join("_")
 }
 
 /// `layouts` as a figure function.
