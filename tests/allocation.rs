@@ -55,6 +55,12 @@ fn allocations_per_step(
     .unwrap();
     scene.remesh = None;
     scene.expectations.clear();
+    if scene_file.starts_with("fig4_cluster") {
+        // Quadrants, as this test was written for: without remeshing the
+        // scene's row layout stops the implicit run (velocities reversing,
+        // step 636 at dt 1e-3) before the 650 steps are done.
+        scene.set("geometry.layout", "Sectors").unwrap();
+    }
     scene.run.sample_interval = 1e9;
     scene.integrator.method = method;
     scene.integrator.tolerance = tolerance;

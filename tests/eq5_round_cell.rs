@@ -96,3 +96,84 @@ fn eq11_turnover_velocity_equals_the_cell_velocity() {
     );
     assert!(cell.turnover_velocity[1].abs() < 0.01 * v);
 }
+
+/// The round cell of Fig. 2A (a 0.1, mu 0) run into its steady state, with
+/// `each` called at `instants` times 0.05 apart from t = 6 on, skipping any
+/// instant within 100 steps of a remesh edit (new nodes start at rest).
+fn steady_round_cell(instants: usize, mut each: impl FnMut(&Simulation)) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fig2a_round_cell.ron");
+    let mut scene = cellflow::scene::load(&path).unwrap();
+    scene.expectations.clear();
+    let mut sim = Simulation::from_scene(&scene).unwrap();
+    while sim.time() < 6.0 {
+        sim.step().unwrap();
+    }
+    let mut seen = 0;
+    while seen < instants {
+        let generation = sim.packed().topology_generation;
+        for _ in 0..500 {
+            sim.step().unwrap();
+        }
+        if sim.packed().topology_generation == generation {
+            each(&sim);
+            seen += 1;
+        }
+    }
+}
+
+/// Eq. 10: in the steady state the turnover J = rho0 (dl/dt) / l integrates
+/// to zero over the surface, i.e. the outer length rates sum to dL/dt = 0,
+/// while each segment's rate is of the size of V / R.
+#[test]
+fn eq10_the_turnover_integrates_to_zero() {
+    use cellflow::physics::kinematics::length_rates;
+    let mut rates = Vec::new();
+    steady_round_cell(10, |sim| {
+        let p = sim.packed();
+        length_rates(&p.state.topo, &p.state.segs, p.velocity, &mut rates);
+        let net: f64 = rates.iter().sum();
+        let gross: f64 = rates.iter().map(|r| r.abs()).sum();
+        println!("Eq. 10: sum of dl/dt {net:+.3e}, sum of |dl/dt| {gross:.3e}");
+        assert!(gross > 0.1, "no surface turnover: {gross}");
+        assert!(net.abs() < 1e-3 * gross, "net turnover {net} of {gross}");
+    });
+}
+
+/// Eq. 12: the steady surface velocity of the round cell is
+/// v(theta) = (a / (eta R)) (cos 2 theta, sin 2 theta), theta the node's angle
+/// about the centroid from +x: the front moves at +V, the sides at -V.
+#[test]
+fn eq12_the_surface_velocity_profile() {
+    let (mut sq, mut count) = (0.0, 0);
+    let mut worst: f64 = 0.0;
+    let mut harmonic = [0.0; 2];
+    steady_round_cell(10, |sim| {
+        let p = sim.packed();
+        let s = p.state;
+        let centre = s.cells.centroid[0];
+        let radius = (s.cells.area[0] / std::f64::consts::PI).sqrt();
+        let v0 = round_cell_speed(0.1, radius, 1.0, 0.0);
+        let n = s.pos.len() as f64;
+        for (x, v) in s.pos.iter().zip(p.velocity) {
+            let theta = (*x - centre).to_angle();
+            let expected = v0 * glam::DVec2::from_angle(2.0 * theta);
+            let err = (*v - expected).length() / v0;
+            sq += err * err;
+            worst = worst.max(err);
+            count += 1;
+            // The cos 2 theta and sin 2 theta content of vx and vy, over V.
+            harmonic[0] += 2.0 * v.x * (2.0 * theta).cos() / (n * v0);
+            harmonic[1] += 2.0 * v.y * (2.0 * theta).sin() / (n * v0);
+        }
+    });
+    let rms = (sq / count as f64).sqrt();
+    let h = harmonic.map(|h| h / 10.0);
+    println!(
+        "Eq. 12: rms |v - v_Eq12| / V = {rms:.4}, worst {worst:.4}; cos 2theta of vx {:.4}, sin 2theta of vy {:.4} (Eq. 12: 1)",
+        h[0], h[1]
+    );
+    assert!(rms < 0.1, "rms deviation {rms}");
+    for k in h {
+        assert!((k - 1.0).abs() < 0.05, "harmonic {k}");
+    }
+}
