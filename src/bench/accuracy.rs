@@ -465,66 +465,129 @@ pub fn scene_names(rows: &[Row]) -> Vec<&'static str> {
     names
 }
 
+/// What the chart of `scene` measures, and against what.
 fn title(scene: &str) -> &'static str {
     match scene {
-        "fig1c_lambert_w" => "Fig. 1C r(t) against Lambert W",
-        "fig1c_ngon" => "Fig. 1C r(t) against the N-gon ODE",
-        "eq5" => "Eq. 5 speed of the round cell",
-        _ => "Eq. 6 speed between walls",
+        "fig1c_lambert_w" => "Fig. 1C r(t) against Lambert W: time-stepping + polygon error",
+        "fig1c_ngon" => "Fig. 1C r(t) against the exact N-gon ODE: time-stepping error",
+        "eq5" => "Eq. 5 speed against the formula: time-stepping + mesh error",
+        _ => "Eq. 6 speed against the formula: time-stepping + mesh error",
+    }
+}
+
+/// The time-stepping chart of a scene with a formula (Eq. 5, Eq. 6).
+fn time_title(scene: &str) -> &'static str {
+    match scene {
+        "eq5" => "Eq. 5 speed: time-stepping error (against explicit dt 1e-4, same mesh)",
+        _ => "Eq. 6 speed: time-stepping error (against explicit dt 1e-4, same mesh)",
     }
 }
 
 /// Error floor of the log chart (an error of exactly 0 is drawn here).
 const FLOOR: f64 = 1e-7;
 
-/// Writes `accuracy_<scene>.svg` and `.png` into `dir`: log10 |error| against
-/// log10 wall time, one series per method and mesh, failed settings left out
-/// (counted in the legend).
+/// Whether a row is the reference run of `error_vs_ref` (explicit, dt 1e-4).
+fn is_reference(r: &Row) -> bool {
+    r.setting.scheme == Scheme::Explicit && r.setting.step == REFERENCE_DT
+}
+
+/// One series per method and mesh of `scene`: log10 |error| (as `error`
+/// picks it) against log10 wall time, failed settings left out (counted in
+/// the label). Paper mesh: filled circles, half mesh: open squares, dashed.
+fn method_series(rows: &[Row], scene: &str, error: impl Fn(&Row) -> Option<f64>) -> Vec<Series> {
+    let mut out = vec![];
+    for (k, scheme) in SCHEMES.iter().enumerate() {
+        for mesh in [Mesh::Paper, Mesh::Half] {
+            let mut these: Vec<&Row> = rows
+                .iter()
+                .filter(|r| r.scene == scene && r.setting.scheme == *scheme && r.setting.mesh == mesh)
+                .collect();
+            if these.is_empty() {
+                continue;
+            }
+            these.sort_by(|a, b| b.setting.step.total_cmp(&a.setting.step));
+            let failed = these.iter().filter(|r| r.status() == "failed").count();
+            let budget = these.iter().filter(|r| r.status() == "budget").count();
+            let points = these
+                .iter()
+                .filter(|r| r.ok())
+                .filter_map(|r| {
+                    let e = error(r)?;
+                    e.is_finite()
+                        .then(|| (r.wall_s.log10(), e.abs().max(FLOOR).log10()))
+                })
+                .collect();
+            let mut label = format!("{}, {} mesh", scheme.name().replace('_', " "), mesh.name());
+            if failed > 0 {
+                label += &format!(" ({failed} failed)");
+            }
+            if budget > 0 {
+                label += &format!(" ({budget} over budget)");
+            }
+            let kind = match mesh {
+                Mesh::Paper => Kind::LineMarkers,
+                Mesh::Half => Kind::DashedMarkers,
+            };
+            out.push(Series::new(label, points, kind, k + 1));
+        }
+    }
+    out
+}
+
+/// Writes `accuracy_<scene>.svg` and `.png` into `dir` for every scene: the
+/// error against the exact answer; for Eq. 5 and Eq. 6 with each mesh's
+/// floor (the error of the explicit dt = 1e-4 run, which the time-stepping
+/// cannot go below) drawn as a line, and a second chart
+/// `accuracy_<scene>_time` of the time-stepping error alone (against the
+/// explicit dt = 1e-4 run on the same mesh).
 pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<String>, FigureError> {
     let mut stems = vec![];
     for scene in scene_names(rows) {
-        let mut chart = Chart::new(
-            &format!("{} (work-precision)", title(scene)),
-            "log10 wall time [s]",
-            "log10 |relative error|",
-        );
-        for (k, scheme) in SCHEMES.iter().enumerate() {
-            for mesh in [Mesh::Paper, Mesh::Half] {
-                let mut these: Vec<&Row> = rows
+        let mut chart = Chart::new(title(scene), "log10 wall time [s]", "log10 |relative error|");
+        for s in method_series(rows, scene, |r| Some(r.error)) {
+            chart = chart.with(s);
+        }
+        let has_formula = matches!(scene, "eq5" | "eq6");
+        if has_formula {
+            let times: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.scene == scene && r.ok())
+                .map(|r| r.wall_s.log10())
+                .collect();
+            let (lo, hi) = times
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)));
+            for (mesh, colour) in [(Mesh::Paper, 7), (Mesh::Half, 6)] {
+                if let Some(r) = rows
                     .iter()
-                    .filter(|r| {
-                        r.scene == scene && r.setting.scheme == *scheme && r.setting.mesh == mesh
-                    })
-                    .collect();
-                if these.is_empty() {
-                    continue;
+                    .find(|r| r.scene == scene && r.ok() && is_reference(r) && r.setting.mesh == mesh)
+                {
+                    let y = r.error.abs().max(FLOOR).log10();
+                    chart = chart.with(Series::new(
+                        format!(
+                            "mesh floor, {} mesh: explicit dt 1e-4 {:+.2} %",
+                            mesh.name(),
+                            100.0 * r.error
+                        ),
+                        vec![(lo, y), (hi, y)],
+                        Kind::Dashed,
+                        colour,
+                    ));
                 }
-                these.sort_by(|a, b| b.setting.step.total_cmp(&a.setting.step));
-                let failed = these.iter().filter(|r| r.status() == "failed").count();
-                let budget = these.iter().filter(|r| r.status() == "budget").count();
-                let points = these
-                    .iter()
-                    .filter(|r| r.ok() && r.error.is_finite())
-                    .map(|r| (r.wall_s.log10(), r.error.abs().max(FLOOR).log10()))
-                    .collect();
-                let mut label =
-                    format!("{}, {} mesh", scheme.name().replace('_', " "), mesh.name());
-                if failed > 0 {
-                    label += &format!(" ({failed} failed)");
-                }
-                if budget > 0 {
-                    label += &format!(" ({budget} over budget)");
-                }
-                let kind = match mesh {
-                    Mesh::Paper => Kind::LineMarkers,
-                    Mesh::Half => Kind::Dashed,
-                };
-                chart = chart.with(Series::new(label, points, kind, k + 1));
             }
         }
         let stem = format!("accuracy_{scene}");
         chart.save(&dir.join(&stem))?;
         stems.push(stem);
+        if has_formula {
+            let mut time = Chart::new(time_title(scene), "log10 wall time [s]", "log10 |relative error|");
+            for s in method_series(rows, scene, |r| (!is_reference(r)).then_some(r.error_vs_ref)) {
+                time = time.with(s);
+            }
+            let stem = format!("accuracy_{scene}_time");
+            time.save(&dir.join(&stem))?;
+            stems.push(stem);
+        }
     }
     Ok(stems)
 }

@@ -28,6 +28,9 @@ pub enum Kind {
     Markers,
     /// Filled circles joined by a thin line.
     LineMarkers,
+    /// Open squares joined by a dashed line (a second family of series
+    /// beside `LineMarkers`, told apart without colour).
+    DashedMarkers,
 }
 
 /// One labelled series.
@@ -94,7 +97,12 @@ pub fn colour(k: usize) -> RGBColor {
     P[k % P.len()]
 }
 
+/// Size of the plot area's side of a chart.
 const SIZE: (u32, u32) = (800, 560);
+
+/// Width of the legend panel beside the plot (charts with labelled series),
+/// so that the legend never covers data.
+const LEGEND_WIDTH: u32 = 300;
 
 impl Chart {
     /// A chart with a title and axis labels.
@@ -118,10 +126,25 @@ impl Chart {
         register_font();
         let svg = stem.with_extension("svg");
         let png = stem.with_extension("png");
-        self.draw(SVGBackend::new(&svg, SIZE).into_drawing_area())
+        let size = self.size();
+        self.draw(SVGBackend::new(&svg, size).into_drawing_area())
             .map_err(|e| self.plot_error(&svg, e))?;
-        self.draw(BitMapBackend::new(&png, SIZE).into_drawing_area())
+        self.draw(BitMapBackend::new(&png, size).into_drawing_area())
             .map_err(|e| self.plot_error(&png, e))
+    }
+
+    /// Whether any series is labelled (and the chart has a legend panel).
+    fn has_legend(&self) -> bool {
+        self.series.iter().any(|s| !s.label.is_empty())
+    }
+
+    /// The picture size: the plot, plus the legend panel if there is one.
+    fn size(&self) -> (u32, u32) {
+        if self.has_legend() {
+            (SIZE.0 + LEGEND_WIDTH, SIZE.1)
+        } else {
+            SIZE
+        }
     }
 
     /// The error of drawing this chart into `path`.
@@ -190,8 +213,14 @@ impl Chart {
         DB::ErrorType: 'static,
     {
         root.fill(&WHITE)?;
+        let (plot_area, legend_area) = if self.has_legend() {
+            let (p, l) = root.split_horizontally(SIZE.0);
+            (p, Some(l))
+        } else {
+            (root.clone(), None)
+        };
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(&plot_area)
             .caption(&self.title, ("sans-serif", 20))
             .margin(14)
             .x_label_area_size(42)
@@ -210,39 +239,141 @@ impl Chart {
                 c.stroke_width(1),
             )))?;
         }
-        let mut legend = false;
         for s in &self.series {
             let c = colour(s.colour);
             let pts = s.points.clone();
-            let anno = match s.kind {
-                Kind::Line => chart.draw_series(LineSeries::new(pts, c.stroke_width(2))),
+            match s.kind {
+                Kind::Line => {
+                    chart.draw_series(LineSeries::new(pts, c.stroke_width(2)))?;
+                }
                 Kind::Dashed => {
-                    chart.draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))
+                    chart.draw_series(DashedLineSeries::new(pts, 8, 5, c.stroke_width(2)))?;
                 }
                 Kind::Markers => {
-                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))
+                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))?;
                 }
                 Kind::LineMarkers => {
                     chart.draw_series(LineSeries::new(pts.clone(), c.stroke_width(1)))?;
-                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))
+                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 4, c.filled())))?;
                 }
-            }?;
-            if !s.label.is_empty() {
-                legend = true;
-                anno.label(&s.label).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
-                });
+                Kind::DashedMarkers => {
+                    chart.draw_series(DashedLineSeries::new(
+                        pts.clone(),
+                        6,
+                        4,
+                        c.stroke_width(1),
+                    ))?;
+                    chart.draw_series(pts.into_iter().map(|p| {
+                        EmptyElement::at(p)
+                            + Rectangle::new([(-4, -4), (4, 4)], c.stroke_width(2))
+                    }))?;
+                }
             }
         }
-        if legend {
-            chart
-                .configure_series_labels()
-                .label_font(("sans-serif", 14))
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
-                .draw()?;
+        if let Some(area) = legend_area {
+            self.draw_legend(&area)?;
         }
         root.present()
+    }
+
+    /// The legend panel: one row per labelled series, its line and marker
+    /// drawn as in the plot, the label wrapped to the panel's width.
+    fn draw_legend<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let font = ("sans-serif", 14).into_font();
+        let mut y = 50;
+        for s in self.series.iter().filter(|s| !s.label.is_empty()) {
+            let c = colour(s.colour);
+            let mid = y + 7;
+            let line = vec![(6, mid), (40, mid)];
+            match s.kind {
+                Kind::Line => area.draw(&PathElement::new(line, c.stroke_width(2)))?,
+                Kind::Dashed => {
+                    for k in 0..3 {
+                        let x = 6 + 12 * k;
+                        area.draw(&PathElement::new(
+                            vec![(x, mid), (x + 8, mid)],
+                            c.stroke_width(2),
+                        ))?;
+                    }
+                }
+                Kind::Markers => area.draw(&Circle::new((23, mid), 4, c.filled()))?,
+                Kind::LineMarkers => {
+                    area.draw(&PathElement::new(line, c.stroke_width(1)))?;
+                    area.draw(&Circle::new((23, mid), 4, c.filled()))?;
+                }
+                Kind::DashedMarkers => {
+                    for k in 0..3 {
+                        let x = 6 + 12 * k;
+                        area.draw(&PathElement::new(
+                            vec![(x, mid), (x + 7, mid)],
+                            c.stroke_width(1),
+                        ))?;
+                    }
+                    area.draw(&Rectangle::new(
+                        [(19, mid - 4), (27, mid + 4)],
+                        c.stroke_width(2),
+                    ))?;
+                }
+            }
+            for line in wrap(&s.label, 30) {
+                area.draw(&Text::new(line, (48, y), font.clone()))?;
+                y += 17;
+            }
+            y += 6;
+        }
+        Ok(())
+    }
+}
+
+/// `text` broken at spaces into lines of at most `width` characters (a
+/// longer word stays whole).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = vec![];
+    for word in text.split_whitespace() {
+        match lines.last_mut() {
+            Some(line) if line.len() + 1 + word.len() <= width => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_wrap_at_spaces_within_the_width() {
+        assert_eq!(
+            wrap("explicit, paper mesh (2 failed)", 16),
+            ["explicit, paper", "mesh (2 failed)"]
+        );
+        assert_eq!(wrap("averyveryverylongword x", 5), ["averyveryverylongword", "x"]);
+    }
+
+    #[test]
+    fn a_chart_with_labels_puts_its_legend_beside_the_plot() {
+        let labelled = Chart::new("t", "x", "y").with(Series::new(
+            "a",
+            vec![(0.0, 0.0), (1.0, 1.0)],
+            Kind::DashedMarkers,
+            1,
+        ));
+        assert_eq!(labelled.size(), (SIZE.0 + LEGEND_WIDTH, SIZE.1));
+        let plain = Chart::new("t", "x", "y").with(Series::new("", vec![], Kind::Line, 0));
+        assert_eq!(plain.size(), SIZE);
+        let dir = tempfile::tempdir().unwrap();
+        labelled.save(&dir.path().join("c")).unwrap();
+        let svg = std::fs::read_to_string(dir.path().join("c.svg")).unwrap();
+        assert!(svg.contains("width=\"1100\""), "{}", &svg[..200]);
     }
 }

@@ -112,7 +112,8 @@ pub fn fig2c(ctx: &Context) -> Result<Finding, FigureError> {
 }
 
 /// Eq. 11 (turnover integral against the measured velocity, from the Fig. 2B
-/// sweep) and J along the surface against Eq. 12.1 (a = 0.1, mu = 0).
+/// sweep) and J along the surface against Eq. 12.1 (a = 0.1, mu = 0) on
+/// the paper's mesh and finer ones.
 pub fn eq11(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, _) = ctx.sweep("fig2b_speed_vs_a.sweep.ron")?;
     let out = ctx.dir("eq11")?;
@@ -131,120 +132,75 @@ pub fn eq11(ctx: &Context) -> Result<Finding, FigureError> {
         pts.push((v, t));
         lines.push(format!("| {a} | {v:.5} | {t:.5} | {:+.2} % |", pct(t, v)));
     }
-    // J = rho0 (dl/dt)/l per outer segment, averaged over the steady state
-    // (t 8..t_end) in bins of the angle of the segment centre about the cell
-    // centroid, measured from +x (the direction of motion); samples taken within
-    // 0.01 of a remesh event (new nodes start with zero velocity) are skipped.
-    let mut scene = crate::scene::load(&ctx.scene_path("fig2a_round_cell.ron"))?;
-    scene.expectations.clear();
-    scene.set("tension.a", "0.1")?;
-    let t_end = if ctx.mode == super::Mode::Quick {
-        60.0
+    // J along the surface at the paper's mesh and finer ones, over the same
+    // and over longer averaging times: what falls with the mesh at equal
+    // averaging is discretisation, what falls with the averaging is noise.
+    let base = crate::scene::load(&ctx.scene_path("fig2a_round_cell.ron"))?;
+    let cases: &[(&str, f64, f64)] = if ctx.mode == super::Mode::Quick {
+        &[("paper mesh", 1.0, 60.0), ("mesh/2", 0.5, 60.0)]
     } else {
-        200.0
+        &[
+            ("paper mesh", 1.0, 60.0),
+            ("mesh/2", 0.5, 60.0),
+            ("mesh/4", 0.25, 60.0),
+            ("paper mesh", 1.0, 200.0),
+            ("mesh/2", 0.5, 200.0),
+        ]
     };
-    let t_from = 8.0;
-    scene.run.t_end = t_end;
-    const BINS: usize = 36;
-    let mut sum = [0.0f64; BINS];
-    let mut weight = [0.0f64; BINS];
-    let (mut samples, mut skipped) = (0usize, 0usize);
-    let mut area = 0.0;
-    let mut sim = crate::simulation::Simulation::from_scene(&scene)?;
-    let mut generation = sim.packed().topology_generation;
-    let mut last_remesh = f64::NEG_INFINITY;
-    let mut next_sample = t_from;
-    let mut rates = vec![];
-    sim.run_until(t_end, |sim| {
-        let e = sim.packed();
-        let t = sim.time();
-        if e.topology_generation != generation {
-            generation = e.topology_generation;
-            last_remesh = t;
-        }
-        if t + 1e-9 < next_sample {
-            return;
-        }
-        next_sample += 0.05;
-        if t - last_remesh < 0.01 || e.velocity.len() != e.state.pos.len() {
-            skipped += 1;
-            return;
-        }
-        samples += 1;
-        let p = e.state;
-        length_rates(&p.topo, &p.segs, e.velocity, &mut rates);
-        let centre = p.cells.centroid[0];
-        area += p.cells.area[0];
-        for (s, &rate) in rates.iter().enumerate() {
-            if p.topo.segment_cells[s][1] != NO_CELL && p.topo.segment_cells[s][0] != NO_CELL {
-                continue;
-            }
-            let d = p.segs.centre[s] - centre;
-            let theta = d.y.atan2(d.x);
-            let l = p.segs.length[s];
-            let b = (((theta + std::f64::consts::PI) / std::f64::consts::TAU * BINS as f64)
-                as usize)
-                .min(BINS - 1);
-            // Length-weighted mean of (dl/dt)/l: sum of dl/dt over sum of l.
-            sum[b] += rate;
-            weight[b] += l;
-        }
-    })
-    .map_err(|source| FigureError::Run {
-        scene: scene.name.clone(),
-        source,
-    })?;
-    let big_r = (area / samples.max(1) as f64 / std::f64::consts::PI).sqrt();
-    let amp = 2.0 * 0.1 / (big_r * big_r);
+    let mut chart = Chart::new(
+        "Eq. 12.1: surface turnover J along the round cell (a 0.1, mu 0)",
+        "angle xi / R from the front",
+        "J / rho0 = (dl/dt) / l",
+    );
     let mut rows = vec![];
-    let mut sim = vec![];
-    let (mut num, mut den) = (0.0, 0.0);
-    for b in 0..BINS {
-        if weight[b] <= 0.0 {
-            continue;
+    lines.push(String::new());
+    lines.push("J along the surface (a 0.1, mu 0, explicit; time average from t = 8 in 36 angle bins, samples every 0.05, those within 0.01 of a remesh skipped): the relative rms deviation from Eq. 12.1 and the residual's cos 2 xi / R and cos 4 xi / R parts (over the amplitude 2a / (eta R^2)).".into());
+    lines.push(String::new());
+    lines.push("| mesh | dt | averaged over t | samples | rms deviation | cos 2 part | cos 4 part |".into());
+    lines.push("|---|---|---|---|---|---|---|".into());
+    let mut amp = 0.0;
+    for (k, &(label, scale, t_end)) in cases.iter().enumerate() {
+        let mut scene = base.clone();
+        scene.expectations.clear();
+        scene.set("tension.a", "0.1")?;
+        scale_mesh(&mut scene, scale)?;
+        let profile = turnover_profile(&scene, 0.1, 8.0, t_end)?;
+        amp = profile.amplitude;
+        lines.push(format!(
+            "| {label} | {:e} | 8..{t_end} | {} | {:.1} % | {:+.1} % | {:+.1} % |",
+            scene.integrator.dt,
+            profile.samples,
+            100.0 * profile.rms,
+            100.0 * profile.harmonics[0],
+            100.0 * profile.harmonics[1]
+        ));
+        for &(theta, j, model) in &profile.bins {
+            rows.push(vec![k as f64, scale, t_end, theta, j, model]);
         }
-        let (lo, hi) = (
-            -std::f64::consts::PI + std::f64::consts::TAU * b as f64 / BINS as f64,
-            -std::f64::consts::PI + std::f64::consts::TAU * (b + 1) as f64 / BINS as f64,
-        );
-        let theta = 0.5 * (lo + hi);
-        let j = sum[b] / weight[b];
-        // Eq. 12.1 averaged over the bin.
-        let model = amp * (hi.sin() - lo.sin()) / (hi - lo);
-        rows.push(vec![theta, j, model]);
-        sim.push((theta, j));
-        num += (j - model).powi(2);
-        den += model * model;
+        chart = chart.with(Series::new(
+            format!("simulation, {label}, t 8..{t_end}"),
+            profile.bins.iter().map(|b| (b.0, b.1)).collect(),
+            Kind::LineMarkers,
+            2 + k,
+        ));
     }
-    sim.sort_by(|a, b| a.0.total_cmp(&b.0));
-    rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
     let curve: Vec<(f64, f64)> = (0..=200)
         .map(|i| -std::f64::consts::PI + std::f64::consts::TAU * i as f64 / 200.0)
         .map(|t| (t, amp * t.cos()))
         .collect();
     write_csv(
         &out.join("eq12_1_flux.csv"),
-        &["theta", "j_over_rho0_sim", "j_over_rho0_eq12_1"],
+        &["case", "mesh_scale", "t_end", "theta", "j_over_rho0_sim", "j_over_rho0_eq12_1"],
         &rows,
     )?;
-    Chart::new(
-        "Eq. 12.1: surface turnover J along the round cell (a 0.1, mu 0)",
-        "angle xi / R from the front",
-        "J / rho0 = (dl/dt) / l",
-    )
-    .with(Series::new(
-        "simulation (time average, 36 bins)",
-        sim,
-        Kind::Markers,
-        0,
-    ))
-    .with(Series::new(
-        "Eq. 12.1: (2a / eta R^2) cos(xi / R)",
-        curve,
-        Kind::Line,
-        1,
-    ))
-    .save(&out.join("eq12_1_flux"))?;
+    chart
+        .with(Series::new(
+            "Eq. 12.1: (2a / eta R^2) cos(xi / R)",
+            curve,
+            Kind::Line,
+            0,
+        ))
+        .save(&out.join("eq12_1_flux"))?;
     let lo = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
     let hi = pts.iter().map(|p| p.0).fold(0.0, f64::max);
     write_csv(
@@ -265,16 +221,135 @@ pub fn eq11(ctx: &Context) -> Result<Finding, FigureError> {
         1,
     ))
     .save(&out.join("eq11_velocity"))?;
-    lines.push(String::new());
-    lines.push(format!(
-        "J along the surface (a 0.1, mu 0, R = {big_r:.4}, explicit dt 1e-4): time average over t = {t_from}..{t_end} ({samples} samples every 0.05, {skipped} skipped within 0.01 of a remesh) in {} angle bins: relative rms deviation from Eq. 12.1 = {:.1} % (amplitude 2a/(eta R^2) = {amp:.4}).",
-        rows.len(),
-        100.0 * (num / den).sqrt()
-    ));
     Ok(Finding {
         figure: "Eq. 11 and Eq. 12.1: surface turnover".into(),
         claim: "V equals the turnover-weighted position integral (Eq. 11); for the round cell J = rho0 (2a/(eta R^2)) cos(xi/R).".into(),
         lines,
         files: vec!["eq11/eq11_velocity.{csv,svg,png}".into(), "eq11/eq12_1_flux.{csv,svg,png}".into()],
+    })
+}
+
+/// Scales a circle's segment length, the remesh lengths and the explicit dt
+/// (by `scale^2`: the tension stability limit goes as l^2).
+fn scale_mesh(scene: &mut crate::scene::Scene, scale: f64) -> Result<(), FigureError> {
+    if scale == 1.0 {
+        return Ok(());
+    }
+    if let crate::scene::Geometry::Circle { segment_length, .. } = scene.geometry {
+        scene.set("geometry.segment_length", &(segment_length * scale).to_string())?;
+    }
+    if let Some(remesh) = scene.remesh {
+        scene.set("remesh.l_long", &(remesh.l_long * scale).to_string())?;
+        scene.set("remesh.l_short", &(remesh.l_short * scale).to_string())?;
+    }
+    scene.set("integrator.dt", &(scene.integrator.dt * scale * scale).to_string())?;
+    Ok(())
+}
+
+/// The time-averaged turnover J / rho0 = (dl/dt) / l along a round cell's
+/// surface against Eq. 12.1.
+struct TurnoverProfile {
+    /// (bin centre angle, simulated J / rho0, Eq. 12.1 averaged over the bin).
+    bins: Vec<(f64, f64, f64)>,
+    /// Relative rms deviation from Eq. 12.1 over the bins.
+    rms: f64,
+    /// The residual's cos 2 theta and cos 4 theta parts over the amplitude.
+    harmonics: [f64; 2],
+    /// 2a / (eta R^2).
+    amplitude: f64,
+    /// Samples averaged.
+    samples: usize,
+}
+
+/// J per outer segment, length-weighted and averaged over t in
+/// [t_from, t_end] in 36 bins of the angle of the segment centre about the
+/// cell centroid (from +x, the direction of motion); samples within 0.01 of
+/// a remesh event (new nodes start with zero velocity) are skipped.
+fn turnover_profile(
+    scene: &crate::scene::Scene,
+    a: f64,
+    t_from: f64,
+    t_end: f64,
+) -> Result<TurnoverProfile, FigureError> {
+    const BINS: usize = 36;
+    let mut scene = scene.clone();
+    scene.run.t_end = t_end;
+    let mut sum = [0.0f64; BINS];
+    let mut weight = [0.0f64; BINS];
+    let mut samples = 0usize;
+    let mut area = 0.0;
+    let mut sim = crate::simulation::Simulation::from_scene(&scene)?;
+    let mut generation = sim.packed().topology_generation;
+    let mut last_remesh = f64::NEG_INFINITY;
+    let mut next_sample = t_from;
+    let mut rates = vec![];
+    sim.run_until(t_end, |sim| {
+        let e = sim.packed();
+        let t = sim.time();
+        if e.topology_generation != generation {
+            generation = e.topology_generation;
+            last_remesh = t;
+        }
+        if t + 1e-9 < next_sample {
+            return;
+        }
+        next_sample += 0.05;
+        if t - last_remesh < 0.01 || e.velocity.len() != e.state.pos.len() {
+            return;
+        }
+        samples += 1;
+        let p = e.state;
+        length_rates(&p.topo, &p.segs, e.velocity, &mut rates);
+        let centre = p.cells.centroid[0];
+        area += p.cells.area[0];
+        for (s, &rate) in rates.iter().enumerate() {
+            if p.topo.segment_cells[s][1] != NO_CELL && p.topo.segment_cells[s][0] != NO_CELL {
+                continue;
+            }
+            let d = p.segs.centre[s] - centre;
+            let theta = d.y.atan2(d.x);
+            let b = (((theta + std::f64::consts::PI) / std::f64::consts::TAU * BINS as f64)
+                as usize)
+                .min(BINS - 1);
+            // Length-weighted mean of (dl/dt)/l: sum of dl/dt over sum of l.
+            sum[b] += rate;
+            weight[b] += p.segs.length[s];
+        }
+    })
+    .map_err(|source| FigureError::Run {
+        scene: scene.name.clone(),
+        source,
+    })?;
+    let big_r = (area / samples.max(1) as f64 / std::f64::consts::PI).sqrt();
+    let amplitude = 2.0 * a / (big_r * big_r);
+    let mut bins = vec![];
+    let (mut num, mut den) = (0.0, 0.0);
+    let mut harmonics = [0.0; 2];
+    for b in 0..BINS {
+        if weight[b] <= 0.0 {
+            continue;
+        }
+        let (lo, hi) = (
+            -std::f64::consts::PI + std::f64::consts::TAU * b as f64 / BINS as f64,
+            -std::f64::consts::PI + std::f64::consts::TAU * (b + 1) as f64 / BINS as f64,
+        );
+        let theta = 0.5 * (lo + hi);
+        let j = sum[b] / weight[b];
+        // Eq. 12.1 averaged over the bin.
+        let model = amplitude * (hi.sin() - lo.sin()) / (hi - lo);
+        bins.push((theta, j, model));
+        num += (j - model).powi(2);
+        den += model * model;
+        for (k, h) in harmonics.iter_mut().enumerate() {
+            let m = 2.0 * (k + 1) as f64;
+            *h += 2.0 * (j - model) * (m * theta).cos() / (BINS as f64 * amplitude);
+        }
+    }
+    Ok(TurnoverProfile {
+        bins,
+        rms: (num / den).sqrt(),
+        harmonics,
+        amplitude,
+        samples,
     })
 }
