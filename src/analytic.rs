@@ -105,6 +105,48 @@ pub fn walls_speed(d: f64, a: f64, eta: f64, a0: f64) -> f64 {
     caps + straight
 }
 
+/// Where a point of a stadium's contour sits, for a tension rule to read.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContourPoint {
+    /// Angle of the point about the stadium's centre, from +x (the front).
+    pub theta: f64,
+    /// Arc length from the front point (on +x) along the contour, the
+    /// shorter way round (0 at the front, `half_perimeter` at the rear).
+    pub arc_from_front: f64,
+    /// Half the perimeter.
+    pub half_perimeter: f64,
+}
+
+/// Steady speed of a stadium of cap radius `d` (area `a0`) between walls at
+/// y = +-d whose surface tension is `gamma` along the contour:
+/// V = -(1 / (eta pi d)) times the contour integral of (d gamma / ds) t_x ds
+/// (t the unit tangent, counter-clockwise), which integrates by parts to
+/// -(1 / (eta pi d)) times the integral of gamma cos(psi) d psi over both caps
+/// (psi the angle on the cap; t_x is constant on the straight parts). With the
+/// polar rule it is Eq. 6 ([`walls_speed`]); it also gives the Fig. S2 rules.
+pub fn stadium_speed(d: f64, eta: f64, a0: f64, gamma: impl Fn(ContourPoint) -> f64) -> f64 {
+    let lx = stadium_half_length(d, a0);
+    let half_perimeter = 2.0 * lx + PI * d;
+    // psi in [0, pi/2] on the front cap's upper half, [pi/2, pi] on the rear
+    // cap's; the lower halves mirror them.
+    let at = |psi: f64| {
+        let (centre, arc) = if psi <= 0.5 * PI {
+            (lx, d * psi)
+        } else {
+            (-lx, 2.0 * lx + d * psi)
+        };
+        let (sin, cos) = psi.sin_cos();
+        let point = ContourPoint {
+            theta: (d * sin).atan2(centre + d * cos),
+            arc_from_front: arc,
+            half_perimeter,
+        };
+        gamma(point) * cos
+    };
+    let integral = 2.0 * (simpson(at, 0.0, 0.5 * PI, 2000) + simpson(at, 0.5 * PI, PI, 2000));
+    -integral / (eta * PI * d)
+}
+
 /// Half length L_x of the straight part of a stadium of cap radius d and area a0
 /// (4 L_x d + pi d^2 = a0).
 pub fn stadium_half_length(d: f64, a0: f64) -> f64 {
@@ -145,6 +187,21 @@ mod tests {
             assert!((eta * r * rdot + mu * rdot / r + gamma).abs() < 1e-6);
         }
         assert!((shrinking_circle_radius(0.0, 1.0, gamma, eta, mu) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_contour_integral_gives_eq6_for_the_polar_rule() {
+        for d in [0.5, 0.6, 0.7, 0.8, 0.9] {
+            let a = 0.2;
+            let contour = stadium_speed(d, 1.0, PI, |p| 1.0 - a * p.theta.cos());
+            let eq6 = walls_speed(d, a, 1.0, PI);
+            assert!(
+                (contour / eq6 - 1.0).abs() < 1e-6,
+                "d = {d}: {contour} vs {eq6}"
+            );
+        }
+        // A uniform tension does not move the cell.
+        assert!(stadium_speed(0.7, 1.0, PI, |_| 1.3).abs() < 1e-12);
     }
 
     #[test]

@@ -500,7 +500,9 @@ fn method_series(rows: &[Row], scene: &str, error: impl Fn(&Row) -> Option<f64>)
         for mesh in [Mesh::Paper, Mesh::Half] {
             let mut these: Vec<&Row> = rows
                 .iter()
-                .filter(|r| r.scene == scene && r.setting.scheme == *scheme && r.setting.mesh == mesh)
+                .filter(|r| {
+                    r.scene == scene && r.setting.scheme == *scheme && r.setting.mesh == mesh
+                })
                 .collect();
             if these.is_empty() {
                 continue;
@@ -543,7 +545,11 @@ fn method_series(rows: &[Row], scene: &str, error: impl Fn(&Row) -> Option<f64>)
 pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<String>, FigureError> {
     let mut stems = vec![];
     for scene in scene_names(rows) {
-        let mut chart = Chart::new(title(scene), "log10 wall time [s]", "log10 |relative error|");
+        let mut chart = Chart::new(
+            title(scene),
+            "log10 wall time [s]",
+            "log10 |relative error|",
+        );
         for s in method_series(rows, scene, |r| Some(r.error)) {
             chart = chart.with(s);
         }
@@ -556,12 +562,13 @@ pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<String>, FigureError> {
                 .collect();
             let (lo, hi) = times
                 .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| (a.min(t), b.max(t)));
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+                    (a.min(t), b.max(t))
+                });
             for (mesh, colour) in [(Mesh::Paper, 7), (Mesh::Half, 6)] {
-                if let Some(r) = rows
-                    .iter()
-                    .find(|r| r.scene == scene && r.ok() && is_reference(r) && r.setting.mesh == mesh)
-                {
+                if let Some(r) = rows.iter().find(|r| {
+                    r.scene == scene && r.ok() && is_reference(r) && r.setting.mesh == mesh
+                }) {
                     let y = r.error.abs().max(FLOOR).log10();
                     chart = chart.with(Series::new(
                         format!(
@@ -580,8 +587,14 @@ pub fn charts(rows: &[Row], dir: &Path) -> Result<Vec<String>, FigureError> {
         chart.save(&dir.join(&stem))?;
         stems.push(stem);
         if has_formula {
-            let mut time = Chart::new(time_title(scene), "log10 wall time [s]", "log10 |relative error|");
-            for s in method_series(rows, scene, |r| (!is_reference(r)).then_some(r.error_vs_ref)) {
+            let mut time = Chart::new(
+                time_title(scene),
+                "log10 wall time [s]",
+                "log10 |relative error|",
+            );
+            for s in method_series(rows, scene, |r| {
+                (!is_reference(r)).then_some(r.error_vs_ref)
+            }) {
                 time = time.with(s);
             }
             let stem = format!("accuracy_{scene}_time");

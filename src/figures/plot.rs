@@ -264,8 +264,7 @@ impl Chart {
                         c.stroke_width(1),
                     ))?;
                     chart.draw_series(pts.into_iter().map(|p| {
-                        EmptyElement::at(p)
-                            + Rectangle::new([(-4, -4), (4, 4)], c.stroke_width(2))
+                        EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], c.stroke_width(2))
                     }))?;
                 }
             }
@@ -357,7 +356,10 @@ mod tests {
             wrap("explicit, paper mesh (2 failed)", 16),
             ["explicit, paper", "mesh (2 failed)"]
         );
-        assert_eq!(wrap("averyveryverylongword x", 5), ["averyveryverylongword", "x"]);
+        assert_eq!(
+            wrap("averyveryverylongword x", 5),
+            ["averyveryverylongword", "x"]
+        );
     }
 
     #[test]

@@ -156,7 +156,10 @@ pub fn eq11(ctx: &Context) -> Result<Finding, FigureError> {
     lines.push(String::new());
     lines.push("J along the surface (a 0.1, mu 0, explicit; time average from t = 8 in 36 angle bins, samples every 0.05, those within 0.01 of a remesh skipped): the relative rms deviation from Eq. 12.1 and the residual's cos 2 xi / R and cos 4 xi / R parts (over the amplitude 2a / (eta R^2)).".into());
     lines.push(String::new());
-    lines.push("| mesh | dt | averaged over t | samples | rms deviation | cos 2 part | cos 4 part |".into());
+    lines.push(
+        "| mesh | dt | averaged over t | samples | rms deviation | cos 2 part | cos 4 part |"
+            .into(),
+    );
     lines.push("|---|---|---|---|---|---|---|".into());
     let mut amp = 0.0;
     for (k, &(label, scale, t_end)) in cases.iter().enumerate() {
@@ -190,7 +193,14 @@ pub fn eq11(ctx: &Context) -> Result<Finding, FigureError> {
         .collect();
     write_csv(
         &out.join("eq12_1_flux.csv"),
-        &["case", "mesh_scale", "t_end", "theta", "j_over_rho0_sim", "j_over_rho0_eq12_1"],
+        &[
+            "case",
+            "mesh_scale",
+            "t_end",
+            "theta",
+            "j_over_rho0_sim",
+            "j_over_rho0_eq12_1",
+        ],
         &rows,
     )?;
     chart
@@ -236,13 +246,19 @@ fn scale_mesh(scene: &mut crate::scene::Scene, scale: f64) -> Result<(), FigureE
         return Ok(());
     }
     if let crate::scene::Geometry::Circle { segment_length, .. } = scene.geometry {
-        scene.set("geometry.segment_length", &(segment_length * scale).to_string())?;
+        scene.set(
+            "geometry.segment_length",
+            &(segment_length * scale).to_string(),
+        )?;
     }
     if let Some(remesh) = scene.remesh {
         scene.set("remesh.l_long", &(remesh.l_long * scale).to_string())?;
         scene.set("remesh.l_short", &(remesh.l_short * scale).to_string())?;
     }
-    scene.set("integrator.dt", &(scene.integrator.dt * scale * scale).to_string())?;
+    scene.set(
+        "integrator.dt",
+        &(scene.integrator.dt * scale * scale).to_string(),
+    )?;
     Ok(())
 }
 

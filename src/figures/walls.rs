@@ -4,7 +4,7 @@
 use super::context::{Context, Finding, pct, write_csv};
 use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
-use crate::analytic::{walls_speed, walls_speed_terms};
+use crate::analytic::{stadium_speed, walls_speed, walls_speed_terms};
 use crate::sweep::Table;
 use std::f64::consts::PI;
 
@@ -81,60 +81,119 @@ pub fn fig3b(ctx: &Context) -> Result<Finding, FigureError> {
 /// Fig. S2.
 pub fn figs2(ctx: &Context) -> Result<Finding, FigureError> {
     let (_, table, _) = ctx.sweep("figS2_walls_gradient.sweep.ron")?;
+    let (_, arc_table, _) = ctx.sweep("figS2_walls_arc_gradient.sweep.ron")?;
     let out = ctx.dir("figS2")?;
-    let sim = points(&table);
+    let angle = points(&table);
+    let arc = points(&arc_table);
     let polar = ctx
         .sweep("fig3b_walls.sweep.ron")
         .map(|(_, t, _)| points(&t))
         .unwrap_or_default();
-    write_csv(
-        &out.join("figS2.csv"),
-        &["d", "v_sim"],
-        &sim.iter().map(|p| vec![p.0, p.1]).collect::<Vec<_>>(),
-    )?;
+    // The analytic speeds of the exact stadium for the three rules.
+    let (front, rear, a) = (0.8, 1.2, 0.2);
+    let exact = |d: f64| {
+        (
+            stadium_speed(d, 1.0, PI, |p| front + (rear - front) * p.theta.abs() / PI),
+            stadium_speed(d, 1.0, PI, |p| {
+                front + (rear - front) * p.arc_from_front / p.half_perimeter
+            }),
+            stadium_speed(d, 1.0, PI, |p| 1.0 - a * p.theta.cos()),
+        )
+    };
+    let mut rows = vec![];
     let mut lines = vec![
-        "| d | v, linear gradient (0.8 front, 1.2 rear) | v, polar rule (Fig. 3B) |".into(),
-        "|---|---|---|".into(),
+        "| d | v, angle reading (LinearGradient) | analytic | v, arc-length reading (ArcGradient) | analytic | v, polar rule (Fig. 3B) | Eq. 6 |".into(),
+        "|---|---|---|---|---|---|---|".into(),
     ];
-    for &(d, v) in &sim {
-        let p = polar
-            .iter()
+    let at = |pts: &[(f64, f64)], d: f64| {
+        pts.iter()
             .find(|q| (q.0 - d).abs() < 1e-9)
-            .map_or("".into(), |q| format!("{:.4}", q.1));
-        lines.push(format!("| {d} | {v:.4} | {p} |"));
-    }
-    if let (Some(a), Some(b)) = (sim.first(), sim.last()) {
+            .map_or(f64::NAN, |q| q.1)
+    };
+    for &(d, v) in &angle {
+        let (ea, el, ep) = exact(d);
+        let (va, vp) = (at(&arc, d), at(&polar, d));
+        rows.push(vec![d, v, ea, va, el, vp, ep]);
         lines.push(format!(
-            "\nRatio v(d = {}) / v(d = {}): {:.2} with the gradient rule{}",
-            a.0,
-            b.0,
-            a.1 / b.1,
-            match (polar.first(), polar.last()) {
-                (Some(p), Some(q)) => format!(", {:.2} with the polar rule", p.1 / q.1),
-                _ => String::new(),
-            }
+            "| {d} | {v:.4} | {ea:.4} | {va:.4} | {el:.4} | {vp:.4} | {ep:.4} |"
         ));
     }
+    if let (Some(first), Some(last)) = (rows.first(), rows.last()) {
+        lines.push(String::new());
+        lines.push(format!(
+            "From d = {} to d = {}: ratio v(first) / v(last) and difference v(first) - v(last)",
+            first[0], last[0]
+        ));
+        lines.push(String::new());
+        lines.push("| rule | simulated ratio | analytic ratio | simulated difference | analytic difference |".into());
+        lines.push("|---|---|---|---|---|".into());
+        for (name, sim, model) in [
+            ("angle reading", 1, 2),
+            ("arc-length reading", 3, 4),
+            ("polar rule (Fig. 3B)", 5, 6),
+        ] {
+            lines.push(format!(
+                "| {name} | {:.3} | {:.3} | {:.4} | {:.4} |",
+                first[sim] / last[sim],
+                first[model] / last[model],
+                first[sim] - last[sim],
+                first[model] - last[model]
+            ));
+        }
+    }
+    write_csv(
+        &out.join("figS2.csv"),
+        &[
+            "d",
+            "v_angle_sim",
+            "v_angle_exact",
+            "v_arc_sim",
+            "v_arc_exact",
+            "v_polar_sim",
+            "v_polar_eq6",
+        ],
+        &rows,
+    )?;
+    let col = |k: usize| rows.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();
     Chart {
         y_from_zero: true,
         ..Chart::new(
-            "Fig. S2: walls with the linear-gradient rule",
+            "Fig. S2: walls with the tension rising from front (0.8) to rear (1.2)",
             "wall half-distance d",
             "steady speed v",
         )
     }
     .with(Series::new(
-        "linear gradient 0.8 / 1.2",
-        sim,
+        "linear in the angle, simulated",
+        col(1),
         Kind::LineMarkers,
         2,
     ))
     .with(Series::new(
-        "polar rule (Fig. 3B)",
-        polar,
+        "linear in the angle, exact stadium",
+        col(2),
+        Kind::Dashed,
+        2,
+    ))
+    .with(Series::new(
+        "linear in the arc length, simulated",
+        col(3),
+        Kind::LineMarkers,
+        3,
+    ))
+    .with(Series::new(
+        "linear in the arc length, exact stadium",
+        col(4),
+        Kind::Dashed,
+        3,
+    ))
+    .with(Series::new(
+        "polar rule (Fig. 3B), simulated",
+        col(5),
         Kind::LineMarkers,
         7,
     ))
+    .with(Series::new("Eq. 6", col(6), Kind::Dashed, 7))
     .save(&out.join("figS2"))?;
     Ok(Finding {
         figure: "Fig. S2: walls, linear-gradient rule".into(),

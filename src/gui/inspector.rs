@@ -154,24 +154,31 @@ fn rule_name(rule: &TensionRule) -> &'static str {
         TensionRule::Polar { .. } => "Polar",
         TensionRule::Rotational { .. } => "Rotational",
         TensionRule::LinearGradient { .. } => "LinearGradient",
+        TensionRule::ArcGradient { .. } => "ArcGradient",
         TensionRule::Aligning { .. } => "Aligning",
     }
 }
 
 /// The rules offered when switching kind, keeping the mean tension.
-fn rule_choices(current: &TensionRule) -> [TensionRule; 5] {
+fn rule_choices(current: &TensionRule) -> [TensionRule; 6] {
     let g = match *current {
         TensionRule::Constant { gamma } => gamma,
         TensionRule::Polar { gamma0, .. }
         | TensionRule::Rotational { gamma0, .. }
         | TensionRule::Aligning { gamma0, .. } => gamma0,
-        TensionRule::LinearGradient { front, rear } => 0.5 * (front + rear),
+        TensionRule::LinearGradient { front, rear } | TensionRule::ArcGradient { front, rear } => {
+            0.5 * (front + rear)
+        }
     };
     [
         TensionRule::Constant { gamma: g },
         TensionRule::Polar { gamma0: g, a: 0.1 },
         TensionRule::Rotational { gamma0: g, a: 0.1 },
         TensionRule::LinearGradient {
+            front: g - 0.1,
+            rear: g + 0.1,
+        },
+        TensionRule::ArcGradient {
             front: g - 0.1,
             rear: g + 0.1,
         },

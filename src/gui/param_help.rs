@@ -143,7 +143,7 @@ impl Valid {
 }
 
 /// One rule of each variant, so that the fields of every variant are known.
-fn every_tension_rule() -> [TensionRule; 5] {
+fn every_tension_rule() -> [TensionRule; 6] {
     let rules = [
         TensionRule::Constant { gamma: 1.0 },
         TensionRule::Polar {
@@ -155,6 +155,10 @@ fn every_tension_rule() -> [TensionRule; 5] {
             a: 0.1,
         },
         TensionRule::LinearGradient {
+            front: 0.8,
+            rear: 1.2,
+        },
+        TensionRule::ArcGradient {
             front: 0.8,
             rear: 1.2,
         },
@@ -172,6 +176,7 @@ fn every_tension_rule() -> [TensionRule; 5] {
             | TensionRule::Polar { .. }
             | TensionRule::Rotational { .. }
             | TensionRule::LinearGradient { .. }
+            | TensionRule::ArcGradient { .. }
             | TensionRule::Aligning { .. } => {}
         }
     }
@@ -295,17 +300,19 @@ const ENTRIES: &[Entry] = &[
     Entry {
         key: "tension.front",
         plain: "tension at the front",
-        meaning: "Tension of the membrane at the front (theta = phi) of the linear-gradient \
-            rule, from which it changes linearly with the angle to the rear's value. Below the \
-            rear value the cell migrates along its polarity (Fig. S2: 0.8 and 1.2).",
+        meaning: "Tension of the membrane at the front (theta = phi) of the gradient rules, \
+            from which it changes linearly with the angle (LinearGradient) or with the arc \
+            length along the surface (ArcGradient) to the rear's value. Below the rear value \
+            the cell migrates along its polarity (Fig. S2: 0.8 and 1.2).",
         unit: TENSION,
         valid: Valid::TensionField("front"),
     },
     Entry {
         key: "tension.rear",
         plain: "tension at the rear",
-        meaning: "Tension of the membrane at the rear (theta = phi + pi) of the linear-gradient \
-            rule. The larger it is than the front's, the faster the cell migrates.",
+        meaning: "Tension of the membrane at the rear (theta = phi + pi, or half a perimeter \
+            from the front) of the gradient rules. The larger it is than the front's, the \
+            faster the cell migrates.",
         unit: TENSION,
         valid: Valid::TensionField("rear"),
     },

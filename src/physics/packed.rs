@@ -57,6 +57,10 @@ pub struct Packed {
     pub polarity_dir: Vec<DVec2>,
     /// Tension of each segment.
     pub gamma: Vec<f64>,
+    /// Scratch of the `ArcGradient` rule: one ring's segment lengths and
+    /// tensions (kept, so that a step allocates nothing).
+    arc_lengths: Vec<f64>,
+    arc_tensions: Vec<f64>,
     /// Friction coefficients of each segment (change only with topology or parameters).
     pub friction: Vec<SegmentFriction>,
     /// Friction blocks of each segment.
@@ -253,6 +257,29 @@ impl Packed {
             let dir = DVec2::from_angle(phi);
             self.phi[c] = phi;
             self.polarity_dir[c] = dir;
+            if let TensionRule::ArcGradient { front, rear } = *rule {
+                let ring = topo.ring(c);
+                let segments = &topo.ring_segments[topo.ring_range(c)];
+                let lengths = &mut self.arc_lengths;
+                lengths.clear();
+                lengths.extend(segments.iter().map(|&s| self.segs.length[s as usize]));
+                let pos = &self.pos;
+                tension::arc_gradient_tensions(
+                    front,
+                    rear,
+                    centre,
+                    dir,
+                    |k| pos[ring[k] as usize],
+                    lengths,
+                    &mut self.arc_tensions,
+                );
+                for (&s, &g) in segments.iter().zip(&self.arc_tensions) {
+                    if !(fixed_inner && topo.is_shared(s as usize)) {
+                        self.gamma[s as usize] += g;
+                    }
+                }
+                continue;
+            }
             for &s in &topo.ring_segments[topo.ring_range(c)] {
                 let s = s as usize;
                 if fixed_inner && topo.is_shared(s) {

@@ -176,6 +176,16 @@ pub enum TensionRule {
         /// Tension at the rear (theta = phi + pi).
         rear: f64,
     },
+    /// Tension rising linearly with the arc length from the front point (where
+    /// the ray from the cell centre along the polarity meets the surface),
+    /// the shorter way round, to the rear half a perimeter away: the other
+    /// reading of Fig. S2's "constantly increased along the surface".
+    ArcGradient {
+        /// Tension at the front point.
+        front: f64,
+        /// Tension half a perimeter from it.
+        rear: f64,
+    },
     /// The polar rule whose polarity relaxes to the cell's velocity direction
     /// (velocity alignment, Sec. 3.7): dphi/dt = -sin(phi - angle(V)) / tau + noise.
     Aligning {
@@ -195,7 +205,10 @@ impl TensionRule {
     pub fn uses_polarity(&self) -> bool {
         matches!(
             self,
-            Self::Polar { .. } | Self::LinearGradient { .. } | Self::Aligning { .. }
+            Self::Polar { .. }
+                | Self::LinearGradient { .. }
+                | Self::ArcGradient { .. }
+                | Self::Aligning { .. }
         )
     }
 
@@ -230,7 +243,9 @@ impl TensionRule {
             Self::Polar { gamma0, a } | Self::Rotational { gamma0, a } => {
                 vec![(GAMMA0, gamma0), (A, a)]
             }
-            Self::LinearGradient { front, rear } => vec![(FRONT, front), (REAR, rear)],
+            Self::LinearGradient { front, rear } | Self::ArcGradient { front, rear } => {
+                vec![(FRONT, front), (REAR, rear)]
+            }
             Self::Aligning {
                 gamma0,
                 a,
