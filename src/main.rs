@@ -69,7 +69,7 @@ enum Command {
         /// Output directory [default: out/reproduce-quick or out/reproduce-full].
         #[arg(long)]
         out: Option<PathBuf>,
-        /// Only these figures (repeatable): 1C 2B 2C Eq11 2D 3B S2 4B 4C layouts 5C+S1 5D+5E alignment movies.
+        /// Only these figures (repeatable): 1C 2B 2C Eq11 2D 3B S2 4B 4C layouts 5C+S1 5D+5E conventions alignment movies.
         #[arg(long)]
         only: Vec<String>,
         /// Worker threads [default: one per core].

@@ -12,6 +12,7 @@
 pub mod alignment;
 pub mod clusters;
 pub mod context;
+pub mod conventions;
 pub mod drive;
 pub mod elongated;
 pub mod error;
@@ -32,7 +33,7 @@ pub use error::FigureError;
 pub type FigureFn = fn(&Context) -> Result<Finding, FigureError>;
 
 /// The figures `cellflow reproduce` makes.
-pub const FIGURES: [(&str, FigureFn); 14] = [
+pub const FIGURES: [(&str, FigureFn); 15] = [
     ("1C", shrinking::fig1c),
     ("2B", round_cell::fig2b),
     ("2C", round_cell::fig2c),
@@ -45,6 +46,7 @@ pub const FIGURES: [(&str, FigureFn); 14] = [
     ("layouts", layouts::layouts),
     ("5C+S1", rotation::fig5c),
     ("5D+5E", rotation::fig5de),
+    ("conventions", conventions::conventions),
     ("alignment", alignment::alignment),
     ("movies", movies::movies),
 ];

@@ -85,9 +85,10 @@ fn speed_figure(
     })
 }
 
-/// Fig. 2B: speed against a (mu 0).
+/// Fig. 2B: speed against a (mu 0), and the error's convergence with the
+/// mesh at small a.
 pub fn fig2b(ctx: &Context) -> Result<Finding, FigureError> {
-    speed_figure(
+    let mut finding = speed_figure(
         ctx,
         "fig2b_speed_vs_a.sweep.ron",
         "fig2b",
@@ -95,7 +96,75 @@ pub fn fig2b(ctx: &Context) -> Result<Finding, FigureError> {
         "a",
         "Fig. 2B: round cell, speed against a",
         "The steady speed against a agrees with Eq. 5, V = a / (eta R).",
-    )
+    )?;
+    finding.lines.extend(mesh_convergence(ctx)?);
+    Ok(finding)
+}
+
+/// The Eq. 5 error at small a on the paper's mesh and finer ones (segment
+/// and remesh lengths halved, dt quartered each time), with the order of
+/// convergence in the segment length.
+fn mesh_convergence(ctx: &Context) -> Result<Vec<String>, FigureError> {
+    let (values, scales): (&[f64], &[f64]) = if ctx.mode == super::Mode::Quick {
+        (&[0.05], &[1.0, 0.5])
+    } else {
+        (&[0.025, 0.05, 0.1], &[1.0, 0.5, 0.25])
+    };
+    let base = crate::scene::load(&ctx.scene_path("fig2a_round_cell.ron"))?;
+    let mut jobs = vec![];
+    for &a in values {
+        for &scale in scales {
+            let mut scene = base.clone();
+            scene.expectations.clear();
+            scene.set("tension.a", &a.to_string())?;
+            scale_mesh(&mut scene, scale)?;
+            jobs.push(crate::sweep::Job {
+                index: jobs.len(),
+                case: format!("a {a}, mesh x{scale}"),
+                values: vec![
+                    ("tension.a".into(), a.to_string()),
+                    ("mesh_scale".into(), scale.to_string()),
+                ],
+                scene,
+            });
+        }
+    }
+    let opts = crate::sweep::RunnerOptions {
+        out: ctx.out.join("sweeps/fig2b_mesh"),
+        shard: crate::sweep::Shard::ALL,
+        threads: ctx.threads,
+        progress: false,
+        stop: None,
+    };
+    let swept = ["tension.a".to_string(), "mesh_scale".to_string()];
+    let (table, _) = crate::sweep::run_jobs(&jobs, &swept, &opts)?;
+    let mut lines = vec![
+        String::new(),
+        "Eq. 5 error against the mesh (segment, l_long, l_short scaled; explicit dt scaled by the square; t 0..20, slope over 10..20), and the order p = log2(error ratio) per halving:".into(),
+        String::new(),
+        "| a | mesh | v ours | Eq. 5 | error | order p |".into(),
+        "|---|---|---|---|---|---|".into(),
+    ];
+    for &a in values {
+        let mut previous: Option<f64> = None;
+        for &scale in scales {
+            let Some(r) = (0..table.rows.len()).find(|&r| {
+                table.number(r, "tension.a") == Some(a) && table.number(r, "mesh_scale") == Some(scale)
+            }) else {
+                continue;
+            };
+            let vx = sweep_number(&table, r, "vx")?;
+            let eq5 = round_cell_speed(a, radius(&table, r), 1.0, 0.0);
+            let err = vx / eq5 - 1.0;
+            let order = previous.map_or("-".to_string(), |e| format!("{:.2}", (e / err).log2()));
+            previous = Some(err);
+            lines.push(format!(
+                "| {a} | x{scale} | {vx:.5} | {eq5:.5} | {:+.2} % | {order} |",
+                100.0 * err
+            ));
+        }
+    }
+    Ok(lines)
 }
 
 /// Fig. 2C: speed against mu (a 0.1).
