@@ -12,7 +12,8 @@ use crate::simulation::Simulation;
 use glam::DVec2;
 
 /// Length of the Fig. 2D runs: the symmetric start turns late (the turn grows
-/// out of round-off), so the run goes on well past the paper's t = 60.
+/// from the first remesh event that breaks its mirror symmetry), so the run
+/// goes on well past the paper's t = 60.
 const T_END: f64 = 150.0;
 
 /// First time after which the long axis stays within 10 degrees of x.
@@ -41,6 +42,13 @@ fn sample_row(sim: &Simulation) -> Option<Vec<f64>> {
     ])
 }
 
+/// Column `k` of the row nearest to time `t`.
+fn at_time(rows: &[Vec<f64>], t: f64, k: usize) -> f64 {
+    rows.iter()
+        .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
+        .map_or(f64::NAN, |r| r[k])
+}
+
 /// The tilted start: the same ellipse with its long axis `tilt_deg` off y.
 fn tilted_rows(scene: &crate::scene::Scene, tilt_deg: f64) -> Result<Vec<Vec<f64>>, FigureError> {
     let mut s = scene.clone();
@@ -63,12 +71,33 @@ pub fn fig2d(ctx: &Context) -> Result<Finding, FigureError> {
     let out = ctx.dir("fig2d")?;
     let mut rows: Vec<Vec<f64>> = vec![];
     let mut movie = MovieWriter::new(&scene, 2.5);
+    // The node count at each sample: the mirror symmetry about the x axis
+    // breaks where the centroid's y first leaves round-off, at a remesh event.
+    let mut nodes: Vec<usize> = vec![];
     drive(&scene, |sim| {
         let Some(row) = sample_row(sim) else { return };
         let t = row[0];
         rows.push(row);
+        nodes.push(sim.packed().state.pos.len());
         movie.offer(t, &packed_now(sim));
     })?;
+    let broken = rows.iter().position(|r| r[2].abs() > 1e-12);
+    let symmetry = match broken {
+        Some(k) if k > 0 => format!(
+            "- mirror symmetry: |cy| stays at round-off ({:.1e}) until t = {:.1}; at t = {:.1} it is {:.1e}, the node count having gone from {} to {} between the samples (remeshing that is not mirror-paired); cy {:.1e} at t = 6, {:.1e} at t = 12, {:.1e} at t = 20, {:.1e} at t = 25",
+            rows[k - 1][2].abs(),
+            rows[k - 1][0],
+            rows[k][0],
+            rows[k][2],
+            nodes[k - 1],
+            nodes[k],
+            at_time(&rows, 6.0, 2),
+            at_time(&rows, 12.0, 2),
+            at_time(&rows, 20.0, 2),
+            at_time(&rows, 25.0, 2)
+        ),
+        _ => "- mirror symmetry: kept at round-off over the whole run".into(),
+    };
     movie.save(&out.join("fig2d_movie.gif"))?;
     write_csv(&out.join("fig2d.csv"), &COLUMNS, &rows)?;
     let col = |k: usize| rows.iter().map(|r| (r[0], r[k])).collect::<Vec<_>>();
@@ -119,19 +148,10 @@ pub fn fig2d(ctx: &Context) -> Result<Finding, FigureError> {
             .collect();
         v.iter().sum::<f64>() / v.len().max(1) as f64
     };
-    let at = |t: f64, k: usize| {
-        rows.iter()
-            .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
-            .map_or(f64::NAN, |r| r[k])
-    };
+    let at = |t: f64, k: usize| at_time(&rows, t, k);
     let end = rows.last().map_or(0.0, |r| r[0]);
     let when = |r: Option<f64>| r.map_or("not within t_end".to_string(), |t| format!("t = {t:.1}"));
-    let at_tilt = |t: f64| {
-        tilted
-            .iter()
-            .min_by(|a, b| (a[0] - t).abs().total_cmp(&(b[0] - t).abs()))
-            .map_or(f64::NAN, |r| r[6])
-    };
+    let at_tilt = |t: f64| at_time(&tilted, t, 6);
     Ok(Finding {
         figure: "Fig. 2D: elongated cell".into(),
         claim: "Started with its long axis along y, the cell moves along x, tilts (around t = 25), ends with its long axis along x and moves faster than before.".into(),
@@ -141,6 +161,7 @@ pub fn fig2d(ctx: &Context) -> Result<Finding, FigureError> {
             format!("- started 2 deg off y: {:.1} deg at t = 25, {:.1} at t = 60; within 10 deg of x from {}", at_tilt(25.0), at_tilt(60.0), when(settled(&tilted))),
             format!("- speed: {:.4} (mean over t 4-8), {:.4} (mean over the last 10 time units)", mean_over(4.0, 8.0, 5), mean_over(end - 10.0, end, 5)),
             format!("- largest |vy| {:.4}; final position ({:.2}, {:.2})", rows.iter().map(|r| r[4].abs()).fold(0.0, f64::max), at(end, 1), at(end, 2)),
+            symmetry,
         ],
         files: vec!["fig2d/fig2d.csv".into(), "fig2d/fig2d_tilt2.csv".into(), "fig2d/fig2d_{trajectory,axis,speed}.{svg,png}".into(), "fig2d/fig2d_movie.gif".into()],
     })
