@@ -6,7 +6,7 @@ use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
-static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static FONT: &[u8] = crate::render::text::DEJAVU_SANS;
 static REGISTER: Once = Once::new();
 
 /// Registers the shipped DejaVu Sans as plotters' "sans-serif" (once).

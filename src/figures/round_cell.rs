@@ -149,7 +149,8 @@ fn mesh_convergence(ctx: &Context) -> Result<Vec<String>, FigureError> {
         let mut previous: Option<f64> = None;
         for &scale in scales {
             let Some(r) = (0..table.rows.len()).find(|&r| {
-                table.number(r, "tension.a") == Some(a) && table.number(r, "mesh_scale") == Some(scale)
+                table.number(r, "tension.a") == Some(a)
+                    && table.number(r, "mesh_scale") == Some(scale)
             }) else {
                 continue;
             };

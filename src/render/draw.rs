@@ -3,6 +3,7 @@
 
 use super::camera::Camera;
 use super::colour::{self, Rgb};
+use super::text::{self, Align};
 use crate::physics::geometry::polygon_area_centroid;
 use crate::physics::packed::Packed;
 use crate::physics::params::Walls;
@@ -10,6 +11,9 @@ use glam::DVec2;
 use tiny_skia::{
     FillRule, LineCap, LineJoin, Paint, Path, PathBuilder, Pixmap, Rect, Stroke, Transform,
 };
+
+/// Size of the labels of the scale bar and the colour bar, in pixels per em.
+const LABEL_SIZE: f32 = 12.0;
 
 /// Grid spacings preferred in this order when they give 5 to 20 lines.
 const PREFERRED_SPACINGS: [f64; 3] = [1.0, 0.5, 0.1];
@@ -241,24 +245,39 @@ impl Canvas {
         }
     }
 
-    /// A bar one model unit long in the bottom-left corner, with end ticks, on a
+    /// A bar one model unit long in the bottom-left corner, with end ticks and
+    /// its length written above it ("1", in the model's length unit), on a
     /// white backing.
     pub fn scale_bar(&mut self) {
         let len = self.cam.scale() as f32;
         let (x0, y) = (12.0f32, self.h() - 12.0);
-        if !(len.is_finite() && len >= 2.0) || y < 12.0 {
+        if !(len.is_finite() && len >= 2.0) || y < 26.0 {
             return;
         }
         let x1 = x0 + len;
-        self.rect(x0 - 4.0, y - 8.0, x1 + 4.0, y + 4.0, colour::BACKGROUND);
+        self.rect(x0 - 4.0, y - 22.0, x1 + 4.0, y + 4.0, colour::BACKGROUND);
         self.rect(x0, y - 1.0, x1, y + 1.0, colour::INK);
         self.rect(x0, y - 6.0, x0 + 2.0, y + 1.0, colour::INK);
         self.rect(x1 - 2.0, y - 6.0, x1, y + 1.0, colour::INK);
+        let label = "1 (length unit)";
+        let (size, centre) = (LABEL_SIZE, 0.5 * (x0 + x1));
+        let room = text::width(label, size) <= len.max(60.0) + 8.0;
+        let label = if room { label } else { "1" };
+        text::draw(
+            &mut self.pixmap,
+            label,
+            centre.max(x0 + 0.5 * text::width(label, size)),
+            y - 9.0,
+            size,
+            Align::Centre,
+            colour::INK,
+        );
     }
 
-    /// A vertical strip at the right edge running through the tension colour map,
-    /// low at the bottom, high at the top, framed in ink.
-    pub fn colour_bar(&mut self) {
+    /// A vertical strip at the right edge running through the tension colour map
+    /// over `range`, low at the bottom, high at the top, framed in ink, with
+    /// its title ("tension") above it and the range's ends beside it.
+    pub fn colour_bar(&mut self, (lo, hi): (f64, f64)) {
         let (w, h) = (self.w(), self.h());
         let bar = 14.0f32;
         let (x1, x0) = (w - 12.0, w - 12.0 - bar);
@@ -273,5 +292,27 @@ impl Canvas {
             let y = y0 + k as f32;
             self.rect(x0, y, x1, y + 1.0, colour::tension_colour(t));
         }
+        let size = LABEL_SIZE;
+        let pix = &mut self.pixmap;
+        text::draw(
+            pix,
+            "tension",
+            x1 + 1.0,
+            y0 - 6.0,
+            size,
+            Align::Right,
+            colour::INK,
+        );
+        let (top, bottom) = (text::number(hi), text::number(lo));
+        text::draw(
+            pix,
+            &top,
+            x0 - 4.0,
+            y0 + size - 2.0,
+            size,
+            Align::Right,
+            colour::INK,
+        );
+        text::draw(pix, &bottom, x0 - 4.0, y1, size, Align::Right, colour::INK);
     }
 }

@@ -5,12 +5,14 @@
 //! spacing, the walls as grey bands beyond `|y| = d`, each cell filled with its
 //! palette colour, every segment in a blue->red colour of its tension, the nodes
 //! (optional), a polarity arrow per cell (optional), a one-unit scale bar in the
-//! bottom-left corner and a tension colour bar at the right edge. Model y points up.
+//! bottom-left corner and a tension colour bar at the right edge, both labelled
+//! (the bar's length; the colour map's title and range). Model y points up.
 
 mod camera;
 pub mod colour;
 mod draw;
 mod error;
+pub mod text;
 
 pub use camera::{Camera, fit_view};
 pub use draw::grid_spacing;
@@ -138,7 +140,7 @@ pub fn render(packed: &Packed, walls: Option<&Walls>, opts: &RenderOptions) -> P
         canvas.polarity(packed);
     }
     canvas.scale_bar();
-    canvas.colour_bar();
+    canvas.colour_bar(opts.tension_range_for(packed));
     canvas.pixmap
 }
 
