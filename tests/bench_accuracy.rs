@@ -47,10 +47,12 @@ fn quick_bench_rows_and_implicit_where_explicit_fails() {
         100.0 * implicit.error_vs_ref
     );
     assert!(eq5(Scheme::Explicit, 1e-4).ok());
-    // The charts and the Markdown summary are written.
+    // The charts and the Markdown summary are written: one per scene, plus a
+    // time-stepping chart for each scene with a formula (Eq. 5, Eq. 6).
     let dir = tempfile::tempdir().unwrap();
     let stems = accuracy::charts(&rows, dir.path()).unwrap();
-    assert_eq!(stems.len(), 4);
+    assert_eq!(stems.len(), 6, "{stems:?}");
+    assert!(stems.contains(&"accuracy_eq5_time".to_string()), "{stems:?}");
     for s in &stems {
         assert!(dir.path().join(format!("{s}.svg")).exists());
         assert!(dir.path().join(format!("{s}.png")).exists());

@@ -68,7 +68,7 @@ fn unknown_variant_lists_variants() {
         l,
         "Polr",
         "tension",
-        "Constant, Polar, Rotational, LinearGradient, Aligning",
+        "Constant, Polar, Rotational, LinearGradient, ArcGradient, Aligning",
     );
 }
 
