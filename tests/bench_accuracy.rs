@@ -52,7 +52,10 @@ fn quick_bench_rows_and_implicit_where_explicit_fails() {
     let dir = tempfile::tempdir().unwrap();
     let stems = accuracy::charts(&rows, dir.path()).unwrap();
     assert_eq!(stems.len(), 6, "{stems:?}");
-    assert!(stems.contains(&"accuracy_eq5_time".to_string()), "{stems:?}");
+    assert!(
+        stems.contains(&"accuracy_eq5_time".to_string()),
+        "{stems:?}"
+    );
     for s in &stems {
         assert!(dir.path().join(format!("{s}.svg")).exists());
         assert!(dir.path().join(format!("{s}.png")).exists());
