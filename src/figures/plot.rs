@@ -292,28 +292,14 @@ impl Chart {
             let line = vec![(6, mid), (40, mid)];
             match s.kind {
                 Kind::Line => area.draw(&PathElement::new(line, c.stroke_width(2)))?,
-                Kind::Dashed => {
-                    for k in 0..3 {
-                        let x = 6 + 12 * k;
-                        area.draw(&PathElement::new(
-                            vec![(x, mid), (x + 8, mid)],
-                            c.stroke_width(2),
-                        ))?;
-                    }
-                }
+                Kind::Dashed => dashes(area, mid, 8, c.stroke_width(2))?,
                 Kind::Markers => area.draw(&Circle::new((23, mid), 4, c.filled()))?,
                 Kind::LineMarkers => {
                     area.draw(&PathElement::new(line, c.stroke_width(1)))?;
                     area.draw(&Circle::new((23, mid), 4, c.filled()))?;
                 }
                 Kind::DashedMarkers => {
-                    for k in 0..3 {
-                        let x = 6 + 12 * k;
-                        area.draw(&PathElement::new(
-                            vec![(x, mid), (x + 7, mid)],
-                            c.stroke_width(1),
-                        ))?;
-                    }
+                    dashes(area, mid, 7, c.stroke_width(1))?;
                     area.draw(&Rectangle::new(
                         [(19, mid - 4), (27, mid + 4)],
                         c.stroke_width(2),
@@ -328,6 +314,24 @@ impl Chart {
         }
         Ok(())
     }
+}
+
+/// Three dashes of `dash` pixels at height `y` of a legend row: the sample of
+/// a dashed series.
+fn dashes<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    y: i32,
+    dash: i32,
+    style: ShapeStyle,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB::ErrorType: 'static,
+{
+    for k in 0..3 {
+        let x = 6 + 12 * k;
+        area.draw(&PathElement::new(vec![(x, y), (x + dash, y)], style))?;
+    }
+    Ok(())
 }
 
 /// `text` broken at spaces into lines of at most `width` characters (a
