@@ -30,14 +30,18 @@ fn scene(name: &str) -> Scene {
     .expect("scene loads")
 }
 
-/// Runs to `t_end` and returns (sample times, centre x, wall seconds at each sample).
+/// Sample times, centre x and wall seconds at each sample of one run.
+type Trace = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// Runs to `t_end` and returns its [`Trace`], or why the run stopped (a
+/// setting beyond its stability limit).
 fn trace(
     mut s: Scene,
     method: Method,
     dt: f64,
     tolerance: Option<f64>,
     t_end: f64,
-) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+) -> Result<Trace, String> {
     s.integrator.method = method;
     s.integrator.dt = dt;
     s.integrator.tolerance = tolerance;
@@ -65,8 +69,8 @@ fn trace(
             next += 0.02;
         }
     })
-    .expect("run completes");
-    (t, x, wall)
+    .map_err(|e| e.to_string())?;
+    Ok((t, x, wall))
 }
 
 /// Speed over [t_k / 2, t_k].
@@ -96,7 +100,8 @@ fn main() {
     for name in ["fig2a_round_cell.ron", "fig4_cluster_n4.ron"] {
         let t_end = T_END;
         let base = scene(name);
-        let (t, x, _) = trace(base.clone(), Method::Explicit, 1e-4, None, t_end);
+        let (t, x, _) = trace(base.clone(), Method::Explicit, 1e-4, None, t_end)
+            .expect("the paper's setting runs");
         let converged = speed_at(&t, &x, t.len() - 1).expect("reference speed");
         let settings: [(&str, Method, f64, Option<f64>); 6] = [
             ("explicit dt 1e-4 (paper)", Method::Explicit, 1e-4, None),
@@ -109,12 +114,26 @@ fn main() {
         let mut paper = None;
         for (label, method, dt, tol) in settings {
             // Best of three: the machine may be shared.
+            let mut stopped = None;
             let best = (0..3)
-                .filter_map(|_| {
-                    let (t, x, wall) = trace(base.clone(), method, dt, tol, t_end);
-                    time_to_answer(&t, &x, &wall, converged)
+                .filter_map(|_| match trace(base.clone(), method, dt, tol, t_end) {
+                    Ok((t, x, wall)) => time_to_answer(&t, &x, &wall, converged),
+                    Err(e) => {
+                        stopped = Some(e);
+                        None
+                    }
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0));
+            if let Some(why) = stopped {
+                println!(
+                    "{:<22} {:<24} {:>10} (stopped: {})",
+                    name.trim_end_matches(".ron"),
+                    label,
+                    "-",
+                    why.split(':').next().unwrap_or(&why)
+                );
+                continue;
+            }
             match best {
                 Some((wall, sim_t)) => {
                     let paper_wall = *paper.get_or_insert(wall);
