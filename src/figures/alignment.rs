@@ -5,7 +5,7 @@
 use super::context::{Context, Finding, write_csv};
 use super::error::FigureError;
 use crate::scene::{CellOverride, load};
-use crate::sweep::{Job, RunnerOptions, Shard, run_jobs};
+use crate::sweep::Job;
 
 /// SplitMix64: the initial polarities of seed `s`.
 fn polarities(seed: u64, n: usize) -> Vec<f64> {
@@ -62,14 +62,7 @@ pub fn alignment(ctx: &Context) -> Result<Finding, FigureError> {
         });
     }
     let swept: Vec<String> = jobs[0].values.iter().map(|v| v.0.clone()).collect();
-    let opts = RunnerOptions {
-        out: ctx.out.join("sweeps/alignment"),
-        shard: Shard::ALL,
-        threads: ctx.threads,
-        progress: false,
-        stop: None,
-    };
-    let (table, _) = run_jobs(&jobs, &swept, &opts)?;
+    let (table, _) = ctx.run_figure_jobs("alignment", &jobs, &swept)?;
     let out = ctx.dir("alignment")?;
     let (mut ccw, mut cw, mut other, mut detached) = (0, 0, 0, 0);
     let mut rows = vec![];

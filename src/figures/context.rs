@@ -2,7 +2,7 @@
 //! of `sweeps/`, writing CSV, and the finding it reports.
 
 use super::error::FigureError;
-use crate::sweep::{RunnerOptions, Shard, SweepError, SweepSpec, Table, run_jobs};
+use crate::sweep::{Job, RunnerOptions, Shard, SweepError, SweepSpec, Table, run_jobs};
 use std::path::{Path, PathBuf};
 
 /// Quick (a few minutes on 2 cores) or full (the paper's ranges and times).
@@ -113,6 +113,27 @@ impl Context {
         let spec = self.spec(file)?;
         let (t, d) = self.run_spec(&spec)?;
         Ok((spec, t, d))
+    }
+
+    /// Runs jobs a figure builds itself (not from a spec file) into
+    /// `sweeps/<folder>`, resumably like a sweep; returns the table and that
+    /// folder (whose `runs/NNNNN/final.ron` hold the end states).
+    pub fn run_figure_jobs(
+        &self,
+        folder: &str,
+        jobs: &[Job],
+        swept: &[String],
+    ) -> Result<(Table, PathBuf), SweepError> {
+        let out = self.out.join("sweeps").join(folder);
+        let opts = RunnerOptions {
+            out: out.clone(),
+            shard: Shard::ALL,
+            threads: self.threads,
+            progress: false,
+            stop: None,
+        };
+        let (table, _) = run_jobs(jobs, swept, &opts)?;
+        Ok((table, out))
     }
 }
 

@@ -7,7 +7,7 @@ use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
 use crate::physics::params::InnerTension;
 use crate::scene::{Scene, load};
-use crate::sweep::{Job, RunnerOptions, Shard, Table, run_jobs};
+use crate::sweep::{Job, Table};
 
 /// The gamma_b values of each figure, full and quick.
 fn grid(ctx: &Context) -> (&'static [f64], &'static [f64]) {
@@ -58,14 +58,7 @@ pub fn conventions(ctx: &Context) -> Result<Finding, FigureError> {
             }
         }
     }
-    let opts = RunnerOptions {
-        out: ctx.out.join("sweeps/conventions"),
-        shard: Shard::ALL,
-        threads: ctx.threads,
-        progress: false,
-        stop: None,
-    };
-    let (table, _) = run_jobs(&jobs, &["gamma_b".to_string()], &opts)?;
+    let (table, _) = ctx.run_figure_jobs("conventions", &jobs, &["gamma_b".to_string()])?;
     let out = ctx.dir("conventions")?;
     let columns = [
         ("4B Total", "speed"),

@@ -6,7 +6,7 @@ use super::context::{Context, Finding, write_csv};
 use super::error::FigureError;
 use super::plot::{Chart, Kind, Series};
 use crate::scene::{Geometry, Layout, load};
-use crate::sweep::{Job, RunnerOptions, Shard, run_jobs};
+use crate::sweep::Job;
 
 /// The layouts compared: (label, N, layout, rotation); `seeds` Voronoi
 /// tilings (30 Lloyd steps) per N = 4 and 10.
@@ -115,14 +115,7 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, FigureError> {
         }
     }
     let swept = vec!["layout".to_string(), "inner_tension.gamma_b".to_string()];
-    let opts = RunnerOptions {
-        out: ctx.out.join("sweeps/layouts"),
-        shard: Shard::ALL,
-        threads: ctx.threads,
-        progress: false,
-        stop: None,
-    };
-    let (table, _) = run_jobs(&jobs, &swept, &opts)?;
+    let (table, runs) = ctx.run_figure_jobs("layouts", &jobs, &swept)?;
     let out = ctx.dir("layouts")?;
     let mut chart = Chart {
         y_from_zero: true,
@@ -229,7 +222,7 @@ pub fn layouts_figure(ctx: &Context) -> Result<Finding, FigureError> {
         }
         let name = format!("{}_gb{g}.png", file_name(&job.case));
         render_final(
-            &opts.out.join(format!("runs/{r:05}/final.ron")),
+            &runs.join(format!("runs/{r:05}/final.ron")),
             &shapes.join(name),
         )?;
     }

@@ -129,15 +129,8 @@ fn mesh_convergence(ctx: &Context) -> Result<Vec<String>, FigureError> {
             });
         }
     }
-    let opts = crate::sweep::RunnerOptions {
-        out: ctx.out.join("sweeps/fig2b_mesh"),
-        shard: crate::sweep::Shard::ALL,
-        threads: ctx.threads,
-        progress: false,
-        stop: None,
-    };
     let swept = ["tension.a".to_string(), "mesh_scale".to_string()];
-    let (table, _) = crate::sweep::run_jobs(&jobs, &swept, &opts)?;
+    let (table, _) = ctx.run_figure_jobs("fig2b_mesh", &jobs, &swept)?;
     let mut lines = vec![
         String::new(),
         "Eq. 5 error against the mesh (segment, l_long, l_short scaled; explicit dt scaled by the square; t 0..20, slope over 10..20), and the order p = log2(error ratio) per halving:".into(),
