@@ -34,6 +34,17 @@ fn with_record_check(dir: &Path, name: &str, text: &str, record: &str) -> PathBu
     path
 }
 
+/// `text` (a perturbed copy of the scene at `original`) written beside it as
+/// `<name>.ron`, with a copy of the original's record as its own.
+fn perturbed_copy(original: &Path, name: &str, text: &str) -> PathBuf {
+    let dir = original.parent().unwrap();
+    let changed = dir.join(format!("{name}.ron"));
+    std::fs::write(&changed, text).unwrap();
+    let record = original.with_extension("record.csv");
+    std::fs::copy(record, dir.join(format!("{name}.record.csv"))).unwrap();
+    changed
+}
+
 fn cellflow(args: &[&std::ffi::OsStr]) -> (bool, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_cellflow"))
         .args(args)
@@ -86,9 +97,7 @@ fn a_recorded_scene_matches_and_a_perturbed_cell_diverges_first() {
     let perturbed = std::fs::read_to_string(&path)
         .unwrap()
         .replace("Polar(gamma0: 1.0, a: 0.3)", "Polar(gamma0: 1.0, a: 0.31)");
-    let changed = dir.path().join("catch_up_faster.ron");
-    std::fs::write(&changed, perturbed).unwrap();
-    std::fs::copy(&record_file, dir.path().join("catch_up_faster.record.csv")).unwrap();
+    let changed = perturbed_copy(&path, "catch_up_faster", &perturbed);
     let (ok, out) = check(&changed);
     assert!(!ok, "{out}");
     let first_recorded: f64 = std::fs::read_to_string(&record_file)
@@ -118,13 +127,7 @@ fn a_later_attachment_diverges_only_once_the_cells_meet() {
         "    contact: (attach_distance: 0.05),\n    remesh:",
         1,
     );
-    let changed = dir.path().join("head_on_later.ron");
-    std::fs::write(&changed, later).unwrap();
-    std::fs::copy(
-        dir.path().join("head_on.record.csv"),
-        dir.path().join("head_on_later.record.csv"),
-    )
-    .unwrap();
+    let changed = perturbed_copy(&path, "head_on_later", &later);
     let (ok, out) = check(&changed);
     assert!(!ok, "{out}");
     let t = divergence_time(&out);
