@@ -1,33 +1,22 @@
 //! Loading a scene from the command line: a file or the built-in default, then
-//! `--set` overrides and `--t-end`.
+//! `--set` overrides and `--t-end` (through [`cellflow::scene::overrides`]).
 
-use cellflow::scene::{Scene, SceneError, default_scene, load};
+use cellflow::scene::Scene;
+use cellflow::scene::overrides::{EndTime, Override, PrepareError};
 use std::path::PathBuf;
 
 /// Why the scene given on the command line cannot be run.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneArgsError {
-    /// The scene file does not load.
-    #[error(transparent)]
-    Load(Box<SceneError>),
     /// A `--set` argument is not of the form `PATH=VALUE`.
     #[error("--set {assignment}: expected PATH=VALUE, e.g. --set params.mu=0.1")]
     SetSyntax {
         /// The argument as given.
         assignment: String,
     },
-    /// A `--set` override names no field or gives it a value it cannot take
-    /// (the error is labelled with the argument).
+    /// The scene does not load, or an override does not apply.
     #[error(transparent)]
-    Set(Box<SceneError>),
-    /// The scene with every override and `--t-end` applied is not valid.
-    #[error("{error}\n  (with {overrides})")]
-    Overridden {
-        /// What is wrong, in the scene file or the argument that set it.
-        error: Box<SceneError>,
-        /// The command-line overrides applied, as given.
-        overrides: String,
-    },
+    Prepare(#[from] PrepareError),
 }
 
 /// Loads a scene (or the default) and applies `--set` and `--t-end`.
@@ -36,48 +25,29 @@ pub fn prepare(
     set: &[String],
     t_end: Option<f64>,
 ) -> Result<Scene, SceneArgsError> {
-    let mut scene = match path {
-        Some(p) => load(p).map_err(|e| SceneArgsError::Load(Box::new(e)))?,
-        None => default_scene(),
-    };
-    for assignment in set {
-        let Some((key, value)) = assignment.split_once('=') else {
-            return Err(SceneArgsError::SetSyntax {
-                assignment: assignment.clone(),
-            });
-        };
-        scene
-            .set(key.trim(), value.trim())
-            .map_err(|e| SceneArgsError::Set(Box::new(e.in_file(format!("--set {assignment}")))))?;
-    }
-    if let Some(t) = t_end {
-        scene.run.t_end = t;
-    }
-    let file = path.map_or("<default scene>".to_string(), |p| p.display().to_string());
-    scene.validate().map_err(|e| {
-        // The value at fault came from an argument if one set it.
-        let from_argument = set
-            .iter()
-            .find(|a| a.split_once('=').is_some_and(|(k, _)| k.trim() == e.path))
-            .map(|a| format!("--set {a}"))
-            .or_else(|| {
-                t_end
-                    .filter(|_| e.path == "run.t_end")
-                    .map(|t| format!("--t-end {t}"))
-            });
-        let mut overrides: Vec<String> = set.iter().map(|a| format!("--set {a}")).collect();
-        if let Some(t) = t_end {
-            overrides.push(format!("--t-end {t}"));
-        }
-        let error = Box::new(e.in_file(from_argument.unwrap_or(file)));
-        if overrides.is_empty() {
-            SceneArgsError::Load(error)
-        } else {
-            SceneArgsError::Overridden {
-                error,
-                overrides: overrides.join(" "),
-            }
-        }
-    })?;
-    Ok(scene)
+    let overrides = set
+        .iter()
+        .map(|assignment| {
+            let (path, value) =
+                assignment
+                    .split_once('=')
+                    .ok_or_else(|| SceneArgsError::SetSyntax {
+                        assignment: assignment.clone(),
+                    })?;
+            Ok(Override {
+                path: path.trim().to_string(),
+                value: value.trim().to_string(),
+                label: format!("--set {assignment}"),
+            })
+        })
+        .collect::<Result<Vec<_>, SceneArgsError>>()?;
+    let t_end = t_end.map(|t| EndTime {
+        t,
+        label: format!("--t-end {t}"),
+    });
+    Ok(cellflow::scene::overrides::prepare(
+        path.map(PathBuf::as_path),
+        &overrides,
+        t_end.as_ref(),
+    )?)
 }

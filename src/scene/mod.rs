@@ -7,8 +7,9 @@
 //!
 //! Submodules, one job each: [`mod@format`] (the types), [`locate`] (dotted path <->
 //! line:col in the source), [`error`], [`validate`] (scalar checks), [`geometry`]
-//! (generators), [`build`] (rings, overrides), [`set`] (`--set`), [`io`]
-//! (parse/load/save), [`defaults`].
+//! (generators), [`build`] (rings, overrides), [`set`] (`--set`), [`overrides`]
+//! (a scene file with `--set` and `--t-end` applied), [`io`] (parse/load/save),
+//! [`defaults`].
 
 pub mod accuracy;
 pub mod build;
@@ -18,6 +19,7 @@ pub mod format;
 pub mod geometry;
 pub mod io;
 pub mod locate;
+pub mod overrides;
 pub mod set;
 pub mod validate;
 pub mod voronoi;

@@ -216,11 +216,17 @@ impl Simulation {
         t_end: f64,
         mut progress: impl FnMut(&mut Self),
     ) -> Result<(), StepError> {
-        while self.time() < t_end - 0.5 * self.dt() {
+        while !self.has_reached(t_end) {
             self.step()?;
             progress(self);
         }
         Ok(())
+    }
+
+    /// Whether the simulated time is at `t` or past it, to within half a
+    /// step (where [`Simulation::run_until`] stops).
+    pub fn has_reached(&self, t: f64) -> bool {
+        self.time() >= t - 0.5 * self.dt()
     }
 
     /// Simulated time.
