@@ -21,6 +21,7 @@ from ._cellflow import (
     StepError,
     __version__,
     run,
+    sweep,
 )
 
-__all__ = ["CellflowError", "SceneError", "Simulation", "StepError", "run", "__version__"]
+__all__ = ["CellflowError", "SceneError", "Simulation", "StepError", "run", "sweep", "__version__"]

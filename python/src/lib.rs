@@ -1,12 +1,13 @@
 //! The Python module `cellflow._cellflow` (re-exported by the package
 //! `cellflow`): a thin layer over the library's facade. Every scene, value
 //! and step goes through the library (scene overrides, `Simulation`,
-//! `run_scene`), so nothing is validated or computed twice.
+//! `run_scene`, `run_sweep`), so nothing is validated or computed twice.
 
 mod convert;
 mod errors;
 mod run;
 mod simulation;
+mod worker;
 
 use pyo3::prelude::*;
 
@@ -17,6 +18,7 @@ fn _cellflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add_class::<simulation::Simulation>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
+    m.add_function(wrap_pyfunction!(run::sweep, m)?)?;
     m.add("CellflowError", py.get_type::<errors::CellflowError>())?;
     m.add("SceneError", py.get_type::<errors::SceneError>())?;
     m.add("StepError", py.get_type::<errors::StepError>())?;

@@ -4,9 +4,7 @@
 
 use cellflow::run::check::Outcome;
 use cellflow::run::stop::StopRequest;
-use cellflow::sweep::{
-    RunnerOptions, Shard, SweepError, SweepSpec, evaluate, merge_tables, run_jobs,
-};
+use cellflow::sweep::{RunnerOptions, Shard, SweepError, SweepSpec, merge_tables, run_sweep};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -32,7 +30,7 @@ pub fn sweep(args: &[PathBuf], opts: &SweepArgs) -> ExitCode {
         eprintln!("error: give one sweep spec (or `merge DIR...`)");
         return ExitCode::from(2);
     };
-    let spec = match load(spec_path, opts.quick) {
+    let spec = match SweepSpec::load_to_run(spec_path, opts.quick) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: {e}");
@@ -63,33 +61,15 @@ pub fn sweep(args: &[PathBuf], opts: &SweepArgs) -> ExitCode {
     }
 }
 
-fn load(path: &Path, quick: bool) -> Result<SweepSpec, SweepError> {
-    let spec = SweepSpec::load(path)?;
-    let mut spec = if quick { spec.quick_variant() } else { spec };
-    if spec.name.is_empty() {
-        spec.name = path
-            .file_name()
-            .and_then(|n| n.to_str())
-            .map(|n| {
-                n.trim_end_matches(".ron")
-                    .trim_end_matches(".sweep")
-                    .to_string()
-            })
-            .unwrap_or_else(|| "sweep".into());
-    }
-    Ok(spec)
-}
-
-/// Runs a slice of the sweep into `out` and evaluates the spec's expectations
-/// on the slice's table (only when it is the whole sweep).
+/// Runs a slice of the sweep into `out`, says what it did, and returns the
+/// spec's expectations evaluated on the slice's table (only when it is the
+/// whole sweep).
 fn run(
     spec: &SweepSpec,
     out: &Path,
     shard: Shard,
     jobs: Option<usize>,
 ) -> Result<Vec<Outcome>, SweepError> {
-    let all = spec.jobs()?;
-    let swept = spec.swept_paths();
     let opts = RunnerOptions {
         out: out.to_path_buf(),
         shard,
@@ -97,23 +77,18 @@ fn run(
         progress: std::io::stderr().is_terminal(),
         stop: StopRequest::on_signals().ok(),
     };
-    let (table, counts) = run_jobs(&all, &swept, &opts)?;
+    let done = run_sweep(spec, &opts)?;
     eprintln!(
         "{}: {} run(s) of {} in shard {shard}: {} computed, {} already done, {} failed; table {}",
         spec.name,
-        table.rows.len(),
-        all.len(),
-        counts.ran,
-        counts.skipped,
-        counts.failed,
-        out.join(shard.table_name()).display()
+        done.table.rows.len(),
+        done.jobs,
+        done.counts.ran,
+        done.counts.skipped,
+        done.counts.failed,
+        done.table_path.display()
     );
-    Ok(if shard == Shard::ALL {
-        let grid: Vec<String> = spec.grid.iter().map(|a| a.path.clone()).collect();
-        evaluate(&spec.expectations, &table, &grid)
-    } else {
-        vec![]
-    })
+    Ok(done.expectations)
 }
 
 fn report(label: &str, outcomes: &[Outcome]) -> usize {
@@ -158,7 +133,7 @@ fn merge(dirs: &[PathBuf], out: Option<&Path>) -> ExitCode {
 /// (passed, failed).
 pub fn check_spec(path: &Path, quick: bool) -> (usize, usize) {
     let label = path.display().to_string();
-    let result = load(path, quick).and_then(|spec| {
+    let result = SweepSpec::load_to_run(path, quick).and_then(|spec| {
         let out = PathBuf::from("out/check").join(&spec.name);
         if spec.expectations.is_empty() {
             println!("note {label}: no expectations");

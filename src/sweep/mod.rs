@@ -21,7 +21,7 @@ pub mod table;
 pub use error::SweepError;
 pub use expect::{Metric, SweepExpectation, Trend, evaluate};
 pub use merge::merge_tables;
-pub use runner::{RunnerOptions, run_jobs};
+pub use runner::{RunCounts, RunnerOptions, SweepOutcome, run_jobs, run_sweep};
 pub use shard::Shard;
 pub use spec::{Axis, Case, Job, Quick, SweepSpec, SweepValue};
 pub use table::{CsvError, Table};

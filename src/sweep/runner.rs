@@ -6,10 +6,12 @@
 //! with the same swept values is not run again.
 
 use super::error::SweepError;
+use super::expect::evaluate;
 use super::shard::Shard;
-use super::spec::Job;
+use super::spec::{Job, SweepSpec};
 use super::table::{Table, header, row};
 use crate::atomic_file::write_atomic;
+use crate::run::check::Outcome;
 use crate::run::headless::{RunOptions, run_scene};
 use crate::run::stop::StopRequest;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -43,6 +45,43 @@ pub struct RunCounts {
     pub skipped: usize,
     /// Runs that failed to start or stopped early.
     pub failed: usize,
+}
+
+/// What running a sweep's slice gave.
+#[derive(Clone, Debug)]
+pub struct SweepOutcome {
+    /// The slice's result table, sorted by run number.
+    pub table: Table,
+    /// Where the table was written.
+    pub table_path: PathBuf,
+    /// Runs of the whole sweep.
+    pub jobs: usize,
+    /// What the call did.
+    pub counts: RunCounts,
+    /// The spec's expectations evaluated on the table (only when the slice
+    /// is the whole sweep; empty otherwise).
+    pub expectations: Vec<Outcome>,
+}
+
+/// Runs the slice `opts.shard` of `spec` (skipping finished runs) and
+/// evaluates the spec's expectations on its table when the slice is the
+/// whole sweep: `cellflow sweep SPEC` without the printing.
+pub fn run_sweep(spec: &SweepSpec, opts: &RunnerOptions) -> Result<SweepOutcome, SweepError> {
+    let jobs = spec.jobs()?;
+    let (table, counts) = run_jobs(&jobs, &spec.swept_paths(), opts)?;
+    let expectations = if opts.shard == Shard::ALL {
+        let grid: Vec<String> = spec.grid.iter().map(|a| a.path.clone()).collect();
+        evaluate(&spec.expectations, &table, &grid)
+    } else {
+        Vec::new()
+    };
+    Ok(SweepOutcome {
+        table,
+        table_path: opts.out.join(opts.shard.table_name()),
+        jobs: jobs.len(),
+        counts,
+        expectations,
+    })
 }
 
 /// Runs the jobs of `opts.shard` (skipping finished ones) and returns the

@@ -132,6 +132,26 @@ impl SweepSpec {
         Ok(spec)
     }
 
+    /// Reads the spec file at `path` as a sweep runs it: its `quick` variant
+    /// folded in when `quick` is set, and named after the file
+    /// (`NAME.sweep.ron` -> `NAME`) when it names itself nothing.
+    pub fn load_to_run(path: &Path, quick: bool) -> Result<Self, SweepError> {
+        let spec = Self::load(path)?;
+        let mut spec = if quick { spec.quick_variant() } else { spec };
+        if spec.name.is_empty() {
+            spec.name = path
+                .file_name()
+                .and_then(|n| n.to_str())
+                .map(|n| {
+                    n.trim_end_matches(".ron")
+                        .trim_end_matches(".sweep")
+                        .to_string()
+                })
+                .unwrap_or_else(|| "sweep".into());
+        }
+        Ok(spec)
+    }
+
     /// Parses spec text (relative paths then resolve against the working directory).
     pub fn parse(src: &str) -> Result<Self, ron::error::SpannedError> {
         ron::Options::default()
