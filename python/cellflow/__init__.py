@@ -14,6 +14,7 @@ friction plus internal viscosity.
 See docs/python.md for the whole API.
 """
 
+from . import analytic
 from ._cellflow import (
     CellflowError,
     SceneError,
@@ -24,4 +25,13 @@ from ._cellflow import (
     sweep,
 )
 
-__all__ = ["CellflowError", "SceneError", "Simulation", "StepError", "run", "sweep", "__version__"]
+__all__ = [
+    "CellflowError",
+    "SceneError",
+    "Simulation",
+    "StepError",
+    "__version__",
+    "analytic",
+    "run",
+    "sweep",
+]

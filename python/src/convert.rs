@@ -63,7 +63,7 @@ pub fn overrides(set: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<Override>> {
 pub fn end_time(t_end: Option<f64>) -> Option<EndTime> {
     t_end.map(|t| EndTime {
         t,
-        label: format!("t_end={t}"),
+        label: format!("t_end={t:?}"),
     })
 }
 

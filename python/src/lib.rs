@@ -3,6 +3,7 @@
 //! and step goes through the library (scene overrides, `Simulation`,
 //! `run_scene`, `run_sweep`), so nothing is validated or computed twice.
 
+mod analytic;
 mod convert;
 mod errors;
 mod run;
@@ -19,6 +20,9 @@ fn _cellflow(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::Simulation>()?;
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_function(wrap_pyfunction!(run::sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(analytic::round_cell_speed, m)?)?;
+    m.add_function(wrap_pyfunction!(analytic::walls_speed, m)?)?;
+    m.add_function(wrap_pyfunction!(analytic::shrinking_circle_radius, m)?)?;
     m.add("CellflowError", py.get_type::<errors::CellflowError>())?;
     m.add("SceneError", py.get_type::<errors::SceneError>())?;
     m.add("StepError", py.get_type::<errors::StepError>())?;

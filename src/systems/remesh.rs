@@ -250,9 +250,12 @@ fn watch_growth(world: &mut World, nodes: usize, splits: usize, long_segment: u3
         .into_iter()
         .find(|&c| c != NO_CELL)
         .unwrap_or(0);
+    // The step was taken and its remeshing refused: the state is at the
+    // start of the next step, which the error names (as every step error
+    // names the step the state is at the start of).
     world.resource_mut::<Engine>().failure = Some(FailedStep {
         failed: (failure, FailureSite::cell(cell as usize)),
-        step: clock.steps - 1,
+        step: clock.steps,
         t: clock.t,
         dt: clock.dt,
     });
@@ -308,10 +311,11 @@ fn watch_churn(world: &mut World, edits: u64) {
         steps: watch.streak,
         share: watch.edits as f64 / watch.segments as f64,
     };
-    // The step itself was accepted; the run stops after it.
+    // The step itself was accepted; the run stops after it, and the error
+    // names the next step, the one the state is at the start of.
     world.resource_mut::<Engine>().failure = Some(FailedStep {
         failed: (failure, FailureSite::default()),
-        step: clock.steps - 1,
+        step: clock.steps,
         t: clock.t,
         dt: clock.dt,
     });
