@@ -42,6 +42,71 @@ fn area_spread(b: &BuiltScene) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Asserts that `scene`'s Voronoi cluster of `n` cells at segment length `sl`
+/// is a valid tiling: CCW rings of total area n a0 and areas
+/// within `allowed` of a0, segments near `sl`, three-way junctions at most,
+/// one connected cluster, and a simulation that passes the topology check.
+fn assert_valid_tiling(scene: &Scene, n: u32, sl: f64, allowed: f64, what: &str) {
+    let b = scene.build().unwrap_or_else(|e| panic!("{what}: {e}"));
+    assert_eq!(b.cells.len(), n as usize, "{what}");
+    let topo = b.topology().unwrap_or_else(|e| panic!("{what}: {e}"));
+    // CCW rings, total area n a0 (the generator's rescale).
+    let total: f64 = (0..b.cells.len()).map(|c| b.cell_area(c)).sum();
+    assert!(
+        (total - n as f64 * PI).abs() < 1e-9,
+        "{what}: total {total}"
+    );
+    for c in 0..b.cells.len() {
+        assert!(b.cell_area(c) > 0.0, "{what}: cell {c} not CCW");
+    }
+    let spread = area_spread(&b);
+    assert!(
+        spread < allowed,
+        "{what}: areas differ by {:.1} %",
+        100.0 * spread
+    );
+    // Segments near segment_length.
+    let pos = b.positions();
+    for &[p, q] in &topo.segments {
+        let l = pos[p as usize].distance(pos[q as usize]);
+        assert!(l <= 1.5 * sl && l > 0.2 * sl, "{what}: segment of {l}");
+    }
+    // Three-way junctions at most.
+    let mut around = vec![0; b.nodes.len()];
+    for c in &b.cells {
+        for &i in &c.ring {
+            around[i] += 1;
+        }
+    }
+    assert!(
+        around.iter().all(|&k| (1..=3).contains(&k)),
+        "{what}: 4-way junction or loose node"
+    );
+    // Every cell shares a boundary with another, and the cluster is
+    // connected through shared segments.
+    let pairs = shared_pairs(&topo);
+    let mut seen = HashSet::from([0u32]);
+    let mut stack = vec![0u32];
+    while let Some(c) = stack.pop() {
+        for &(a, b) in pairs.keys() {
+            for (x, y) in [(a, b), (b, a)] {
+                if x == c && seen.insert(y) {
+                    stack.push(y);
+                }
+            }
+        }
+    }
+    assert_eq!(seen.len(), n as usize, "{what}: not connected: {pairs:?}");
+    // Each shared boundary is one chain of at least one segment whose
+    // two cells run it in opposite directions (same nodes).
+    for (&(a, c), &count) in &pairs {
+        assert!(count >= 1, "{what}: {a}-{c}");
+    }
+    let mut sim = Simulation::from_scene(scene).unwrap_or_else(|e| panic!("{what}: {e}"));
+    sim.check_topology()
+        .unwrap_or_else(|e| panic!("{what}: {e}"));
+}
+
 #[test]
 fn voronoi_clusters_are_valid_tilings() {
     for sl in [0.2, 0.3] {
@@ -49,71 +114,28 @@ fn voronoi_clusters_are_valid_tilings() {
             for seed in 0..6 {
                 let scene = voronoi(n, sl, seed, 30);
                 let what = format!("N {n} seed {seed} sl {sl}");
-                let b = scene.build().unwrap_or_else(|e| panic!("{what}: {e}"));
-                assert_eq!(b.cells.len(), n as usize, "{what}");
-                let topo = b.topology().unwrap_or_else(|e| panic!("{what}: {e}"));
-                // CCW rings, total area n a0 (the generator's rescale).
-                let total: f64 = (0..b.cells.len()).map(|c| b.cell_area(c)).sum();
-                assert!(
-                    (total - n as f64 * PI).abs() < 1e-9,
-                    "{what}: total {total}"
-                );
-                for c in 0..b.cells.len() {
-                    assert!(b.cell_area(c) > 0.0, "{what}: cell {c} not CCW");
-                }
-                let spread = area_spread(&b);
-                // Relaxation evens the areas to 0.2 %; splitting a near four-way
-                // junction into a cut of one segment length (N = 4 relaxes to
-                // quadrants) moves them by up to 4.5 % at sl 0.2, 7 % at sl 0.3.
+                // Relaxation evens the areas to 1e-6; splitting a near
+                // four-way junction into a cut of one segment length (N = 4
+                // relaxes to quadrants) moves them by up to 4.5 % at sl 0.2,
+                // 7 % at sl 0.3.
                 let allowed = if sl <= 0.2 { 0.05 } else { 0.08 };
-                assert!(
-                    spread < allowed,
-                    "{what}: areas differ by {:.1} %",
-                    100.0 * spread
-                );
-                // Segments near segment_length.
-                let pos = b.positions();
-                for &[p, q] in &topo.segments {
-                    let l = pos[p as usize].distance(pos[q as usize]);
-                    assert!(l <= 1.5 * sl && l > 0.2 * sl, "{what}: segment of {l}");
-                }
-                // Three-way junctions at most.
-                let mut around = vec![0; b.nodes.len()];
-                for c in &b.cells {
-                    for &i in &c.ring {
-                        around[i] += 1;
-                    }
-                }
-                assert!(
-                    around.iter().all(|&k| (1..=3).contains(&k)),
-                    "{what}: 4-way junction or loose node"
-                );
-                // Every cell shares a boundary with another, and the cluster is
-                // connected through shared segments.
-                let pairs = shared_pairs(&topo);
-                let mut seen = HashSet::from([0u32]);
-                let mut stack = vec![0u32];
-                while let Some(c) = stack.pop() {
-                    for &(a, b) in pairs.keys() {
-                        for (x, y) in [(a, b), (b, a)] {
-                            if x == c && seen.insert(y) {
-                                stack.push(y);
-                            }
-                        }
-                    }
-                }
-                assert_eq!(seen.len(), n as usize, "{what}: not connected: {pairs:?}");
-                // Each shared boundary is one chain of at least one segment whose
-                // two cells run it in opposite directions (same nodes).
-                for (&(a, c), &count) in &pairs {
-                    assert!(count >= 1, "{what}: {a}-{c}");
-                }
-                let mut sim =
-                    Simulation::from_scene(&scene).unwrap_or_else(|e| panic!("{what}: {e}"));
-                sim.check_topology()
-                    .unwrap_or_else(|e| panic!("{what}: {e}"));
+                assert_valid_tiling(&scene, n, sl, allowed, &what);
             }
         }
+    }
+}
+
+#[test]
+fn large_voronoi_clusters_are_valid_tilings() {
+    // The region search, the Newton area evening and the cut lengthening at
+    // the scale of tissues (the search's bound is checked against clipping
+    // by every seed in the unit tests).
+    // After five Lloyd steps a tenth of the cuts between junctions are
+    // shorter than a segment; lengthening them moves some cells' areas by up
+    // to 8 %.
+    for (n, seed) in [(1000, 4), (3000, 7)] {
+        let scene = voronoi(n, 0.2, seed, 5);
+        assert_valid_tiling(&scene, n, 0.2, 0.10, &format!("N {n} seed {seed}"));
     }
 }
 

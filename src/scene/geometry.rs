@@ -71,13 +71,12 @@ fn check_center(c: Point) -> Result<(), SceneError> {
 /// beyond this a scene would take the machine's memory before it runs.
 pub const MAX_GENERATED_NODES: usize = 2_000_000;
 
-/// The most Lloyd relaxation a Voronoi layout computes, as
-/// cells × (cells + 100) × relax: one Lloyd step of n cells costs about
-/// 6e-7 s × n (n + 100) on a 2-core development machine (0.5 ms at 10
-/// cells, 0.6 s at 1000), so this bounds the relaxation to about a minute.
-/// Larger requests are refused at `geometry.layout.relax` instead of running
-/// for days.
-pub const MAX_LLOYD_WORK: f64 = 1e8;
+/// The most Lloyd relaxation a Voronoi layout computes, as cells × relax:
+/// one Lloyd step costs about 1e-5 s per cell on a 2-core development
+/// machine (0.1 s at 10 000 cells), so this bounds the relaxation to about a
+/// minute. Larger requests are refused at `geometry.layout.relax` instead of
+/// running for hours.
+pub const MAX_LLOYD_WORK: f64 = 5e6;
 
 /// How many segments of about `sl` fit on a perimeter of length `perimeter`;
 /// an error at `geometry.segment_length` if fewer than 3.
@@ -804,20 +803,13 @@ fn voronoi_layout(
     relax: u32,
 ) -> Result<Vec<Vec<usize>>, SceneError> {
     let (c, radius, sl, n) = (d.centre, d.radius, d.sl, d.cells);
-    if n > 1000 {
-        return Err(SceneError::at(
-            "geometry.cells",
-            format!("{n} cells is more than the Voronoi layout supports (1000)"),
-        )
-        .help("use fewer cells, or an Explicit geometry"));
-    }
-    let per_step = n as f64 * (n as f64 + 100.0);
+    let per_step = n as f64;
     if per_step * f64::from(relax) > MAX_LLOYD_WORK {
         let most = (MAX_LLOYD_WORK / per_step).floor();
         return Err(SceneError::at(
             "geometry.layout.relax",
             format!(
-                "{relax} Lloyd steps for {n} cells is more than the layout computes (cells \u{d7} (cells + 100) \u{d7} relax at most {MAX_LLOYD_WORK:.0e}, about a minute)"
+                "{relax} Lloyd steps for {n} cells is more than the layout computes (cells \u{d7} relax at most {MAX_LLOYD_WORK:.0e}, about a minute)"
             ),
         )
         .help(format!(

@@ -10,9 +10,11 @@
 //! discretises each cut once, so adjacent cells share nodes.
 
 use super::error::SceneError;
+use crate::physics::crossing::self_crossing;
 use crate::random::SplitMix64;
+use rayon::prelude::*;
 use std::collections::HashMap;
-use std::f64::consts::TAU;
+use std::f64::consts::{PI, TAU};
 
 use glam::DVec2;
 
@@ -50,48 +52,52 @@ struct Poly {
 const BOUND: usize = usize::MAX;
 
 impl Poly {
-    /// Keeps the part with `n . x <= h`; the new edge gets `label`.
-    fn clip(&self, n: DVec2, h: f64, label: usize) -> Poly {
+    /// Keeps the part with `n . x <= h` in `out` (its old contents dropped);
+    /// the new edge gets `label`. Edges shorter than 1e-12 are dropped.
+    fn clip_into(&self, n: DVec2, h: f64, label: usize, out: &mut Poly) {
+        out.pts.clear();
+        out.labels.clear();
         let m = self.pts.len();
-        let mut pts = Vec::with_capacity(m + 1);
-        let mut labels = Vec::with_capacity(m + 1);
         let scale = n.length().max(1e-300);
+        let push = |out: &mut Poly, x: DVec2, l: usize| {
+            if out.pts.last().is_none_or(|last| last.distance(x) > 1e-12) {
+                out.pts.push(x);
+                out.labels.push(l);
+            }
+        };
         for k in 0..m {
             let (p, q) = (self.pts[k], self.pts[(k + 1) % m]);
             let (dp, dq) = ((n.dot(p) - h) / scale, (n.dot(q) - h) / scale);
             let p_in = dp <= 0.0;
             let q_in = dq <= 0.0;
             if p_in {
-                pts.push(p);
-                labels.push(self.labels[k]);
+                push(out, p, self.labels[k]);
             }
             if p_in != q_in {
                 let t = dp / (dp - dq);
                 let x = p.lerp(q, t);
-                if p_in {
-                    // Leaving: the new vertex starts the clip edge.
-                    pts.push(x);
-                    labels.push(label);
-                } else {
-                    // Entering: the new vertex starts the rest of edge k.
-                    pts.push(x);
-                    labels.push(self.labels[k]);
-                }
+                // Leaving: the new vertex starts the clip edge; entering: it
+                // starts the rest of edge k.
+                push(out, x, if p_in { label } else { self.labels[k] });
             }
         }
-        // Drop zero-length edges.
-        let mut out = Poly {
-            pts: vec![],
-            labels: vec![],
-        };
-        let m = pts.len();
-        for k in 0..m {
-            if pts[k].distance(pts[(k + 1) % m]) > 1e-12 {
-                out.pts.push(pts[k]);
-                out.labels.push(labels[k]);
-            }
+        // The closing edge.
+        while out.pts.len() > 1 && out.pts[out.pts.len() - 1].distance(out.pts[0]) <= 1e-12 {
+            out.pts.pop();
+            out.labels.pop();
         }
-        out
+    }
+
+    /// The distance from the origin to the nearest edge line of a convex
+    /// polygon around the origin (the radius of the disc it contains).
+    fn inner_radius(&self) -> f64 {
+        let m = self.pts.len();
+        (0..m)
+            .map(|k| {
+                let (p, q) = (self.pts[k], self.pts[(k + 1) % m]);
+                p.perp_dot(q).abs() / p.distance(q).max(1e-300)
+            })
+            .fold(f64::INFINITY, f64::min)
     }
 
     fn area_centroid(&self) -> (f64, DVec2) {
@@ -110,19 +116,238 @@ impl Poly {
     }
 }
 
-/// The power cell of seed `i` inside `start`.
-fn cell(start: &Poly, seeds: &[DVec2], w: &[f64], i: usize) -> Poly {
-    let mut p = start.clone();
-    for j in 0..seeds.len() {
-        if j == i || p.pts.is_empty() {
-            continue;
+/// The seeds binned on a square grid of about one seed per bin, to visit the
+/// seeds near a point ring of bins by ring of bins.
+struct SeedGrid {
+    /// Lower corner of bin (0, 0).
+    origin: DVec2,
+    /// Side of a bin.
+    side: f64,
+    /// Bins per row and per column.
+    cols: usize,
+    rows: usize,
+    /// The seeds of bin b are `items[start[b]..start[b + 1]]`.
+    start: Vec<usize>,
+    items: Vec<usize>,
+}
+
+impl SeedGrid {
+    fn new(seeds: &[DVec2]) -> Self {
+        let (lo, hi) = seeds.iter().fold(
+            (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &s| (lo.min(s), hi.max(s)),
+        );
+        let extent = (hi - lo).max(DVec2::splat(1e-9));
+        let side = (extent.x * extent.y / seeds.len() as f64)
+            .sqrt()
+            .max(1e-9 * extent.max_element());
+        let cols = ((extent.x / side).floor() as usize + 1).max(1);
+        let rows = ((extent.y / side).floor() as usize + 1).max(1);
+        let mut grid = Self {
+            origin: lo,
+            side,
+            cols,
+            rows,
+            start: vec![0; cols * rows + 1],
+            items: vec![0; seeds.len()],
+        };
+        let bins: Vec<usize> = seeds.iter().map(|&s| grid.bin_index(s)).collect();
+        for &b in &bins {
+            grid.start[b + 1] += 1;
         }
-        // |x - s_i|^2 - w_i <= |x - s_j|^2 - w_j
-        let n = 2.0 * (seeds[j] - seeds[i]);
-        let h = seeds[j].length_squared() - seeds[i].length_squared() - w[j] + w[i];
-        p = p.clip(n, h, j);
+        for b in 0..cols * rows {
+            grid.start[b + 1] += grid.start[b];
+        }
+        let mut next = grid.start.clone();
+        for (i, &b) in bins.iter().enumerate() {
+            grid.items[next[b]] = i;
+            next[b] += 1;
+        }
+        grid
+    }
+
+    /// Column and row of the bin holding `p` (clamped to the grid).
+    fn bin(&self, p: DVec2) -> (usize, usize) {
+        let q = (p - self.origin) / self.side;
+        (
+            (q.x.max(0.0) as usize).min(self.cols - 1),
+            (q.y.max(0.0) as usize).min(self.rows - 1),
+        )
+    }
+
+    fn bin_index(&self, p: DVec2) -> usize {
+        let (x, y) = self.bin(p);
+        y * self.cols + x
+    }
+
+    /// Rings of bins around any bin that cover the whole grid.
+    fn rings(&self) -> usize {
+        self.cols.max(self.rows)
+    }
+
+    /// Appends the seeds of the bins at Chebyshev distance `ring` from bin
+    /// `(x, y)` to `out`.
+    fn ring(&self, (x, y): (usize, usize), ring: usize, out: &mut Vec<usize>) {
+        let (x, y, r) = (x as isize, y as isize, ring as isize);
+        let mut add = |bx: isize, by: isize| {
+            if bx >= 0 && by >= 0 && (bx as usize) < self.cols && (by as usize) < self.rows {
+                let b = by as usize * self.cols + bx as usize;
+                out.extend_from_slice(&self.items[self.start[b]..self.start[b + 1]]);
+            }
+        };
+        if r == 0 {
+            add(x, y);
+            return;
+        }
+        for bx in x - r..=x + r {
+            add(bx, y - r);
+            add(bx, y + r);
+        }
+        for by in y - r + 1..y + r {
+            add(x - r, by);
+            add(x + r, by);
+        }
+    }
+}
+
+/// The largest weight in each block of `BLOCK` x `BLOCK` bins of a
+/// [`SeedGrid`]: how far a block's seeds can reach, for the search's stop.
+struct BlockWeights {
+    cols: usize,
+    max: Vec<f64>,
+    /// The largest weight of all.
+    overall: f64,
+}
+
+/// Bins per side of a block of [`BlockWeights`].
+const BLOCK: usize = 4;
+
+impl BlockWeights {
+    fn new(grid: &SeedGrid, w: &[f64]) -> Self {
+        let cols = grid.cols.div_ceil(BLOCK);
+        let rows = grid.rows.div_ceil(BLOCK);
+        let mut max = vec![f64::NEG_INFINITY; cols * rows];
+        for by in 0..grid.rows {
+            for bx in 0..grid.cols {
+                let b = by * grid.cols + bx;
+                let block = (by / BLOCK) * cols + bx / BLOCK;
+                for &j in &grid.items[grid.start[b]..grid.start[b + 1]] {
+                    max[block] = max[block].max(w[j]);
+                }
+            }
+        }
+        let overall = max.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        Self { cols, max, overall }
+    }
+
+    /// Whether no seed at least `beyond` from `p` can cut a cell within `r`
+    /// of `p` whose seed has weight `wi`: a seed at distance `D` with weight
+    /// `wj` cuts no point within `r` of `p` when `(D - r)^2 - wj >= r^2 - wi`.
+    fn none_reach(&self, grid: &SeedGrid, p: DVec2, beyond: f64, r: f64, wi: f64) -> bool {
+        let reaches = |d: f64, wj: f64| d <= r || (d - r) * (d - r) - wj < r * r - wi;
+        if !reaches(beyond, self.overall) {
+            return true;
+        }
+        let span = grid.side * BLOCK as f64;
+        self.max.iter().enumerate().all(|(b, &wj)| {
+            if wj == f64::NEG_INFINITY {
+                return true;
+            }
+            let lo =
+                grid.origin + span * DVec2::new((b % self.cols) as f64, (b / self.cols) as f64);
+            let nearest = p.clamp(lo, lo + DVec2::splat(span));
+            !reaches(p.distance(nearest).max(beyond), wj)
+        })
+    }
+}
+
+/// The power cell of seed `i` inside `start`: `start` clipped by the
+/// bisectors of the seeds around `i`, nearest first, ring of bins by ring of
+/// bins, until no seed of the rings beyond can reach the cell
+/// ([`BlockWeights::none_reach`]).
+fn cell(
+    start: &Poly,
+    seeds: &[DVec2],
+    w: &[f64],
+    grid: &SeedGrid,
+    blocks: &BlockWeights,
+    i: usize,
+) -> Poly {
+    // Most cells lie well inside `start`: clipping a small box around the
+    // seed is cheaper than clipping `start` (a 720-gon for the disc), and
+    // gives the same cell if the box's edges and the bounding polygon play
+    // no part in it.
+    let half = 3.0 * grid.side;
+    let box_start = Poly {
+        pts: [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+            .map(|(x, y)| seeds[i] + half * DVec2::new(x, y))
+            .to_vec(),
+        labels: vec![BOUND; 4],
+    };
+    let boxed = clipped_cell(box_start, seeds, w, grid, blocks, i);
+    let inner = start.inner_radius();
+    if !boxed.pts.is_empty()
+        && !boxed.labels.contains(&BOUND)
+        && boxed.pts.iter().all(|x| x.length() < inner)
+    {
+        return boxed;
+    }
+    clipped_cell(start.clone(), seeds, w, grid, blocks, i)
+}
+
+/// `p` clipped by the bisectors of the seeds around `i` (see [`cell`]).
+fn clipped_cell(
+    mut p: Poly,
+    seeds: &[DVec2],
+    w: &[f64],
+    grid: &SeedGrid,
+    blocks: &BlockWeights,
+    i: usize,
+) -> Poly {
+    let mut spare = Poly {
+        pts: Vec::with_capacity(p.pts.len() + 1),
+        labels: Vec::with_capacity(p.pts.len() + 1),
+    };
+    let home = grid.bin(seeds[i]);
+    let mut near = Vec::new();
+    for ring in 0..=grid.rings() {
+        near.clear();
+        grid.ring(home, ring, &mut near);
+        near.retain(|&j| j != i);
+        let distance = |j: usize| seeds[j].distance_squared(seeds[i]);
+        near.sort_by(|&a, &b| distance(a).total_cmp(&distance(b)).then(a.cmp(&b)));
+        for &j in &near {
+            if p.pts.is_empty() {
+                return p;
+            }
+            // |x - s_i|^2 - w_i <= |x - s_j|^2 - w_j
+            let n = 2.0 * (seeds[j] - seeds[i]);
+            let h = seeds[j].length_squared() - seeds[i].length_squared() - w[j] + w[i];
+            p.clip_into(n, h, j, &mut spare);
+            std::mem::swap(&mut p, &mut spare);
+        }
+        // Seeds in the rings beyond are at least `ring` bins away.
+        let r = p
+            .pts
+            .iter()
+            .map(|x| x.distance(seeds[i]))
+            .fold(0.0, f64::max);
+        if blocks.none_reach(grid, seeds[i], ring as f64 * grid.side, r, w[i]) {
+            break;
+        }
     }
     p
+}
+
+/// Every seed's power cell inside `start`, computed in parallel (each cell on
+/// its own, so the result does not depend on the threads).
+fn cells(start: &Poly, seeds: &[DVec2], w: &[f64]) -> Vec<Poly> {
+    let grid = SeedGrid::new(seeds);
+    let blocks = BlockWeights::new(&grid, w);
+    (0..seeds.len())
+        .into_par_iter()
+        .map(|i| cell(start, seeds, w, &grid, &blocks, i))
+        .collect()
 }
 
 fn disc_polygon(radius: f64, sides: usize) -> Poly {
@@ -168,15 +393,12 @@ fn sorted3(a: usize, b: usize, c: usize) -> [usize; 3] {
 /// (e.g. a four-way junction).
 fn exact(seeds: &[DVec2], w: &[f64], radius: f64) -> Option<Tiling> {
     let n = seeds.len();
-    let big = 4.0 * radius;
-    let square = Poly {
-        pts: vec![
-            DVec2::new(-big, -big),
-            DVec2::new(big, -big),
-            DVec2::new(big, big),
-            DVec2::new(-big, big),
-        ],
-        labels: vec![BOUND; 4],
+    // A polygon around the disc, clear of it (its edges 1 % of the radius
+    // outside), so that no bounding edge reaches into the disc and the
+    // cells at the rim stay about as small as the others.
+    let around = {
+        let sides = 64;
+        disc_polygon(1.01 * radius / (PI / sides as f64).cos(), sides)
     };
     let mut t = Tiling {
         seeds: seeds.to_vec(),
@@ -193,8 +415,7 @@ fn exact(seeds: &[DVec2], w: &[f64], radius: f64) -> Option<Tiling> {
             t.vertices.len() - 1
         })
     };
-    for i in 0..n {
-        let poly = cell(&square, seeds, w, i);
+    for (i, poly) in cells(&around, seeds, w).into_iter().enumerate() {
         let m = poly.pts.len();
         if m < 3 {
             return None;
@@ -259,6 +480,218 @@ fn exact(seeds: &[DVec2], w: &[f64], radius: f64) -> Option<Tiling> {
     Some(t)
 }
 
+/// The largest relative deviation of a cell's area from the target that
+/// [`even_areas`] leaves.
+pub const AREA_TOLERANCE: f64 = 1e-6;
+
+/// Newton steps [`even_areas`] takes at most (from a Lloyd-relaxed start it
+/// needs 4-8).
+const MAX_NEWTON_STEPS: usize = 50;
+
+/// The areas of `polys`.
+fn areas_of(polys: &[Poly]) -> Vec<f64> {
+    polys.iter().map(|p| p.area_centroid().0.max(0.0)).collect()
+}
+
+/// The largest relative deviation of `areas` from `target`.
+fn worst_deviation(areas: &[f64], target: f64) -> f64 {
+    areas
+        .iter()
+        .map(|a| (a - target).abs() / target)
+        .fold(0.0, f64::max)
+}
+
+/// Sets the power weights `w` so that every cell of the seeds' power diagram
+/// inside `disc` has the area `target` (to [`AREA_TOLERANCE`]): damped Newton
+/// steps on the areas as functions of the weights. Raising `w_i` moves cell
+/// i's cut with neighbour j outwards by `dw / (2 |s_i - s_j|)`, so the
+/// derivative of the areas is a graph Laplacian with the weights
+/// `l_ij / (2 |s_i - s_j|)` (`l_ij` the length of the cut); each step solves
+/// it by conjugate gradients and is halved until the worst deviation falls.
+fn even_areas(disc: &Poly, seeds: &mut [DVec2], w: &mut [f64], target: f64) {
+    let mut polys = cells(disc, seeds, w);
+    let mut areas = areas_of(&polys);
+    let mut worst = worst_deviation(&areas, target);
+    for _ in 0..MAX_NEWTON_STEPS {
+        if worst < AREA_TOLERANCE {
+            return;
+        }
+        let laplacian = area_laplacian(&polys, seeds);
+        let mut rhs: Vec<f64> = areas.iter().map(|a| target - a).collect();
+        let mean = rhs.iter().sum::<f64>() / rhs.len() as f64;
+        rhs.iter_mut().for_each(|r| *r -= mean);
+        let step = laplacian.solve(&rhs);
+        let mut alpha = 1.0;
+        loop {
+            let trial: Vec<f64> = w.iter().zip(&step).map(|(w, d)| w + alpha * d).collect();
+            let trial_polys = cells(disc, seeds, &trial);
+            let trial_areas = areas_of(&trial_polys);
+            let trial_worst = worst_deviation(&trial_areas, target);
+            if trial_worst < worst {
+                w.copy_from_slice(&trial);
+                (polys, areas, worst) = (trial_polys, trial_areas, trial_worst);
+                recentre(seeds, w);
+                break;
+            }
+            alpha *= 0.5;
+            if alpha < 1e-4 {
+                // No step improves: the areas are as even as this diagram gets.
+                return;
+            }
+        }
+    }
+}
+
+/// Re-expresses the seeds and weights of a power diagram so that the weights
+/// vary least, keeping the diagram. Evening the areas of a layout whose
+/// density varies across the disc gives weights with a large quadratic part
+/// (`w ~ alpha |s|^2 + 2 b . s + c`; 600 across 10 000 cells), which would let
+/// far seeds cut a cell and make every cell's search reach across the disc.
+/// Since `|x - s|^2 - alpha |s|^2 - 2 b . s - c - r` orders the seeds at every
+/// point `x` as `(|x - s'|^2 - (1 - alpha) r) / (1 - alpha)` does, with
+/// `s' = (1 - alpha) s - b`, the seeds `s'` with the residual weights
+/// `(1 - alpha) r` give the same cells.
+fn recentre(seeds: &mut [DVec2], w: &mut [f64]) {
+    // Least squares w ~ alpha |s|^2 + 2 b . s + c.
+    let mut normal = [[0.0; 4]; 4];
+    let mut rhs = [0.0; 4];
+    for (s, &wi) in seeds.iter().zip(w.iter()) {
+        let f = [s.length_squared(), 2.0 * s.x, 2.0 * s.y, 1.0];
+        for a in 0..4 {
+            rhs[a] += f[a] * wi;
+            for b in 0..4 {
+                normal[a][b] += f[a] * f[b];
+            }
+        }
+    }
+    let Some([alpha, bx, by, c]) = solve4(normal, rhs) else {
+        return;
+    };
+    if !(alpha < 0.5 && alpha > -1.0) {
+        return;
+    }
+    let b = DVec2::new(bx, by);
+    for (s, wi) in seeds.iter_mut().zip(w.iter_mut()) {
+        let residual = *wi - alpha * s.length_squared() - 2.0 * b.dot(*s) - c;
+        *s = (1.0 - alpha) * *s - b;
+        *wi = (1.0 - alpha) * residual;
+    }
+}
+
+/// The solution of the 4 x 4 system `a x = b` (Gaussian elimination with
+/// partial pivoting), or `None` if it is singular.
+fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
+    for col in 0..4 {
+        let pivot = (col..4).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if a[pivot][col].abs() < 1e-300 {
+            return None;
+        }
+        a.swap(col, pivot);
+        b.swap(col, pivot);
+        for row in col + 1..4 {
+            let f = a[row][col] / a[col][col];
+            let pivot_row = a[col];
+            for (x, p) in a[row].iter_mut().zip(pivot_row).skip(col) {
+                *x -= f * p;
+            }
+            b[row] -= f * b[col];
+        }
+    }
+    let mut x = [0.0; 4];
+    for row in (0..4).rev() {
+        let tail: f64 = (row + 1..4).map(|k| a[row][k] * x[k]).sum();
+        x[row] = (b[row] - tail) / a[row][row];
+    }
+    Some(x)
+}
+
+/// The symmetric graph Laplacian of the areas' derivative by the weights,
+/// with one row per cell: `(neighbour, coefficient)` pairs and the diagonal.
+struct AreaLaplacian {
+    rows: Vec<Vec<(usize, f64)>>,
+    diagonal: Vec<f64>,
+}
+
+/// The Laplacian of the power cells `polys`, from the cuts each cell shares
+/// with a neighbour of higher index (so both rows get the same coefficient).
+fn area_laplacian(polys: &[Poly], seeds: &[DVec2]) -> AreaLaplacian {
+    let n = polys.len();
+    let mut rows = vec![Vec::new(); n];
+    let mut diagonal = vec![0.0; n];
+    for (i, p) in polys.iter().enumerate() {
+        let m = p.pts.len();
+        for k in 0..m {
+            let j = p.labels[k];
+            if j == BOUND || j <= i {
+                continue;
+            }
+            let length = p.pts[k].distance(p.pts[(k + 1) % m]);
+            let c = length / (2.0 * seeds[i].distance(seeds[j]));
+            rows[i].push((j, c));
+            rows[j].push((i, c));
+            diagonal[i] += c;
+            diagonal[j] += c;
+        }
+    }
+    AreaLaplacian { rows, diagonal }
+}
+
+impl AreaLaplacian {
+    fn apply(&self, x: &[f64], out: &mut [f64]) {
+        for (i, row) in self.rows.iter().enumerate() {
+            out[i] = self.diagonal[i] * x[i] - row.iter().map(|&(j, c)| c * x[j]).sum::<f64>();
+        }
+    }
+
+    /// A solution of `L x = rhs` for `rhs` of zero sum (L is singular: adding
+    /// a constant to every weight changes nothing), by Jacobi-preconditioned
+    /// conjugate gradients to a relative residual of 1e-8. Newton needs no
+    /// more: the step is only as good as the linearisation.
+    fn solve(&self, rhs: &[f64]) -> Vec<f64> {
+        let n = rhs.len();
+        let precondition = |r: &[f64], z: &mut [f64]| {
+            for i in 0..n {
+                z[i] = if self.diagonal[i] > 0.0 {
+                    r[i] / self.diagonal[i]
+                } else {
+                    0.0
+                };
+            }
+        };
+        let mut x = vec![0.0; n];
+        let mut r = rhs.to_vec();
+        let mut z = vec![0.0; n];
+        precondition(&r, &mut z);
+        let mut p = z.clone();
+        let mut rz: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
+        let goal = 1e-16 * rhs.iter().map(|v| v * v).sum::<f64>();
+        let mut lp = vec![0.0; n];
+        for _ in 0..(10 * n).max(100) {
+            if r.iter().map(|v| v * v).sum::<f64>() <= goal {
+                break;
+            }
+            self.apply(&p, &mut lp);
+            let plp: f64 = p.iter().zip(&lp).map(|(a, b)| a * b).sum();
+            if plp <= 0.0 {
+                break;
+            }
+            let a = rz / plp;
+            for i in 0..n {
+                x[i] += a * p[i];
+                r[i] -= a * lp[i];
+            }
+            precondition(&r, &mut z);
+            let rz_next: f64 = r.iter().zip(&z).map(|(a, b)| a * b).sum();
+            let beta = rz_next / rz;
+            rz = rz_next;
+            for i in 0..n {
+                p[i] = z[i] + beta * p[i];
+            }
+        }
+        x
+    }
+}
+
 /// A Lloyd step that moves no seed by more than this share of the cell
 /// spacing ends the relaxation: the layout has settled. (What is left is a
 /// slow drift, mostly a rotation of the whole pattern in the disc: 10 cells
@@ -293,10 +726,10 @@ pub fn tiling(
     // Lloyd steps, until the seeds stop moving.
     let settled = SETTLED_MOVE * radius / (n as f64).sqrt();
     for _ in 0..relax {
-        let cells: Vec<Poly> = (0..n).map(|i| cell(&disc, &seeds, &w, i)).collect();
+        let polys = cells(&disc, &seeds, &w);
         let mut largest_move: f64 = 0.0;
         for i in 0..n {
-            let (a, c) = cells[i].area_centroid();
+            let (a, c) = polys[i].area_centroid();
             if a > 0.0 {
                 largest_move = largest_move.max(c.distance(seeds[i]));
                 seeds[i] = c;
@@ -308,21 +741,7 @@ pub fn tiling(
     }
     // Then even out the areas with the weights alone (seeds fixed).
     if relax > 0 {
-        for _ in 0..200 {
-            let areas: Vec<f64> = (0..n)
-                .map(|i| cell(&disc, &seeds, &w, i).area_centroid().0.max(0.0))
-                .collect();
-            let worst = areas
-                .iter()
-                .map(|a| (a - target).abs() / target)
-                .fold(0.0, f64::max);
-            if worst < 2e-3 {
-                break;
-            }
-            for i in 0..n {
-                w[i] += 0.5 * (target - areas[i]);
-            }
-        }
+        even_areas(&disc, &mut seeds, &mut w, target);
     }
     let mut tiling = None;
     for attempt in 0..16u32 {
@@ -342,31 +761,84 @@ pub fn tiling(
             "the Voronoi tiling stays degenerate after perturbing its seeds",
         )
     })?;
-    // Lengthen short cuts between two junctions.
+    lengthen_short_cuts(&mut t, min_cut);
+    Ok(t)
+}
+
+/// Lengthens the cuts between two junctions that are shorter than `min_cut`
+/// (near four-way junctions), moving both ends apart along the cut, and the
+/// arcs of the rim between two cuts that meet it closer than `min_cut`,
+/// moving both ends apart along the rim. A move
+/// that would fold one of the cells at its ends (their corners no longer a
+/// simple counter-clockwise polygon) is tried at half the lengthening, twice,
+/// and otherwise left out: a short cut is better than a folded cell.
+fn lengthen_short_cuts(t: &mut Tiling, min_cut: f64) {
+    let mut cells_at = vec![Vec::new(); t.vertices.len()];
+    for (c, ring) in t.cells.iter().enumerate() {
+        for &(v, _) in ring {
+            cells_at[v].push(c);
+        }
+    }
+    let unfolded = |t: &Tiling, c: usize| {
+        let corners: Vec<DVec2> = t.cells[c].iter().map(|&(v, _)| t.vertices[v]).collect();
+        let area: f64 = (0..corners.len())
+            .map(|k| corners[k].perp_dot(corners[(k + 1) % corners.len()]))
+            .sum();
+        area > 0.0 && !self_crossing(&corners)
+    };
     for _ in 0..4 {
         let mut moved = false;
         for c in 0..t.cells.len() {
-            let ring = t.cells[c].clone();
-            let m = ring.len();
+            let m = t.cells[c].len();
             for k in 0..m {
-                let (u, side) = ring[k];
-                let v = ring[(k + 1) % m].0;
-                if side != Side::Cut || t.on_rim[u] || t.on_rim[v] {
+                let (u, side) = t.cells[c][k];
+                let v = t.cells[c][(k + 1) % m].0;
+                let (pu, pv) = (t.vertices[u], t.vertices[v]);
+                // Where the ends go for a given length: along a cut between
+                // two junctions, or along the rim for an arc between two cuts.
+                let place: Box<dyn Fn(f64) -> (DVec2, DVec2)> = match side {
+                    Side::Cut if !t.on_rim[u] && !t.on_rim[v] => {
+                        let d = pu.distance(pv);
+                        let dir = if d > 1e-12 {
+                            (pv - pu) / d
+                        } else {
+                            // Along the bisector of the two cells that do not share it.
+                            (pu - t.seeds[c]).perp().normalize_or(DVec2::X)
+                        };
+                        let mid = 0.5 * (pu + pv);
+                        Box::new(move |l| (mid - 0.5 * l * dir, mid + 0.5 * l * dir))
+                    }
+                    Side::Arc if t.on_rim[u] && t.on_rim[v] && u != v => {
+                        let radius = pu.length();
+                        let (a, b) = (pu.to_angle(), pu.to_angle() + pu.angle_to(pv));
+                        let mid = 0.5 * (a + b);
+                        Box::new(move |l| {
+                            let half = 0.5 * l / radius;
+                            (
+                                radius * DVec2::from_angle(mid - half),
+                                radius * DVec2::from_angle(mid + half),
+                            )
+                        })
+                    }
+                    _ => continue,
+                };
+                let d = match side {
+                    Side::Cut => pu.distance(pv),
+                    Side::Arc => pu.length() * pu.angle_to(pv).abs(),
+                };
+                if d >= min_cut {
                     continue;
                 }
-                let (pu, pv) = (t.vertices[u], t.vertices[v]);
-                let d = pu.distance(pv);
-                if d < min_cut {
-                    let dir = if d > 1e-12 {
-                        (pv - pu) / d
-                    } else {
-                        // Along the bisector of the two cells that do not share it.
-                        (pu - t.seeds[c]).perp().normalize_or(DVec2::X)
-                    };
-                    let mid = 0.5 * (pu + pv);
-                    t.vertices[u] = mid - 0.5 * min_cut * dir;
-                    t.vertices[v] = mid + 0.5 * min_cut * dir;
-                    moved = true;
+                let mut length = min_cut;
+                for _ in 0..3 {
+                    (t.vertices[u], t.vertices[v]) = place(length);
+                    let affected = cells_at[u].iter().chain(&cells_at[v]);
+                    if affected.into_iter().all(|&a| unfolded(t, a)) {
+                        moved = true;
+                        break;
+                    }
+                    (t.vertices[u], t.vertices[v]) = (pu, pv);
+                    length = 0.5 * (d + length);
                 }
             }
         }
@@ -374,12 +846,108 @@ pub fn tiling(
             break;
         }
     }
-    Ok(t)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `n` seeds uniform in the disc of radius `radius`.
+    fn random_seeds(n: usize, radius: f64, seed: u64) -> Vec<DVec2> {
+        let mut rng = SplitMix64(seed);
+        (0..n)
+            .map(|_| radius * rng.uniform().sqrt() * DVec2::from_angle(TAU * rng.uniform()))
+            .collect()
+    }
+
+    /// The power cell of seed `i` clipped by every other seed, in index
+    /// order (the search's reference).
+    fn cell_by_every_seed(start: &Poly, seeds: &[DVec2], w: &[f64], i: usize) -> Poly {
+        let mut p = start.clone();
+        let mut spare = p.clone();
+        for j in (0..seeds.len()).filter(|&j| j != i) {
+            let n = 2.0 * (seeds[j] - seeds[i]);
+            let h = seeds[j].length_squared() - seeds[i].length_squared() - w[j] + w[i];
+            p.clip_into(n, h, j, &mut spare);
+            std::mem::swap(&mut p, &mut spare);
+        }
+        p
+    }
+
+    #[test]
+    fn the_search_finds_every_seed_that_cuts_a_cell() {
+        // Weights with a large quadratic part and noise (as evening a
+        // layout of varying density gives) and without weights.
+        let radius = 12.0;
+        let seeds = random_seeds(400, radius, 3);
+        let mut rng = SplitMix64(9);
+        let weighted: Vec<f64> = seeds
+            .iter()
+            .map(|s| 0.3 * s.length_squared() + 4.0 * (rng.uniform() - 0.5))
+            .collect();
+        let disc = disc_polygon(radius, 720);
+        for w in [vec![0.0; seeds.len()], weighted] {
+            let found = cells(&disc, &seeds, &w);
+            for (i, p) in found.iter().enumerate() {
+                let reference = cell_by_every_seed(&disc, &seeds, &w, i);
+                let (a, c) = p.area_centroid();
+                let (ra, rc) = reference.area_centroid();
+                assert!(
+                    (a - ra).abs() < 1e-9 * ra.max(1.0),
+                    "cell {i}: area {a} against {ra}"
+                );
+                assert!(
+                    c.distance(rc) < 1e-9 * radius,
+                    "cell {i}: centroid {c} against {rc}"
+                );
+                let mut labels = p.labels.clone();
+                let mut reference_labels = reference.labels.clone();
+                labels.sort_unstable();
+                reference_labels.sort_unstable();
+                assert_eq!(labels, reference_labels, "cell {i}: neighbours");
+            }
+        }
+    }
+
+    #[test]
+    fn newton_evens_the_areas_and_recentring_keeps_the_cells() {
+        for (n, seed) in [(30, 1), (500, 2)] {
+            let radius = (n as f64).sqrt();
+            let mut seeds = random_seeds(n, radius, seed);
+            let mut w = vec![0.0; n];
+            let disc = disc_polygon(radius, 720);
+            let target = disc.area_centroid().0 / n as f64;
+            assert!(worst_deviation(&areas_of(&cells(&disc, &seeds, &w)), target) > 0.5);
+            even_areas(&disc, &mut seeds, &mut w, target);
+            let areas = areas_of(&cells(&disc, &seeds, &w));
+            assert!(worst_deviation(&areas, target) < AREA_TOLERANCE, "N {n}");
+            assert!(areas.iter().all(|&a| a > 0.0));
+            // A quadratic and linear part added to the weights, then taken
+            // out again by recentring: the same cells, smaller weights.
+            let mut shifted_seeds = seeds.clone();
+            let mut shifted: Vec<f64> = seeds
+                .iter()
+                .zip(&w)
+                .map(|(s, w)| w + 0.2 * s.length_squared() + 0.5 * s.x - 3.0)
+                .collect();
+            let spread = |w: &[f64]| {
+                w.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                    - w.iter().copied().fold(f64::INFINITY, f64::min)
+            };
+            let before = spread(&shifted);
+            let areas_before = areas_of(&cells(&disc, &shifted_seeds, &shifted));
+            recentre(&mut shifted_seeds, &mut shifted);
+            assert!(
+                spread(&shifted) < 0.5 * before,
+                "N {n}: {} from {before}",
+                spread(&shifted)
+            );
+            let areas_after = areas_of(&cells(&disc, &shifted_seeds, &shifted));
+            for (a, b) in areas_before.iter().zip(&areas_after) {
+                assert!((a - b).abs() < 1e-9 * target, "N {n}: area {a} became {b}");
+            }
+        }
+    }
 
     #[test]
     fn relaxed_tilings_are_valid_and_even() {
