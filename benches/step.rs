@@ -1,4 +1,5 @@
-//! Cost of one explicit step, per node, for 1, 10, 16, 100 and 1000 cells.
+//! Cost of one explicit step, per node, for 1, 10, 16, 100 and 1000 cells (and
+//! 10 000 on request: `-- --summary --cells 10000`, about 7 minutes).
 //!
 //! Parts, each timed on its own on the packed arrays (no ECS):
 //! - `forces`: geometry + tensions + the force terms the scene uses,
@@ -134,7 +135,8 @@ fn scene(cells: u32) -> Scene {
         16 => brick_tissue(4, 4, 0.2),
         100 => brick_tissue(10, 10, 0.2),
         1000 => brick_tissue(25, 40, 0.2),
-        other => panic!("no {other}-cell case: the sizes are {SIZES:?}"),
+        10_000 => brick_tissue(100, 100, 0.2),
+        other => panic!("no {other}-cell case: the sizes are {SIZES:?} and 10000"),
     };
     s
 }
