@@ -59,11 +59,15 @@ impl Poly {
         out.labels.clear();
         let m = self.pts.len();
         let scale = n.length().max(1e-300);
+        // A vertex within 1e-12 of the previous one replaces it (the edge
+        // between them has no length: the edge goes on from the new one).
         let push = |out: &mut Poly, x: DVec2, l: usize| {
-            if out.pts.last().is_none_or(|last| last.distance(x) > 1e-12) {
-                out.pts.push(x);
-                out.labels.push(l);
+            if out.pts.last().is_some_and(|last| last.distance(x) <= 1e-12) {
+                out.pts.pop();
+                out.labels.pop();
             }
+            out.pts.push(x);
+            out.labels.push(l);
         };
         for k in 0..m {
             let (p, q) = (self.pts[k], self.pts[(k + 1) % m]);
@@ -485,7 +489,7 @@ fn exact(seeds: &[DVec2], w: &[f64], radius: f64) -> Option<Tiling> {
 pub const AREA_TOLERANCE: f64 = 1e-6;
 
 /// Newton steps [`even_areas`] takes at most (from a Lloyd-relaxed start it
-/// needs 4-8).
+/// needs a few: 3 at 300 cells).
 const MAX_NEWTON_STEPS: usize = 50;
 
 /// The areas of `polys`.
@@ -508,6 +512,8 @@ fn worst_deviation(areas: &[f64], target: f64) -> f64 {
 /// derivative of the areas is a graph Laplacian with the weights
 /// `l_ij / (2 |s_i - s_j|)` (`l_ij` the length of the cut); each step solves
 /// it by conjugate gradients and is halved until the worst deviation falls.
+/// After each step the seeds and weights are re-expressed ([`recentre`]):
+/// the seeds move, the cells do not.
 fn even_areas(disc: &Poly, seeds: &mut [DVec2], w: &mut [f64], target: f64) {
     let mut polys = cells(disc, seeds, w);
     let mut areas = areas_of(&polys);
