@@ -265,82 +265,85 @@ impl BlockWeights {
     }
 }
 
-/// The power cell of seed `i` inside `start`: `start` clipped by the
-/// bisectors of the seeds around `i`, nearest first, ring of bins by ring of
-/// bins, until no seed of the rings beyond can reach the cell
-/// ([`BlockWeights::none_reach`]).
-fn cell(
-    start: &Poly,
-    seeds: &[DVec2],
-    w: &[f64],
-    grid: &SeedGrid,
-    blocks: &BlockWeights,
-    i: usize,
-) -> Poly {
-    // Most cells lie well inside `start`: clipping a small box around the
-    // seed is cheaper than clipping `start` (a 720-gon for the disc), and
-    // gives the same cell if the box's edges and the bounding polygon play
-    // no part in it.
-    let half = 3.0 * grid.side;
-    let box_start = Poly {
-        pts: [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
-            .map(|(x, y)| seeds[i] + half * DVec2::new(x, y))
-            .to_vec(),
-        labels: vec![BOUND; 4],
-    };
-    let boxed = clipped_cell(box_start, seeds, w, grid, blocks, i);
-    let inner = start.inner_radius();
-    if !boxed.pts.is_empty()
-        && !boxed.labels.contains(&BOUND)
-        && boxed.pts.iter().all(|x| x.length() < inner)
-    {
-        return boxed;
-    }
-    clipped_cell(start.clone(), seeds, w, grid, blocks, i)
+/// Seeds with their weights, binned for the search of the seeds that can
+/// cut a cell.
+struct PowerSeeds<'a> {
+    seeds: &'a [DVec2],
+    w: &'a [f64],
+    grid: SeedGrid,
+    blocks: BlockWeights,
 }
 
-/// `p` clipped by the bisectors of the seeds around `i` (see [`cell`]).
-fn clipped_cell(
-    mut p: Poly,
-    seeds: &[DVec2],
-    w: &[f64],
-    grid: &SeedGrid,
-    blocks: &BlockWeights,
-    i: usize,
-) -> Poly {
-    let mut spare = Poly {
-        pts: Vec::with_capacity(p.pts.len() + 1),
-        labels: Vec::with_capacity(p.pts.len() + 1),
-    };
-    let home = grid.bin(seeds[i]);
-    let mut near = Vec::new();
-    for ring in 0..=grid.rings() {
-        near.clear();
-        grid.ring(home, ring, &mut near);
-        near.retain(|&j| j != i);
-        let distance = |j: usize| seeds[j].distance_squared(seeds[i]);
-        near.sort_by(|&a, &b| distance(a).total_cmp(&distance(b)).then(a.cmp(&b)));
-        for &j in &near {
-            if p.pts.is_empty() {
-                return p;
-            }
-            // |x - s_i|^2 - w_i <= |x - s_j|^2 - w_j
-            let n = 2.0 * (seeds[j] - seeds[i]);
-            let h = seeds[j].length_squared() - seeds[i].length_squared() - w[j] + w[i];
-            p.clip_into(n, h, j, &mut spare);
-            std::mem::swap(&mut p, &mut spare);
+impl PowerSeeds<'_> {
+    /// The power cell of seed `i` inside `start`: `start` clipped by the
+    /// bisectors of the seeds around `i`, nearest first, ring of bins by ring
+    /// of bins, until no seed of the rings beyond can reach the cell
+    /// ([`BlockWeights::none_reach`]).
+    fn cell(&self, start: &Poly, i: usize) -> Poly {
+        let (seeds, grid) = (self.seeds, &self.grid);
+        // Most cells lie well inside `start`: clipping a small box around the
+        // seed is cheaper than clipping `start` (a 720-gon for the disc), and
+        // gives the same cell if the box's edges and the bounding polygon play
+        // no part in it.
+        let half = 3.0 * grid.side;
+        let box_start = Poly {
+            pts: [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .map(|(x, y)| seeds[i] + half * DVec2::new(x, y))
+                .to_vec(),
+            labels: vec![BOUND; 4],
+        };
+        let boxed = self.clipped(box_start, i);
+        let inner = start.inner_radius();
+        if !boxed.pts.is_empty()
+            && !boxed.labels.contains(&BOUND)
+            && boxed.pts.iter().all(|x| x.length() < inner)
+        {
+            return boxed;
         }
-        // Seeds in the rings beyond are at least `ring` bins away.
-        let r = p
-            .pts
-            .iter()
-            .map(|x| x.distance(seeds[i]))
-            .fold(0.0, f64::max);
-        if blocks.none_reach(grid, seeds[i], ring as f64 * grid.side, r, w[i]) {
-            break;
-        }
+        self.clipped(start.clone(), i)
     }
-    p
+
+    /// `p` clipped by the bisectors of the seeds around `i` (see
+    /// [`PowerSeeds::cell`]).
+    fn clipped(&self, mut p: Poly, i: usize) -> Poly {
+        let (seeds, w, grid) = (self.seeds, self.w, &self.grid);
+        let mut spare = Poly {
+            pts: Vec::with_capacity(p.pts.len() + 1),
+            labels: Vec::with_capacity(p.pts.len() + 1),
+        };
+        let home = grid.bin(seeds[i]);
+        let mut near = Vec::new();
+        for ring in 0..=grid.rings() {
+            near.clear();
+            grid.ring(home, ring, &mut near);
+            near.retain(|&j| j != i);
+            let distance = |j: usize| seeds[j].distance_squared(seeds[i]);
+            near.sort_by(|&a, &b| distance(a).total_cmp(&distance(b)).then(a.cmp(&b)));
+            for &j in &near {
+                if p.pts.is_empty() {
+                    return p;
+                }
+                // |x - s_i|^2 - w_i <= |x - s_j|^2 - w_j
+                let n = 2.0 * (seeds[j] - seeds[i]);
+                let h = seeds[j].length_squared() - seeds[i].length_squared() - w[j] + w[i];
+                p.clip_into(n, h, j, &mut spare);
+                std::mem::swap(&mut p, &mut spare);
+            }
+            // Seeds in the rings beyond are at least `ring` bins away.
+            let r = p
+                .pts
+                .iter()
+                .map(|x| x.distance(seeds[i]))
+                .fold(0.0, f64::max);
+            if self
+                .blocks
+                .none_reach(grid, seeds[i], ring as f64 * grid.side, r, w[i])
+            {
+                break;
+            }
+        }
+        p
+    }
 }
 
 /// Every seed's power cell inside `start`, computed in parallel (each cell on
@@ -348,9 +351,15 @@ fn clipped_cell(
 fn cells(start: &Poly, seeds: &[DVec2], w: &[f64]) -> Vec<Poly> {
     let grid = SeedGrid::new(seeds);
     let blocks = BlockWeights::new(&grid, w);
+    let power = PowerSeeds {
+        seeds,
+        w,
+        grid,
+        blocks,
+    };
     (0..seeds.len())
         .into_par_iter()
-        .map(|i| cell(start, seeds, w, &grid, &blocks, i))
+        .map(|i| power.cell(start, i))
         .collect()
 }
 
