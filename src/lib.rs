@@ -32,6 +32,7 @@ pub mod figures;
 pub mod gui;
 pub mod model;
 pub mod observe;
+pub mod parallel;
 pub mod physics;
 pub mod random;
 pub mod render;

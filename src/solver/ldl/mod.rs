@@ -19,6 +19,9 @@ mod solve;
 mod symbolic;
 #[cfg(test)]
 mod tests;
+mod window;
+
+use super::ordering::Dissection;
 
 /// Why a numeric factorisation failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
@@ -40,6 +43,10 @@ pub struct ZeroPivot(pub usize);
 /// tissues produce, are stored as dense row-major panels: a row of the
 /// factorisation or of a solve then updates every row below a supernode once,
 /// with a short dense dot product, instead of once per column.
+///
+/// A dissected ordering ([`Ldl::dissected`]) factorises and solves its
+/// independent parts in parallel when called on a thread pool's worker; the
+/// arithmetic is the same on any number of threads.
 #[derive(Clone, Debug)]
 pub struct Ldl {
     n: usize,
@@ -61,8 +68,13 @@ pub struct Ldl {
     /// its column of L (the interior of chains and rings): they need no
     /// scatter, only a_ki / d_i per entry.
     simple: Vec<bool>,
-    /// The columns in ascending order, grouped by how they are stored.
+    /// The columns in ascending order, grouped by how they are stored (no
+    /// group crosses a boundary of the dissection), and each group's first
+    /// column.
     groups: Vec<Group>,
+    group_start: Vec<u32>,
+    /// The parts that factorise and solve independently.
+    tree: Dissection,
     /// Sparse columns of L (compressed, rows ascending); unused for panel columns.
     l_ptr: Vec<u32>,
     l_idx: Vec<u32>,
@@ -140,6 +152,22 @@ impl Supernode {
 const NONE: u32 = u32::MAX;
 
 impl Ldl {
+    /// Offset in the panel values of the first supernode from column `col`
+    /// on (the end of the panel values if none).
+    fn panel_offset(&self, col: usize) -> usize {
+        let next = self
+            .supernodes
+            .partition_point(|s| (s.first as usize) < col);
+        self.supernodes
+            .get(next)
+            .map_or(self.panel_val.len(), |s| s.val_start as usize)
+    }
+
+    /// Number of independent parts (the leaves of the dissection; 1 without).
+    pub fn parts(&self) -> usize {
+        self.tree.leaves()
+    }
+
     /// Multiply-adds of one numeric factorisation (the sum of the squared column
     /// counts of L), for benchmarks: the fill's cost, which nnz alone hides.
     pub fn factor_work(&self) -> usize {

@@ -7,6 +7,7 @@
 //! so that refactorising and solving allocate nothing.
 
 use super::{Group, Ldl, MAX_PANEL_WIDTH, NONE, RowItem, Supernode};
+use crate::solver::ordering::{Dissected, Dissection};
 use crate::solver::pattern::SymPattern;
 
 /// Narrowest run of nested columns stored as a dense panel; narrower runs gain
@@ -17,6 +18,14 @@ impl Ldl {
     /// Symbolic analysis of the pattern under the fill-reducing permutation
     /// `perm` (new index -> old index).
     pub fn new(pattern: &SymPattern, perm: Vec<u32>) -> Self {
+        let tree = Dissection::whole(pattern.dim());
+        Self::dissected(pattern, Dissected { perm, tree })
+    }
+
+    /// Symbolic analysis of the pattern under a nested-dissection ordering,
+    /// whose parts then factorise and solve independently.
+    pub fn dissected(pattern: &SymPattern, ordering: Dissected) -> Self {
+        let Dissected { perm, tree } = ordering;
         let (col_ptr, row_idx) = (&pattern.col_ptr, &pattern.row_idx);
         let n = pattern.dim();
         let mut pinv = vec![0u32; n];
@@ -77,7 +86,14 @@ impl Ldl {
             rows[k].sort_unstable();
         }
         let (groups, supernodes, panel_rows, supernode_of) =
-            find_supernodes(&parent, &l_ptr, &l_idx);
+            find_supernodes(&parent, &l_ptr, &l_idx, &tree.boundaries());
+        let group_start = groups
+            .iter()
+            .map(|g| match *g {
+                Group::Columns(start, _) => start,
+                Group::Panel(sn) => supernodes[sn as usize].first,
+            })
+            .collect();
         let (row_start, row_items, runs) = row_items(
             &rows,
             (&a_start, &a_col),
@@ -111,6 +127,8 @@ impl Ldl {
             runs,
             simple,
             groups,
+            group_start,
+            tree,
             l_ptr,
             l_idx,
             l_val: vec![0.0; nnz],
@@ -236,15 +254,21 @@ impl Chain<'_> {
 
 /// Splits the columns of L into runs stored as dense panels (supernodes of at
 /// least [`MIN_PANEL_WIDTH`] columns, each column's rows being the next column
-/// and that column's rows) and runs of sparse columns. Returns the groups in
-/// column order, the supernodes, their rows below (concatenated) and the
-/// supernode of each column ([`NONE`] for a sparse one).
+/// and that column's rows) and runs of sparse columns, none crossing one of
+/// the `boundaries` (ascending columns). Returns the groups in column order,
+/// the supernodes, their rows below (concatenated) and the supernode of each
+/// column ([`NONE`] for a sparse one).
 fn find_supernodes(
     parent: &[u32],
     l_ptr: &[u32],
     l_idx: &[u32],
+    boundaries: &[u32],
 ) -> (Vec<Group>, Vec<Supernode>, Vec<u32>, Vec<u32>) {
     let n = parent.len();
+    let mut is_boundary = vec![false; n + 1];
+    for &b in boundaries {
+        is_boundary[b as usize] = true;
+    }
     let count = |c: usize| l_ptr[c + 1] - l_ptr[c];
     let mut groups = Vec::new();
     let mut supernodes: Vec<Supernode> = Vec::new();
@@ -256,6 +280,7 @@ fn find_supernodes(
     while f < n {
         let mut end = f + 1;
         while end < n
+            && !is_boundary[end]
             && end - f < MAX_PANEL_WIDTH
             && parent[end - 1] == end as u32
             && count(end - 1) == count(end) + 1
@@ -263,6 +288,13 @@ fn find_supernodes(
             end += 1;
         }
         if end - f < MIN_PANEL_WIDTH {
+            // A run of sparse columns ends at a boundary.
+            for c in (f + 1..=end).filter(|&c| c < n && is_boundary[c]) {
+                if sparse_start < c {
+                    groups.push(Group::Columns(sparse_start as u32, c as u32));
+                    sparse_start = c;
+                }
+            }
             f = end;
             continue;
         }

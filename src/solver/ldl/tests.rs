@@ -3,7 +3,9 @@
 //! quasi-definite border), factorised and solved.
 
 use super::*;
-use crate::solver::ordering::{amd_order, chain_first_order};
+use crate::solver::ordering::{
+    Dissected, Dissection, amd_order, chain_first_order, nested_dissection_order,
+};
 use crate::solver::pattern::SymPattern;
 
 /// Factors of a dense symmetric matrix (given row-major) under the
@@ -146,4 +148,132 @@ fn panels_of_a_grid_with_a_dense_border_solve_exactly() {
     for (pair, want) in two.iter().zip(&x_true) {
         assert!((pair[0] - want).abs() < 1e-10 && (pair[1] + 2.0 * want).abs() < 1e-10);
     }
+}
+
+/// The pattern of a `side` x `side` grid graph (five-point stencil) and
+/// positive definite values for it in `ldl`'s input order (diagonally
+/// dominant, varied with the position).
+fn grid_system(side: u32) -> (SymPattern, Vec<(u32, u32, f64)>) {
+    let id = |x: u32, y: u32| y * side + x;
+    let mut entries = Vec::new();
+    for y in 0..side {
+        for x in 0..side {
+            let i = id(x, y);
+            entries.push((i, i, 4.5 + ((i * 7919) % 13) as f64 / 13.0));
+            if x + 1 < side {
+                entries.push((i, id(x + 1, y), -1.0 + 0.01 * (x % 5) as f64));
+            }
+            if y + 1 < side {
+                entries.push((i, id(x, y + 1), -0.9 - 0.01 * (y % 3) as f64));
+            }
+        }
+    }
+    let n = (side * side) as usize;
+    let pattern = SymPattern::from_pairs(n, entries.iter().map(|&(i, j, _)| (i, j)));
+    (pattern, entries)
+}
+
+/// Factorises and solves a grid system under nested dissection in the
+/// current thread context; returns the solution and the residual.
+fn dissected_solve(pattern: &SymPattern, entries: &[(u32, u32, f64)]) -> (Vec<[f64; 2]>, f64) {
+    let n = pattern.dim();
+    let ordering = nested_dissection_order(&pattern.col_ptr, &pattern.row_idx);
+    let mut ldl = Ldl::dissected(pattern, ordering);
+    let mut values = vec![0.0; ldl.input_len()];
+    for &(i, j, v) in entries {
+        values[ldl.slot(i, j) as usize] += v;
+    }
+    ldl.factorize_positive_definite(&values).unwrap();
+    let b: Vec<[f64; 2]> = (0..n)
+        .map(|i| [(i as f64 * 0.37).sin(), (i as f64 * 0.11).cos()])
+        .collect();
+    let mut x = vec![[0.0; 2]; n];
+    ldl.solve2(&b, &mut x);
+    // A x - b, with A from the entries (each symmetric entry once).
+    let mut r = b.iter().map(|v| [-v[0], -v[1]]).collect::<Vec<_>>();
+    for &(i, j, v) in entries {
+        for q in 0..2 {
+            r[i as usize][q] += v * x[j as usize][q];
+            if i != j {
+                r[j as usize][q] += v * x[i as usize][q];
+            }
+        }
+    }
+    let residual = r.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    (x, residual)
+}
+
+/// A nested-dissection factorisation solves to round-off, and gives the same
+/// bits on the calling thread and in pools of one, two and three threads
+/// (where its parts run in parallel).
+#[test]
+fn dissected_factors_solve_alike_on_any_number_of_threads() {
+    let (pattern, entries) = grid_system(64);
+    let ordering = nested_dissection_order(&pattern.col_ptr, &pattern.row_idx);
+    assert!(
+        ordering.tree.leaves() >= 4,
+        "{} parts",
+        ordering.tree.leaves()
+    );
+    let (serial, residual) = dissected_solve(&pattern, &entries);
+    assert!(residual < 1e-12, "residual {residual:e}");
+    for threads in 1..=3 {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (x, _) = pool.install(|| dissected_solve(&pattern, &entries));
+        assert!(
+            x == serial,
+            "{threads} threads differ from the calling thread"
+        );
+    }
+}
+
+/// Nested dissection orders every unknown once, its parts tile their parent
+/// (children, then separator), and no entry of the matrix joins a part's two
+/// children; a small pattern is one part ordered by minimum degree.
+#[test]
+fn nested_dissection_splits_into_independent_parts() {
+    let (pattern, _) = grid_system(50);
+    let n = pattern.dim();
+    let Dissected { perm, tree } = nested_dissection_order(&pattern.col_ptr, &pattern.row_idx);
+    let mut seen = vec![false; n];
+    perm.iter().for_each(|&p| seen[p as usize] = true);
+    assert!(seen.iter().all(|&s| s), "not a permutation");
+    let mut pinv = vec![0u32; n];
+    for (k, &p) in perm.iter().enumerate() {
+        pinv[p as usize] = k as u32;
+    }
+    let root = tree.root();
+    assert_eq!((root.lo, root.hi), (0, n as u32));
+    let mut stack = vec![*root];
+    let mut splits = 0;
+    while let Some(part) = stack.pop() {
+        let Some(s) = part.split else { continue };
+        splits += 1;
+        let (first, second) = (*tree.part(s.first), *tree.part(s.second));
+        assert_eq!(
+            (first.lo, first.hi, second.lo, second.hi),
+            (part.lo, s.mid, s.mid, s.sep)
+        );
+        assert!(s.sep <= part.hi);
+        for k in part.lo..s.mid {
+            let old = perm[k as usize] as usize;
+            let column = pattern.col_ptr[old] as usize..pattern.col_ptr[old + 1] as usize;
+            for &r in &pattern.row_idx[column] {
+                let j = pinv[r as usize];
+                assert!(
+                    !(s.mid..s.sep).contains(&j),
+                    "entry joins the children of a part"
+                );
+            }
+        }
+        stack.extend([first, second]);
+    }
+    assert!(splits >= 1);
+    let (small, _) = grid_system(20);
+    let ordering = nested_dissection_order(&small.col_ptr, &small.row_idx);
+    assert_eq!(ordering.tree, Dissection::whole(small.dim()));
+    assert_eq!(ordering.perm, amd_order(&small.col_ptr, &small.row_idx));
 }
