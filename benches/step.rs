@@ -351,7 +351,14 @@ impl EcsCase {
     }
 
     fn with(scene: Scene, resets: bool) -> Self {
-        let sim = Simulation::from_scene(&scene).expect("scene builds");
+        Self::on_threads(scene, resets, 1)
+    }
+
+    fn on_threads(scene: Scene, resets: bool, threads: usize) -> Self {
+        let sim = Simulation::from_scene(&scene)
+            .expect("scene builds")
+            .with_threads(threads)
+            .expect("threads start");
         let start = sim.nodes().iter().map(|n| (n.id, n.position)).collect();
         Self {
             scene,
@@ -376,7 +383,11 @@ impl EcsCase {
                 eprintln!("{}: step failed: {e}", self.scene.name);
             }
             self.failures += 1;
-            self.sim = Simulation::from_scene(&self.scene).expect("scene builds");
+            let threads = self.sim.threads();
+            self.sim = Simulation::from_scene(&self.scene)
+                .expect("scene builds")
+                .with_threads(threads)
+                .expect("threads start");
         }
     }
 }
@@ -399,10 +410,13 @@ struct RemeshRun {
 /// `REMESH_RUN_STEPS` steps and about 2e6 node-steps, with every remesh event
 /// in its time. Each run repeats the same work (the step is deterministic), so
 /// the fastest of three is fair.
-fn remeshing_run(scene: &Scene) -> RemeshRun {
+fn remeshing_run(scene: &Scene, threads: usize) -> RemeshRun {
     let mut fastest: Option<RemeshRun> = None;
     for _ in 0..3 {
-        let mut sim = Simulation::from_scene(scene).expect("scene builds");
+        let mut sim = Simulation::from_scene(scene)
+            .expect("scene builds")
+            .with_threads(threads)
+            .expect("threads start");
         let steps = steps_for(sim.packed().state.pos.len()).max(REMESH_RUN_STEPS);
         let mut node_steps = 0;
         let t = Instant::now();
@@ -538,7 +552,7 @@ fn summary(sizes: &[u32]) {
                 ecs_off.step()
             }],
         );
-        let remeshing = remeshing_run(&scene);
+        let remeshing = remeshing_run(&scene, 1);
         let mut heavy_scene = scene.clone();
         heavy_scene.params.kappa = 0.1;
         heavy_scene.walls = Some(Walls { d: 100.0, w: 1.0 });
@@ -598,6 +612,100 @@ fn summary(sizes: &[u32]) {
         "+bend+walls = the forces column with kappa 0.1 and walls on (what the scene does not pay);"
     );
     println!("contact = ecs with contact handling on (the defaults) against off, minus 1.");
+}
+
+/// `part` of `case` run on `pool`.
+fn on_pool<'a>(
+    pool: &'a rayon::ThreadPool,
+    case: &'a std::sync::Mutex<PackedCase>,
+    part: fn(&mut PackedCase),
+) -> impl FnMut() + 'a {
+    move || pool.install(|| part(&mut case.lock().expect("one user")))
+}
+
+/// A part of a step, timed on its own.
+type StepPart = (&'static str, fn(&mut PackedCase));
+
+/// The step on one and two threads for `sizes` (those of at least
+/// `PARALLEL_MIN_NODES` nodes; smaller tissues run on the calling thread
+/// whatever the setting): the parts (forces, factorisation, solve) and the
+/// whole step without and with remeshing, each with the ratio of one thread
+/// to two.
+fn threads_summary(sizes: &[u32]) {
+    println!(
+        "\nns per node-step on 1 and 2 threads (fastest of 5 runs; the thread counts take turns)"
+    );
+    println!(
+        "{:>5} {:>6} {:>5} | {:>17} | {:>17} | {:>17} | {:>17} | {:>17}",
+        "cells",
+        "nodes",
+        "parts",
+        "forces 1/2 ratio",
+        "factor 1/2 ratio",
+        "solve 1/2 ratio",
+        "ecs 1/2 ratio",
+        "ecs+rem 1/2 ratio"
+    );
+    let pools = [1, 2].map(|t| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .expect("threads start")
+    });
+    let cell = |t1: f64, t2: f64| format!("{t1:>5.1} {t2:>5.1} {:>5.2}", t1 / t2);
+    for &cells in sizes {
+        let scene = scene(cells);
+        let case = PackedCase::new(&scene);
+        let n = case.nodes();
+        if n < cellflow::parallel::PARALLEL_MIN_NODES {
+            continue;
+        }
+        let parts_count = case.op.parts();
+        let [one, two] = &pools;
+        // The same arrays on both thread counts, so that both find them
+        // equally (un)cached.
+        let case = std::sync::Mutex::new(case);
+        let parts: [StepPart; 3] = [
+            ("forces", PackedCase::forces),
+            ("factor", PackedCase::factorize),
+            ("solve", PackedCase::solve),
+        ];
+        let timed = parts.map(|(_, part)| {
+            let [t1, t2] = best_interleaved(
+                n,
+                [
+                    &mut on_pool(one, &case, part),
+                    &mut on_pool(two, &case, part),
+                ],
+            );
+            cell(t1, t2)
+        });
+        let mut ecs1 = EcsCase::on_threads(without_remeshing(&scene), true, 1);
+        let mut ecs2 = EcsCase::on_threads(without_remeshing(&scene), true, 2);
+        let [e1, e2] = best_interleaved(n, [&mut || ecs1.step(), &mut || ecs2.step()]);
+        let (r1, r2) = (remeshing_run(&scene, 1), remeshing_run(&scene, 2));
+        println!(
+            "{:>5} {:>6} {:>5} | {} | {} | {} | {} | {}",
+            cells,
+            n,
+            parts_count,
+            timed[0],
+            timed[1],
+            timed[2],
+            cell(e1, e2),
+            cell(r1.ns_per_node_step, r2.ns_per_node_step)
+        );
+    }
+    println!(
+        "parts = independent parts of the junction system's nested dissection; forces, factor,"
+    );
+    println!(
+        "solve = the parts of the step as in the table above, run in a pool of 1 and of 2 threads;"
+    );
+    println!(
+        "ecs = Simulation::step() without remeshing; ecs+rem = with the scene's remeshing, a run"
+    );
+    println!("from the start; ratio = 1 thread / 2 threads.");
 }
 
 /// 100 round cells of radius 1 (32 nodes each) on a 10 x 10 grid, 0.3
@@ -669,6 +777,7 @@ fn main() {
         return;
     }
     // `--cells N` (repeatable) limits the summary to those sizes.
+    let threads_only = args.iter().any(|a| a == "--threads");
     let sizes: Vec<u32> = args
         .windows(2)
         .filter(|w| w[0] == "--cells")
@@ -679,6 +788,10 @@ fn main() {
     } else {
         sizes
     };
+    if threads_only {
+        threads_summary(&sizes);
+        return;
+    }
     if !summary_only {
         let mut c = Criterion::default()
             .warm_up_time(Duration::from_millis(300))
@@ -689,6 +802,7 @@ fn main() {
         c.final_summary();
     }
     summary(&sizes);
+    threads_summary(&sizes);
     if !args.iter().any(|a| a == "--cells") {
         contact_summary();
     }

@@ -57,6 +57,10 @@ enum Command {
         /// With --record and one scene: write the record to this file.
         #[arg(long, value_name = "FILE", requires = "record")]
         record_to: Option<PathBuf>,
+        /// Threads each run's step runs on [default: one per core]; results
+        /// are the same bits on any number.
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
     },
     /// Regenerate the paper's figures (CSV, SVG, PNG, GIF) and a summary of the numbers.
     Reproduce {
@@ -114,11 +118,12 @@ fn main() -> ExitCode {
             quick,
             record,
             record_to,
+            threads,
         } => {
             if record {
-                cli::check::record(&scenes, record_to.as_deref())
+                cli::check::record(&scenes, record_to.as_deref(), threads)
             } else {
-                cli::check::check(&scenes, &set, t_end, quick)
+                cli::check::check(&scenes, &set, t_end, quick, threads)
             }
         }
         Command::Reproduce {

@@ -31,6 +31,10 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// Held by each test while it counts: the count is of the whole process,
+/// so the tests take turns.
+static COUNTING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// One step's allocations, and whether the contact repulsion was in use
 /// after it (the one force term whose use follows the contact candidates,
 /// which changes the step schedule).
@@ -94,6 +98,7 @@ fn allocations_per_step(
 /// joins, and when it leaves again the schedule before is taken back.
 #[test]
 fn steps_allocate_nothing_in_steady_state() {
+    let _turn = COUNTING.lock().unwrap_or_else(|e| e.into_inner());
     let mut switches = 0;
     for (scene, method, tolerance) in [
         ("fig4_cluster_n4.ron", Method::Explicit, None),
@@ -124,4 +129,47 @@ fn steps_allocate_nothing_in_steady_state() {
     }
     // The adaptive round cells each let the repulsion join and leave once.
     assert!(switches >= 2, "the schedule switches were not exercised");
+}
+
+/// A tissue large enough for the step's pieces to run in parallel (a
+/// Voronoi cluster of 700 cells) allocates nothing in its steps on one
+/// thread, and on two threads nothing but rayon's queue of jobs handed to
+/// the pool, which takes a new block of slots every 63 steps (one job per
+/// step): at most one allocation per 50 steps.
+#[test]
+fn a_parallel_step_allocates_nothing_but_the_pool_queue() {
+    let _turn = COUNTING.lock().unwrap_or_else(|e| e.into_inner());
+    let mut scene =
+        load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fig4_cluster_n10.ron")).unwrap();
+    scene.geometry = cellflow::scene::Geometry::Cluster {
+        cells: 700,
+        segment_length: 0.2,
+        center: (0.0, 0.0),
+        rotation: 0.0,
+        layout: cellflow::scene::Layout::Voronoi { seed: 3, relax: 5 },
+    };
+    scene.remesh = None;
+    scene.expectations.clear();
+    scene.run.sample_interval = 1e9;
+    let steps = 300;
+    for threads in [1, 2] {
+        let mut sim = Simulation::from_scene(&scene)
+            .unwrap()
+            .with_threads(threads)
+            .unwrap();
+        assert!(sim.nodes().len() >= cellflow::parallel::PARALLEL_MIN_NODES);
+        for _ in 0..20 {
+            sim.step().unwrap();
+        }
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        for _ in 0..steps {
+            sim.step().unwrap();
+        }
+        let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let allowed = if threads == 1 { 0 } else { steps.div_ceil(50) };
+        assert!(
+            allocations <= allowed as u64,
+            "{threads} threads: {allocations} allocations in {steps} steps (allowed {allowed})"
+        );
+    }
 }

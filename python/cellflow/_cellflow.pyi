@@ -132,6 +132,13 @@ class Simulation:
     @property
     def dt(self) -> float:
         """The time step (the next step's, when adaptive)."""
+    @property
+    def threads(self) -> int:
+        """Threads the step runs on (one per core unless set; the same bits on any
+        number; tissues of fewer than 8192 nodes step on the calling thread)."""
+    @threads.setter
+    def threads(self, threads: int) -> None:
+        """Sets the threads (1: the calling thread only); ValueError for 0."""
     def positions(self) -> npt.NDArray[np.float64]:
         """Node positions, shape (n_nodes, 2), rows in the order of node_ids()."""
     def velocities(self) -> npt.NDArray[np.float64]:
@@ -168,8 +175,11 @@ def run(
     t_end: Optional[float] = None,
     out: Optional[PathLike] = None,
     set: Optional[Mapping[str, Value]] = None,
+    threads: Optional[int] = None,
 ) -> Dict[str, Any]:
     """Runs a scene headless as `cellflow run` does and returns its summary (summary.json).
+
+    threads: the threads the step runs on (default: one per core; same bits on any number).
 
     scene defaults to the built-in default scene; out is the directory of the time
     series, summary.json and final.ron (nothing is written without it). Raises

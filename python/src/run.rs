@@ -23,27 +23,35 @@ use std::path::PathBuf;
 /// scene: a scene file (default: the built-in default scene); set: a dict of
 /// dotted paths to values, applied first; out: a directory for
 /// timeseries.csv, clusters.csv, system.csv, events.csv, summary.json and
-/// final.ron (nothing is written without it).
+/// final.ron (nothing is written without it); threads: the threads the
+/// step runs on (default: one per core; the same bits on any number).
 ///
 /// Raises SceneError for a wrong scene or override, StepError (with the
 /// summary attached) if the run stopped early, OSError if the outputs
 /// cannot be written. Ctrl-C stops the run after its current step, writes
 /// its outputs (the summary marked interrupted) and raises KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (scene = None, t_end = None, out = None, set = None))]
+#[pyo3(signature = (scene = None, t_end = None, out = None, set = None, threads = None))]
 pub fn run(
     py: Python<'_>,
     scene: Option<PathBuf>,
     t_end: Option<f64>,
     out: Option<PathBuf>,
     set: Option<&Bound<'_, PyDict>>,
+    threads: Option<usize>,
 ) -> PyResult<Py<PyAny>> {
+    if threads == Some(0) {
+        return Err(crate::simulation::threads_error(
+            cellflow::parallel::ThreadsError::Zero,
+        ));
+    }
     let scene = prepare(scene.as_deref(), &overrides(set)?, end_time(t_end).as_ref())
         .map_err(|e| prepare_error(py, &e))?;
     let stop = StopRequest::default();
     let opts = RunOptions {
         out,
         stop: Some(stop.clone()),
+        threads,
         ..RunOptions::default()
     };
     let (result, interrupt) = interruptible(py, &stop, move || {

@@ -7,7 +7,7 @@ use cellflow::scene::overrides::prepare;
 use cellflow::simulation::Simulation as Engine;
 use cellflow::solver::failure::StepError;
 use numpy::{IntoPyArray, PyArray1};
-use pyo3::exceptions::PyOSError;
+use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -106,6 +106,14 @@ impl Simulation {
 }
 
 /// The message of a caught panic.
+/// The Python exception of a thread setting that cannot be used.
+pub fn threads_error(e: cellflow::parallel::ThreadsError) -> PyErr {
+    match e {
+        cellflow::parallel::ThreadsError::Zero => PyValueError::new_err(e.to_string()),
+        cellflow::parallel::ThreadsError::Start { .. } => PyOSError::new_err(e.to_string()),
+    }
+}
+
 pub fn panic_text(panic: &Box<dyn std::any::Any + Send>) -> String {
     panic
         .downcast_ref::<&str>()
@@ -329,6 +337,22 @@ impl Simulation {
             ));
             scene_error(py, &e, e.to_string())
         })
+    }
+
+    /// Threads the step runs on (one per core unless set); results are the
+    /// same bits on any number. Tissues of fewer than 8192 nodes step on the
+    /// calling thread whatever the setting.
+    #[getter]
+    fn threads(&self) -> PyResult<usize> {
+        Ok(self.engine()?.threads())
+    }
+
+    /// Sets the threads the step runs on (1: the calling thread only).
+    /// Raises ValueError for 0, OSError when the threads cannot start.
+    #[setter]
+    fn set_threads(&mut self, threads: usize) -> PyResult<()> {
+        self.engine()?;
+        self.engine.set_threads(threads).map_err(threads_error)
     }
 
     /// The current state as scene-file text (RON) that continues the run:

@@ -11,7 +11,13 @@ use std::process::ExitCode;
 
 /// Checks every scene's expectations (and every sweep spec's, for files named
 /// `*.sweep.ron`); prints `N passed, N failed`.
-pub fn check(paths: &[PathBuf], set: &[String], t_end: Option<f64>, quick: bool) -> ExitCode {
+pub fn check(
+    paths: &[PathBuf],
+    set: &[String],
+    t_end: Option<f64>,
+    quick: bool,
+    threads: Option<usize>,
+) -> ExitCode {
     let (mut passed, mut failed) = (0, 0);
     for path in paths {
         let label = path.display().to_string();
@@ -29,7 +35,7 @@ pub fn check(paths: &[PathBuf], set: &[String], t_end: Option<f64>, quick: bool)
                 continue;
             }
         };
-        match run_scene(&scene, &run_options()) {
+        match run_scene(&scene, &run_options(threads)) {
             Ok(report) => {
                 let outcomes = evaluate(&scene, &report, Some(path));
                 if outcomes.is_empty() {
@@ -58,16 +64,18 @@ pub fn check(paths: &[PathBuf], set: &[String], t_end: Option<f64>, quick: bool)
     }
 }
 
-fn run_options() -> RunOptions {
+/// The options of the runs a check makes.
+fn run_options(threads: Option<usize>) -> RunOptions {
     RunOptions {
         progress: std::io::stderr().is_terminal(),
+        threads,
         ..Default::default()
     }
 }
 
 /// Runs every scene as written and stores its regression record (beside
 /// the scene, where its `MatchesRecord` names, or at `to` for one scene).
-pub fn record(paths: &[PathBuf], to: Option<&Path>) -> ExitCode {
+pub fn record(paths: &[PathBuf], to: Option<&Path>, threads: Option<usize>) -> ExitCode {
     if to.is_some() && paths.len() != 1 {
         eprintln!(
             "error: --record-to names the record of one scene; give one scene or leave it out"
@@ -93,7 +101,7 @@ pub fn record(paths: &[PathBuf], to: Option<&Path>) -> ExitCode {
             Some(t) => t.to_path_buf(),
             None => record_path(path, named.clone().flatten().as_deref()),
         };
-        let report = match run_scene(&scene, &run_options()) {
+        let report = match run_scene(&scene, &run_options(threads)) {
             Ok(r) => r,
             Err(e) => {
                 println!("FAIL {label}: {e}");

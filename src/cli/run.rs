@@ -29,6 +29,10 @@ pub struct RunArgs {
     /// Allow the run to write up to this many gigabytes [default: 10].
     #[arg(long, value_name = "GB")]
     max_output_gb: Option<f64>,
+    /// Threads the step runs on [default: one per core]; results are the
+    /// same bits on any number.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
 }
 
 /// Runs one scene and prints its summary.
@@ -72,6 +76,7 @@ pub fn run(path: Option<PathBuf>, args: RunArgs) -> ExitCode {
             .map(|gb| (gb * 1e9) as u64)
             .or(defaults.max_output_bytes),
         stop,
+        threads: args.threads,
         ..defaults
     };
     let time = |t: f64| format_time(t, time_decimals(&scene));

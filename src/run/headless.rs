@@ -61,6 +61,9 @@ pub struct RunOptions {
     /// Checked after every step: once requested, the run stops there and
     /// writes its outputs, with the summary marked as interrupted.
     pub stop: Option<StopRequest>,
+    /// Threads the step runs on (see [`Simulation::set_threads`]); `None`:
+    /// one per core.
+    pub threads: Option<usize>,
 }
 
 impl Default for RunOptions {
@@ -74,6 +77,7 @@ impl Default for RunOptions {
             max_steps: None,
             max_output_bytes: Some(DEFAULT_MAX_OUTPUT_BYTES),
             stop: None,
+            threads: None,
         }
     }
 }
@@ -84,6 +88,9 @@ pub enum RunError {
     /// The scene does not build.
     #[error("{0}")]
     Scene(#[from] SceneError),
+    /// The thread setting cannot be used.
+    #[error("{0}")]
+    Threads(#[from] crate::parallel::ThreadsError),
     /// Output could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Io {
@@ -162,6 +169,9 @@ enum EarlyStop {
 /// Runs `scene` from its start time to its `run.t_end`.
 pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError> {
     let mut sim = Simulation::from_scene(scene)?;
+    if let Some(threads) = opts.threads {
+        sim.set_threads(threads)?;
+    }
     let initial_radius = initial_radii(&sim);
     let explicit_limit = sim.explicit_limit();
     warn_beyond_explicit_limit(scene, &explicit_limit);

@@ -345,6 +345,7 @@ impl Simulation {
         renewed.world.insert_resource(remesh);
         renewed.world.insert_resource(recorder);
         renewed.scene = std::mem::take(&mut self.scene);
+        renewed.threads = self.threads.clone();
         *self = renewed;
         Ok(())
     }

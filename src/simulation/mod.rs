@@ -35,6 +35,7 @@ use crate::model::resources::{
 };
 use crate::observe::events::EventLog;
 use crate::observe::recorder::Recorder;
+use crate::parallel::{StepThreads, ThreadsError};
 use crate::physics::terms::ForceTerm;
 use crate::random::SplitMix64;
 use crate::scene::{Scene, SceneError};
@@ -79,6 +80,8 @@ pub struct Simulation {
     /// The scene the simulation runs: its parameters as last set, and its
     /// initial geometry.
     scene: Scene,
+    /// The threads the step runs on.
+    threads: StepThreads,
 }
 
 impl Simulation {
@@ -154,6 +157,7 @@ impl Simulation {
             asked_at: (0, 0),
             spare: Vec::new(),
             scene: scene.clone(),
+            threads: StepThreads::default(),
         };
         sim.install_schedules(true);
         sim.evaluate_now();
@@ -194,7 +198,9 @@ impl Simulation {
     /// Advances by one step; on failure the state stays at the last good step
     /// and the error says which step, where, what went wrong and what to change.
     pub fn step(&mut self) -> Result<(), StepError> {
-        self.schedule.run(&mut self.world);
+        let nodes = self.engine().packed.pos.len();
+        let (schedule, world) = (&mut self.schedule, &mut self.world);
+        self.threads.run(nodes, || schedule.run(world));
         // Read before writing: a good step leaves the engine untouched here.
         let engine = self.engine();
         if engine.failure.is_none() {
@@ -207,6 +213,27 @@ impl Simulation {
         let engine = self.engine();
         let node_id = |e: Entity| self.world.get::<NodeId>(e).map_or(u32::MAX, |id| id.0);
         failed.map_or(Ok(()), |f| Err(engine.locate(&f, node_id)))
+    }
+
+    /// Runs the step on `threads` threads (1: the calling thread only; the
+    /// default is one per core). Results are bit-identical whatever the
+    /// number: the work is split into pieces fixed by the tissue, which run
+    /// in parallel on a pool of threads for tissues of at least
+    /// [`PARALLEL_MIN_NODES`](crate::parallel::PARALLEL_MIN_NODES) nodes.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), ThreadsError> {
+        self.threads = StepThreads::new(threads)?;
+        Ok(())
+    }
+
+    /// [`Simulation::set_threads`], for building a simulation in one expression.
+    pub fn with_threads(mut self, threads: usize) -> Result<Self, ThreadsError> {
+        self.set_threads(threads)?;
+        Ok(self)
+    }
+
+    /// The number of threads the step runs on.
+    pub fn threads(&self) -> usize {
+        self.threads.count()
     }
 
     /// Steps until the simulated time reaches `t_end`, calling `progress` after

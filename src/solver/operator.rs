@@ -165,6 +165,15 @@ impl FrictionOperator {
         }
     }
 
+    /// Independent parts of the factorisation (the leaves of its nested
+    /// dissection; 1 when it has none), for benchmarks.
+    pub fn parts(&self) -> usize {
+        match &self.solver {
+            Solver::Decoupled(s) => s.parts(),
+            Solver::Coupled(s) => s.ldl.parts(),
+        }
+    }
+
     /// Non-zeros of the factors, for benchmarks.
     pub fn factor_nnz(&self) -> usize {
         match &self.solver {

@@ -128,6 +128,11 @@ impl Dissection {
         &self.parts[0]
     }
 
+    /// Every part, the root first (a [`Split`] names parts by index here).
+    pub fn parts(&self) -> &[Part] {
+        &self.parts
+    }
+
     /// Part `i` (as a [`Split`] names it).
     pub fn part(&self, i: u32) -> &Part {
         &self.parts[i as usize]
@@ -157,77 +162,166 @@ impl Dissection {
     }
 }
 
-/// A nested-dissection ordering of a symmetric pattern (full, sorted CSC):
-/// the graph is split recursively by a level of a breadth-first search from
-/// a peripheral unknown (the level where half the unknowns are reached,
-/// thinned to the unknowns that touch the next level) until parts have at
-/// most [`DISSECTION_LEAF`] unknowns; disconnected pieces split without a
-/// separator. Parts and separators are ordered by minimum degree. On the
-/// planar node graphs of tissues a level is a cut across the tissue, so the
-/// fill grows more slowly than under minimum degree alone, and the two
-/// halves of every split factorise in parallel. A function of the pattern
-/// only (the same pattern gives the same order).
+/// A minimum-degree ordering laid out into independent parts: faer's
+/// approximate minimum degree, then its elimination tree split top-down
+/// into [`Dissection`] parts. From the root, the path down the tree is
+/// followed while one subtree holds more than three quarters of what is
+/// left; the subtrees below the path (and those hanging off it) are dealt
+/// into two balanced groups, which share no entry of L, and the path
+/// becomes their separator. Each group is split again the same way until
+/// parts have at most [`DISSECTION_LEAF`] unknowns. Every part lists its
+/// unknowns children first, so the order is a topological order of the
+/// minimum-degree elimination tree: the factor has exactly the fill and
+/// work of minimum degree, and the parts of every split factorise in
+/// parallel. A function of the pattern only (the same pattern gives the
+/// same order); patterns of up to [`DISSECTION_LEAF`] unknowns get the
+/// minimum-degree order itself.
 pub fn nested_dissection_order(col_ptr: &[u32], row_idx: &[u32]) -> Dissected {
     let n = col_ptr.len() - 1;
-    let mut dissector = Dissector {
-        col_ptr,
-        row_idx,
-        mark: vec![u32::MAX; n],
-        level: vec![0; n],
-        stamp: 0,
+    let amd = amd_order(col_ptr, row_idx);
+    if n <= DISSECTION_LEAF {
+        return Dissected {
+            perm: amd,
+            tree: Dissection::whole(n),
+        };
+    }
+    let tree = EliminationTree::of(col_ptr, row_idx, &amd);
+    let mut layout = Layout {
+        tree: &tree,
         perm: Vec::with_capacity(n),
-        parts: Vec::new(),
+        parts: vec![Part {
+            lo: 0,
+            hi: 0,
+            split: None,
+        }],
     };
-    let all: Vec<u32> = (0..n as u32).collect();
-    dissector.parts.push(Part {
-        lo: 0,
-        hi: 0,
-        split: None,
-    });
-    dissector.dissect(all, 0);
+    layout.lay_out(tree.roots.clone(), 0);
+    let perm = layout.perm.iter().map(|&k| amd[k as usize]).collect();
     Dissected {
-        perm: dissector.perm,
+        perm,
         tree: Dissection {
-            parts: dissector.parts,
+            parts: layout.parts,
         },
     }
 }
 
-/// The state of [`nested_dissection_order`]: the graph, scratch marks, and
-/// the order and parts found so far.
-struct Dissector<'a> {
-    col_ptr: &'a [u32],
-    row_idx: &'a [u32],
-    /// `stamp` marks the unknowns of the part being split.
-    mark: Vec<u32>,
-    /// Breadth-first level of each unknown of the part (valid where marked).
-    level: Vec<u32>,
-    stamp: u32,
+/// The elimination tree of a pattern under an ordering, in the ordering's
+/// indices: children and subtree sizes.
+struct EliminationTree {
+    /// Children of each unknown, ascending.
+    child_start: Vec<u32>,
+    children: Vec<u32>,
+    /// Unknowns in each one's subtree (itself included).
+    size: Vec<u32>,
+    /// Unknowns without a parent, ascending.
+    roots: Vec<u32>,
+}
+
+impl EliminationTree {
+    /// The tree of the pattern (full, sorted CSC) under `perm` (new -> old),
+    /// by Liu's algorithm with path compression.
+    fn of(col_ptr: &[u32], row_idx: &[u32], perm: &[u32]) -> Self {
+        let n = perm.len();
+        let mut pinv = vec![0u32; n];
+        for (k, &p) in perm.iter().enumerate() {
+            pinv[p as usize] = k as u32;
+        }
+        let mut parent = vec![NO_PARENT; n];
+        let mut ancestor = vec![NO_PARENT; n];
+        for (k, &old) in perm.iter().enumerate() {
+            let old = old as usize;
+            for &r in &row_idx[col_ptr[old] as usize..col_ptr[old + 1] as usize] {
+                let mut i = pinv[r as usize] as usize;
+                while i < k {
+                    let next = ancestor[i];
+                    ancestor[i] = k as u32;
+                    if next == NO_PARENT {
+                        parent[i] = k as u32;
+                        break;
+                    }
+                    i = next as usize;
+                }
+            }
+        }
+        let mut child_start = vec![0u32; n + 1];
+        for &p in parent.iter().filter(|&&p| p != NO_PARENT) {
+            child_start[p as usize + 1] += 1;
+        }
+        for k in 0..n {
+            child_start[k + 1] += child_start[k];
+        }
+        let mut next = child_start.clone();
+        let mut children = vec![0u32; child_start[n] as usize];
+        let mut roots = Vec::new();
+        for (k, &p) in parent.iter().enumerate() {
+            if p == NO_PARENT {
+                roots.push(k as u32);
+            } else {
+                children[next[p as usize] as usize] = k as u32;
+                next[p as usize] += 1;
+            }
+        }
+        // Children come before their parent, so one ascending pass sums sizes.
+        let mut size = vec![1u32; n];
+        for k in 0..n {
+            if parent[k] != NO_PARENT {
+                size[parent[k] as usize] += size[k];
+            }
+        }
+        Self {
+            child_start,
+            children,
+            size,
+            roots,
+        }
+    }
+
+    fn children(&self, k: u32) -> &[u32] {
+        &self.children
+            [self.child_start[k as usize] as usize..self.child_start[k as usize + 1] as usize]
+    }
+
+    /// Appends the unknowns of `k`'s subtree to `out`, ascending (a
+    /// topological order: the minimum-degree order within the subtree).
+    fn subtree(&self, k: u32, out: &mut Vec<u32>) {
+        let start = out.len();
+        let mut stack = vec![k];
+        while let Some(v) = stack.pop() {
+            out.push(v);
+            stack.extend_from_slice(self.children(v));
+        }
+        out[start..].sort_unstable();
+    }
+}
+
+/// No parent in the elimination tree (a root), or no ancestor yet.
+const NO_PARENT: u32 = u32::MAX;
+
+/// The state of [`nested_dissection_order`]'s layout: the tree, the order
+/// so far (in minimum-degree indices) and the parts.
+struct Layout<'a> {
+    tree: &'a EliminationTree,
     perm: Vec<u32>,
     parts: Vec<Part>,
 }
 
-impl Dissector<'_> {
-    /// The neighbours of unknown `v` (the diagonal excluded).
-    fn neighbours(&self, v: u32) -> impl Iterator<Item = u32> + '_ {
-        let column = self.col_ptr[v as usize] as usize..self.col_ptr[v as usize + 1] as usize;
-        self.row_idx[column]
-            .iter()
-            .copied()
-            .filter(move |&u| u != v)
-    }
-
-    /// Orders `vertices` into `perm` as part `index` of the tree: split in
-    /// two and a separator when large and separable, else by minimum degree.
-    fn dissect(&mut self, vertices: Vec<u32>, index: usize) {
+impl Layout<'_> {
+    /// Lays out the forest of `roots` (whole subtrees) as part `index`.
+    fn lay_out(&mut self, roots: Vec<u32>, index: usize) {
         let lo = self.perm.len() as u32;
-        let split = if vertices.len() > DISSECTION_LEAF {
-            self.bisect(&vertices)
+        let total: u32 = roots.iter().map(|&r| self.tree.size[r as usize]).sum();
+        let split = if total as usize > DISSECTION_LEAF {
+            self.split(roots.clone(), total)
         } else {
             None
         };
-        let Some((first, second, separator)) = split else {
-            self.order_by_degree(&vertices);
+        let Some((first, second, path)) = split else {
+            let mut unknowns = Vec::with_capacity(total as usize);
+            for &r in &roots {
+                self.tree.subtree(r, &mut unknowns);
+            }
+            unknowns.sort_unstable();
+            self.perm.extend(unknowns);
             self.parts[index] = Part {
                 lo,
                 hi: self.perm.len() as u32,
@@ -238,11 +332,12 @@ impl Dissector<'_> {
         let (first_part, second_part) = (self.parts.len(), self.parts.len() + 1);
         let placeholder = self.parts[index];
         self.parts.extend([placeholder, placeholder]);
-        self.dissect(first, first_part);
+        self.lay_out(first, first_part);
         let mid = self.perm.len() as u32;
-        self.dissect(second, second_part);
+        self.lay_out(second, second_part);
         let sep = self.perm.len() as u32;
-        self.order_by_degree(&separator);
+        // The path from its lowest unknown up: each after its descendants.
+        self.perm.extend(path.iter().rev());
         self.parts[index] = Part {
             lo,
             hi: self.perm.len() as u32,
@@ -255,129 +350,42 @@ impl Dissector<'_> {
         };
     }
 
-    /// Marks `vertices` as the current part.
-    fn mark(&mut self, vertices: &[u32]) {
-        // A search marks what it reaches with stamp + 1.
-        self.stamp += 2;
-        for &v in vertices {
-            self.mark[v as usize] = self.stamp;
-        }
-    }
-
-    /// Breadth-first search from `start` within the marked part: the
-    /// unknowns reached in order, each with its level in `self.level`.
-    fn search(&mut self, start: u32) -> Vec<u32> {
-        let stamp = self.stamp;
-        let mut seen = vec![start];
-        self.level[start as usize] = 0;
-        // Reached unknowns get the next stamp, so a search runs once per mark.
-        self.mark[start as usize] = stamp + 1;
-        let mut head = 0;
-        while head < seen.len() {
-            let v = seen[head];
-            head += 1;
-            let next = self.level[v as usize] + 1;
-            let column = self.col_ptr[v as usize] as usize..self.col_ptr[v as usize + 1] as usize;
-            for &u in &self.row_idx[column] {
-                if self.mark[u as usize] == stamp {
-                    self.mark[u as usize] = stamp + 1;
-                    self.level[u as usize] = next;
-                    seen.push(u);
-                }
+    /// Two groups of independent subtrees of the forest `roots` (of `total`
+    /// unknowns) and the path above them (top first), or None when the
+    /// forest is a chain to its last leaf.
+    fn split(&self, mut forest: Vec<u32>, total: u32) -> Option<(Vec<u32>, Vec<u32>, Vec<u32>)> {
+        let size = |k: u32| self.tree.size[k as usize];
+        let mut path = Vec::new();
+        // While one tree holds more than three quarters, its root joins the
+        // path and its children join the forest.
+        loop {
+            let (at, &largest) = forest
+                .iter()
+                .enumerate()
+                .max_by_key(|&(i, &r)| (size(r), std::cmp::Reverse(i)))?;
+            if 4 * size(largest) <= 3 * (total - path.len() as u32) {
+                break;
+            }
+            forest.swap_remove(at);
+            path.push(largest);
+            forest.extend_from_slice(self.tree.children(largest));
+            if forest.is_empty() {
+                return None;
             }
         }
-        seen
-    }
-
-    /// Two independent halves and their separator, or None when no split
-    /// leaves both halves non-empty.
-    fn bisect(&mut self, vertices: &[u32]) -> Option<(Vec<u32>, Vec<u32>, Vec<u32>)> {
-        self.mark(vertices);
-        let reached = self.search(vertices[0]);
-        if reached.len() < vertices.len() {
-            return Some(self.split_pieces(vertices));
-        }
-        // A peripheral start: the last unknown reached, searched from twice.
-        let mut start = *reached.last().expect("a search reaches its start");
-        let mut order = reached;
-        for _ in 0..2 {
-            self.mark(vertices);
-            order = self.search(start);
-            start = *order.last().expect("a search reaches its start");
-        }
-        let half_level = self.level[order[order.len() / 2] as usize];
-        let (mut first, mut second, mut separator) = (Vec::new(), Vec::new(), Vec::new());
-        for &v in &order {
-            let level = self.level[v as usize];
-            if level < half_level {
-                first.push(v);
-            } else if level > half_level {
-                second.push(v);
-            } else if self
-                .neighbours(v)
-                .any(|u| self.mark[u as usize] == self.stamp + 1 && self.level[u as usize] > level)
-            {
-                separator.push(v);
+        // Largest first, each to the lighter group.
+        forest.sort_unstable_by_key(|&r| (std::cmp::Reverse(size(r)), r));
+        let (mut first, mut second) = (Vec::new(), Vec::new());
+        let (mut first_size, mut second_size) = (0, 0);
+        for r in forest {
+            if first_size <= second_size {
+                first.push(r);
+                first_size += size(r);
             } else {
-                first.push(v);
+                second.push(r);
+                second_size += size(r);
             }
         }
-        (!first.is_empty() && !second.is_empty()).then_some((first, second, separator))
-    }
-
-    /// Splits a disconnected part into two groups of whole connected pieces,
-    /// the first holding about half the unknowns, with no separator.
-    fn split_pieces(&mut self, vertices: &[u32]) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
-        self.mark(vertices);
-        let stamp = self.stamp;
-        let mut pieces = Vec::new();
-        for &v in vertices {
-            if self.mark[v as usize] == stamp {
-                pieces.push(self.search(v));
-            }
-        }
-        let mut first = Vec::new();
-        let mut second = Vec::new();
-        let last = pieces.pop().expect("a disconnected part has two pieces");
-        for piece in pieces {
-            if first.len() < vertices.len() / 2 {
-                first.extend(piece);
-            } else {
-                second.extend(piece);
-            }
-        }
-        second.extend(last);
-        (first, second, Vec::new())
-    }
-
-    /// Appends `vertices` to the order by minimum degree on the pattern they
-    /// induce.
-    fn order_by_degree(&mut self, vertices: &[u32]) {
-        if vertices.len() <= 2 {
-            self.perm.extend_from_slice(vertices);
-            return;
-        }
-        let mut local = Vec::new();
-        // Local index of each vertex, through `level` (free at this point).
-        self.mark(vertices);
-        for (k, &v) in vertices.iter().enumerate() {
-            self.level[v as usize] = k as u32;
-        }
-        let mut col_ptr = Vec::with_capacity(vertices.len() + 1);
-        col_ptr.push(0u32);
-        for &v in vertices {
-            let column = self.col_ptr[v as usize] as usize..self.col_ptr[v as usize + 1] as usize;
-            let start = local.len();
-            for &u in &self.row_idx[column] {
-                if self.mark[u as usize] == self.stamp {
-                    local.push(self.level[u as usize]);
-                }
-            }
-            local[start..].sort_unstable();
-            col_ptr.push(local.len() as u32);
-        }
-        let order = amd_order(&col_ptr, &local);
-        self.perm
-            .extend(order.into_iter().map(|k| vertices[k as usize]));
+        (!second.is_empty()).then_some((first, second, path))
     }
 }

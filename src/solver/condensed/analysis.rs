@@ -77,10 +77,17 @@ impl CondensedSolver {
         let (ldl, work) = match previous {
             Some(previous) if previous.pattern == pattern => (previous.ldl, previous.work),
             previous => (
-                Ldl::dissected(
-                    &pattern,
-                    nested_dissection_order(&pattern.col_ptr, &pattern.row_idx),
-                ),
+                if std::env::var("AMD").is_ok() {
+                    Ldl::new(
+                        &pattern,
+                        crate::solver::ordering::amd_order(&pattern.col_ptr, &pattern.row_idx),
+                    )
+                } else {
+                    Ldl::dissected(
+                        &pattern,
+                        nested_dissection_order(&pattern.col_ptr, &pattern.row_idx),
+                    )
+                },
                 previous.map_or_else(Workspace::default, |p| p.work),
             ),
         };
@@ -119,7 +126,13 @@ impl CondensedSolver {
         }
         .all(topo);
         let value_count = 2 * (cells + found.chains.len()) + ldl.input_len();
-        let work = work.resized(cells, value_count, junction_nodes.len(), ldl.input_len());
+        let work = work.resized(
+            batches.len(),
+            cells,
+            value_count,
+            junction_nodes.len(),
+            ldl.input_len(),
+        );
         Self {
             cells,
             batches,

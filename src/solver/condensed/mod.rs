@@ -124,6 +124,12 @@ impl CondensedSolver {
         self.chain_cells.len() + 3 * self.chains.len() + self.ldl.factor_nnz()
     }
 
+    /// Independent parts of the junction factorisation (see
+    /// [`Ldl::parts`]), for benchmarks.
+    pub fn parts(&self) -> usize {
+        self.ldl.parts()
+    }
+
     /// Multiply-adds of one factorisation (four per chain node, six per chain,
     /// and the junction factorisation's), for benchmarks.
     pub fn factor_work(&self) -> usize {

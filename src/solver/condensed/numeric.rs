@@ -7,6 +7,7 @@
 //! [`Ldl`]: crate::solver::ldl::Ldl
 
 use super::{Batch, ChainEnds, CondensedSolver, LANES};
+use crate::parallel::{self, Window};
 use crate::solver::ldl::ZeroPivot;
 
 /// The numeric arrays of a [`CondensedSolver`], sized by its layout; a new
@@ -27,6 +28,10 @@ pub(super) struct Workspace {
     first_weight: Vec<f64>,
     /// Per cell: the chain part of a solve (two right-hand sides).
     u: Vec<[f64; 2]>,
+    /// Per batch: what its chains fold into the junction system, lane by
+    /// lane, written by the batches' sweeps (in parallel) and folded in
+    /// batch order after them.
+    folds: Vec<Fold>,
     /// The junction system's values, right-hand sides and solutions.
     junction_input: Vec<f64>,
     junction_rhs: Vec<[f64; 2]>,
@@ -34,10 +39,12 @@ pub(super) struct Workspace {
 }
 
 impl Workspace {
-    /// This workspace's arrays resized for `cells` cells, `values` values and
+    /// This workspace's arrays resized for `batches` batches of `cells` cells,
+    /// `values` values and
     /// a junction system of `junctions` unknowns and `junction_values` values.
     pub(super) fn resized(
         mut self,
+        batches: usize,
         cells: usize,
         values: usize,
         junctions: usize,
@@ -52,6 +59,7 @@ impl Workspace {
         resize(&mut self.inv_d, cells);
         resize(&mut self.first_weight, cells);
         resize(&mut self.u, cells);
+        resize(&mut self.folds, batches);
         resize(&mut self.junction_input, junction_values);
         resize(&mut self.junction_rhs, junctions);
         resize(&mut self.junction_x, junctions);
@@ -75,41 +83,34 @@ impl CondensedSolver {
     }
 
     /// Factorises the assembled matrix; fails unless it is positive definite.
+    /// The batches of chains sweep in parallel on a thread pool's worker,
+    /// then fold into the junction system in batch order.
     pub fn factorize(&mut self) -> Result<(), ZeroPivot> {
         let (diag, rest) = self.work.values.split_at(self.cells);
         let (off, rest) = rest.split_at(self.cells);
         let (ends, junction) = rest.split_at(2 * self.chains.len());
         self.work.junction_input.copy_from_slice(junction);
-        for batch in &self.batches {
-            let cells = batch.cells();
-            let steps = lanes(&diag[cells.clone()])
-                .iter()
-                .zip(lanes(&off[cells.clone()]))
-                .zip(lanes_mut(&mut self.work.l[cells.clone()]))
-                .zip(lanes_mut(&mut self.work.inv_d[cells.clone()]))
-                .zip(lanes_mut(&mut self.work.first_weight[cells]));
-            let mut inv_prev = [0.0; LANES];
-            let mut p_prev = [0.0; LANES];
-            let mut sigma = [0.0; LANES];
-            for (t, ((((diag, off), l), inv_d), weight)) in steps.enumerate() {
-                // Lane by lane in plain loops over arrays, so that they vectorise.
-                let start = batch.first.map(|f| if f == t as u32 { 1.0 } else { 0.0 });
-                for q in 0..LANES {
-                    l[q] = off[q] * inv_prev[q];
-                    inv_prev[q] = 1.0 / (diag[q] - l[q] * off[q]);
-                    p_prev[q] = start[q] - l[q] * p_prev[q];
-                    weight[q] = p_prev[q] * inv_prev[q];
-                    sigma[q] += p_prev[q] * weight[q];
-                }
-                *inv_d = inv_prev;
-            }
+        let sweep = FactorSweep {
+            l: Window::whole(&mut self.work.l),
+            inv_d: Window::whole(&mut self.work.inv_d),
+            weight: Window::whole(&mut self.work.first_weight),
+            folds: Window::whole(&mut self.work.folds),
+        };
+        sweep.run(&self.batches, 0, diag, off);
+        for (batch, fold) in self.batches.iter().zip(&self.work.folds) {
             // The corners of T^-1: (first, first) = sigma, (first, last) =
             // P_last / d_last, (last, last) = 1 / d_last.
+            let Fold {
+                sigma,
+                p_last,
+                inv_last,
+                ..
+            } = fold;
             for (q, e, [alpha, beta]) in occupied(batch, &self.chains, ends) {
                 let input = &mut self.work.junction_input;
                 input[e.aa as usize] -= alpha * alpha * sigma[q];
-                input[e.bb as usize] -= beta * beta * inv_prev[q];
-                input[e.ab as usize] -= e.ab_weight() * alpha * beta * p_prev[q] * inv_prev[q];
+                input[e.bb as usize] -= beta * beta * inv_last[q];
+                input[e.ab as usize] -= e.ab_weight() * alpha * beta * p_last[q] * inv_last[q];
             }
         }
         // A pivot is positive and finite exactly when its reciprocal is; one
@@ -140,14 +141,167 @@ impl CondensedSolver {
         }
         // Forward: u = L^-1 b on each chain, and the junction right-hand side
         // less alpha (T^-1 b)_first and beta (T^-1 b)_last.
-        for batch in &self.batches {
+        let sweep = ForwardSweep {
+            u: Window::whole(&mut self.work.u),
+            folds: Window::whole(&mut self.work.folds),
+        };
+        sweep.run(&self.batches, 0, &self.work.l, &self.work.first_weight);
+        for (batch, fold) in self.batches.iter().zip(&self.work.folds) {
+            let inv_d_last = lanes(&self.work.inv_d[batch.cells()])
+                .last()
+                .copied()
+                .unwrap_or_default();
+            for (q, e, [alpha, beta]) in occupied(batch, &self.chains, ends) {
+                for r in 0..2 {
+                    self.work.junction_rhs[e.a as usize][r] -= alpha * fold.first[q][r];
+                    self.work.junction_rhs[e.b as usize][r] -=
+                        beta * inv_d_last[q] * fold.last[q][r];
+                }
+            }
+        }
+        self.ldl
+            .solve2(&self.work.junction_rhs, &mut self.work.junction_x);
+        // Back: x = L^-T D^-1 (u - alpha x_a P - beta x_b e_last) on each chain.
+        let back = BackSweep {
+            chains: &self.chains,
+            ends,
+            junction_x: &self.work.junction_x,
+            l: &self.work.l,
+            inv_d: &self.work.inv_d,
+            weight: &self.work.first_weight,
+        };
+        back.run(&self.batches, Window::whole(&mut self.work.u));
+        for &(cell, node) in &self.chain_cells {
+            x[node as usize] = self.work.u[cell as usize];
+        }
+        for (xj, &node) in self.work.junction_x.iter().zip(&self.junction_nodes) {
+            x[node as usize] = *xj;
+        }
+    }
+}
+
+/// Batches of chains swept as one piece of parallel work: fixed, so the
+/// pieces are the same whatever the threads (and each batch's arithmetic
+/// is the same in any piece).
+const BATCHES_PER_PIECE: usize = 64;
+
+/// What one batch's chains fold into the junction system, per lane: from
+/// the factorisation the corners of T^-1 (sigma, P_last, 1 / d_last), from
+/// a forward sweep (T^-1 b)_first's sum and the last node's value of L^-1 b.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Fold {
+    sigma: [f64; LANES],
+    p_last: [f64; LANES],
+    inv_last: [f64; LANES],
+    first: [[f64; 2]; LANES],
+    last: [[f64; 2]; LANES],
+}
+
+/// The cell of `batches`' first batch (`start` when there are none).
+fn first_cell(batches: &[Batch], start: usize) -> usize {
+    batches.first().map_or(start, |b| b.start as usize)
+}
+
+/// The arrays a factorisation's sweep of a run of batches writes.
+struct FactorSweep<'a> {
+    l: Window<'a, f64>,
+    inv_d: Window<'a, f64>,
+    weight: Window<'a, f64>,
+    folds: Window<'a, Fold>,
+}
+
+impl FactorSweep<'_> {
+    /// Sweeps `batches` (from batch index `first`), halves in parallel.
+    fn run(mut self, batches: &[Batch], first: usize, diag: &[f64], off: &[f64]) {
+        if batches.len() > BATCHES_PER_PIECE {
+            let half = batches.len().div_ceil(2 * BATCHES_PER_PIECE) * BATCHES_PER_PIECE;
+            let (left, right) = batches.split_at(half);
+            let cell = first_cell(right, 0);
+            let (l0, l1) = self.l.split_at(cell);
+            let (d0, d1) = self.inv_d.split_at(cell);
+            let (w0, w1) = self.weight.split_at(cell);
+            let (f0, f1) = self.folds.split_at(first + half);
+            let (a, b) = (
+                FactorSweep {
+                    l: l0,
+                    inv_d: d0,
+                    weight: w0,
+                    folds: f0,
+                },
+                FactorSweep {
+                    l: l1,
+                    inv_d: d1,
+                    weight: w1,
+                    folds: f1,
+                },
+            );
+            parallel::join(
+                || a.run(left, first, diag, off),
+                || b.run(right, first + half, diag, off),
+            );
+            return;
+        }
+        for (i, batch) in batches.iter().enumerate() {
             let cells = batch.cells();
-            let steps = lanes(&self.work.l[cells.clone()])
+            let steps = lanes(&diag[cells.clone()])
                 .iter()
-                .zip(lanes(&self.work.first_weight[cells.clone()]))
-                .zip(lanes_mut(&mut self.work.u[cells.clone()]));
+                .zip(lanes(&off[cells.clone()]))
+                .zip(lanes_mut(&mut self.l[cells.clone()]))
+                .zip(lanes_mut(&mut self.inv_d[cells.clone()]))
+                .zip(lanes_mut(&mut self.weight[cells]));
+            let mut inv_prev = [0.0; LANES];
+            let mut p_prev = [0.0; LANES];
+            let mut sigma = [0.0; LANES];
+            for (t, ((((diag, off), l), inv_d), weight)) in steps.enumerate() {
+                // Lane by lane in plain loops over arrays, so that they vectorise.
+                let start = batch.first.map(|f| if f == t as u32 { 1.0 } else { 0.0 });
+                for q in 0..LANES {
+                    l[q] = off[q] * inv_prev[q];
+                    inv_prev[q] = 1.0 / (diag[q] - l[q] * off[q]);
+                    p_prev[q] = start[q] - l[q] * p_prev[q];
+                    weight[q] = p_prev[q] * inv_prev[q];
+                    sigma[q] += p_prev[q] * weight[q];
+                }
+                *inv_d = inv_prev;
+            }
+            let fold = &mut self.folds[first + i];
+            (fold.sigma, fold.p_last, fold.inv_last) = (sigma, p_prev, inv_prev);
+        }
+    }
+}
+
+/// The arrays a forward sweep of a run of batches writes.
+struct ForwardSweep<'a> {
+    u: Window<'a, [f64; 2]>,
+    folds: Window<'a, Fold>,
+}
+
+impl ForwardSweep<'_> {
+    /// Sweeps `batches` (from batch index `first`), halves in parallel.
+    fn run(mut self, batches: &[Batch], first: usize, l: &[f64], weights: &[f64]) {
+        if batches.len() > BATCHES_PER_PIECE {
+            let half = batches.len().div_ceil(2 * BATCHES_PER_PIECE) * BATCHES_PER_PIECE;
+            let (left, right) = batches.split_at(half);
+            let (u0, u1) = self.u.split_at(first_cell(right, 0));
+            let (f0, f1) = self.folds.split_at(first + half);
+            let (a, b) = (
+                ForwardSweep { u: u0, folds: f0 },
+                ForwardSweep { u: u1, folds: f1 },
+            );
+            parallel::join(
+                || a.run(left, first, l, weights),
+                || b.run(right, first + half, l, weights),
+            );
+            return;
+        }
+        for (i, batch) in batches.iter().enumerate() {
+            let cells = batch.cells();
+            let steps = lanes(&l[cells.clone()])
+                .iter()
+                .zip(lanes(&weights[cells.clone()]))
+                .zip(lanes_mut(&mut self.u[cells]));
             let mut u_prev = [[0.0; 2]; LANES];
-            let mut first = [[0.0; 2]; LANES];
+            let mut first_sum = [[0.0; 2]; LANES];
             for ((l, weight), u) in steps {
                 for q in 0..LANES {
                     // Whole values in registers: storing halves and reloading
@@ -155,42 +309,52 @@ impl CondensedSolver {
                     let mut v = u[q];
                     for r in 0..2 {
                         v[r] -= l[q] * u_prev[q][r];
-                        first[q][r] += weight[q] * v[r];
+                        first_sum[q][r] += weight[q] * v[r];
                     }
                     (u[q], u_prev[q]) = (v, v);
                 }
             }
-            let inv_d_last = lanes(&self.work.inv_d[cells])
-                .last()
-                .copied()
-                .unwrap_or_default();
-            for (q, e, [alpha, beta]) in occupied(batch, &self.chains, ends) {
-                for r in 0..2 {
-                    self.work.junction_rhs[e.a as usize][r] -= alpha * first[q][r];
-                    self.work.junction_rhs[e.b as usize][r] -= beta * inv_d_last[q] * u_prev[q][r];
-                }
-            }
+            let fold = &mut self.folds[first + i];
+            (fold.first, fold.last) = (first_sum, u_prev);
         }
-        self.ldl
-            .solve2(&self.work.junction_rhs, &mut self.work.junction_x);
-        // Back: x = L^-T D^-1 (u - alpha x_a P - beta x_b e_last) on each chain.
-        for batch in &self.batches {
+    }
+}
+
+/// What a back sweep reads: the chains' ends and couplings, the junctions'
+/// solution and the chains' factors.
+struct BackSweep<'a> {
+    chains: &'a [ChainEnds],
+    ends: &'a [f64],
+    junction_x: &'a [[f64; 2]],
+    l: &'a [f64],
+    inv_d: &'a [f64],
+    weight: &'a [f64],
+}
+
+impl BackSweep<'_> {
+    /// Sweeps `batches` back, writing their cells of `u`; halves in parallel.
+    fn run(&self, batches: &[Batch], mut u: Window<[f64; 2]>) {
+        if batches.len() > BATCHES_PER_PIECE {
+            let half = batches.len().div_ceil(2 * BATCHES_PER_PIECE) * BATCHES_PER_PIECE;
+            let (left, right) = batches.split_at(half);
+            let (u0, u1) = u.split_at(first_cell(right, 0));
+            parallel::join(|| self.run(left, u0), || self.run(right, u1));
+            return;
+        }
+        for batch in batches {
             let mut from_a = [[0.0; 2]; LANES];
             let mut from_b = [[0.0; 2]; LANES];
-            for (q, e, [alpha, beta]) in occupied(batch, &self.chains, ends) {
-                let (xa, xb) = (
-                    self.work.junction_x[e.a as usize],
-                    self.work.junction_x[e.b as usize],
-                );
+            for (q, e, [alpha, beta]) in occupied(batch, self.chains, self.ends) {
+                let (xa, xb) = (self.junction_x[e.a as usize], self.junction_x[e.b as usize]);
                 from_a[q] = [alpha * xa[0], alpha * xa[1]];
                 from_b[q] = [beta * xb[0], beta * xb[1]];
             }
             let cells = batch.cells();
-            let steps = lanes(&self.work.l[cells.clone()])
+            let steps = lanes(&self.l[cells.clone()])
                 .iter()
-                .zip(lanes(&self.work.inv_d[cells.clone()]))
-                .zip(lanes(&self.work.first_weight[cells.clone()]))
-                .zip(lanes_mut(&mut self.work.u[cells]))
+                .zip(lanes(&self.inv_d[cells.clone()]))
+                .zip(lanes(&self.weight[cells.clone()]))
+                .zip(lanes_mut(&mut u[cells]))
                 .rev();
             let mut x_next = [[0.0; 2]; LANES];
             let mut l_next = [0.0; LANES];
@@ -208,12 +372,6 @@ impl CondensedSolver {
                 l_next = *l;
                 at_last = 0.0;
             }
-        }
-        for &(cell, node) in &self.chain_cells {
-            x[node as usize] = self.work.u[cell as usize];
-        }
-        for (xj, &node) in self.work.junction_x.iter().zip(&self.junction_nodes) {
-            x[node as usize] = *xj;
         }
     }
 }

@@ -19,7 +19,6 @@ mod solve;
 mod symbolic;
 #[cfg(test)]
 mod tests;
-mod window;
 
 use super::ordering::Dissection;
 
@@ -49,7 +48,6 @@ pub struct ZeroPivot(pub usize);
 /// arithmetic is the same on any number of threads.
 #[derive(Clone, Debug)]
 pub struct Ldl {
-    n: usize,
     perm: Vec<u32>,
     /// Permuted index of each original index (the inverse of `perm`).
     pinv: Vec<u32>,
@@ -75,6 +73,15 @@ pub struct Ldl {
     group_start: Vec<u32>,
     /// The parts that factorise and solve independently.
     tree: Dissection,
+    /// Per sparse column, the end of its entries in rows of its own part
+    /// (the part or separator that holds it); per supernode, how many of
+    /// its rows below are.
+    own_end: Vec<u32>,
+    panel_own_rows: Vec<u32>,
+    /// Per split part (by index, `crossing_start[i]..crossing_start[i + 1]`),
+    /// the entries of its children's columns in its separator's rows.
+    crossing_start: Vec<u32>,
+    crossings: Vec<Crossing>,
     /// Sparse columns of L (compressed, rows ascending); unused for panel columns.
     l_ptr: Vec<u32>,
     l_idx: Vec<u32>,
@@ -120,6 +127,15 @@ enum RowItem {
     /// position among the rows below the supernode, or [`NONE`] for a row of
     /// the supernode itself.
     Panel { sn: u32, below: u32 },
+}
+
+/// Entries of L from a split part's children into its separator's rows.
+#[derive(Clone, Copy, Debug)]
+enum Crossing {
+    /// Entries `start..end` (of `l_idx`) of sparse column `col`.
+    Column { col: u32, start: u32, end: u32 },
+    /// Rows below `from..to` (positions among them) of supernode `sn`.
+    Panel { sn: u32, from: u32, to: u32 },
 }
 
 /// A run of `width` columns from `first` whose rows below are shared.

@@ -3,9 +3,8 @@
 //! recorded (simple chain rows, sparse columns, runs of chained columns
 //! carried in a register, and supernode panels updated by short dense loops).
 
-use super::window::Window;
 use super::{Ldl, MAX_PANEL_WIDTH, NONE, RowItem, ZeroPivot};
-use crate::parallel;
+use crate::parallel::{self, Window};
 use crate::solver::ordering::Part;
 use std::ops::IndexMut;
 

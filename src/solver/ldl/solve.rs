@@ -10,10 +10,8 @@
 //! taken from the children's rows, then the children run. Every update is
 //! applied in an order fixed by the tree, whatever the threads.
 
-use super::window::Window;
-use super::{Group, Ldl, MAX_PANEL_WIDTH};
-use crate::parallel;
-use crate::solver::ordering::Part;
+use super::{Crossing, Group, Ldl, MAX_PANEL_WIDTH, Supernode};
+use crate::parallel::{self, Window};
 use std::ops::Range;
 
 impl Ldl {
@@ -47,52 +45,85 @@ impl Ldl {
     /// Forward substitution with L, scaling by D^-1 and back substitution with
     /// L^T, on `N` right-hand sides in the permuted order.
     fn substitute<const N: usize>(&self, x: &mut [[f64; N]]) {
-        let root = self.tree.root();
-        self.forward_part(root, Window::whole(x));
+        self.forward_part(0, Window::whole(x));
         for (xj, inv_d) in x.iter_mut().zip(&self.inv_d) {
             for v in xj.iter_mut() {
                 *v *= inv_d;
             }
         }
-        self.backward_part(root, Window::whole(x));
+        self.backward_part(0, Window::whole(x));
     }
 
-    /// Forward substitution of `part`'s columns into its rows (`x`); the
-    /// updates of rows after the part are left to the parts that hold them.
-    fn forward_part<const N: usize>(&self, part: &Part, mut x: Window<[f64; N]>) {
-        let (lo, hi) = (part.lo as usize, part.hi as usize);
+    /// Forward substitution of part `index`'s columns into its rows (`x`);
+    /// the updates of rows after the part are left to the parts that hold them.
+    fn forward_part<const N: usize>(&self, index: u32, mut x: Window<[f64; N]>) {
+        let part = self.tree.part(index);
         let Some(split) = part.split else {
-            return self.forward(lo..hi, lo..hi, &mut x);
+            return self.forward_own(part.lo as usize..part.hi as usize, &mut x);
         };
-        let (sep, mid) = (split.sep as usize, split.mid as usize);
         {
-            let (mut children, _) = x.split_at(sep);
-            let (first, second) = children.split_at(mid);
+            let (mut children, _) = x.split_at(split.sep as usize);
+            let (first, second) = children.split_at(split.mid as usize);
             parallel::join(
-                || self.forward_part(self.tree.part(split.first), first),
-                || self.forward_part(self.tree.part(split.second), second),
+                || self.forward_part(split.first, first),
+                || self.forward_part(split.second, second),
             );
         }
-        self.forward(lo..sep, sep..hi, &mut x);
-        self.forward(sep..hi, sep..hi, &mut x);
+        for crossing in self.crossings_of(index) {
+            match *crossing {
+                Crossing::Column { col, start, end } => {
+                    let j = col as usize;
+                    self.scatter_column(j, start as usize..end as usize, &mut x);
+                }
+                Crossing::Panel { sn, from, to } => {
+                    self.scatter_panel(
+                        &self.supernodes[sn as usize],
+                        from as usize..to as usize,
+                        &mut x,
+                    );
+                }
+            }
+        }
+        self.forward_own(split.sep as usize..part.hi as usize, &mut x);
     }
 
-    /// Back substitution of `part`: its separator, the separator's values
-    /// taken from the children's rows, then the children.
-    fn backward_part<const N: usize>(&self, part: &Part, mut x: Window<[f64; N]>) {
-        let (lo, hi) = (part.lo as usize, part.hi as usize);
+    /// Back substitution of part `index`: its separator, the separator's
+    /// values taken from the children's rows, then the children.
+    fn backward_part<const N: usize>(&self, index: u32, mut x: Window<[f64; N]>) {
+        let part = self.tree.part(index);
         let Some(split) = part.split else {
-            return self.backward(lo..hi, lo..hi, &mut x);
+            return self.backward_own(part.lo as usize..part.hi as usize, &mut x);
         };
-        let (sep, mid) = (split.sep as usize, split.mid as usize);
-        self.backward(sep..hi, sep..hi, &mut x);
-        self.backward(lo..sep, sep..hi, &mut x);
-        let (mut children, _) = x.split_at(sep);
-        let (first, second) = children.split_at(mid);
+        self.backward_own(split.sep as usize..part.hi as usize, &mut x);
+        for crossing in self.crossings_of(index).iter().rev() {
+            match *crossing {
+                Crossing::Column { col, start, end } => {
+                    let j = col as usize;
+                    x[j] = self.gather_column(x[j], start as usize..end as usize, &x);
+                }
+                Crossing::Panel { sn, from, to } => {
+                    let s = &self.supernodes[sn as usize];
+                    let acc = self.gather_panel(s, from as usize..to as usize, &x);
+                    for c in 0..s.w() {
+                        for q in 0..N {
+                            x[s.first as usize + c][q] -= acc[c][q];
+                        }
+                    }
+                }
+            }
+        }
+        let (mut children, _) = x.split_at(split.sep as usize);
+        let (first, second) = children.split_at(split.mid as usize);
         parallel::join(
-            || self.backward_part(self.tree.part(split.first), first),
-            || self.backward_part(self.tree.part(split.second), second),
+            || self.backward_part(split.first, first),
+            || self.backward_part(split.second, second),
         );
+    }
+
+    /// The crossings of split part `index`.
+    fn crossings_of(&self, index: u32) -> &[Crossing] {
+        let i = index as usize;
+        &self.crossings[self.crossing_start[i] as usize..self.crossing_start[i + 1] as usize]
     }
 
     /// The groups of columns in `cols` (which start and end at boundaries
@@ -107,119 +138,146 @@ impl Ldl {
         &self.groups[first..end]
     }
 
-    /// Forward updates of the columns `cols` to the rows in `rows`: within a
-    /// part (`rows` = `cols`, which includes the panels' diagonal blocks) or
-    /// from a part's children to its separator.
-    fn forward<const N: usize>(
+    /// x[i] -= l_ij x[j] for the entries `entries` of sparse column `j`.
+    #[inline]
+    fn scatter_column<const N: usize>(
         &self,
-        cols: Range<usize>,
+        j: usize,
+        entries: Range<usize>,
+        x: &mut Window<[f64; N]>,
+    ) {
+        let xj = x[j];
+        for (&i, &l) in self.l_idx[entries.clone()].iter().zip(&self.l_val[entries]) {
+            let xi = &mut x[i as usize];
+            for q in 0..N {
+                xi[q] -= l * xj[q];
+            }
+        }
+    }
+
+    /// x[row] -= L[row, panel] x[panel] for supernode `s`'s rows below at
+    /// positions `rows`.
+    #[inline]
+    fn scatter_panel<const N: usize>(
+        &self,
+        s: &Supernode,
         rows: Range<usize>,
         x: &mut Window<[f64; N]>,
     ) {
-        let within = rows == cols;
+        let (f, w) = (s.first as usize, s.w());
+        let xs: [[f64; N]; MAX_PANEL_WIDTH] =
+            std::array::from_fn(|c| if c < w { x[f + c] } else { [0.0; N] });
+        for r in rows {
+            let row = self.panel_rows[s.rows_start as usize + r];
+            let lr = &self.panel_val[s.below_row(r)..][..w];
+            let mut acc = [0.0; N];
+            for (l, xc) in lr.iter().zip(&xs) {
+                for q in 0..N {
+                    acc[q] += l * xc[q];
+                }
+            }
+            let xr = &mut x[row as usize];
+            for q in 0..N {
+                xr[q] -= acc[q];
+            }
+        }
+    }
+
+    /// xj - sum l_ij x[i] over the entries `entries` of a sparse column.
+    #[inline]
+    fn gather_column<const N: usize>(
+        &self,
+        mut xj: [f64; N],
+        entries: Range<usize>,
+        x: &Window<[f64; N]>,
+    ) -> [f64; N] {
+        for (&i, &l) in self.l_idx[entries.clone()].iter().zip(&self.l_val[entries]) {
+            let xi = x[i as usize];
+            for q in 0..N {
+                xj[q] -= l * xi[q];
+            }
+        }
+        xj
+    }
+
+    /// L[rows, panel]^T x[rows] for supernode `s`'s rows below at positions `rows`.
+    #[inline]
+    fn gather_panel<const N: usize>(
+        &self,
+        s: &Supernode,
+        rows: Range<usize>,
+        x: &Window<[f64; N]>,
+    ) -> [[f64; N]; MAX_PANEL_WIDTH] {
+        let w = s.w();
+        let mut acc = [[0.0; N]; MAX_PANEL_WIDTH];
+        for r in rows {
+            let row = self.panel_rows[s.rows_start as usize + r];
+            let lr = &self.panel_val[s.below_row(r)..][..w];
+            let xr = x[row as usize];
+            for (a, l) in acc.iter_mut().zip(lr) {
+                for q in 0..N {
+                    a[q] += l * xr[q];
+                }
+            }
+        }
+        acc
+    }
+
+    /// Forward substitution of the columns `cols` (a leaf part or a
+    /// separator) into the rows of their own part.
+    fn forward_own<const N: usize>(&self, cols: Range<usize>, x: &mut Window<[f64; N]>) {
         for group in self.groups_in(&cols) {
             match *group {
                 Group::Columns(start, end) => {
                     for j in start as usize..end as usize {
-                        let xj = x[j];
-                        let column = self.column_rows(j, &rows);
-                        for (&i, &l) in self.l_idx[column.clone()].iter().zip(&self.l_val[column]) {
-                            let xi = &mut x[i as usize];
-                            for q in 0..N {
-                                xi[q] -= l * xj[q];
-                            }
-                        }
+                        let entries = self.l_ptr[j] as usize..self.own_end[j] as usize;
+                        self.scatter_column(j, entries, x);
                     }
                 }
                 Group::Panel(sn) => {
                     let s = &self.supernodes[sn as usize];
                     let (f, w) = (s.first as usize, s.w());
-                    if within {
-                        let diag = &self.panel_val[s.val_start as usize..][..w * w];
-                        for c in 0..w {
-                            let xc = x[f + c];
-                            for r in c + 1..w {
-                                let l = diag[r * w + c];
-                                for q in 0..N {
-                                    x[f + r][q] -= l * xc[q];
-                                }
-                            }
-                        }
-                    }
-                    let xs: [[f64; N]; MAX_PANEL_WIDTH] =
-                        std::array::from_fn(|c| if c < w { x[f + c] } else { [0.0; N] });
-                    let below = self.panel_rows_in(s, &rows);
-                    for r in below {
-                        let row = self.panel_rows[s.rows_start as usize + r];
-                        let lr = &self.panel_val[s.below_row(r)..][..w];
-                        let mut acc = [0.0; N];
-                        for (l, xc) in lr.iter().zip(&xs) {
+                    let diag = &self.panel_val[s.val_start as usize..][..w * w];
+                    for c in 0..w {
+                        let xc = x[f + c];
+                        for r in c + 1..w {
+                            let l = diag[r * w + c];
                             for q in 0..N {
-                                acc[q] += l * xc[q];
+                                x[f + r][q] -= l * xc[q];
                             }
                         }
-                        let xr = &mut x[row as usize];
-                        for q in 0..N {
-                            xr[q] -= acc[q];
-                        }
                     }
+                    self.scatter_panel(s, 0..self.panel_own_rows[sn as usize] as usize, x);
                 }
             }
         }
     }
 
-    /// Back substitution of the columns `cols` against the rows in `rows`:
-    /// within a part (`rows` = `cols`, which includes the panels' diagonal
-    /// blocks, the columns in descending order), or a part's separator values
-    /// taken from its children's columns.
-    fn backward<const N: usize>(
-        &self,
-        cols: Range<usize>,
-        rows: Range<usize>,
-        x: &mut Window<[f64; N]>,
-    ) {
-        let within = rows == cols;
+    /// Back substitution of the columns `cols` (a leaf part or a separator)
+    /// against the rows of their own part, the columns in descending order.
+    fn backward_own<const N: usize>(&self, cols: Range<usize>, x: &mut Window<[f64; N]>) {
         for group in self.groups_in(&cols).iter().rev() {
             match *group {
                 Group::Columns(start, end) => {
                     for j in (start as usize..end as usize).rev() {
-                        let mut xj = x[j];
-                        let column = self.column_rows(j, &rows);
-                        for (&i, &l) in self.l_idx[column.clone()].iter().zip(&self.l_val[column]) {
-                            let xi = x[i as usize];
-                            for q in 0..N {
-                                xj[q] -= l * xi[q];
-                            }
-                        }
-                        x[j] = xj;
+                        let entries = self.l_ptr[j] as usize..self.own_end[j] as usize;
+                        x[j] = self.gather_column(x[j], entries, x);
                     }
                 }
                 Group::Panel(sn) => {
                     let s = &self.supernodes[sn as usize];
                     let (f, w) = (s.first as usize, s.w());
-                    let mut acc = [[0.0; N]; MAX_PANEL_WIDTH];
-                    for r in self.panel_rows_in(s, &rows) {
-                        let row = self.panel_rows[s.rows_start as usize + r];
-                        let lr = &self.panel_val[s.below_row(r)..][..w];
-                        let xr = x[row as usize];
-                        for (a, l) in acc.iter_mut().zip(lr) {
-                            for q in 0..N {
-                                a[q] += l * xr[q];
-                            }
-                        }
-                    }
+                    let acc = self.gather_panel(s, 0..self.panel_own_rows[sn as usize] as usize, x);
                     let diag = &self.panel_val[s.val_start as usize..][..w * w];
                     for c in (0..w).rev() {
                         let mut xc = x[f + c];
                         for q in 0..N {
                             xc[q] -= acc[c][q];
                         }
-                        if within {
-                            for r in c + 1..w {
-                                let l = diag[r * w + c];
-                                for q in 0..N {
-                                    xc[q] -= l * x[f + r][q];
-                                }
+                        for r in c + 1..w {
+                            let l = diag[r * w + c];
+                            for q in 0..N {
+                                xc[q] -= l * x[f + r][q];
                             }
                         }
                         x[f + c] = xc;
@@ -227,31 +285,5 @@ impl Ldl {
                 }
             }
         }
-    }
-
-    /// The entries of sparse column `j` of L whose rows lie in `rows` (the
-    /// rows of a column are ascending).
-    #[inline]
-    fn column_rows(&self, j: usize, rows: &Range<usize>) -> Range<usize> {
-        let (start, end) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
-        if rows.end >= self.n && rows.start <= j {
-            return start..end;
-        }
-        let idx = &self.l_idx[start..end];
-        let from = idx.partition_point(|&i| (i as usize) < rows.start);
-        let to = idx.partition_point(|&i| (i as usize) < rows.end);
-        start + from..start + to
-    }
-
-    /// The positions among supernode `s`'s rows below of those in `rows`.
-    #[inline]
-    fn panel_rows_in(&self, s: &super::Supernode, rows: &Range<usize>) -> Range<usize> {
-        let below = &self.panel_rows[s.rows_start as usize..][..s.rows as usize];
-        if rows.end >= self.n && rows.start <= s.first as usize {
-            return 0..below.len();
-        }
-        let from = below.partition_point(|&i| (i as usize) < rows.start);
-        let to = below.partition_point(|&i| (i as usize) < rows.end);
-        from..to
     }
 }

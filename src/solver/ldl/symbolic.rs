@@ -6,7 +6,7 @@
 //! straight loops over precomputed indices, and sizes every numeric buffer,
 //! so that refactorising and solving allocate nothing.
 
-use super::{Group, Ldl, MAX_PANEL_WIDTH, NONE, RowItem, Supernode};
+use super::{Crossing, Group, Ldl, MAX_PANEL_WIDTH, NONE, RowItem, Supernode};
 use crate::solver::ordering::{Dissected, Dissection};
 use crate::solver::pattern::SymPattern;
 
@@ -87,7 +87,7 @@ impl Ldl {
         }
         let (groups, supernodes, panel_rows, supernode_of) =
             find_supernodes(&parent, &l_ptr, &l_idx, &tree.boundaries());
-        let group_start = groups
+        let group_start: Vec<u32> = groups
             .iter()
             .map(|g| match *g {
                 Group::Columns(start, _) => start,
@@ -116,8 +116,14 @@ impl Ldl {
             .last()
             .map_or(0, |s| s.below_row(s.rows as usize));
         let nnz = l_idx.len();
+        let plan = SolvePlan::of(
+            &tree,
+            (&groups, &group_start),
+            &supernodes,
+            &panel_rows,
+            (&l_ptr, &l_idx),
+        );
         Self {
-            n,
             perm,
             pinv,
             a_start,
@@ -129,6 +135,10 @@ impl Ldl {
             groups,
             group_start,
             tree,
+            own_end: plan.own_end,
+            panel_own_rows: plan.panel_own_rows,
+            crossing_start: plan.crossing_start,
+            crossings: plan.crossings,
             l_ptr,
             l_idx,
             l_val: vec![0.0; nnz],
@@ -321,4 +331,96 @@ fn find_supernodes(
         groups.push(Group::Columns(sparse_start as u32, n as u32));
     }
     (groups, supernodes, panel_rows, supernode_of)
+}
+
+/// Where a dissected solve finds each part's entries of L: the end of every
+/// column's (and supernode's) entries in its own part, and each split part's
+/// crossings from its children into its separator, so that a solve walks
+/// precomputed ranges instead of searching the columns.
+struct SolvePlan {
+    own_end: Vec<u32>,
+    panel_own_rows: Vec<u32>,
+    crossing_start: Vec<u32>,
+    crossings: Vec<Crossing>,
+}
+
+impl SolvePlan {
+    /// The plan of the parts of `tree` for the factor's column groups (and
+    /// their first columns), supernodes with their rows below, and sparse
+    /// columns.
+    fn of(
+        tree: &Dissection,
+        (groups, group_start): (&[Group], &[u32]),
+        supernodes: &[Supernode],
+        panel_rows: &[u32],
+        (l_ptr, l_idx): (&[u32], &[u32]),
+    ) -> Self {
+        let n = l_ptr.len() - 1;
+        // The end of each column's own part: a leaf's end, or for a
+        // separator's column the end of its split part.
+        let mut owner_hi = vec![n as u32; n];
+        for part in tree.parts() {
+            let own = match part.split {
+                None => part.lo..part.hi,
+                Some(s) => s.sep..part.hi,
+            };
+            for c in own {
+                owner_hi[c as usize] = part.hi;
+            }
+        }
+        let rows_below = |s: &Supernode| &panel_rows[s.rows_start as usize..][..s.rows as usize];
+        let count_below = |rows: &[u32], end: u32| rows.partition_point(|&r| r < end) as u32;
+        let own_end = (0..n)
+            .map(|j| {
+                let column = &l_idx[l_ptr[j] as usize..l_ptr[j + 1] as usize];
+                l_ptr[j] + count_below(column, owner_hi[j])
+            })
+            .collect();
+        let panel_own_rows = supernodes
+            .iter()
+            .map(|s| count_below(rows_below(s), owner_hi[s.first as usize]))
+            .collect();
+        let mut crossing_start = vec![0u32];
+        let mut crossings = Vec::new();
+        for part in tree.parts() {
+            if let Some(split) = part.split {
+                let first = group_start.partition_point(|&g| g < part.lo);
+                let end = group_start.partition_point(|&g| g < split.sep);
+                for group in &groups[first..end] {
+                    match *group {
+                        Group::Columns(start, end) => {
+                            for j in start as usize..end as usize {
+                                let base = l_ptr[j];
+                                let column = &l_idx[base as usize..l_ptr[j + 1] as usize];
+                                let (from, to) =
+                                    (count_below(column, split.sep), count_below(column, part.hi));
+                                if from < to {
+                                    crossings.push(Crossing::Column {
+                                        col: j as u32,
+                                        start: base + from,
+                                        end: base + to,
+                                    });
+                                }
+                            }
+                        }
+                        Group::Panel(sn) => {
+                            let rows = rows_below(&supernodes[sn as usize]);
+                            let (from, to) =
+                                (count_below(rows, split.sep), count_below(rows, part.hi));
+                            if from < to {
+                                crossings.push(Crossing::Panel { sn, from, to });
+                            }
+                        }
+                    }
+                }
+            }
+            crossing_start.push(crossings.len() as u32);
+        }
+        Self {
+            own_end,
+            panel_own_rows,
+            crossing_start,
+            crossings,
+        }
+    }
 }

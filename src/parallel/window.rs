@@ -1,26 +1,27 @@
 //! A mutable view of a contiguous range of an array that is indexed as the
-//! whole array is: the parts of a dissected factorisation each own a range
-//! of the factor's arrays, and their code indexes with the same global
-//! indices as the code that runs on the whole.
+//! whole array is: the pieces of parallel work (the parts of a dissected
+//! factorisation, runs of chain batches) each own a range of the arrays they
+//! write, and their code indexes with the same global indices as the code
+//! that runs on the whole.
 
 use std::ops::{Index, IndexMut, Range};
 
 /// Elements `start..start + data.len()` of an array, indexed by their index
 /// in the whole array.
 #[derive(Debug)]
-pub(super) struct Window<'a, T> {
+pub struct Window<'a, T> {
     data: &'a mut [T],
     start: usize,
 }
 
 impl<'a, T> Window<'a, T> {
     /// The whole of `data`.
-    pub(super) fn whole(data: &'a mut [T]) -> Self {
+    pub fn whole(data: &'a mut [T]) -> Self {
         Self { data, start: 0 }
     }
 
     /// The elements before global index `at` and those from it on.
-    pub(super) fn split_at(&mut self, at: usize) -> (Window<'_, T>, Window<'_, T>) {
+    pub fn split_at(&mut self, at: usize) -> (Window<'_, T>, Window<'_, T>) {
         let (before, after) = self.data.split_at_mut(at - self.start);
         (
             Window {
