@@ -151,7 +151,7 @@ fn a_parallel_step_allocates_nothing_but_the_pool_queue() {
     scene.remesh = None;
     scene.expectations.clear();
     scene.run.sample_interval = 1e9;
-    let steps = 300;
+    let steps: u64 = 300;
     for threads in [1, 2] {
         let mut sim = Simulation::from_scene(&scene)
             .unwrap()
@@ -168,7 +168,7 @@ fn a_parallel_step_allocates_nothing_but_the_pool_queue() {
         let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
         let allowed = if threads == 1 { 0 } else { steps.div_ceil(50) };
         assert!(
-            allocations <= allowed as u64,
+            allocations <= allowed,
             "{threads} threads: {allocations} allocations in {steps} steps (allowed {allowed})"
         );
     }
