@@ -350,14 +350,11 @@ impl EcsCase {
         Self::with(scene.clone(), false)
     }
 
+    /// On the calling thread (a pool around its steps splits them).
     fn with(scene: Scene, resets: bool) -> Self {
-        Self::on_threads(scene, resets, 1)
-    }
-
-    fn on_threads(scene: Scene, resets: bool, threads: usize) -> Self {
         let sim = Simulation::from_scene(&scene)
             .expect("scene builds")
-            .with_threads(threads)
+            .with_threads(1)
             .expect("threads start");
         let start = sim.nodes().iter().map(|n| (n.id, n.position)).collect();
         Self {
@@ -383,10 +380,9 @@ impl EcsCase {
                 eprintln!("{}: step failed: {e}", self.scene.name);
             }
             self.failures += 1;
-            let threads = self.sim.threads();
             self.sim = Simulation::from_scene(&self.scene)
                 .expect("scene builds")
-                .with_threads(threads)
+                .with_threads(1)
                 .expect("threads start");
         }
     }
@@ -410,19 +406,23 @@ struct RemeshRun {
 /// `REMESH_RUN_STEPS` steps and about 2e6 node-steps, with every remesh event
 /// in its time. Each run repeats the same work (the step is deterministic), so
 /// the fastest of three is fair.
-fn remeshing_run(scene: &Scene, threads: usize) -> RemeshRun {
+fn remeshing_run(scene: &Scene, pool: Option<&rayon::ThreadPool>) -> RemeshRun {
     let mut fastest: Option<RemeshRun> = None;
     for _ in 0..3 {
         let mut sim = Simulation::from_scene(scene)
             .expect("scene builds")
-            .with_threads(threads)
+            .with_threads(1)
             .expect("threads start");
         let steps = steps_for(sim.packed().state.pos.len()).max(REMESH_RUN_STEPS);
         let mut node_steps = 0;
         let t = Instant::now();
         for _ in 0..steps {
             node_steps += sim.packed().state.pos.len();
-            if let Err(e) = sim.step() {
+            let stepped = match pool {
+                Some(pool) => pool.install(|| sim.step()),
+                None => sim.step(),
+            };
+            if let Err(e) = stepped {
                 println!("WARNING: {}, remeshing run: step failed: {e}", scene.name);
                 break;
             }
@@ -552,7 +552,7 @@ fn summary(sizes: &[u32]) {
                 ecs_off.step()
             }],
         );
-        let remeshing = remeshing_run(&scene, 1);
+        let remeshing = remeshing_run(&scene, None);
         let mut heavy_scene = scene.clone();
         heavy_scene.params.kappa = 0.1;
         heavy_scene.walls = Some(Walls { d: 100.0, w: 1.0 });
@@ -626,11 +626,11 @@ fn on_pool<'a>(
 /// A part of a step, timed on its own.
 type StepPart = (&'static str, fn(&mut PackedCase));
 
-/// The step on one and two threads for `sizes` (those of at least
-/// `PARALLEL_MIN_NODES` nodes; smaller tissues run on the calling thread
-/// whatever the setting): the parts (forces, factorisation, solve) and the
-/// whole step without and with remeshing, each with the ratio of one thread
-/// to two.
+/// The step on one and two threads for `sizes` (those whose junction
+/// system splits into parts): the parts (forces, factorisation, solve) and
+/// the whole step without and with remeshing, each step handed to a pool of
+/// one or two threads (as a simulation on several threads does from
+/// `PARALLEL_MIN_NODES` nodes on), each with the ratio of one thread to two.
 fn threads_summary(sizes: &[u32]) {
     println!(
         "\nns per node-step on 1 and 2 threads (fastest of 5 runs; the thread counts take turns)"
@@ -657,7 +657,7 @@ fn threads_summary(sizes: &[u32]) {
         let scene = scene(cells);
         let case = PackedCase::new(&scene);
         let n = case.nodes();
-        if n < cellflow::parallel::PARALLEL_MIN_NODES {
+        if case.op.parts() == 1 {
             continue;
         }
         let parts_count = case.op.parts();
@@ -680,10 +680,18 @@ fn threads_summary(sizes: &[u32]) {
             );
             cell(t1, t2)
         });
-        let mut ecs1 = EcsCase::on_threads(without_remeshing(&scene), true, 1);
-        let mut ecs2 = EcsCase::on_threads(without_remeshing(&scene), true, 2);
-        let [e1, e2] = best_interleaved(n, [&mut || ecs1.step(), &mut || ecs2.step()]);
-        let (r1, r2) = (remeshing_run(&scene, 1), remeshing_run(&scene, 2));
+        let mut ecs1 = EcsCase::new(&scene);
+        let mut ecs2 = EcsCase::new(&scene);
+        let [e1, e2] = best_interleaved(
+            n,
+            [&mut || one.install(|| ecs1.step()), &mut || {
+                two.install(|| ecs2.step())
+            }],
+        );
+        let (r1, r2) = (
+            remeshing_run(&scene, Some(one)),
+            remeshing_run(&scene, Some(two)),
+        );
         println!(
             "{:>5} {:>6} {:>5} | {} | {} | {} | {} | {}",
             cells,

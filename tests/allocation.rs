@@ -131,11 +131,12 @@ fn steps_allocate_nothing_in_steady_state() {
     assert!(switches >= 2, "the schedule switches were not exercised");
 }
 
-/// A tissue large enough for the step's pieces to run in parallel (a
-/// Voronoi cluster of 700 cells) allocates nothing in its steps on one
-/// thread, and on two threads nothing but rayon's queue of jobs handed to
-/// the pool, which takes a new block of slots every 63 steps (one job per
-/// step): at most one allocation per 50 steps.
+/// A tissue whose solve splits into parallel pieces (a Voronoi cluster of
+/// 700 cells) allocates nothing in its steps on the calling thread, and
+/// with each step handed to a pool of two threads (as a simulation on
+/// several threads hands its steps) nothing but rayon's queue of jobs
+/// handed to the pool, which takes a new block of slots every 63 jobs: at
+/// most one allocation per 50 steps.
 #[test]
 fn a_parallel_step_allocates_nothing_but_the_pool_queue() {
     let _turn = COUNTING.lock().unwrap_or_else(|e| e.into_inner());
@@ -152,18 +153,30 @@ fn a_parallel_step_allocates_nothing_but_the_pool_queue() {
     scene.expectations.clear();
     scene.run.sample_interval = 1e9;
     let steps: u64 = 300;
-    for threads in [1, 2] {
-        let mut sim = Simulation::from_scene(&scene)
+    // Never dropped: a pool's threads wind down after it is dropped, and
+    // what they free and allocate then would count in the other test.
+    static POOL: std::sync::OnceLock<rayon::ThreadPool> = std::sync::OnceLock::new();
+    let pool = POOL.get_or_init(|| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
             .unwrap()
-            .with_threads(threads)
-            .unwrap();
-        assert!(sim.nodes().len() >= cellflow::parallel::PARALLEL_MIN_NODES);
+    });
+    for threads in [1, 2] {
+        let mut sim = Simulation::from_scene(&scene).unwrap();
+        let mut step = || {
+            if threads == 1 {
+                sim.step().unwrap()
+            } else {
+                pool.install(|| sim.step().unwrap())
+            }
+        };
         for _ in 0..20 {
-            sim.step().unwrap();
+            step();
         }
         let before = ALLOCATIONS.load(Ordering::Relaxed);
         for _ in 0..steps {
-            sim.step().unwrap();
+            step();
         }
         let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
         let allowed = if threads == 1 { 0 } else { steps.div_ceil(50) };

@@ -1,9 +1,11 @@
-//! The step on several threads: a tissue large enough for its pieces to run
-//! in parallel gives the same bits on one, two and three threads, with
-//! remeshing editing its topology on the way; a thread count of zero is
-//! refused with the fix.
+//! The step on several threads: a tissue whose solve splits into parallel
+//! pieces gives the same bits stepped on the calling thread and on pools of
+//! one, two and three threads (where the pieces run in parallel), with
+//! remeshing editing its topology on the way; a simulation's own thread
+//! setting gives the same bits too; a thread count of zero is refused with
+//! the fix.
 
-use cellflow::parallel::{PARALLEL_MIN_NODES, ThreadsError};
+use cellflow::parallel::ThreadsError;
 use cellflow::scene::{Geometry, Layout, Scene, load};
 use cellflow::simulation::Simulation;
 use std::path::Path;
@@ -24,16 +26,15 @@ fn large_cluster() -> Scene {
     scene
 }
 
-/// Node positions (by id) after `steps` steps on `threads` threads, and
-/// the steps whose remeshing edited the topology.
-fn run(scene: &Scene, threads: usize, steps: usize) -> (Vec<(u32, [u64; 2])>, u64) {
-    let mut sim = Simulation::from_scene(scene)
-        .expect("scene builds")
-        .with_threads(threads)
-        .expect("threads start");
-    assert_eq!(sim.threads(), threads);
+/// Node positions (by id) after `steps` steps of `sim`, each step run by
+/// `on`, and the steps whose remeshing edited the topology.
+fn run(
+    mut sim: Simulation,
+    steps: usize,
+    on: impl Fn(&mut (dyn FnMut() + Send)),
+) -> (Vec<(u32, [u64; 2])>, u64) {
     for _ in 0..steps {
-        sim.step().expect("step succeeds");
+        on(&mut || sim.step().expect("step succeeds"));
     }
     let nodes = sim
         .nodes()
@@ -43,22 +44,31 @@ fn run(scene: &Scene, threads: usize, steps: usize) -> (Vec<(u32, [u64; 2])>, u6
     (nodes, sim.remesh_stats().edited_steps)
 }
 
+/// Whether two runs' nodes are the same bits.
+fn assert_same(a: &[(u32, [u64; 2])], b: &[(u32, [u64; 2])], what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}: node count");
+    let differing = a.iter().zip(b).filter(|(a, b)| a != b).count();
+    assert_eq!(differing, 0, "{what}: {differing} nodes differ");
+}
+
 #[test]
 fn the_same_bits_on_any_number_of_threads() {
     let scene = large_cluster();
-    let nodes = Simulation::from_scene(&scene).unwrap().nodes().len();
-    assert!(
-        nodes >= PARALLEL_MIN_NODES,
-        "{nodes} nodes: too few for the step to run in parallel"
-    );
-    let (one, edited) = run(&scene, 1, 150);
+    let sim = || Simulation::from_scene(&scene).expect("scene builds");
+    let (calling, edited) = run(sim(), 150, |step| step());
     assert!(edited > 0, "no remesh event in the run");
-    for threads in [2, 3] {
-        let (many, _) = run(&scene, threads, 150);
-        assert_eq!(one.len(), many.len(), "{threads} threads: node count");
-        let differing = one.iter().zip(&many).filter(|(a, b)| a != b).count();
-        assert_eq!(differing, 0, "{threads} threads: {differing} nodes differ");
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (on_pool, _) = run(sim(), 150, |step| pool.install(&mut *step));
+        assert_same(&calling, &on_pool, &format!("a pool of {threads}"));
     }
+    let with_setting = sim().with_threads(2).expect("threads start");
+    assert_eq!(with_setting.threads(), 2);
+    let (set, _) = run(with_setting, 150, |step| step());
+    assert_same(&calling, &set, "with_threads(2)");
 }
 
 #[test]

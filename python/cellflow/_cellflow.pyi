@@ -135,7 +135,7 @@ class Simulation:
     @property
     def threads(self) -> int:
         """Threads the step runs on (one per core unless set; the same bits on any
-        number; tissues of fewer than 8192 nodes step on the calling thread)."""
+        number; tissues of fewer than 65 536 nodes step on the calling thread)."""
     @threads.setter
     def threads(self, threads: int) -> None:
         """Sets the threads (1: the calling thread only); ValueError for 0."""

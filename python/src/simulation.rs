@@ -340,7 +340,7 @@ impl Simulation {
     }
 
     /// Threads the step runs on (one per core unless set); results are the
-    /// same bits on any number. Tissues of fewer than 8192 nodes step on the
+    /// same bits on any number. Tissues of fewer than 65 536 nodes step on the
     /// calling thread whatever the setting.
     #[getter]
     fn threads(&self) -> PyResult<usize> {

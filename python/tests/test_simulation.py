@@ -133,3 +133,19 @@ def test_events_report_attachments():
     assert 0.5 < first["time"] < 2.0 and first["step"] > 0
     assert first["nodes"].dtype == np.uint32
     assert len(sim.clusters()) == 1
+
+
+def test_threads_are_settable_and_change_no_bit(cluster_n4):
+    default = cellflow.Simulation.from_file(cluster_n4)
+    assert default.threads >= 1
+    one = cellflow.Simulation.from_file(cluster_n4)
+    one.threads = 1
+    assert one.threads == 1
+    two = cellflow.Simulation.from_file(cluster_n4)
+    two.threads = 2
+    for sim in (one, two):
+        sim.step(200)
+    assert np.array_equal(one.positions(), two.positions())
+    with pytest.raises(ValueError, match="--threads"):
+        one.threads = 0
+    assert one.threads == 1

@@ -33,10 +33,12 @@ where
 use std::num::NonZeroUsize;
 use std::sync::Arc;
 
-/// Fewest nodes for which a step runs on a simulation's thread pool: below,
-/// nothing the step does is split into parallel pieces, and handing the
-/// step to the pool would only add its latency.
-pub const PARALLEL_MIN_NODES: usize = 8192;
+/// Fewest nodes for which a step runs on a simulation's thread pool. Handing
+/// a step to the pool and back costs tens of microseconds on a virtual
+/// machine, and the step of a 1000-cell tissue (19 251 nodes) came out 10 %
+/// slower on two threads than on one, that of a 10 000-cell tissue
+/// (187 343 nodes) 17 % faster (`cargo bench --bench step -- --threads`).
+pub const PARALLEL_MIN_NODES: usize = 65_536;
 
 /// Why a thread setting cannot be used.
 #[derive(Debug, thiserror::Error)]
