@@ -704,9 +704,7 @@ fn threads_summary(sizes: &[u32]) {
             cell(r1.ns_per_node_step, r2.ns_per_node_step)
         );
     }
-    println!(
-        "parts = independent parts of the junction system's nested dissection; forces, factor,"
-    );
+    println!("parts = independent parts of the junction system's ordering; forces, factor,");
     println!(
         "solve = the parts of the step as in the table above, run in a pool of 1 and of 2 threads;"
     );

@@ -57,13 +57,13 @@ pub fn chain_first_order(col_ptr: &[u32], row_idx: &[u32]) -> Vec<u32> {
     order
 }
 
-/// Fewest unknowns [`nested_dissection_order`] splits further: a smaller
+/// Fewest unknowns [`amd_parts_order`] splits further: a smaller
 /// part is ordered by minimum degree as a whole, and its factorisation is
 /// one task.
 const DISSECTION_LEAF: usize = 1024;
 
 /// A fill-reducing ordering with the independent parts it makes, from
-/// [`nested_dissection_order`]: the new order (new index -> old index) and
+/// [`amd_parts_order`]: the new order (new index -> old index) and
 /// the dissection tree in new indices, which [`super::ldl::Ldl::dissected`]
 /// factorises and solves part by part.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -176,7 +176,7 @@ impl Dissection {
 /// parallel. A function of the pattern only (the same pattern gives the
 /// same order); patterns of up to [`DISSECTION_LEAF`] unknowns get the
 /// minimum-degree order itself.
-pub fn nested_dissection_order(col_ptr: &[u32], row_idx: &[u32]) -> Dissected {
+pub fn amd_parts_order(col_ptr: &[u32], row_idx: &[u32]) -> Dissected {
     let n = col_ptr.len() - 1;
     let amd = amd_order(col_ptr, row_idx);
     if n <= DISSECTION_LEAF {
@@ -297,7 +297,7 @@ impl EliminationTree {
 /// No parent in the elimination tree (a root), or no ancestor yet.
 const NO_PARENT: u32 = u32::MAX;
 
-/// The state of [`nested_dissection_order`]'s layout: the tree, the order
+/// The state of [`amd_parts_order`]'s layout: the tree, the order
 /// so far (in minimum-degree indices) and the parts.
 struct Layout<'a> {
     tree: &'a EliminationTree,

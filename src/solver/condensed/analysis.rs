@@ -9,7 +9,7 @@ use super::numeric::Workspace;
 use super::{Batch, ChainEnds, CondensedSolver, LANES, NONE};
 use crate::physics::mesh::Topology;
 use crate::solver::ldl::Ldl;
-use crate::solver::ordering::nested_dissection_order;
+use crate::solver::ordering::amd_parts_order;
 use crate::solver::pattern::SymPattern;
 
 /// A chain found in the graph: its end nodes, and where its interior nodes
@@ -77,17 +77,10 @@ impl CondensedSolver {
         let (ldl, work) = match previous {
             Some(previous) if previous.pattern == pattern => (previous.ldl, previous.work),
             previous => (
-                if std::env::var("AMD").is_ok() {
-                    Ldl::new(
-                        &pattern,
-                        crate::solver::ordering::amd_order(&pattern.col_ptr, &pattern.row_idx),
-                    )
-                } else {
-                    Ldl::dissected(
-                        &pattern,
-                        nested_dissection_order(&pattern.col_ptr, &pattern.row_idx),
-                    )
-                },
+                Ldl::dissected(
+                    &pattern,
+                    amd_parts_order(&pattern.col_ptr, &pattern.row_idx),
+                ),
                 previous.map_or_else(Workspace::default, |p| p.work),
             ),
         };

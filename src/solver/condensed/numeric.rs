@@ -197,9 +197,16 @@ pub(super) struct Fold {
     last: [[f64; 2]; LANES],
 }
 
-/// The cell of `batches`' first batch (`start` when there are none).
-fn first_cell(batches: &[Batch], start: usize) -> usize {
-    batches.first().map_or(start, |b| b.start as usize)
+/// A run of batches longer than one piece split in two at a whole number
+/// of pieces: the number of batches in the first half, both halves, and
+/// the first cell of the second.
+fn halves(batches: &[Batch]) -> Option<(usize, &[Batch], &[Batch], usize)> {
+    if batches.len() <= BATCHES_PER_PIECE {
+        return None;
+    }
+    let half = batches.len().div_ceil(2 * BATCHES_PER_PIECE) * BATCHES_PER_PIECE;
+    let (left, right) = batches.split_at(half);
+    Some((half, left, right, right[0].start as usize))
 }
 
 /// The arrays a factorisation's sweep of a run of batches writes.
@@ -213,10 +220,7 @@ struct FactorSweep<'a> {
 impl FactorSweep<'_> {
     /// Sweeps `batches` (from batch index `first`), halves in parallel.
     fn run(mut self, batches: &[Batch], first: usize, diag: &[f64], off: &[f64]) {
-        if batches.len() > BATCHES_PER_PIECE {
-            let half = batches.len().div_ceil(2 * BATCHES_PER_PIECE) * BATCHES_PER_PIECE;
-            let (left, right) = batches.split_at(half);
-            let cell = first_cell(right, 0);
+        if let Some((half, left, right, cell)) = halves(batches) {
             let (l0, l1) = self.l.split_at(cell);
             let (d0, d1) = self.inv_d.split_at(cell);
             let (w0, w1) = self.weight.split_at(cell);
@@ -279,10 +283,8 @@ struct ForwardSweep<'a> {
 impl ForwardSweep<'_> {
     /// Sweeps `batches` (from batch index `first`), halves in parallel.
     fn run(mut self, batches: &[Batch], first: usize, l: &[f64], weights: &[f64]) {
-        if batches.len() > BATCHES_PER_PIECE {
-            let half = batches.len().div_ceil(2 * BATCHES_PER_PIECE) * BATCHES_PER_PIECE;
-            let (left, right) = batches.split_at(half);
-            let (u0, u1) = self.u.split_at(first_cell(right, 0));
+        if let Some((half, left, right, cell)) = halves(batches) {
+            let (u0, u1) = self.u.split_at(cell);
             let (f0, f1) = self.folds.split_at(first + half);
             let (a, b) = (
                 ForwardSweep { u: u0, folds: f0 },
@@ -334,10 +336,8 @@ struct BackSweep<'a> {
 impl BackSweep<'_> {
     /// Sweeps `batches` back, writing their cells of `u`; halves in parallel.
     fn run(&self, batches: &[Batch], mut u: Window<[f64; 2]>) {
-        if batches.len() > BATCHES_PER_PIECE {
-            let half = batches.len().div_ceil(2 * BATCHES_PER_PIECE) * BATCHES_PER_PIECE;
-            let (left, right) = batches.split_at(half);
-            let (u0, u1) = u.split_at(first_cell(right, 0));
+        if let Some((_, left, right, cell)) = halves(batches) {
+            let (u0, u1) = u.split_at(cell);
             parallel::join(|| self.run(left, u0), || self.run(right, u1));
             return;
         }

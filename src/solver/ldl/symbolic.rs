@@ -22,8 +22,9 @@ impl Ldl {
         Self::dissected(pattern, Dissected { perm, tree })
     }
 
-    /// Symbolic analysis of the pattern under a nested-dissection ordering,
-    /// whose parts then factorise and solve independently.
+    /// Symbolic analysis of the pattern under an ordering laid out in
+    /// independent parts ([`amd_parts_order`](crate::solver::ordering::amd_parts_order)),
+    /// which then factorise and solve in parallel.
     pub fn dissected(pattern: &SymPattern, ordering: Dissected) -> Self {
         let Dissected { perm, tree } = ordering;
         let (col_ptr, row_idx) = (&pattern.col_ptr, &pattern.row_idx);

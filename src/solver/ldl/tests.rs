@@ -4,7 +4,7 @@
 
 use super::*;
 use crate::solver::ordering::{
-    Dissected, Dissection, amd_order, chain_first_order, nested_dissection_order,
+    Dissected, Dissection, amd_order, amd_parts_order, chain_first_order,
 };
 use crate::solver::pattern::SymPattern;
 
@@ -173,11 +173,11 @@ fn grid_system(side: u32) -> (SymPattern, Vec<(u32, u32, f64)>) {
     (pattern, entries)
 }
 
-/// Factorises and solves a grid system under nested dissection in the
+/// Factorises and solves a grid system under the ordering in parts in the
 /// current thread context; returns the solution and the residual.
 fn dissected_solve(pattern: &SymPattern, entries: &[(u32, u32, f64)]) -> (Vec<[f64; 2]>, f64) {
     let n = pattern.dim();
-    let ordering = nested_dissection_order(&pattern.col_ptr, &pattern.row_idx);
+    let ordering = amd_parts_order(&pattern.col_ptr, &pattern.row_idx);
     let mut ldl = Ldl::dissected(pattern, ordering);
     let mut values = vec![0.0; ldl.input_len()];
     for &(i, j, v) in entries {
@@ -203,13 +203,13 @@ fn dissected_solve(pattern: &SymPattern, entries: &[(u32, u32, f64)]) -> (Vec<[f
     (x, residual)
 }
 
-/// A nested-dissection factorisation solves to round-off, and gives the same
+/// A factorisation in parts solves to round-off, and gives the same
 /// bits on the calling thread and in pools of one, two and three threads
 /// (where its parts run in parallel).
 #[test]
 fn dissected_factors_solve_alike_on_any_number_of_threads() {
     let (pattern, entries) = grid_system(64);
-    let ordering = nested_dissection_order(&pattern.col_ptr, &pattern.row_idx);
+    let ordering = amd_parts_order(&pattern.col_ptr, &pattern.row_idx);
     assert!(
         ordering.tree.leaves() >= 4,
         "{} parts",
@@ -230,14 +230,14 @@ fn dissected_factors_solve_alike_on_any_number_of_threads() {
     }
 }
 
-/// Nested dissection orders every unknown once, its parts tile their parent
+/// The ordering in parts orders every unknown once, its parts tile their parent
 /// (children, then separator), and no entry of the matrix joins a part's two
 /// children; a small pattern is one part ordered by minimum degree.
 #[test]
-fn nested_dissection_splits_into_independent_parts() {
+fn the_ordering_splits_into_independent_parts() {
     let (pattern, _) = grid_system(50);
     let n = pattern.dim();
-    let Dissected { perm, tree } = nested_dissection_order(&pattern.col_ptr, &pattern.row_idx);
+    let Dissected { perm, tree } = amd_parts_order(&pattern.col_ptr, &pattern.row_idx);
     let mut seen = vec![false; n];
     perm.iter().for_each(|&p| seen[p as usize] = true);
     assert!(seen.iter().all(|&s| s), "not a permutation");
@@ -273,7 +273,7 @@ fn nested_dissection_splits_into_independent_parts() {
     }
     assert!(splits >= 1);
     let (small, _) = grid_system(20);
-    let ordering = nested_dissection_order(&small.col_ptr, &small.row_idx);
+    let ordering = amd_parts_order(&small.col_ptr, &small.row_idx);
     assert_eq!(ordering.tree, Dissection::whole(small.dim()));
     assert_eq!(ordering.perm, amd_order(&small.col_ptr, &small.row_idx));
 }
