@@ -93,6 +93,16 @@ pub struct TopologyChanges {
 }
 
 impl TopologyChanges {
+    /// Where each old node went: its new index, the new index of the node it
+    /// merged into for a collapsed one, or [`REMOVED`].
+    pub fn node_moves(&self) -> Vec<u32> {
+        let mut moved = self.node_of.clone();
+        for &(removed, kept) in &self.merged {
+            moved[removed as usize] = kept;
+        }
+        moved
+    }
+
     /// The changes of this patch followed by those of `next`; None when
     /// either merged nodes (what merged into what would need the nodes'
     /// history).

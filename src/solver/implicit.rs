@@ -11,12 +11,13 @@
 //! which the LDL^T factorisation handles without pivoting.
 
 use super::ldl::{Ldl, ZeroPivot};
-use super::ordering::amd_order;
+use super::ordering::{GONE, amd_order, carried_order, expand_order};
 use super::pattern::SymPattern;
 use crate::physics::friction::segment_blocks;
 use crate::physics::geometry::normal_projector;
 use crate::physics::packed::Packed;
 use crate::physics::terms::{ForceTerms, StiffnessPattern, StiffnessSink};
+use crate::physics::topology_patch::REMOVED;
 use glam::{DMat2, DVec2};
 
 /// One bordered unknown: its cell and the slots of its couplings.
@@ -80,28 +81,54 @@ pub struct ImplicitOperator {
     terms: Vec<TermSlots>,
     ldl: Ldl,
     rhs: Vec<f64>,
+    /// The order of the pattern's vertices (nodes, then borders) the
+    /// factorisation eliminates them in.
+    order: Vec<u32>,
+    /// Nodes of the topology it was built for.
+    nodes: usize,
+    /// Factor work per unknown of the last fresh minimum-degree ordering this
+    /// one descends from.
+    fresh_work: f64,
+    /// Whether the ordering is a fresh minimum degree (else carried over).
+    reordered: bool,
+}
+
+/// How much more factor work per unknown a carried-over ordering may cost
+/// than the fresh minimum-degree ordering it descends from before the next
+/// analysis orders afresh.
+const CARRIED_WORK_GROWTH: f64 = 0.1;
+
+/// The operator a new analysis may start from: the last one, and the new
+/// index of each of its nodes (the node it merged into for a collapsed one,
+/// [`REMOVED`] if gone).
+pub struct Predecessor<'a> {
+    /// The operator of the last topology.
+    pub operator: ImplicitOperator,
+    /// New index of each of its nodes, the node a collapsed one merged into,
+    /// or [`REMOVED`].
+    pub node_of: &'a [u32],
 }
 
 impl ImplicitOperator {
     /// Builds the pattern (node blocks and segments, plus the bending
     /// triplets and the rank-one borders the terms declare) and its symbolic
-    /// factorisation.
+    /// factorisation under a fresh minimum-degree ordering.
     pub fn new(packed: &Packed, terms: &ForceTerms) -> Self {
+        Self::reusing(packed, terms, None)
+    }
+
+    /// [`ImplicitOperator::new`], starting from the last operator's ordering
+    /// when its topology was only patched since (a remesh pass): at a
+    /// thousand cells a remesh event happens at nearly every implicit step,
+    /// and the minimum-degree search would be a third of the analysis. The
+    /// carried ordering is kept while its factor work per unknown stays
+    /// within [`CARRIED_WORK_GROWTH`] of the fresh ordering it descends from.
+    pub fn reusing(packed: &Packed, terms: &ForceTerms, from: Option<Predecessor>) -> Self {
         let topo = &packed.topo;
         let nodes = topo.node_count;
-        let mut pairs: Vec<(u32, u32)> = Vec::new();
-        let node_pair = |a: u32, b: u32, pairs: &mut Vec<(u32, u32)>| {
-            for p in 0..2 {
-                for q in 0..2 {
-                    pairs.push((2 * a + p, 2 * b + q));
-                    pairs.push((2 * a + p, 2 * a + q));
-                    pairs.push((2 * b + p, 2 * b + q));
-                }
-            }
-        };
-        for &[a, b] in &topo.segments {
-            node_pair(a, b, &mut pairs);
-        }
+        // The pattern by nodes (one vertex per node, standing for its x and y)
+        // and borders (one unknown each), expanded to unknowns.
+        let mut pairs: Vec<(u32, u32)> = topo.segments.iter().map(|&[a, b]| (a, b)).collect();
         let declared: Vec<StiffnessPattern> = terms
             .iter()
             .map(|term| {
@@ -112,20 +139,41 @@ impl ImplicitOperator {
             .collect();
         for &t in declared.iter().flat_map(|d| &d.triplets) {
             let [i, _, k] = topo.triplets[t as usize];
-            node_pair(i, k, &mut pairs);
+            pairs.push((i, k));
         }
-        let mut row = 2 * nodes as u32;
+        let mut vertex = nodes as u32;
         for &c in declared.iter().flat_map(|d| &d.borders) {
-            for &n in topo.ring(c as usize) {
-                pairs.push((row, 2 * n));
-                pairs.push((row, 2 * n + 1));
-            }
-            row += 1;
+            pairs.extend(topo.ring(c as usize).iter().map(|&n| (vertex, n)));
+            vertex += 1;
         }
-        let dim = row as usize;
-        let pattern = SymPattern::from_pairs(dim, pairs);
-        let perm = amd_order(&pattern.col_ptr, &pattern.row_idx);
-        let ldl = Ldl::new(&pattern, perm);
+        let mut widths = vec![2u32; nodes];
+        widths.resize(vertex as usize, 1);
+        let dim = 2 * nodes + (vertex as usize - nodes);
+        let blocks = SymPattern::from_pairs(vertex as usize, pairs);
+        let pattern = blocks.expand(&widths);
+        let borders = vertex as usize - nodes;
+        let carried = from.filter(|p| {
+            p.node_of.len() == p.operator.nodes
+                && p.operator.order.len() == p.operator.nodes + borders
+        });
+        let (order, ldl, fresh_work, reordered) = match carried {
+            Some(Predecessor { operator, node_of }) => {
+                let moved: Vec<u32> = node_of
+                    .iter()
+                    .map(|&i| if i == REMOVED { GONE } else { i })
+                    .chain((0..borders as u32).map(|b| nodes as u32 + b))
+                    .collect();
+                let order = carried_order(&blocks, &operator.order, &moved);
+                let ldl = Ldl::new(&pattern, expand_order(&order, &widths));
+                let work = ldl.factor_work() as f64 / dim as f64;
+                if work <= (1.0 + CARRIED_WORK_GROWTH) * operator.fresh_work {
+                    (order, ldl, operator.fresh_work, false)
+                } else {
+                    Self::ordered_afresh(&blocks, &pattern, &widths)
+                }
+            }
+            None => Self::ordered_afresh(&blocks, &pattern, &widths),
+        };
         let node_slots = (0..nodes as u32).map(|i| block_slots(&ldl, i, i)).collect();
         let segment_slots = topo
             .segments
@@ -192,7 +240,35 @@ impl ImplicitOperator {
             terms,
             ldl,
             rhs: vec![0.0; dim],
+            order,
+            nodes,
+            fresh_work,
+            reordered,
         }
+    }
+
+    /// The vertex order, symbolic factorisation, work per unknown and
+    /// reordered flag of a fresh minimum-degree ordering of `blocks`.
+    fn ordered_afresh(
+        blocks: &SymPattern,
+        pattern: &SymPattern,
+        widths: &[u32],
+    ) -> (Vec<u32>, Ldl, f64, bool) {
+        let order = amd_order(&blocks.col_ptr, &blocks.row_idx);
+        let ldl = Ldl::new(pattern, expand_order(&order, widths));
+        let work = ldl.factor_work() as f64 / pattern.dim() as f64;
+        (order, ldl, work, true)
+    }
+
+    /// Whether this operator's ordering is a fresh minimum degree rather
+    /// than the last operator's carried over.
+    pub fn reordered(&self) -> bool {
+        self.reordered
+    }
+
+    /// Multiply-adds of one factorisation, a measure of the ordering's fill.
+    pub fn factor_work(&self) -> usize {
+        self.ldl.factor_work()
     }
 
     /// Assembles M + dt H+ from the packed state (tensions and geometry must be
@@ -305,5 +381,142 @@ impl StiffnessSink for Assembly<'_> {
         }
         self.values[border.diag as usize] -= dt / k;
         self.borders += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::topology_patch::TopologyChanges;
+    use crate::physics::topology_patch::tests::{Edit, random_edit};
+    use crate::random::SplitMix64;
+    use crate::scene::{Geometry, Layout, defaults::default_scene};
+    use crate::simulation::Simulation;
+
+    /// The packed state of a 200-cell Voronoi cluster with the default
+    /// scene's coefficients (area stiffness, so every cell has a border).
+    fn cluster() -> Packed {
+        let mut scene = default_scene();
+        scene.geometry = Geometry::Cluster {
+            cells: 200,
+            segment_length: 0.2,
+            center: (0.0, 0.0),
+            rotation: 0.0,
+            layout: Layout::Voronoi { seed: 2, relax: 3 },
+        };
+        Simulation::from_scene(&scene)
+            .expect("the cluster builds")
+            .packed()
+            .state
+            .clone()
+    }
+
+    /// `packed` after `edit`: a split node at the midpoint of its segment,
+    /// every other node where it was.
+    fn edited(packed: &Packed, edit: &Edit) -> Packed {
+        let mut pos = vec![DVec2::NAN; edit.node_count];
+        for (i, &to) in edit.node_of.iter().enumerate() {
+            if to != REMOVED {
+                pos[to as usize] = packed.pos[i];
+            }
+        }
+        for ring in &edit.rings {
+            for k in 0..ring.len() {
+                let n = ring[k] as usize;
+                if pos[n].is_nan() {
+                    let (before, after) = (
+                        ring[(k + ring.len() - 1) % ring.len()],
+                        ring[(k + 1) % ring.len()],
+                    );
+                    pos[n] = 0.5 * (pos[before as usize] + pos[after as usize]);
+                }
+            }
+        }
+        let mut next = Packed::new(
+            pos,
+            &edit.rings,
+            packed.params.clone(),
+            packed.rules.clone(),
+            packed.polarity.clone(),
+            packed.inner,
+        )
+        .expect("the edited rings are a valid topology");
+        next.update_geometry();
+        next.update_tensions();
+        next
+    }
+
+    /// Velocities of one implicit step of `op` for `packed` and the forces `f`.
+    fn step(
+        op: &mut ImplicitOperator,
+        packed: &Packed,
+        terms: &ForceTerms,
+        f: &[DVec2],
+    ) -> Vec<DVec2> {
+        op.assemble(packed, 0.01, terms);
+        op.factorize().expect("the operator is definite");
+        let mut v = vec![DVec2::ZERO; f.len()];
+        op.solve(f, 0.01, &mut v);
+        v
+    }
+
+    /// Through chains of random splits and collapses, an operator ordered by
+    /// the last one's carried ordering steps as one ordered afresh (to
+    /// rounding), its factor work stays within the allowed growth of the
+    /// fresh ordering it descends from, and most analyses carry the order.
+    #[test]
+    fn a_carried_ordering_steps_like_a_fresh_one() {
+        let terms = ForceTerms::builtin();
+        let mut rng = SplitMix64(5);
+        let mut packed = cluster();
+        let mut op = ImplicitOperator::new(&packed, &terms);
+        let (mut carried, mut edits) = (0, 0);
+        while edits < 120 {
+            let edit = random_edit(&packed.topo, &mut rng);
+            if crate::physics::mesh::Topology::from_rings(edit.node_count, &edit.rings).is_err() {
+                continue; // a collapse that would break the topology
+            }
+            edits += 1;
+            let next = edited(&packed, &edit);
+            let changes = TopologyChanges {
+                node_of: edit.node_of.clone(),
+                merged: edit.merged.clone(),
+                ..Default::default()
+            };
+            let moved = changes.node_moves();
+            let from = Predecessor {
+                operator: op,
+                node_of: &moved,
+            };
+            op = ImplicitOperator::reusing(&next, &terms, Some(from));
+            let mut fresh = ImplicitOperator::new(&next, &terms);
+            carried += usize::from(!op.reordered());
+            let work = op.factor_work() as f64 / fresh.factor_work() as f64;
+            assert!(
+                work <= 1.0 + 2.0 * CARRIED_WORK_GROWTH,
+                "edit {edits}: the carried ordering costs {work:.3} times a fresh one"
+            );
+            let f: Vec<DVec2> = (0..next.pos.len())
+                .map(|_| DVec2::new(rng.uniform() - 0.5, rng.uniform() - 0.5))
+                .collect();
+            let (a, b) = (
+                step(&mut op, &next, &terms, &f),
+                step(&mut fresh, &next, &terms, &f),
+            );
+            let scale = b.iter().fold(0.0f64, |m, v| m.max(v.length()));
+            let worst = a
+                .iter()
+                .zip(&b)
+                .fold(0.0f64, |m, (p, q)| m.max(p.distance(*q)));
+            assert!(
+                worst <= 1e-10 * scale,
+                "edit {edits}: velocities differ by {worst:e} (largest {scale:e})"
+            );
+            packed = next;
+        }
+        assert!(
+            carried > 100,
+            "{carried} of {edits} analyses carried the order"
+        );
     }
 }

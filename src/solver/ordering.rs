@@ -2,6 +2,8 @@
 //! faer's approximate minimum degree, and the chain-first order of the
 //! friction operator's ring networks.
 
+use super::pattern::{SymPattern, block_starts};
+
 /// A fill-reducing ordering of a symmetric pattern (full, sorted CSC) from
 /// faer's approximate minimum degree.
 pub fn amd_order(col_ptr: &[u32], row_idx: &[u32]) -> Vec<u32> {
@@ -23,6 +25,84 @@ pub fn amd_order(col_ptr: &[u32], row_idx: &[u32]) -> Vec<u32> {
         Ok(_) => perm,
         Err(_) => (0..n as u32).collect(),
     }
+}
+
+/// The unknowns in the order of `vertex_order`, an ordering of a block
+/// pattern whose vertex v stands for `widths[v]` consecutive unknowns
+/// ([`SymPattern::expand`]), each vertex's unknowns kept together. The
+/// unknowns of one vertex are coupled to the same others, so minimum degree
+/// on the unknowns would find them indistinguishable and eliminate them
+/// together anyway.
+pub fn expand_order(vertex_order: &[u32], widths: &[u32]) -> Vec<u32> {
+    let first = block_starts(widths);
+    vertex_order
+        .iter()
+        .flat_map(|&v| first[v as usize]..first[v as usize + 1])
+        .collect()
+}
+
+/// Marks a vertex of an old pattern that has no counterpart in the new one.
+pub const GONE: u32 = u32::MAX;
+
+/// An ordering of `pattern` carried over from an ordering `old` of an earlier
+/// pattern of nearly the same graph (a remesh event splits or collapses a few
+/// segments of thousands): `moved[u]` is the new vertex of old vertex u, or
+/// [`GONE`]. The old vertices keep their relative order. Where several
+/// moved to one (a collapse merges two nodes), it takes the latest of their
+/// places: eliminating it there couples what eliminating them did. Each new
+/// vertex (one no old vertex moved to) goes just before the first-ordered of
+/// its neighbours, so that eliminating it couples only what that
+/// neighbourhood couples already (one next to new vertices only shares the
+/// place of the first of them to get one, after it in index order). Costs a sort instead of a minimum-degree search; the
+/// fill may drift from what minimum degree gives, so callers compare the
+/// factor's work and start afresh when it grows.
+pub fn carried_order(pattern: &SymPattern, old: &[u32], moved: &[u32]) -> Vec<u32> {
+    let n = pattern.dim();
+    // Sort key of each new vertex: twice its rank for the carried ones, one
+    // less than its first neighbour's for the new ones (placed before it).
+    const UNSET: u32 = u32::MAX;
+    let mut key = vec![UNSET; n];
+    let mut rank = 0u32;
+    for &u in old {
+        let v = moved[u as usize];
+        if v != GONE {
+            key[v as usize] = 2 * rank + 1;
+            rank += 1;
+        }
+    }
+    let mut fresh: Vec<u32> = (0..n as u32)
+        .filter(|&v| key[v as usize] == UNSET)
+        .collect();
+    // New vertices next to other new ones take their place once those have one.
+    while !fresh.is_empty() {
+        let before = fresh.len();
+        fresh.retain(|&v| {
+            let column = &pattern.row_idx
+                [pattern.col_ptr[v as usize] as usize..pattern.col_ptr[v as usize + 1] as usize];
+            match column
+                .iter()
+                .map(|&w| key[w as usize])
+                .filter(|&k| k != UNSET)
+                .min()
+            {
+                Some(first) => {
+                    key[v as usize] = first - first % 2;
+                    false
+                }
+                None => true,
+            }
+        });
+        if fresh.len() == before {
+            // No neighbour has a place (a new component): it goes last.
+            for &v in &fresh {
+                key[v as usize] = 2 * rank + 2;
+            }
+            break;
+        }
+    }
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    order.sort_unstable_by_key(|&v| (key[v as usize], v));
+    order
 }
 
 /// Stretches of chain nodes [`chain_first_order`] interleaves.
@@ -387,5 +467,41 @@ impl Layout<'_> {
             }
         }
         (!second.is_empty()).then_some((first, second, path))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The pattern of a path of `n` vertices.
+    fn path(n: u32) -> SymPattern {
+        SymPattern::from_pairs(n as usize, (1..n).map(|i| (i - 1, i)))
+    }
+
+    /// A collapse moves the merged vertex to the later of the two places (a
+    /// separator collapsed into a neighbour still separates), a new vertex
+    /// goes just before its first-ordered neighbour, and the result is a
+    /// permutation of the new vertices.
+    #[test]
+    fn a_carried_order_keeps_the_places_of_merged_and_new_vertices() {
+        // Path 0..=6 in nested-dissection order: halves first, 3 separates.
+        let old = [0, 2, 1, 4, 6, 5, 3];
+        // Collapse 3 into 2: old 4, 5, 6 become 3, 4, 5.
+        let moved = [0, 1, 2, 2, 3, 4, 5];
+        assert_eq!(carried_order(&path(6), &old, &moved), [0, 1, 3, 5, 4, 2]);
+        // Split the segment 4-5 of the path 0..=6: new vertex 5, old 5, 6
+        // become 6, 7. Its neighbours are 4 (old 4, fourth) and 6 (old 5).
+        let moved = [0, 1, 2, 3, 4, 6, 7];
+        assert_eq!(
+            carried_order(&path(8), &old, &moved),
+            [0, 2, 1, 5, 4, 7, 6, 3]
+        );
+        // A new vertex next to new ones only: two new vertices 7 and 8 at
+        // the end of the path 0..=8 (old 0..=6 kept); 7 goes before 6, and
+        // 8 shares its place.
+        let moved = [0, 1, 2, 3, 4, 5, 6];
+        let order = carried_order(&path(9), &old, &moved);
+        assert_eq!(order, [0, 2, 1, 4, 7, 8, 6, 5, 3]);
     }
 }

@@ -65,6 +65,31 @@ impl SymPattern {
         }
     }
 
+    /// The scalar pattern of a block matrix from its block pattern (this one):
+    /// vertex v stands for `widths[v]` consecutive unknowns (in vertex order),
+    /// each vertex's own block is full, and two vertices' unknowns are coupled
+    /// wherever the vertices are. Building the block pattern and expanding it
+    /// costs a fraction of building the scalar one from pairs (a 2x2 block
+    /// is one pair instead of four, and nothing is sorted again).
+    pub fn expand(&self, widths: &[u32]) -> SymPattern {
+        assert_eq!(widths.len(), self.dim(), "one width per vertex");
+        let first = block_starts(widths);
+        let mut col_ptr = Vec::with_capacity(first[widths.len()] as usize + 1);
+        col_ptr.push(0u32);
+        let mut row_idx = Vec::new();
+        for (v, &width) in widths.iter().enumerate() {
+            let column = &self.row_idx[self.col_ptr[v] as usize..self.col_ptr[v + 1] as usize];
+            for _ in 0..width {
+                for &w in column {
+                    let w = w as usize;
+                    row_idx.extend(first[w]..first[w + 1]);
+                }
+                col_ptr.push(row_idx.len() as u32);
+            }
+        }
+        SymPattern { col_ptr, row_idx }
+    }
+
     /// Dimension.
     pub fn dim(&self) -> usize {
         self.col_ptr.len() - 1
@@ -81,4 +106,17 @@ impl SymPattern {
             .unwrap_or_else(|_| panic!("entry ({row}, {col}) is not in the pattern"));
         (start + k) as u32
     }
+}
+
+/// The first unknown of each vertex of a block pattern whose vertex v stands
+/// for `widths[v]` consecutive unknowns, and the number of unknowns last.
+pub fn block_starts(widths: &[u32]) -> Vec<u32> {
+    let mut first = Vec::with_capacity(widths.len() + 1);
+    let mut next = 0u32;
+    first.push(next);
+    for &w in widths {
+        next += w;
+        first.push(next);
+    }
+    first
 }

@@ -4,11 +4,11 @@
 
 use super::Method;
 use super::failure::{Failed, FailureSite, StepFailure};
-use super::implicit::ImplicitOperator;
+use super::implicit::{ImplicitOperator, Predecessor};
 use super::operator::{FrictionOperator, Unknowns};
 use crate::physics::packed::Packed;
 use crate::physics::terms::{ForceTerms, Forces};
-use crate::physics::topology_patch::TopologyChanges;
+use crate::physics::topology_patch::{REMOVED, TopologyChanges};
 use glam::DVec2;
 
 /// Settings and reusable state of the time integrator.
@@ -26,6 +26,13 @@ pub struct Stepper {
     /// changed it (its analysis is then patched too).
     patch: Option<TopologyChanges>,
     implicit: Option<ImplicitOperator>,
+    /// Whether `implicit` belongs to an earlier topology or parameters (kept
+    /// so that the next one can start from its ordering).
+    implicit_stale: bool,
+    /// New index of each node of `implicit`'s topology (the node it merged
+    /// into for a collapsed one, [`REMOVED`] if gone), when only patches
+    /// changed it.
+    implicit_moved: Option<Vec<u32>>,
     start: Vec<DVec2>,
     full: Vec<DVec2>,
     /// Steps rejected by the adaptive controller so far.
@@ -49,15 +56,34 @@ impl Stepper {
     /// change); they are rebuilt on the next step.
     pub fn invalidate(&mut self) {
         self.friction_stale = true;
-        self.implicit = None;
+        self.implicit_stale = true;
         self.patch = None;
+        self.implicit_moved = None;
     }
 
     /// [`Stepper::invalidate`] after a patch of the topology (a remesh pass)
     /// that changed the nodes as `changes` says, so that the next friction
     /// operator can patch the last one's analysis.
     pub fn topology_patched(&mut self, changes: TopologyChanges) {
+        let moved = match (self.implicit_stale, self.implicit_moved.take()) {
+            _ if self.implicit.is_none() => None,
+            (false, _) => Some(changes.node_moves()),
+            (true, Some(earlier)) => {
+                let step = changes.node_moves();
+                Some(
+                    earlier
+                        .into_iter()
+                        .map(|i| match i {
+                            REMOVED => REMOVED,
+                            i => step[i as usize],
+                        })
+                        .collect(),
+                )
+            }
+            (true, None) => None,
+        };
         let patch = match (self.friction_stale, self.patch.take()) {
+            _ if self.friction.is_none() => None,
             (false, _) => Some(changes),
             (true, Some(earlier)) => earlier.then(&changes),
             // Stale for another reason already: nothing to patch from.
@@ -65,6 +91,7 @@ impl Stepper {
         };
         self.invalidate();
         self.patch = patch;
+        self.implicit_moved = moved;
     }
 
     /// Builds the operator of the current method for `packed` if it is out
@@ -96,9 +123,18 @@ impl Stepper {
                 op.assemble(&packed.segs, &packed.friction);
             }
             Method::Implicit => {
-                let op = self
-                    .implicit
-                    .get_or_insert_with(|| ImplicitOperator::new(packed, terms));
+                let op = match &mut self.implicit {
+                    Some(op) if !self.implicit_stale => op,
+                    slot => {
+                        let moved = self.implicit_moved.take();
+                        let from = slot
+                            .take()
+                            .zip(moved.as_deref())
+                            .map(|(operator, node_of)| Predecessor { operator, node_of });
+                        self.implicit_stale = false;
+                        slot.insert(ImplicitOperator::reusing(packed, terms, from))
+                    }
+                };
                 op.assemble(packed, dt, terms);
             }
         }

@@ -33,11 +33,15 @@ impl Ldl {
         for (k, &p) in perm.iter().enumerate() {
             pinv[p as usize] = k as u32;
         }
-        // Entries of A feeding each permuted row, and the elimination tree.
+        // Entries of A feeding each permuted row, the elimination tree, and
+        // the columns of each row of L (the reach of the row's entries in the
+        // tree, in the order the walk finds them).
         let mut a_start = vec![0u32];
         let mut a_col = Vec::new();
         let mut parent = vec![NONE; n];
         let mut l_nz = vec![0u32; n];
+        let mut row_ptr = vec![0u32];
+        let mut row_cols = Vec::with_capacity(4 * row_idx.len());
         let mut flag = vec![NONE; n];
         for k in 0..n {
             flag[k] = k as u32;
@@ -52,6 +56,7 @@ impl Ldl {
                         parent[i] = k as u32;
                     }
                     l_nz[i] += 1;
+                    row_cols.push(i as u32);
                     flag[i] = k as u32;
                     i = parent[i] as usize;
                 }
@@ -59,33 +64,38 @@ impl Ldl {
             let row = a_start[k] as usize..;
             a_col[row].sort_unstable();
             a_start.push(a_col.len() as u32);
+            row_ptr.push(row_cols.len() as u32);
         }
         let mut l_ptr = vec![0u32; n + 1];
         for k in 0..n {
             l_ptr[k + 1] = l_ptr[k] + l_nz[k];
         }
-        // Row patterns (the reach of each row's entries in the elimination
-        // tree) with the slot of every entry in the columns of L.
-        let mut rows: Vec<Vec<(u32, u32)>> = vec![Vec::new(); n];
+        // The rows of each column of L, ascending as the rows are visited in
+        // order; then each row's (column, slot) pairs by transposing those,
+        // columns ascending for the same reason.
         let mut l_idx = vec![0u32; l_ptr[n] as usize];
         let mut filled = vec![0u32; n];
-        flag.iter_mut().for_each(|f| *f = NONE);
         for k in 0..n {
-            flag[k] = k as u32;
-            for &i in &a_col[a_start[k] as usize..a_start[k + 1] as usize] {
-                let mut i = i as usize;
-                while flag[i] != k as u32 {
-                    flag[i] = k as u32;
-                    let slot = l_ptr[i] + filled[i];
-                    filled[i] += 1;
-                    l_idx[slot as usize] = k as u32;
-                    rows[k].push((i as u32, slot));
-                    i = parent[i] as usize;
-                }
+            for &i in &row_cols[row_ptr[k] as usize..row_ptr[k + 1] as usize] {
+                let i = i as usize;
+                l_idx[(l_ptr[i] + filled[i]) as usize] = k as u32;
+                filled[i] += 1;
             }
-            // Ascending columns are a topological order of the row's subtree.
-            rows[k].sort_unstable();
         }
+        drop(row_cols);
+        let mut entries = vec![(0u32, 0u32); row_ptr[n] as usize];
+        let mut next = row_ptr[..n].to_vec();
+        for i in 0..n {
+            for slot in l_ptr[i]..l_ptr[i + 1] {
+                let k = l_idx[slot as usize] as usize;
+                entries[next[k] as usize] = (i as u32, slot);
+                next[k] += 1;
+            }
+        }
+        let rows = RowPatterns {
+            start: row_ptr,
+            entries,
+        };
         let (groups, supernodes, panel_rows, supernode_of) =
             find_supernodes(&parent, &l_ptr, &l_idx, &tree.boundaries());
         let group_start: Vec<u32> = groups
@@ -154,12 +164,29 @@ impl Ldl {
     }
 }
 
+/// The pattern of every row of L below the diagonal: (column, slot of the
+/// entry in its column) pairs, columns ascending, rows one after another.
+struct RowPatterns {
+    start: Vec<u32>,
+    entries: Vec<(u32, u32)>,
+}
+
+impl RowPatterns {
+    fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    fn row(&self, k: usize) -> &[(u32, u32)] {
+        &self.entries[self.start[k] as usize..self.start[k + 1] as usize]
+    }
+}
+
 /// The items of every row of the factorisation (see [`RowItem`]) from the row
 /// patterns `rows` ((column, slot) pairs, ascending): sparse columns, chains of
 /// them followed as runs, and one item per supernode. Returns the row starts,
 /// the items and the runs' (column, slot) pairs.
 fn row_items(
-    rows: &[Vec<(u32, u32)>],
+    rows: &RowPatterns,
     (a_start, a_col): (&[u32], &[u32]),
     l_ptr: &[u32],
     l_idx: &[u32],
@@ -178,7 +205,8 @@ fn row_items(
         l_idx,
         supernode_of,
     };
-    for (k, row) in rows.iter().enumerate() {
+    for k in 0..rows.len() {
+        let row = rows.row(k);
         let mut last_sn = NONE;
         for &(i, slot) in row {
             match supernode_of[i as usize] {
@@ -211,7 +239,7 @@ fn row_items(
 
 /// What following a chain of sparse columns in a row needs to read.
 struct Chain<'a> {
-    rows: &'a [Vec<(u32, u32)>],
+    rows: &'a RowPatterns,
     l_ptr: &'a [u32],
     l_idx: &'a [u32],
     supernode_of: &'a [u32],
@@ -237,7 +265,7 @@ impl Chain<'_> {
         runs.push(first);
         while slot == self.l_ptr[col as usize] + 1 {
             let next = self.l_idx[self.l_ptr[col as usize] as usize];
-            let next_row = &self.rows[next as usize];
+            let next_row = self.rows.row(next as usize);
             if self.supernode_of[next as usize] != NONE
                 || next_row.len() != 1
                 || next_row[0].0 != col
