@@ -6,24 +6,45 @@ use cellflow::scene::load;
 use cellflow::simulation::Simulation;
 use cellflow::solver::Method;
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Counts every allocation made through the global allocator.
+/// Counts the allocations made through the global allocator on the threads
+/// that count ([`counting`]): the test's own and its pool's workers. Other
+/// threads of the process allocate meanwhile (libtest's main thread prints a
+/// finished test's result while the next one runs), and must not count.
 struct Counting;
 
 static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
 
+thread_local! {
+    /// Whether this thread's allocations count.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Makes this thread's allocations count from now on.
+fn counting() {
+    COUNTED.with(|c| c.set(true));
+}
+
+/// Counts one allocation if this thread counts.
+fn count() {
+    if COUNTED.try_with(Cell::get).unwrap_or(false) {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -31,8 +52,8 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
-/// Held by each test while it counts: the count is of the whole process,
-/// so the tests take turns.
+/// Held by each test while it counts: the count is one for all threads that
+/// count, so the tests take turns.
 static COUNTING: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// One step's allocations, and whether the contact repulsion was in use
@@ -71,6 +92,7 @@ fn allocations_per_step(
     if method == Method::Implicit {
         scene.integrator.dt = 1e-3;
     }
+    counting();
     let mut sim = Simulation::from_scene(&scene).unwrap();
     for _ in 0..50 {
         sim.step().unwrap();
@@ -152,6 +174,7 @@ fn a_parallel_step_allocates_nothing_but_the_pool_queue() {
     scene.remesh = None;
     scene.expectations.clear();
     scene.run.sample_interval = 1e9;
+    counting();
     let steps: u64 = 300;
     // Never dropped: a pool's threads wind down after it is dropped, and
     // what they free and allocate then would count in the other test.
@@ -159,6 +182,7 @@ fn a_parallel_step_allocates_nothing_but_the_pool_queue() {
     let pool = POOL.get_or_init(|| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(2)
+            .start_handler(|_| counting())
             .build()
             .unwrap()
     });
