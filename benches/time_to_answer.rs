@@ -9,10 +9,18 @@
 //! only the time-stepping error counts. A setting "answers" at the first sample
 //! time from which its estimate stays within 1 % of the converged value.
 //!
-//! Run: `cargo bench --bench time_to_answer`
+//! With `-- --sheet [--cells N]` it measures the answer at scale instead: a
+//! Voronoi cluster of N cells (default 1000) with the Fig. 4 parameters (polar
+//! rule, remeshing), its collective speed over t in [10, 20] per integrator
+//! setting against the paper's explicit dt = 1e-4 over the same window, and
+//! the wall time of the whole run from building the scene to t = 20, against
+//! the target of 30 s within 1 %. The explicit reference alone takes about
+//! four minutes at 1000 cells.
+//!
+//! Run: `cargo bench --bench time_to_answer [-- --sheet [--cells N]]`
 
 use cellflow::observe::summary::slope;
-use cellflow::scene::{Scene, load};
+use cellflow::scene::{Geometry, Layout, Scene, load};
 use cellflow::simulation::Simulation;
 use cellflow::solver::Method;
 use std::path::Path;
@@ -91,7 +99,117 @@ fn time_to_answer(t: &[f64], x: &[f64], wall: &[f64], converged: f64) -> Option<
     (last_bad < t.len()).then(|| (wall[last_bad], t[last_bad]))
 }
 
+/// Window of the collective speed at scale.
+const SHEET_WINDOW: (f64, f64) = (10.0, 20.0);
+
+/// Wall time to answer at scale and the tolerance of the answer.
+const SHEET_TARGET: (f64, f64) = (30.0, 0.01);
+
+/// The Fig. 4 cluster (polar rule, gamma_b 0.5 per side, remeshing) as a
+/// Voronoi cluster of `cells` cells.
+fn sheet(cells: u32) -> Scene {
+    let mut s = scene("fig4_cluster_n4.ron");
+    s.name = format!("sheet{cells}");
+    s.geometry = Geometry::Cluster {
+        cells,
+        segment_length: 0.2,
+        center: (0.0, 0.0),
+        rotation: 0.0,
+        layout: Layout::Voronoi { seed: 1, relax: 5 },
+    };
+    s.expectations.clear();
+    s
+}
+
+/// One run of `s` with the given step to the end of [`SHEET_WINDOW`]: the
+/// least-squares speed of the area-weighted centre over the window (sampled
+/// every 0.1), the wall seconds from building the scene to the end, and the
+/// steps taken; or why the run stopped.
+fn sheet_run(mut s: Scene, method: Method, dt: f64) -> Result<(f64, f64, u64), String> {
+    s.integrator.method = method;
+    s.integrator.dt = dt;
+    s.run.sample_interval = 1e9;
+    let (from, to) = SHEET_WINDOW;
+    let start = Instant::now();
+    let mut sim = Simulation::from_scene(&s).map_err(|e| e.to_string())?;
+    let (mut t, mut x) = (Vec::new(), Vec::new());
+    let mut next = from;
+    sim.run_until(to + 1e-9, |s| {
+        if s.time() >= next - 1e-9 {
+            let p = &s.packed().state;
+            let area: f64 = p.cells.area.iter().sum();
+            let cx = p.cells.area.iter().zip(&p.cells.centroid);
+            t.push(s.time());
+            x.push(cx.map(|(a, c)| a * c.x).sum::<f64>() / area);
+            next += 0.1;
+        }
+    })
+    .map_err(|e| e.to_string())?;
+    let wall = start.elapsed().as_secs_f64();
+    let speed = slope(&t, &x).ok_or("too few samples in the window")?;
+    Ok((speed, wall, sim.steps()))
+}
+
+/// The answer at scale (see the module comment).
+fn sheet_table(cells: u32) {
+    let (from, to) = SHEET_WINDOW;
+    let (target_wall, target_error) = SHEET_TARGET;
+    println!(
+        "Collective speed over t in [{from}, {to}] of a {cells}-cell Voronoi cluster (Fig. 4 parameters, remeshing); wall time from building to t = {to}"
+    );
+    println!(
+        "{:<26} {:>7} {:>10} {:>9} {:>9} {:>9}  target ({target_wall} s, {:.0} %)",
+        "setting",
+        "steps",
+        "speed",
+        "error",
+        "wall [s]",
+        "vs paper",
+        100.0 * target_error
+    );
+    let base = sheet(cells);
+    let settings: [(&str, Method, f64); 5] = [
+        ("explicit dt 1e-4 (paper)", Method::Explicit, 1e-4),
+        ("implicit dt 1e-2", Method::Implicit, 1e-2),
+        ("implicit dt 2e-2", Method::Implicit, 2e-2),
+        ("implicit dt 3e-2", Method::Implicit, 3e-2),
+        ("implicit dt 4e-2", Method::Implicit, 4e-2),
+    ];
+    let mut paper = None;
+    for (label, method, dt) in settings {
+        match sheet_run(base.clone(), method, dt) {
+            Ok((speed, wall, steps)) => {
+                let (reference, paper_wall) = *paper.get_or_insert((speed, wall));
+                let error = speed / reference - 1.0;
+                let met = wall <= target_wall && error.abs() <= target_error;
+                println!(
+                    "{label:<26} {steps:>7} {speed:>10.6} {:>+8.2}% {wall:>9.2} {:>8.1}x  {}",
+                    100.0 * error,
+                    paper_wall / wall,
+                    if met { "met" } else { "not met" }
+                );
+            }
+            Err(why) => println!(
+                "{label:<26} (stopped: {})",
+                why.lines().next().unwrap_or("")
+            ),
+        }
+    }
+}
+
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    if args.iter().any(|a| a == "--sheet") {
+        let cells = args
+            .iter()
+            .position(|a| a == "--cells")
+            .and_then(|i| args.get(i + 1))
+            .map_or(1000, |n| {
+                n.parse().expect("--cells takes a number of cells")
+            });
+        sheet_table(cells);
+        return;
+    }
     println!("Time to a steady speed within 1 % of the converged value (estimate over [t/2, t])");
     println!(
         "{:<22} {:<24} {:>10} {:>10} {:>9}",

@@ -265,8 +265,12 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<RunReport, RunError
         // continues bit for bit.
         if sim.recorder().next != next_sample && sim.packed().topology_generation != renewed_at {
             if let Err(e) = sim.renew() {
+                let remedy = match scene.integrator.method {
+                    Method::Explicit => "reduce dt or use integrator.method = Implicit",
+                    Method::Implicit => "reduce dt",
+                };
                 stopped = Some(EarlyStop::Failed(format!(
-                    "step {}, t = {}: the cells are no longer valid (at `{}`: {}); the positions are diverging: reduce dt or use integrator.method = Implicit",
+                    "step {}, t = {}: the cells are no longer valid (at `{}`: {}); the positions are diverging: {remedy}",
                     sim.steps(),
                     format_time(sim.time(), time_decimals(scene)),
                     e.path,
