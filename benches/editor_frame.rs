@@ -12,8 +12,8 @@
 //! Run: `cargo bench --bench editor_frame`
 
 use cellflow::gui::{Document, EditorApp};
-use cellflow::scene::load;
-use std::path::Path;
+use cellflow::scene::{Geometry, Layout, Scene, load};
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 /// Frames before measuring (layout caches, plot bounds, font atlas).
@@ -100,11 +100,31 @@ fn baseline() -> Duration {
     median(costs.iter().map(|c| c.ui).collect())
 }
 
-fn editor(scene: &str, playing: bool) -> (Vec<FrameCost>, f64) {
+/// A scene file of the repository, and its path.
+fn scene(name: &str) -> (Scene, PathBuf) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenes")
-        .join(scene);
-    let doc = Document::new(load(&path).expect("scene loads"), Some(path)).expect("builds");
+        .join(name);
+    (load(&path).expect("scene loads"), path)
+}
+
+/// The Fig. 4 cluster as a Voronoi sheet of `cells` cells (the sheet of the
+/// time-to-answer bench).
+fn sheet(cells: u32) -> (Scene, PathBuf) {
+    let (mut s, path) = scene("fig4_cluster_n4.ron");
+    s.geometry = Geometry::Cluster {
+        cells,
+        segment_length: 0.2,
+        center: (0.0, 0.0),
+        rotation: 0.0,
+        layout: Layout::Voronoi { seed: 1, relax: 5 },
+    };
+    s.expectations.clear();
+    (s, path)
+}
+
+fn editor((scene, path): (Scene, PathBuf), playing: bool) -> (Vec<FrameCost>, f64) {
+    let doc = Document::new(scene, Some(path)).expect("builds");
     let mut app = EditorApp::new(doc);
     app.playing = playing;
     // Overlays a user looks at: polarity, cell velocities, cluster centre.
@@ -152,15 +172,26 @@ fn main() {
         "baseline frame (one panel, 50 labels): {:.3} ms; {WARM_UP} warm-up and {FRAMES} measured frames each, 1400x900",
         ms(base)
     );
-    for (scene, cells, target) in [
+    for (name, cells, target) in [
         ("fig4_cluster_n10.ron", 10, 4.0),
         ("sheet_leaders.ron", 100, 8.0),
+        ("fig4_cluster_n4.ron", 1000, 16.0),
     ] {
         for playing in [true, false] {
+            let scene = if cells == 1000 {
+                sheet(cells)
+            } else {
+                scene(name)
+            };
             let (costs, per_second) = editor(scene, playing);
             let state = if playing { "running" } else { "paused" };
+            let what = if cells == 1000 {
+                "as a 1000-cell Voronoi sheet"
+            } else {
+                ""
+            };
             report(
-                &format!("{cells} cells ({scene}), {state}"),
+                &format!("{cells} cells ({name}{what}), {state}"),
                 target,
                 &costs,
                 per_second,

@@ -67,7 +67,19 @@ pub enum ThreadsError {
 #[derive(Clone, Debug)]
 pub struct StepThreads {
     count: NonZeroUsize,
-    pool: Option<Arc<rayon::ThreadPool>>,
+    pool: Pool,
+}
+
+/// Where a [`StepThreads`]' pool stands.
+#[derive(Clone, Debug)]
+enum Pool {
+    /// Not needed yet (one thread, or no step large enough so far).
+    NotStarted,
+    /// Started.
+    Running(Arc<rayon::ThreadPool>),
+    /// Failed to start when a step first needed it: steps stay on the
+    /// calling thread instead of trying again at every step.
+    Failed,
 }
 
 impl Default for StepThreads {
@@ -75,7 +87,7 @@ impl Default for StepThreads {
     fn default() -> Self {
         Self {
             count: std::thread::available_parallelism().unwrap_or(NonZeroUsize::MIN),
-            pool: None,
+            pool: Pool::NotStarted,
         }
     }
 }
@@ -85,9 +97,10 @@ impl StepThreads {
     /// reported here, not at a step).
     pub fn new(count: usize) -> Result<Self, ThreadsError> {
         let count = NonZeroUsize::new(count).ok_or(ThreadsError::Zero)?;
-        let pool = (count.get() > 1)
-            .then(|| build_pool(count.get()))
-            .transpose()?;
+        let pool = match count.get() {
+            1 => Pool::NotStarted,
+            threads => Pool::Running(build_pool(threads)?),
+        };
         Ok(Self { count, pool })
     }
 
@@ -101,13 +114,13 @@ impl StepThreads {
         if self.count.get() == 1 || nodes < PARALLEL_MIN_NODES || in_pool() {
             return step();
         }
-        if self.pool.is_none() {
-            // A pool that does not start leaves the step on the calling thread.
-            self.pool = build_pool(self.count.get()).ok();
+        if let Pool::NotStarted = self.pool {
+            // A pool that does not start leaves the steps on the calling thread.
+            self.pool = build_pool(self.count.get()).map_or(Pool::Failed, Pool::Running);
         }
         match &self.pool {
-            Some(pool) => pool.install(step),
-            None => step(),
+            Pool::Running(pool) => pool.install(step),
+            Pool::NotStarted | Pool::Failed => step(),
         }
     }
 }
