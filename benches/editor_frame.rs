@@ -186,7 +186,7 @@ fn main() {
             let (costs, per_second) = editor(scene, playing);
             let state = if playing { "running" } else { "paused" };
             let what = if cells == 1000 {
-                "as a 1000-cell Voronoi sheet"
+                " as a Voronoi sheet"
             } else {
                 ""
             };

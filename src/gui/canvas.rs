@@ -654,32 +654,98 @@ fn paint_walls(painter: &egui::Painter, screen: &Screen, d: f64) {
     painter.hline(rect.x_range(), bottom, edge);
 }
 
-/// The cells, filled in the renderer's cell colours.
+/// The cells, filled in the renderer's cell colours, as one mesh.
 fn paint_cells(painter: &egui::Painter, screen: &Screen, pic: &Picture) {
+    let mut mesh = Mesh::default();
+    mesh.reserve_vertices(pic.pos.len() + pic.cells.len());
+    mesh.reserve_triangles(pic.pos.len());
+    let mut pts = Vec::new();
     for cell in &pic.cells {
-        let pts: Vec<Pos2> = cell
-            .ring
-            .iter()
-            .map(|&i| screen.pos(pic.pos[i as usize]))
-            .collect();
-        painter.add(Shape::mesh(fill_mesh(&pts, c32(cell.fill))));
+        pts.clear();
+        pts.extend(cell.ring.iter().map(|&i| screen.pos(pic.pos[i as usize])));
+        add_fill(&mut mesh, &pts, c32(cell.fill));
     }
+    painter.add(Shape::mesh(mesh));
 }
 
-/// The segments, `width` px wide, coloured by tension.
+/// The segments, `width` px wide, coloured by tension, as one mesh (a
+/// thousand cells have twenty thousand segments, and egui tessellates each
+/// shape on its own).
 fn paint_segments(painter: &egui::Painter, screen: &Screen, pic: &Picture, width: f32) {
+    let ctx = painter.ctx();
+    let feather = ctx.tessellation_options(|o| {
+        if o.feathering {
+            o.feathering_size_in_pixels
+        } else {
+            0.0
+        }
+    }) / ctx.pixels_per_point();
+    let mut mesh = Mesh::default();
+    mesh.reserve_vertices(8 * pic.segments.len());
+    mesh.reserve_triangles(10 * pic.segments.len());
     for (s, &[a, b]) in pic.segments.iter().enumerate() {
         let t = pic
             .gamma
             .get(s)
             .map_or(0.5, |&g| colour::tension_t(g, pic.range));
-        painter.line_segment(
-            [
-                screen.pos(pic.pos[a as usize]),
-                screen.pos(pic.pos[b as usize]),
-            ],
-            Stroke::new(width, c32(colour::tension_colour(t))),
-        );
+        let ends = [
+            screen.pos(pic.pos[a as usize]),
+            screen.pos(pic.pos[b as usize]),
+        ];
+        let colour = c32(colour::tension_colour(t));
+        if width <= feather {
+            // Thinner than the feathering: egui fades the line instead.
+            painter.line_segment(ends, Stroke::new(width, colour));
+        } else {
+            add_segment(&mut mesh, ends, width, colour, feather);
+        }
+    }
+    painter.add(Shape::mesh(mesh));
+}
+
+/// Adds the segment `a`-`b` to `mesh` as egui strokes a two-point line
+/// `width` wide: a band whose sides and ends fade to transparent over
+/// `feather` (one physical pixel; none if 0).
+fn add_segment(mesh: &mut Mesh, [a, b]: [Pos2; 2], width: f32, colour: Color32, feather: f32) {
+    let along = b - a;
+    let length = along.length();
+    if length == 0.0 {
+        return;
+    }
+    let normal = along.rot90() / length;
+    let first = mesh.vertices.len() as u32;
+    if feather == 0.0 {
+        let half = 0.5 * width * normal;
+        for p in [a + half, a - half, b + half, b - half] {
+            mesh.colored_vertex(p, colour);
+        }
+        mesh.add_triangle(first, first + 1, first + 2);
+        mesh.add_triangle(first + 2, first + 1, first + 3);
+        return;
+    }
+    let (inner, outer) = (0.5 * (width - feather), 0.5 * (width + feather));
+    let back = along / length * feather;
+    for (p, out) in [(a, -back), (b, back)] {
+        mesh.colored_vertex(p + normal * outer + out, Color32::TRANSPARENT);
+        mesh.colored_vertex(p + normal * inner, colour);
+        mesh.colored_vertex(p - normal * inner, colour);
+        mesh.colored_vertex(p - normal * outer + out, Color32::TRANSPARENT);
+    }
+    let (i0, i1) = (first, first + 4);
+    for [x, y, z] in [
+        // The start's extension, the band between the ends, the end's.
+        [i0, i0 + 1, i0 + 2],
+        [i0, i0 + 2, i0 + 3],
+        [i0, i0 + 1, i1],
+        [i0 + 1, i1, i1 + 1],
+        [i0 + 1, i0 + 2, i1 + 1],
+        [i0 + 2, i1 + 1, i1 + 2],
+        [i0 + 2, i0 + 3, i1 + 2],
+        [i0 + 3, i1 + 2, i1 + 3],
+        [i1, i1 + 1, i1 + 2],
+        [i1, i1 + 2, i1 + 3],
+    ] {
+        mesh.add_triangle(x, y, z);
     }
 }
 
@@ -929,16 +995,40 @@ fn colour_bar(painter: &egui::Painter, rect: Rect, (lo, hi): (f64, f64)) {
     );
 }
 
-/// A filled polygon (any simple polygon) as a triangle mesh, by ear clipping.
-pub fn fill_mesh(pts: &[Pos2], colour: Color32) -> Mesh {
-    let mut mesh = Mesh::default();
+/// Adds a filled polygon (any simple polygon) to `mesh`: a fan from the mean
+/// of its points when it is star-shaped from there (every cell but the most
+/// contorted), which costs one pass; by ear clipping otherwise, which costs
+/// a pass per ear.
+pub fn add_fill(mesh: &mut Mesh, pts: &[Pos2], colour: Color32) {
+    let n = pts.len();
+    if n < 3 {
+        return;
+    }
+    let first = mesh.vertices.len() as u32;
+    let centre = pts.iter().fold(Vec2::ZERO, |s, p| s + p.to_vec2()) / n as f32;
+    let centre = centre.to_pos2();
+    let turn = |k: usize| {
+        let (a, b) = (pts[k] - centre, pts[(k + 1) % n] - centre);
+        a.x * b.y - a.y * b.x
+    };
+    let sign = turn(0).signum();
+    if sign != 0.0 && (1..n).all(|k| turn(k) * sign > 0.0) {
+        for &p in pts {
+            mesh.colored_vertex(p, colour);
+        }
+        mesh.colored_vertex(centre, colour);
+        let centre = first + n as u32;
+        for k in 0..n as u32 {
+            mesh.add_triangle(centre, first + k, first + (k + 1) % n as u32);
+        }
+        return;
+    }
     for &p in pts {
         mesh.colored_vertex(p, colour);
     }
     for [a, b, c] in triangulate(pts) {
-        mesh.add_triangle(a as u32, b as u32, c as u32);
+        mesh.add_triangle(first + a as u32, first + b as u32, first + c as u32);
     }
-    mesh
 }
 
 /// Ear-clipping triangulation of a simple polygon in screen coordinates (either
@@ -1015,4 +1105,117 @@ fn selection_moved(
         .filter(|n| targets.contains(&n.id))
         .map(|n| (n.id, n.position + delta))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Area of the triangles of a mesh and of a polygon.
+    fn mesh_area(mesh: &Mesh) -> f32 {
+        let v = |i: u32| mesh.vertices[i as usize].pos;
+        let tri = mesh.indices.chunks(3);
+        tri.map(|t| {
+            0.5 * ((v(t[1]) - v(t[0])).x * (v(t[2]) - v(t[0])).y
+                - (v(t[1]) - v(t[0])).y * (v(t[2]) - v(t[0])).x)
+                .abs()
+        })
+        .sum()
+    }
+
+    fn polygon_area(pts: &[Pos2]) -> f32 {
+        let n = pts.len();
+        let twice: f32 = (0..n)
+            .map(|k| pts[k].x * pts[(k + 1) % n].y - pts[(k + 1) % n].x * pts[k].y)
+            .sum();
+        0.5 * twice.abs()
+    }
+
+    /// A star-shaped cell is a fan from its mean point (one vertex and one
+    /// triangle per node); a C shape, not star-shaped from its mean, is
+    /// clipped by ears; both cover the polygon exactly, and several fills
+    /// share one mesh.
+    #[test]
+    fn fills_cover_their_polygons_in_one_mesh() {
+        let star: Vec<Pos2> = (0..12)
+            .map(|k| {
+                let a = k as f32 * std::f32::consts::TAU / 12.0;
+                let r = if k % 2 == 0 { 10.0 } else { 6.0 };
+                Pos2::new(50.0 + r * a.cos(), 50.0 + r * a.sin())
+            })
+            .collect();
+        let c_shape = [
+            (0., 0.),
+            (10., 0.),
+            (10., 2.),
+            (2., 2.),
+            (2., 8.),
+            (10., 8.),
+            (10., 10.),
+            (0., 10.),
+        ]
+        .map(|(x, y)| Pos2::new(x, y));
+        let mut mesh = Mesh::default();
+        add_fill(&mut mesh, &star, Color32::RED);
+        assert_eq!((mesh.vertices.len(), mesh.indices.len()), (13, 36), "a fan");
+        assert!((mesh_area(&mesh) - polygon_area(&star)).abs() < 1e-3);
+        let mut c_mesh = Mesh::default();
+        add_fill(&mut c_mesh, &c_shape, Color32::RED);
+        assert_eq!(
+            (c_mesh.vertices.len(), c_mesh.indices.len()),
+            (8, 18),
+            "ears"
+        );
+        assert!((mesh_area(&c_mesh) - polygon_area(&c_shape)).abs() < 1e-3);
+        add_fill(&mut mesh, &c_shape, Color32::BLUE);
+        let both = polygon_area(&star) + polygon_area(&c_shape);
+        assert!(
+            (mesh_area(&mesh) - both).abs() < 1e-3,
+            "the second fill indexes its own vertices"
+        );
+    }
+
+    /// A segment is a band of its width whose edges fade over the feathering
+    /// (transparent outer vertices, beyond the ends too), a plain quad without
+    /// feathering, and nothing when its ends coincide.
+    #[test]
+    fn segments_are_feathered_bands() {
+        let (a, b) = (Pos2::new(0.0, 0.0), Pos2::new(10.0, 0.0));
+        let mut mesh = Mesh::default();
+        add_segment(&mut mesh, [a, b], 2.0, Color32::RED, 1.0);
+        assert_eq!((mesh.vertices.len(), mesh.indices.len()), (8, 30));
+        let opaque: Vec<Pos2> = mesh
+            .vertices
+            .iter()
+            .filter(|v| v.color == Color32::RED)
+            .map(|v| v.pos)
+            .collect();
+        assert!(
+            opaque
+                .iter()
+                .all(|p| p.y.abs() == 0.5 && (p.x == 0.0 || p.x == 10.0)),
+            "{opaque:?}"
+        );
+        let faded = mesh
+            .vertices
+            .iter()
+            .filter(|v| v.color == Color32::TRANSPARENT);
+        assert!(
+            faded
+                .map(|v| v.pos)
+                .all(|p| p.y.abs() == 1.5 && (p.x == -1.0 || p.x == 11.0))
+        );
+        // The band and its fades cover (length + 2 feather) x (width + feather).
+        assert!((mesh_area(&mesh) - 12.0 * 3.0).abs() < 1e-3);
+        let mut plain = Mesh::default();
+        add_segment(&mut plain, [a, b], 2.0, Color32::RED, 0.0);
+        assert_eq!((plain.vertices.len(), plain.indices.len()), (4, 6));
+        assert!((mesh_area(&plain) - 20.0).abs() < 1e-3);
+        add_segment(&mut plain, [a, a], 2.0, Color32::RED, 1.0);
+        assert_eq!(
+            plain.vertices.len(),
+            4,
+            "a zero-length segment adds nothing"
+        );
+    }
 }
