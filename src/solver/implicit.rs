@@ -158,9 +158,11 @@ impl ImplicitOperator {
         });
         let (order, ldl, fresh_work, reordered) = match carried {
             Some(Predecessor { operator, node_of }) => {
+                // A removed node is gone from the ordering; the borders stay.
+                const _: () = assert!(REMOVED == GONE);
                 let moved: Vec<u32> = node_of
                     .iter()
-                    .map(|&i| if i == REMOVED { GONE } else { i })
+                    .copied()
                     .chain((0..borders as u32).map(|b| nodes as u32 + b))
                     .collect();
                 let order = carried_order(&blocks, &operator.order, &moved);
