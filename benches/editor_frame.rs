@@ -1,9 +1,11 @@
-//! The editor's own CPU time per frame, apart from stepping and from
-//! rasterisation: building the UI (`EditorApp::show` minus the stepping it
-//! does) and tessellating its shapes (`egui::Context::tessellate`), headless
-//! at 1400x900, with the simulation running at speed 1 (one 60th of a time
-//! unit per frame) and paused. Beside it the stepping time per frame and the
-//! simulated time per second of stepping.
+//! The editor's own CPU time per frame, apart from rasterisation: building
+//! the UI (`EditorApp::show`) and tessellating its shapes
+//! (`egui::Context::tessellate`), headless at 1400x900, with the simulation
+//! running at speed 1 and paused. The simulation steps on the editor's
+//! stepping thread meanwhile; beside the frame costs, its steps and busy time
+//! per frame and the simulated time per wall second it reached. The
+//! 1000-cell sheet also runs with the implicit integrator (dt 2e-2), whose
+//! step takes longer than a frame: the frames must not wait for it.
 //!
 //! Ratios: each figure against the target (4 ms at 10 cells, 8 ms at 100),
 //! and the UI build against a baseline frame measured in the same process
@@ -13,6 +15,7 @@
 
 use cellflow::gui::{Document, EditorApp};
 use cellflow::scene::{Geometry, Layout, Scene, load};
+use cellflow::solver::Method;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -30,7 +33,15 @@ const FRAME_DT: f64 = 1.0 / 60.0;
 struct FrameCost {
     ui: Duration,
     tessellation: Duration,
-    stepping: Duration,
+}
+
+/// What the stepping thread did over the measured frames.
+#[derive(Clone, Copy, Default)]
+struct Stepping {
+    steps: usize,
+    busy: Duration,
+    /// Simulated time per wall second.
+    rate: f64,
 }
 
 fn input(frame: usize) -> egui::RawInput {
@@ -47,26 +58,19 @@ fn input(frame: usize) -> egui::RawInput {
 
 /// Runs `frame` for [`WARM_UP`] + [`FRAMES`] frames; the measured frames'
 /// costs.
-fn measure(
-    ctx: &egui::Context,
-    mut frame: impl FnMut(&mut egui::Ui) -> Duration,
-) -> Vec<FrameCost> {
+/// `frame` is also told when the measured frames start.
+fn measure(ctx: &egui::Context, mut frame: impl FnMut(&mut egui::Ui, bool)) -> Vec<FrameCost> {
     let mut costs = Vec::with_capacity(FRAMES);
     for k in 0..WARM_UP + FRAMES {
-        let mut stepping = Duration::ZERO;
         let start = Instant::now();
-        let out = ctx.run_ui(input(k), |ui| stepping = frame(ui));
-        let built = start.elapsed();
+        let out = ctx.run_ui(input(k), |ui| frame(ui, k == WARM_UP));
+        let ui = start.elapsed();
         let start = Instant::now();
         let prims = ctx.tessellate(out.shapes, out.pixels_per_point);
         let tessellation = start.elapsed();
         std::hint::black_box(prims);
         if k >= WARM_UP {
-            costs.push(FrameCost {
-                ui: built.saturating_sub(stepping),
-                tessellation,
-                stepping,
-            });
+            costs.push(FrameCost { ui, tessellation });
         }
     }
     costs
@@ -89,13 +93,12 @@ fn ms(d: Duration) -> f64 {
 /// The baseline frame: one central panel with 50 labels.
 fn baseline() -> Duration {
     let ctx = egui::Context::default();
-    let costs = measure(&ctx, |ui| {
+    let costs = measure(&ctx, |ui, _| {
         egui::CentralPanel::default().show(ui, |ui| {
             for k in 0..50 {
                 ui.label(format!("label {k}"));
             }
         });
-        Duration::ZERO
     });
     median(costs.iter().map(|c| c.ui).collect())
 }
@@ -123,46 +126,49 @@ fn sheet(cells: u32) -> (Scene, PathBuf) {
     (s, path)
 }
 
-fn editor((scene, path): (Scene, PathBuf), playing: bool) -> (Vec<FrameCost>, f64) {
+fn editor((scene, path): (Scene, PathBuf), playing: bool) -> (Vec<FrameCost>, Stepping) {
     let doc = Document::new(scene, Some(path)).expect("builds");
     let mut app = EditorApp::new(doc);
     app.playing = playing;
     // Overlays a user looks at: polarity, cell velocities, cluster centre.
     app.overlays.cell_velocities = true;
     let ctx = egui::Context::default();
-    let costs = measure(&ctx, |ui| {
+    let mut stepping = Stepping::default();
+    let mut from = (Instant::now(), 0.0);
+    let costs = measure(&ctx, |ui, first_measured| {
         app.show(ui);
-        app.last_stepping
+        if first_measured {
+            stepping = Stepping::default();
+            from = (Instant::now(), app.doc.picture().time);
+        }
+        stepping.steps += app.last_rate.steps;
+        stepping.busy += app.last_rate.busy;
     });
-    let stepping: Duration = costs.iter().map(|c| c.stepping).sum();
-    let simulated = app.doc.sim.time();
-    // Simulated time per second of stepping, over warm-up and measured frames
-    // alike (the stepping of the warm-up frames is not in `costs`).
-    let per_second = if stepping > Duration::ZERO {
-        simulated * FRAMES as f64 / (WARM_UP + FRAMES) as f64 / stepping.as_secs_f64()
-    } else {
-        0.0
-    };
-    (costs, per_second)
+    app.playing = false;
+    let simulated = app.doc.sim().time() - from.1;
+    stepping.rate = simulated / from.0.elapsed().as_secs_f64();
+    (costs, stepping)
 }
 
-fn report(name: &str, target_ms: f64, costs: &[FrameCost], per_second: f64, base: Duration) {
+fn report(name: &str, target_ms: f64, costs: &[FrameCost], stepping: Stepping, base: Duration) {
     let ui = median(costs.iter().map(|c| c.ui).collect());
     let tess = median(costs.iter().map(|c| c.tessellation).collect());
-
     let own: Vec<Duration> = costs.iter().map(|c| c.ui + c.tessellation).collect();
-    let (own_median, own_p90) = (median(own.clone()), p90(own));
-    let stepping = median(costs.iter().map(|c| c.stepping).collect());
+    let (own_median, own_p90) = (median(own.clone()), p90(own.clone()));
+    let longest = own.iter().max().copied().unwrap_or_default();
+    let frames = costs.len() as f64;
     println!(
-        "{name:<34} ui {:6.2} ms  tessellation {:5.2} ms  own {:6.2} ms (p90 {:6.2})  = {:4.2} x target {target_ms} ms  = {:5.1} x baseline  | stepping {:5.2} ms/frame, {:7.2} T per second of stepping",
+        "{name:<46} ui {:6.2} ms  tessellation {:5.2} ms  own {:6.2} ms (p90 {:6.2}, max {:6.2})  = {:4.2} x target {target_ms} ms  = {:5.1} x baseline  | stepping thread {:6.1} steps, {:5.2} ms busy per frame, {:5.2} T per s",
         ms(ui),
         ms(tess),
         ms(own_median),
         ms(own_p90),
+        ms(longest),
         ms(own_median) / target_ms,
         ui.as_secs_f64() / base.as_secs_f64(),
-        ms(stepping),
-        per_second,
+        stepping.steps as f64 / frames,
+        ms(stepping.busy) / frames,
+        stepping.rate,
     );
 }
 
@@ -183,20 +189,22 @@ fn main() {
             } else {
                 scene(name)
             };
-            let (costs, per_second) = editor(scene, playing);
+            let (costs, stepping) = editor(scene, playing);
             let state = if playing { "running" } else { "paused" };
             let what = if cells == 1000 {
                 " as a Voronoi sheet"
             } else {
                 ""
             };
-            report(
-                &format!("{cells} cells ({name}{what}), {state}"),
-                target,
-                &costs,
-                per_second,
-                base,
-            );
+            let name = format!("{cells} cells ({name}{what}), {state}");
+            report(&name, target, &costs, stepping, base);
         }
     }
+    // A step longer than a frame: the implicit integrator on the 1000-cell sheet.
+    let (mut implicit, path) = sheet(1000);
+    implicit.integrator.method = Method::Implicit;
+    implicit.integrator.dt = 2e-2;
+    let (costs, stepping) = editor((implicit, path), true);
+    let name = "1000 cells, implicit dt 2e-2, running";
+    report(name, 16.0, &costs, stepping, base);
 }

@@ -13,7 +13,7 @@ use egui::{Event, Key, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
 
 mod editor_harness;
-use editor_harness::{editor_sized, file_menu, harness_sized};
+use editor_harness::{editor_sized, file_menu, frames_until, harness_sized};
 
 use egui_kittest::kittest::Queryable;
 use glam::DVec2;
@@ -50,7 +50,7 @@ fn type_into(
 fn scene_k(app: &mut EditorApp) -> (f64, Vec<f64>) {
     let packed: Vec<f64> = app
         .doc
-        .sim
+        .sim()
         .packed()
         .state
         .params
@@ -75,7 +75,7 @@ fn a_typed_value_applies_on_enter_and_never_keystroke_by_keystroke() {
     let (k, packed) = scene_k(h.state_mut());
     assert_eq!(k, 150.0);
     assert!(packed.iter().all(|&k| k == 150.0), "{packed:?}");
-    assert!(h.state().doc.sim.time() > 0.0, "kept running");
+    frames_until(&mut h, "step", |app| app.doc.picture().time > 0.0);
 }
 
 #[test]
@@ -122,7 +122,7 @@ fn a_value_beyond_the_explicit_stability_limit_is_held_back_until_answered() {
     assert!(dt < held.limit, "dt {dt} below the limit {}", held.limit);
     // The run at that dt is stable: 200 steps without a divergence error.
     for _ in 0..200 {
-        app.doc.sim.step().unwrap();
+        app.doc.sim().step().unwrap();
     }
 }
 
@@ -193,7 +193,7 @@ fn undo_redo_and_reset_rewind_the_plots() {
     run_until_samples(&mut h, 4);
     // A geometric edit while running: a new cell beside the cluster.
     let app = h.state_mut();
-    let at = app.doc.sim.time();
+    let at = app.doc.sim().time();
     let square: Vec<DVec2> = [(-0.8, -0.8), (0.8, -0.8), (0.8, 0.8), (-0.8, 0.8)]
         .iter()
         .map(|&(x, y)| DVec2::new(6.0 + x, y))
@@ -207,20 +207,20 @@ fn undo_redo_and_reset_rewind_the_plots() {
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.step();
     let app = h.state();
-    assert!((app.doc.sim.time() - at).abs() < 1e-12);
+    assert!((app.doc.sim().time() - at).abs() < 1e-12);
     assert_in_time_order(app, at);
     run_until_samples(&mut h, 10);
-    assert_in_time_order(h.state(), h.state().doc.sim.time());
+    assert_in_time_order(h.state(), h.state().doc.sim().time());
     // Reset goes back to the last edited state; the plots follow.
     h.get_by_label("Reset").click();
     h.step();
     let app = h.state();
-    assert_in_time_order(app, app.doc.sim.time());
+    assert_in_time_order(app, app.doc.sim().time());
     // Redo after undo: the redone state's time.
     h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
     h.step();
     let app = h.state();
-    assert_in_time_order(app, app.doc.sim.time());
+    assert_in_time_order(app, app.doc.sim().time());
 }
 
 #[test]
@@ -368,9 +368,16 @@ fn the_view_follows_the_cluster_until_the_user_zooms() {
     assert!(h.state().follow, "on by default");
     h.state_mut().speed = 20.0;
     h.state_mut().playing = true;
-    h.run_steps(10);
+    frames_until(&mut h, "cluster motion", |app| app.doc.picture().time > 0.1);
+    // Nearly still (playing, so the view still follows), until the picture
+    // shows the state the simulation holds; then one frame follows it.
+    h.state_mut().speed = 1e-9;
+    frames_until(&mut h, "up-to-date picture", |app| {
+        app.doc.picture().steps == app.doc.sim().steps()
+    });
+    h.step();
     let app = h.state();
-    let centre = app.doc.sim.clusters()[0].motion.centre;
+    let centre = app.doc.sim().clusters()[0].motion.centre;
     assert!(
         app.view.centre.distance(centre) < 1e-9,
         "{:?} vs {centre:?}",
@@ -411,7 +418,7 @@ fn a_selected_cell_shows_its_live_numbers() {
         assert!(h.query_all_by_label(name).next().is_some(), "{name} shown");
     }
     let app = h.state_mut();
-    let cell = app.doc.sim.cell(0).unwrap();
+    let cell = app.doc.sim().cell(0).unwrap();
     let speed = format!("{:.4} L/T", cell.velocity.length());
     // The neighbours: the cells whose rings run along cell 0's the other way.
     let edges = |ring: &[cellflow::model::components::NodeId]| -> Vec<_> {
@@ -422,7 +429,7 @@ fn a_selected_cell_shows_its_live_numbers() {
     let own = edges(&cell.ring);
     let neighbours: Vec<String> = app
         .doc
-        .sim
+        .sim()
         .cells()
         .iter()
         .filter(|c| c.id != 0 && edges(&c.ring).iter().any(|&(a, b)| own.contains(&(b, a))))
@@ -491,7 +498,7 @@ fn a_modal_dialog_blocks_the_canvas() {
     h.state_mut().tools.tool = Tool::Stamp;
     h.state_mut().file_error = Some("a test error".into());
     h.run_steps(2);
-    let before = h.state_mut().doc.sim.cells().len();
+    let before = h.state_mut().doc.sim().cells().len();
     let pos: Pos2 = h.state().model_to_screen(DVec2::new(8.0, 3.0));
     h.hover_at(pos);
     h.step();
@@ -505,7 +512,7 @@ fn a_modal_dialog_blocks_the_canvas() {
         h.step();
     }
     assert_eq!(
-        h.state_mut().doc.sim.cells().len(),
+        h.state_mut().doc.sim().cells().len(),
         before,
         "the click did not stamp"
     );

@@ -12,7 +12,7 @@ use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
 
 mod editor_harness;
-use editor_harness::{editor_sized, file_menu};
+use editor_harness::{editor_sized, file_menu, frames_until};
 
 use egui_kittest::kittest::Queryable;
 use glam::DVec2;
@@ -62,7 +62,7 @@ fn draw_square(h: &mut Harness<EditorApp>, c: DVec2, half: f64) {
 }
 
 fn cell_count(app: &mut EditorApp) -> usize {
-    app.doc.sim.cells().len()
+    app.doc.sim().cells().len()
 }
 
 /// The message the tools show, or "" without one.
@@ -78,7 +78,7 @@ fn tool_message(app: &EditorApp) -> String {
 /// that the other traverses the other way.
 fn shared_between(app: &mut EditorApp, a: u32, b: u32) -> usize {
     let edges = |id: u32| -> Vec<(NodeId, NodeId)> {
-        let ring = app.doc.sim.cell(id).expect("cell").ring;
+        let ring = app.doc.sim().cell(id).expect("cell").ring;
         (0..ring.len())
             .map(|k| (ring[k], ring[(k + 1) % ring.len()]))
             .collect()
@@ -102,7 +102,7 @@ fn drawn_cell_with_clicks_is_a_valid_ccw_cell() {
         "message: {:?}",
         app.tools.message
     );
-    app.doc.sim.check_topology().unwrap();
+    app.doc.sim().check_topology().unwrap();
     // The new cell is the one with the highest id; its ring is CCW and resampled.
     let scene = app.doc.scene.clone();
     let built = scene.build().unwrap();
@@ -125,13 +125,13 @@ fn second_drawn_cell_shares_a_boundary_with_the_first() {
     draw_square(&mut h, DVec2::new(6.75, 0.0), 0.9);
     let app = h.state_mut();
     assert_eq!(cell_count(app), 6, "message: {:?}", app.tools.message);
-    app.doc.sim.check_topology().unwrap();
+    app.doc.sim().check_topology().unwrap();
     let shared = shared_between(app, 4, 5);
     assert!(shared >= 4, "shared segments: {shared}");
     // The state is a valid scene that builds and runs.
     let state = app.doc.current_state();
     state.validate().unwrap();
-    app.doc.sim.step().unwrap();
+    app.doc.sim().step().unwrap();
 }
 
 #[test]
@@ -157,7 +157,7 @@ fn self_crossing_outline_is_refused_with_a_message() {
 #[test]
 fn outline_over_a_cell_is_refused_with_a_message() {
     let mut h = editor();
-    let inside = h.state_mut().doc.sim.cell(0).expect("cell 0").centroid;
+    let inside = h.state_mut().doc.sim().cell(0).expect("cell 0").centroid;
     draw_square(&mut h, inside, 0.3);
     let app = h.state_mut();
     assert_eq!(cell_count(app), 4);
@@ -169,16 +169,19 @@ fn outline_over_a_cell_is_refused_with_a_message() {
 fn changing_mu_while_running_applies_to_the_next_steps() {
     let mut h = editor();
     h.state_mut().playing = true;
-    h.run_steps(2);
-    let t0 = h.state().doc.sim.time();
-    assert!(t0 > 0.0);
+    frames_until(&mut h, "step", |app| app.doc.picture().time > 0.0);
+    let t0 = h.state().doc.sim().time();
     h.state_mut().doc.set_param("params.mu", "0.25").unwrap();
-    h.run_steps(2);
+    let steps = h.state().doc.sim().steps();
+    frames_until(&mut h, "step after the edit", |app| {
+        app.doc.picture().steps > steps
+    });
     let app = h.state_mut();
-    let t1 = app.doc.sim.time();
+    let t1 = app.doc.sim().time();
     assert!(t1 > t0, "kept running without a restart: {t0} -> {t1}");
-    let packed = &app.doc.sim.packed().state;
-    assert!(packed.params.iter().all(|p| p.mu == 0.25));
+    let sim = app.doc.sim();
+    assert!(sim.packed().state.params.iter().all(|p| p.mu == 0.25));
+    drop(sim);
     // An invalid value is refused with the scene's message, nothing changes.
     let err = app.doc.set_param("params.mu", "-1").unwrap_err();
     assert!(err.to_string().contains("params.mu"), "{err}");
@@ -393,7 +396,7 @@ fn export_canvas_as_png_from_the_menu() {
     assert!(drawn > png.pixels().len() / 20, "{drawn} drawn pixels");
     // Each cell in the renderer's colour, where the canvas shows it (a point
     // below the centroid, clear of the polarity arrow).
-    let pic = Picture::of(&h.state().doc);
+    let pic = Picture::of(&h.state().doc.sim());
     assert_eq!(pic.cells.len(), 4);
     for (c, cell) in pic.cells.iter().enumerate() {
         let at = h
@@ -460,7 +463,8 @@ fn the_inspector_gives_selected_cells_a_kind() {
     h.state_mut().tools.cells = [0].into_iter().collect();
     h.run_steps(2);
     let kind_of_cell_0 = |app: &mut EditorApp| {
-        let view = app.doc.sim.packed();
+        let sim = app.doc.sim();
+        let view = sim.packed();
         let c = view
             .cell_ids
             .iter()

@@ -60,9 +60,9 @@ fn default_scene_with_overlays_snapshot() {
         app.overlays.node_velocities = true;
         // A few steps so that velocities exist.
         for _ in 0..20 {
-            app.doc.sim.step().unwrap();
+            app.doc.sim().step().unwrap();
         }
-        app.doc.sim.evaluate_now();
+        app.doc.sim().evaluate_now();
         app.tools.cells.insert(0);
     });
     h.snapshot_options("editor_overlays_selection", &options());
@@ -71,10 +71,9 @@ fn default_scene_with_overlays_snapshot() {
 /// Steps the default scene for `t` time units, feeding the plots as the
 /// editor does.
 fn run_for(app: &mut EditorApp, t: f64) {
-    while app.doc.sim.time() < t {
-        app.doc.sim.step().unwrap();
-        let mut rec = app.doc.sim.recorder_mut();
-        app.plots.ingest(&mut rec);
+    while app.doc.sim().time() < t {
+        app.doc.step().unwrap();
+        app.plots.ingest(&mut app.doc.take_samples());
     }
 }
 
@@ -85,7 +84,7 @@ fn selected_cell_inspector_snapshot() {
     }
     let mut h = editor(|app| {
         run_for(app, 0.5);
-        app.doc.sim.evaluate_now();
+        app.doc.sim().evaluate_now();
         app.tools.cells.insert(0);
         app.overlays.cell_velocities = true;
     });

@@ -225,13 +225,13 @@ fn walls_are_grey_bands_beyond_d() {
 #[test]
 fn fit_view_covers_nodes_and_channel() {
     let packed = two_cells();
-    let (centre, half_width) = fit_view(&packed, None, 0.5, 4.0 / 3.0);
+    let (centre, half_width) = fit_view(&packed.pos, None, 0.5, 4.0 / 3.0);
     assert!((centre - DVec2::ZERO).length() < 1e-12);
     // Box [-2, 2] x [-1.25, 1.25]: the width decides at 4:3.
     assert!((half_width - 2.0).abs() < 1e-12);
     // The channel |y| <= 3 plus margin decides the height: 3.5 * 4/3.
     let walls = Walls { d: 3.0, w: 1.0 };
-    let (_, hw) = fit_view(&packed, Some(&walls), 0.5, 4.0 / 3.0);
+    let (_, hw) = fit_view(&packed.pos, Some(&walls), 0.5, 4.0 / 3.0);
     assert!((hw - 3.5 * 4.0 / 3.0).abs() < 1e-12);
 
     let opts = RenderOptions {

@@ -43,7 +43,7 @@ impl MovieWriter {
         }
         self.next += self.every;
         let aspect = WIDTH as f64 / HEIGHT as f64;
-        let (centre, fitted) = fit_view(packed, self.walls.as_ref(), 1.0, aspect);
+        let (centre, fitted) = fit_view(&packed.pos, self.walls.as_ref(), 1.0, aspect);
         let half_width = *self.half_width.get_or_insert(fitted);
         let opts = RenderOptions {
             width: WIDTH,

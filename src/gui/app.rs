@@ -4,14 +4,16 @@
 //! unsaved-changes and recovery prompts, and the autosave. `EditorApp::show`
 //! is the whole UI, driven by eframe and by the kittest tests alike.
 //!
-//! Stepping runs on the UI thread within a per-frame wall-time budget
-//! ([`stepping_budget`]): edits, undo, the plots and the autosave all see
-//! the simulation between two frames' steps, so they never race with it.
+//! Stepping runs on a thread of its own (`live`): each frame tells it to run
+//! at the set speed or to pause, takes its samples for the plots and draws
+//! its latest picture; edits, undo and saves lock the simulation between two
+//! of its steps.
 
 use super::canvas::{Canvas, Overlays};
 use super::document::Document;
 use super::files::{Answer, Dialogs, NativeDialogs, PathPrompt, PathPurpose, Pending, Recent};
 use super::inspector::Inspector;
+use super::live::SteppingRate;
 use super::plots::Plots;
 use super::recovery::{Autosaver, Recovered};
 use super::tools::{Preset, Tool, ToolState};
@@ -58,26 +60,6 @@ impl Panels {
     };
 }
 
-/// Frame time the stepping budget aims at: 60 frames per second.
-const FRAME_TARGET: Duration = Duration::from_micros(16_667);
-
-/// Least stepping time per frame, so that the run still advances when drawing
-/// alone takes longer than [`FRAME_TARGET`] (e.g. on a busy machine): enough
-/// for the 10-cell cluster to keep real time at speed 1 at 40 frames per
-/// second, where 60 are out of reach anyway.
-const MIN_BUDGET: Duration = Duration::from_millis(4);
-
-/// This frame's stepping budget: what the last frame (`last_frame` of wall
-/// time, `last_stepping` of it stepping) left of [`FRAME_TARGET`] for stepping,
-/// at least [`MIN_BUDGET`] and at most `max`. Drawing costs what it costs; the
-/// stepping gives way so that the frame still fits.
-pub fn stepping_budget(last_frame: Duration, last_stepping: Duration, max: Duration) -> Duration {
-    let drawing = last_frame.saturating_sub(last_stepping);
-    FRAME_TARGET
-        .saturating_sub(drawing)
-        .clamp(MIN_BUDGET, max.max(MIN_BUDGET))
-}
-
 /// Frames-per-second meter over the last second.
 #[derive(Clone, Debug, Default)]
 pub struct Fps {
@@ -118,9 +100,6 @@ pub struct EditorApp {
     pub playing: bool,
     /// Simulated time per wall-clock second.
     pub speed: f64,
-    /// Wall time per frame spent stepping at most; less when drawing needs the
-    /// time ([`stepping_budget`]).
-    pub budget: Duration,
     /// Live plots.
     pub plots: Plots,
     /// Parameter inspector.
@@ -150,10 +129,8 @@ pub struct EditorApp {
     pub canvas_rect: Rect,
     /// Frame rate meter.
     pub fps: Fps,
-    /// Steps taken in the last frame.
-    pub last_steps: usize,
-    /// Wall time spent stepping in the last frame.
-    pub last_stepping: Duration,
+    /// Steps taken in the background since the frame before, and their wall time.
+    pub last_rate: SteppingRate,
     /// Show the frame rate (off in snapshot tests, where it varies).
     pub show_fps: bool,
     /// Paint the canvas background as a rectangle. Off in the window, which
@@ -177,7 +154,6 @@ impl EditorApp {
             overlays: Overlays::default(),
             playing: false,
             speed: 1.0,
-            budget: Duration::from_millis(8),
             plots: Plots::default(),
             inspector: Inspector::default(),
             file_error: None,
@@ -192,8 +168,7 @@ impl EditorApp {
             file_dialogs: Box::new(NativeDialogs::default()),
             canvas_rect: Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1.0, 1.0)),
             fps: Fps::default(),
-            last_steps: 0,
-            last_stepping: Duration::ZERO,
+            last_rate: SteppingRate::default(),
             show_fps: true,
             paint_background: false,
             allow_close: false,
@@ -331,21 +306,21 @@ impl EditorApp {
     /// Puts the simulation back to the last edited state; the plots rewind.
     fn reset(&mut self) {
         self.doc.reset();
-        self.plots.rewind(self.doc.sim.time());
+        self.plots.rewind(self.doc.sim().time());
         self.step_error = None;
     }
 
     /// Undoes the last edit; the plots rewind to the state's time.
     pub fn undo(&mut self) {
         if self.doc.undo() {
-            self.plots.rewind(self.doc.sim.time());
+            self.plots.rewind(self.doc.sim().time());
         }
     }
 
     /// Redoes the last undone edit; the plots rewind to the state's time.
     pub fn redo(&mut self) {
         if self.doc.redo() {
-            self.plots.rewind(self.doc.sim.time());
+            self.plots.rewind(self.doc.sim().time());
         }
     }
 
@@ -370,7 +345,8 @@ impl EditorApp {
             tension_range: None,
         };
         let walls = self.doc.scene.walls;
-        if let Err(e) = save_png(path, self.doc.sim.packed().state, walls.as_ref(), &opts) {
+        let saved = save_png(path, self.doc.sim().packed().state, walls.as_ref(), &opts);
+        if let Err(e) = saved {
             self.file_error = Some(format!("cannot export the canvas:\n{e}"));
         }
     }
@@ -387,48 +363,42 @@ impl EditorApp {
     }
 
     /// Where the view follows: the selected cells' mean centroid, else the
-    /// centre of the cluster with the most cells.
+    /// centre of the cluster with the most cells (the last of equals).
     fn follow_target(&self) -> Option<DVec2> {
-        let sim = &self.doc.sim;
-        if !self.tools.cells.is_empty() {
-            let picked: Vec<DVec2> = sim
-                .cells()
-                .into_iter()
-                .filter(|c| self.tools.cells.contains(&c.id))
-                .map(|c| c.centroid)
-                .collect();
-            if !picked.is_empty() {
-                return Some(picked.iter().sum::<DVec2>() / picked.len() as f64);
-            }
+        let pic = self.doc.picture();
+        let picked: Vec<DVec2> = pic
+            .cells
+            .iter()
+            .filter(|c| self.tools.cells.contains(&c.id))
+            .map(|c| c.centroid)
+            .collect();
+        if !picked.is_empty() {
+            return Some(picked.iter().sum::<DVec2>() / picked.len() as f64);
         }
-        sim.clusters()
-            .into_iter()
-            .max_by_key(|c| c.cells.len())
-            .map(|c| c.motion.centre)
+        let mut sizes = vec![0usize; pic.clusters.len()];
+        for c in &pic.cells {
+            sizes[c.cluster as usize] += 1;
+        }
+        let largest = (0..sizes.len()).max_by_key(|&k| sizes[k])?;
+        Some(pic.clusters[largest].0)
     }
 
-    /// Advances the simulation for one frame (the last one took `frame_dt`
-    /// seconds) if it is playing.
-    pub fn run_frame(&mut self, frame_dt: f64) {
-        let last_frame = Duration::try_from_secs_f64(frame_dt).unwrap_or_default();
-        let budget = stepping_budget(last_frame, self.last_stepping, self.budget);
-        self.last_steps = 0;
-        self.last_stepping = Duration::ZERO;
-        if !self.playing || self.doc.dragging() {
-            return;
+    /// Tells the stepper to run at the set speed while playing (and no drag
+    /// is in progress) or to pause, and takes what it did since the last
+    /// frame: its samples for the plots, its rate, and a step error, which
+    /// stops playing.
+    pub fn run_frame(&mut self, ctx: &egui::Context) {
+        if let Some(e) = self.doc.take_failure() {
+            self.playing = false;
+            self.step_error = Some(e.to_string());
         }
-        let start = Instant::now();
-        let advanced = self.doc.advance(self.speed * frame_dt.min(0.1), budget);
-        self.last_stepping = start.elapsed();
-        match advanced {
-            Ok(n) => self.last_steps = n,
-            Err(e) => {
-                self.playing = false;
-                self.step_error = Some(e.to_string());
-            }
+        let run = self.playing && !self.doc.dragging();
+        if let Err(e) = self.doc.run(run.then_some(self.speed), ctx) {
+            self.playing = false;
+            self.step_error = Some(format!("cannot start stepping: {e}"));
         }
-        let mut rec = self.doc.sim.recorder_mut();
-        self.plots.ingest(&mut rec);
+        self.last_rate = self.doc.take_rate();
+        self.plots.ingest(&mut self.doc.take_samples());
     }
 
     fn shortcuts(&mut self, ui: &Ui) {
@@ -551,11 +521,8 @@ impl EditorApp {
                 self.toggle_play();
             }
             if ui.button("Step").clicked() {
-                match self.doc.sim.step() {
-                    Ok(()) => {
-                        let mut rec = self.doc.sim.recorder_mut();
-                        self.plots.ingest(&mut rec);
-                    }
+                match self.doc.step() {
+                    Ok(()) => self.plots.ingest(&mut self.doc.take_samples()),
                     Err(e) => self.step_error = Some(e.to_string()),
                 }
             }
@@ -575,21 +542,18 @@ impl EditorApp {
             .labelled_by(name.id)
             .on_hover_text("Simulated time per second of wall time (the stepping budget per frame may hold it back).");
         });
-        ui.label(format!(
-            "t = {:.4}   steps {}",
-            self.doc.sim.time(),
-            self.doc.sim.steps()
-        ));
+        let pic = self.doc.picture();
+        ui.label(format!("t = {:.4}   steps {}", pic.time, pic.steps));
         if self.show_fps {
             if self.playing {
                 ui.label(format!(
                     "{} fps, {} steps/frame",
                     self.fps.value(),
-                    self.last_steps
+                    self.last_rate.steps
                 ));
                 ui.label(format!(
                     "stepping {:.1} ms/frame",
-                    self.last_stepping.as_secs_f64() * 1e3
+                    self.last_rate.busy.as_secs_f64() * 1e3
                 ));
             } else {
                 ui.label("paused");
@@ -831,8 +795,7 @@ impl EditorApp {
             self.request(Pending::Open(Some(p)));
         }
         self.shortcuts(ui);
-        let frame_dt = ctx.input(|i| i.stable_dt) as f64;
-        self.run_frame(frame_dt);
+        self.run_frame(&ctx);
         self.follow_cells();
         let (doc, now) = (&self.doc, Instant::now());
         self.autosaver.tick(
@@ -875,14 +838,14 @@ impl EditorApp {
                 });
         }
         if self.panels.plots {
-            let events = self.doc.sim.events().events();
+            let pic = self.doc.picture();
             egui::Panel::bottom("plots")
                 .resizable(true)
                 .default_size(220.0)
                 .max_size(PLOTS_MAX_SHARE * ctx.content_rect().height())
                 .show(ui, |ui| {
                     self.plots
-                        .ui(ui, &self.doc.scene, &self.tools.cells, events)
+                        .ui(ui, &self.doc.scene, &self.tools.cells, &pic.log)
                 });
         }
         let mut view_moved = false;
@@ -931,26 +894,5 @@ impl NameOr for crate::scene::Scene {
         } else {
             self.name.clone()
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{FRAME_TARGET, MIN_BUDGET, stepping_budget};
-    use std::time::Duration;
-
-    const MAX: Duration = Duration::from_millis(8);
-
-    #[test]
-    fn stepping_gets_what_drawing_leaves_of_the_frame() {
-        let ms = Duration::from_millis;
-        // 12 ms of drawing last frame leaves about 4.7 ms.
-        let b = stepping_budget(ms(15), ms(3), MAX);
-        assert_eq!(b, FRAME_TARGET - ms(12));
-        // Fast drawing: the maximum; slow drawing: the minimum.
-        assert_eq!(stepping_budget(ms(5), ms(3), MAX), MAX);
-        assert_eq!(stepping_budget(ms(40), ms(1), MAX), MIN_BUDGET);
-        // The first frame (no time measured) gets the maximum.
-        assert_eq!(stepping_budget(Duration::ZERO, Duration::ZERO, MAX), MAX);
     }
 }

@@ -71,15 +71,14 @@ impl Canvas<'_> {
     pub fn show(mut self, ui: &mut Ui, fit: &mut bool) -> Rect {
         let (response, painter) = ui.allocate_painter(ui.available_size(), Sense::click_and_drag());
         let rect = response.rect;
-        let pic = Picture::of(self.doc);
+        let pic = self.doc.picture();
         if *fit {
-            let packed = &self.doc.sim.packed().state;
-            self.view.fit(rect, packed, pic.walls.as_ref());
+            self.view.fit(rect, &pic.pos, pic.walls.as_ref());
             *fit = false;
         }
         self.input(ui, &response, rect, &pic);
         let pic = if self.doc.dragging() {
-            Picture::of(self.doc)
+            self.doc.picture()
         } else {
             pic
         };

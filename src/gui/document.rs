@@ -4,15 +4,21 @@
 //! a scene copy (`Scene::set` + `Scene::validate`) and handed to
 //! `Simulation::set_parameters`; geometric edits are the simulation's own
 //! (`move_nodes`, `add_cell`, `remove_cell`, ...), and the state after them,
-//! read back with `Simulation::to_scene`, is also what Save writes.
+//! read back with `Simulation::to_scene`, is also what Save writes. The
+//! simulation is shared with its stepping thread ([`Live`]): edits lock it
+//! and land between two steps; the UI draws from its latest [`Picture`].
 
 use super::history::{History, Snapshot};
+use super::live::{Live, SteppingRate};
+use super::picture::Picture;
 use crate::model::invariants::TopologyError;
+use crate::observe::recorder::Recorder;
 use crate::scene::{CellOverride, Scene, SceneError, save_atomic};
 use crate::simulation::{EditError, Simulation};
 use crate::solver::failure::StepError;
+use parking_lot::MutexGuard;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::sync::Arc;
 
 /// Why a geometric edit of the document was refused; the document is left
 /// as it was before the edit.
@@ -34,8 +40,8 @@ pub enum EditRefused {
 pub struct Document {
     /// The last edited state: what Reset goes back to.
     pub scene: Scene,
-    /// The simulation, running from `scene`.
-    pub sim: Simulation,
+    /// The simulation, running from `scene`, and its stepper.
+    live: Live,
     /// The file the scene was loaded from or saved to.
     pub path: Option<PathBuf>,
     /// The revision of `scene`: a new number for every edit, the old one
@@ -60,7 +66,7 @@ impl Document {
         let sim = Simulation::from_scene(&scene)?;
         let doc = Self {
             scene,
-            sim,
+            live: Live::new(sim),
             path,
             revision: 0,
             saved_revision: 0,
@@ -85,9 +91,50 @@ impl Document {
         })
     }
 
+    /// The simulation itself, for reading or changing it; while it runs
+    /// this waits for the step in progress (see [`Live::lock`]). Hold it only
+    /// as long as needed: the stepper waits meanwhile.
+    pub fn sim(&self) -> MutexGuard<'_, Simulation> {
+        self.live.lock()
+    }
+
+    /// The latest picture of the simulation: what the UI draws each frame,
+    /// without waiting on a step.
+    pub fn picture(&self) -> Arc<Picture> {
+        self.live.picture()
+    }
+
+    /// Steps in the background at `speed` (simulated time per wall second),
+    /// or pauses (`None`); `repaint` is asked for a frame with each new
+    /// picture. Fails only if the stepping thread cannot be started.
+    pub fn run(&mut self, speed: Option<f64>, repaint: &egui::Context) -> std::io::Result<()> {
+        self.live.run(speed, repaint)
+    }
+
+    /// Steps once now (the Step button).
+    pub fn step(&self) -> Result<(), StepError> {
+        self.live.step()
+    }
+
+    /// The recorder's samples since the last call, from whichever thread stepped.
+    pub fn take_samples(&self) -> Recorder {
+        self.live.take_samples()
+    }
+
+    /// The step error that paused the background stepping, if any since the
+    /// last call.
+    pub fn take_failure(&self) -> Option<StepError> {
+        self.live.take_failure()
+    }
+
+    /// The steps taken in the background since the last call, and their wall time.
+    pub fn take_rate(&self) -> SteppingRate {
+        self.live.take_rate()
+    }
+
     /// The current state (positions, polarity, time) as a scene.
     pub fn current_state(&self) -> Scene {
-        self.sim.to_scene()
+        self.sim().to_scene()
     }
 
     /// Writes the current state to `path` atomically and remembers the path.
@@ -140,7 +187,7 @@ impl Document {
     fn rebuild_from(&mut self, scene: Scene) -> Result<(), SceneError> {
         let sim = Simulation::from_scene(&scene)?;
         self.scene = scene;
-        self.sim = sim;
+        self.live.replace(sim);
         Ok(())
     }
 
@@ -175,7 +222,7 @@ impl Document {
     /// simulation; `label` names the edit, so that the changes of one drag
     /// make one undo step. On error nothing changes.
     pub fn apply_params(&mut self, scene: Scene, label: &str) -> Result<(), SceneError> {
-        self.sim.set_parameters(&scene)?;
+        self.sim().set_parameters(&scene)?;
         if self.last_param.as_deref() != Some(label) {
             self.history.push(self.snapshot());
             self.new_revision();
@@ -196,7 +243,7 @@ impl Document {
         if !fixed_explicit {
             return None;
         }
-        let mut probe = Simulation::from_scene(&self.sim.to_scene()).ok()?;
+        let mut probe = Simulation::from_scene(&self.current_state()).ok()?;
         probe.set_parameters(candidate).ok()?;
         let limit = probe.explicit_limit().estimate();
         (limit.is_finite() && candidate.integrator.dt > limit).then_some(limit)
@@ -211,7 +258,7 @@ impl Document {
         edit: impl FnOnce(&mut Simulation) -> Result<(), EditError>,
     ) -> Result<(), EditRefused> {
         let before = self.current_state();
-        let edited = edit(&mut self.sim).map_err(EditRefused::from);
+        let edited = edit(&mut self.sim()).map_err(EditRefused::from);
         self.commit_checked(before, edited)
     }
 
@@ -224,7 +271,7 @@ impl Document {
         edited: Result<(), EditRefused>,
     ) -> Result<(), EditRefused> {
         let result = edited.and_then(|()| {
-            self.sim.check_topology()?;
+            self.sim().check_topology()?;
             let after = self.current_state();
             after.validate()?;
             Ok(after)
@@ -263,7 +310,7 @@ impl Document {
         &mut self,
         edit: impl FnOnce(&mut Simulation) -> Result<(), EditError>,
     ) -> Result<(), EditError> {
-        edit(&mut self.sim)
+        edit(&mut self.sim())
     }
 
     /// Ends a drag: commits it like [`Document::edit`], or restores the
@@ -279,7 +326,7 @@ impl Document {
         let Snapshot { scene, revision } = target;
         let same_state = scene.geometry == self.scene.geometry
             && scene.run.start_time == self.scene.run.start_time;
-        if same_state && self.sim.set_parameters(&scene).is_ok() {
+        if same_state && self.sim().set_parameters(&scene).is_ok() {
             self.scene = scene;
         } else {
             let _ = self.rebuild_from(scene);
@@ -310,20 +357,6 @@ impl Document {
             }
             None => false,
         }
-    }
-
-    /// Steps until `sim_time` more simulated time has passed or `budget` wall
-    /// time is used up, whichever comes first; returns the steps taken. On a
-    /// step error the state stays at the last good step.
-    pub fn advance(&mut self, sim_time: f64, budget: Duration) -> Result<usize, StepError> {
-        let start = Instant::now();
-        let target = self.sim.time() + sim_time;
-        let mut steps = 0;
-        while self.sim.time() < target - 0.5 * self.sim.dt() && start.elapsed() < budget {
-            self.sim.step()?;
-            steps += 1;
-        }
-        Ok(steps)
     }
 }
 

@@ -536,7 +536,9 @@ impl Inspector {
             if let Some((field, v)) = field {
                 self.submit_cells(doc, selected, &format!("cells.{field}"), &field, v);
             }
-            let phi = doc.sim.cell(first).map_or(0.0, |c| c.polarity);
+            let pic = doc.picture();
+            let phi = pic.cells.iter().find(|c| c.id == first);
+            let phi = phi.map_or(0.0, |c| c.polarity);
             if let Some(v) = number(ui, "polarity", "polarity", phi, 0.02, self) {
                 let r = doc.edit(|sim| selected.iter().try_for_each(|&id| sim.set_polarity(id, v)));
                 self.error = r.err().map(|e| e.to_string());
@@ -571,13 +573,14 @@ impl Inspector {
 /// Cell `id` now: velocity, speed, area, perimeter, polarity, neighbours
 /// (the cells it shares a boundary segment with) and cluster.
 fn live_numbers_ui(ui: &mut Ui, doc: &Document, id: u32) {
-    let cells = doc.sim.cells();
-    let Some(cell) = cells.iter().find(|c| c.id == id) else {
+    let pic = doc.picture();
+    let Some(cell) = pic.cells.iter().find(|c| c.id == id) else {
         ui.label("(no longer exists)");
         return;
     };
     let edges: BTreeSet<_> = ring_edges(&cell.ring).collect();
-    let neighbours: Vec<String> = cells
+    let neighbours: Vec<String> = pic
+        .cells
         .iter()
         .filter(|c| c.id != id && ring_edges(&c.ring).any(|(a, b)| edges.contains(&(b, a))))
         .map(|c| c.id.to_string())
@@ -588,10 +591,7 @@ fn live_numbers_ui(ui: &mut Ui, doc: &Document, id: u32) {
         ("speed", format!("{:.4} L/T", v.length())),
         ("area", format!("{:.4} L²", cell.area)),
         ("perimeter", format!("{:.4} L", cell.perimeter)),
-        (
-            "polarity",
-            format!("{:.1}°", cell.effective_polarity.to_degrees()),
-        ),
+        ("polarity", format!("{:.1}°", cell.phi.to_degrees())),
         (
             "neighbours",
             if neighbours.is_empty() {

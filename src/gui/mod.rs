@@ -16,6 +16,7 @@ pub mod document;
 pub mod files;
 pub mod history;
 pub mod inspector;
+pub mod live;
 pub mod param_help;
 pub mod picture;
 pub mod plots;

@@ -1,13 +1,15 @@
-//! What the canvas shows, read once per frame from the simulation's packed
-//! arrays (positions, rings, segment tensions, velocities) plus stable ids for
-//! hit tests.
+//! What the UI shows of the simulation, read from its packed arrays
+//! (positions, rings, segment tensions, velocities) plus stable ids for hit
+//! tests, the clock and the event log: the canvas, the run controls, the
+//! inspector's live numbers and the plots' event marks all draw from one
+//! picture, made by the stepper while running (see `live`).
 
-use super::document::Document;
-use crate::observe::events::EventKind;
+use crate::observe::events::{EventKind, TopologyEvent};
 use crate::observe::measures::{cell_velocities, cluster_motion};
 use crate::physics::params::Walls;
 use crate::render::RenderOptions;
 use crate::render::colour::{self, Rgb};
+use crate::simulation::Simulation;
 use glam::DVec2;
 
 /// One cell as drawn.
@@ -21,8 +23,14 @@ pub struct CellPicture {
     pub centroid: DVec2,
     /// Area.
     pub area: f64,
-    /// Effective polarity angle.
+    /// Perimeter.
+    pub perimeter: f64,
+    /// Polarity angle as set (by the scene or an edit).
+    pub polarity: f64,
+    /// Effective polarity angle (what the tension rule uses).
     pub phi: f64,
+    /// The cluster (connected group of adhering cells) it belongs to.
+    pub cluster: u32,
     /// Centroid velocity.
     pub velocity: DVec2,
     /// Fill colour (by kind when the scene names kinds).
@@ -32,6 +40,12 @@ pub struct CellPicture {
 /// A frame's worth of geometry.
 #[derive(Clone, Debug, Default)]
 pub struct Picture {
+    /// Simulated time.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Every topology event so far, oldest first.
+    pub log: Vec<TopologyEvent>,
     /// Node positions by packed index.
     pub pos: Vec<DVec2>,
     /// Stable node id by packed index.
@@ -70,11 +84,13 @@ pub fn event_colour(kind: EventKind) -> Rgb {
 pub const EVENT_MARK_TIME: f64 = 1.0;
 
 impl Picture {
-    /// Reads the document's current state.
-    pub fn of(doc: &Document) -> Self {
-        let sim = &doc.sim;
+    /// Reads the current state of `sim`.
+    /// The geometry, tensions and cluster motion are those of the current
+    /// positions (an evaluated copy), the velocities those of the last step.
+    pub fn of(sim: &Simulation) -> Self {
         let view = sim.packed();
-        let packed = view.state;
+        let evaluated = sim.evaluated_state();
+        let packed = &evaluated.packed;
         let node_ids: Vec<u32> = sim.node_ids().into_iter().map(|id| id.0).collect();
         let velocity = view.velocity.to_vec();
         let cell_vel = cell_velocities(packed, &velocity);
@@ -86,22 +102,23 @@ impl Picture {
         let cells: Vec<CellPicture> = (0..packed.topo.cell_count())
             .map(|c| {
                 let ring = packed.topo.ring(c).to_vec();
-                let (area, centroid) = crate::physics::geometry::polygon_area_centroid(
-                    ring.iter().map(|&i| packed.pos[i as usize]),
-                );
                 CellPicture {
                     id: view.cell_ids[c],
                     ring,
-                    centroid,
-                    area,
+                    centroid: packed.cells.centroid[c],
+                    area: packed.cells.area[c],
+                    perimeter: packed.cells.perimeter[c],
+                    polarity: packed.polarity[c],
                     phi: packed.phi[c],
+                    cluster: packed.cluster_of[c],
                     velocity: cell_vel[c],
                     fill: fills[c],
                 }
             })
             .collect();
         let now = sim.time();
-        let recent = sim.events().events().iter().rev();
+        let log = sim.events().events();
+        let recent = log.iter().rev();
         let recent: Vec<_> = recent.take_while(|e| now - e.t < EVENT_MARK_TIME).collect();
         let mut events = Vec::with_capacity(recent.len());
         if !recent.is_empty() {
@@ -126,6 +143,9 @@ impl Picture {
             }
         }
         Self {
+            time: now,
+            steps: sim.steps(),
+            log: log.to_vec(),
             events,
             pos: packed.pos.clone(),
             node_ids,
@@ -135,7 +155,7 @@ impl Picture {
             gamma: packed.gamma.clone(),
             range: RenderOptions::default().tension_range_for(packed),
             clusters,
-            walls: doc.scene.walls,
+            walls: sim.scene().walls,
         }
     }
 

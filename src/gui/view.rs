@@ -2,7 +2,6 @@
 //! `render::Camera` placed on the canvas rectangle (so the canvas and the PNG
 //! export map model coordinates the same way).
 
-use crate::physics::packed::Packed;
 use crate::physics::params::Walls;
 use crate::render::{Camera, fit_view};
 use egui::{Pos2, Rect, Vec2};
@@ -74,9 +73,9 @@ impl View {
     }
 
     /// Fits every node (and the channel, with walls) with a one-unit margin.
-    pub fn fit(&mut self, rect: Rect, packed: &Packed, walls: Option<&Walls>) {
+    pub fn fit(&mut self, rect: Rect, points: &[DVec2], walls: Option<&Walls>) {
         let aspect = (rect.width() / rect.height().max(1.0)) as f64;
-        let (centre, half_width) = fit_view(packed, walls, 1.0, aspect);
+        let (centre, half_width) = fit_view(points, walls, 1.0, aspect);
         self.centre = centre;
         self.half_width = half_width;
     }

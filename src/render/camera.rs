@@ -1,7 +1,6 @@
 //! Mapping between model coordinates (y up) and pixel coordinates (y down), and
 //! fitting a view to a state.
 
-use crate::physics::packed::Packed;
 use crate::physics::params::Walls;
 use glam::DVec2;
 
@@ -93,17 +92,17 @@ impl Camera {
     }
 }
 
-/// Centre and half width of a view that shows every node of `packed` (and, with
+/// Centre and half width of a view that shows every point of `points` (and, with
 /// walls, the whole channel `|y| <= d`) plus `margin` model units on each side, on
 /// an image of aspect ratio `aspect` = width / height.
 ///
 /// A movie calls this once on its first frame and renders every frame with
 /// [`View::Fixed`](super::View::Fixed). Non-finite node positions are ignored; with
 /// no nodes the box is `[-1, 1]^2`.
-pub fn fit_view(packed: &Packed, walls: Option<&Walls>, margin: f64, aspect: f64) -> (DVec2, f64) {
+pub fn fit_view(points: &[DVec2], walls: Option<&Walls>, margin: f64, aspect: f64) -> (DVec2, f64) {
     let mut lo = DVec2::splat(f64::INFINITY);
     let mut hi = DVec2::splat(f64::NEG_INFINITY);
-    for &p in packed.pos.iter().filter(|p| p.is_finite()) {
+    for &p in points.iter().filter(|p| p.is_finite()) {
         lo = lo.min(p);
         hi = hi.max(p);
     }

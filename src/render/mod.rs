@@ -94,7 +94,9 @@ impl RenderOptions {
     pub fn camera(&self, packed: &Packed, walls: Option<&Walls>) -> Camera {
         let (width, height) = (clamp_side(self.width), clamp_side(self.height));
         let (centre, half_width) = match self.view {
-            View::Fit { margin } => fit_view(packed, walls, margin, width as f64 / height as f64),
+            View::Fit { margin } => {
+                fit_view(&packed.pos, walls, margin, width as f64 / height as f64)
+            }
             View::Fixed { centre, half_width } => (centre, half_width),
         };
         Camera::new(centre, half_width, width, height)

@@ -553,7 +553,7 @@ impl FrameWriter {
         let packed = sim.evaluated_state().packed;
         let opts = RenderOptions::default();
         let aspect = opts.width as f64 / opts.height as f64;
-        let (centre, fitted) = fit_view(&packed, self.walls.as_ref(), 1.0, aspect);
+        let (centre, fitted) = fit_view(&packed.pos, self.walls.as_ref(), 1.0, aspect);
         let half_width = *self.half_width.get_or_insert(fitted);
         let opts = RenderOptions {
             view: View::Fixed { centre, half_width },

@@ -40,3 +40,14 @@ pub fn file_menu(h: &mut Harness<EditorApp>, item: &str) {
     h.get_by_label_contains(item).click();
     h.run_steps(2);
 }
+
+/// Draws frames until `done` holds of the editor. The editor steps on a
+/// thread of its own in wall time, so what a run reaches depends on time, not
+/// on frames; fails after 60 s naming `what` was awaited.
+pub fn frames_until(h: &mut Harness<EditorApp>, what: &str, done: impl Fn(&mut EditorApp) -> bool) {
+    let start = std::time::Instant::now();
+    while !done(h.state_mut()) {
+        assert!(start.elapsed().as_secs() < 60, "no {what} after 60 s");
+        h.step();
+    }
+}
