@@ -396,7 +396,7 @@ fn export_canvas_as_png_from_the_menu() {
     assert!(drawn > png.pixels().len() / 20, "{drawn} drawn pixels");
     // Each cell in the renderer's colour, where the canvas shows it (a point
     // below the centroid, clear of the polarity arrow).
-    let pic = Picture::of(&h.state().doc.sim());
+    let pic = Picture::of(&h.state().doc.sim(), None);
     assert_eq!(pic.cells.len(), 4);
     for (c, cell) in pic.cells.iter().enumerate() {
         let at = h

@@ -88,7 +88,8 @@ impl Shared {
 
     /// Makes the picture of `sim` the one shown and asks for a frame.
     fn publish(&self, sim: &Simulation) {
-        let picture = Arc::new(Picture::of(sim));
+        let earlier = self.shown.lock().picture.clone();
+        let picture = Arc::new(Picture::of(sim, Some(&earlier)));
         *self.shown.lock() = Shown {
             picture,
             stale: false,
@@ -109,7 +110,7 @@ pub struct Live {
 impl Live {
     /// Shares `sim`; nothing steps until [`Live::run`].
     pub fn new(sim: Simulation) -> Self {
-        let picture = Arc::new(Picture::of(&sim));
+        let picture = Arc::new(Picture::of(&sim, None));
         let shared = Shared {
             sim: Mutex::new(sim),
             shown: Mutex::new(Shown {

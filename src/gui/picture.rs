@@ -11,6 +11,7 @@ use crate::render::RenderOptions;
 use crate::render::colour::{self, Rgb};
 use crate::simulation::Simulation;
 use glam::DVec2;
+use std::sync::Arc;
 
 /// One cell as drawn.
 #[derive(Clone, Debug)]
@@ -44,8 +45,9 @@ pub struct Picture {
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
-    /// Every topology event so far, oldest first.
-    pub log: Vec<TopologyEvent>,
+    /// Every topology event so far, oldest first (shared between pictures
+    /// while no event is added).
+    pub log: Arc<[TopologyEvent]>,
     /// Node positions by packed index.
     pub pos: Vec<DVec2>,
     /// Stable node id by packed index.
@@ -87,7 +89,8 @@ impl Picture {
     /// Reads the current state of `sim`.
     /// The geometry, tensions and cluster motion are those of the current
     /// positions (an evaluated copy), the velocities those of the last step.
-    pub fn of(sim: &Simulation) -> Self {
+    /// The event log is shared with `earlier` when it is the same log.
+    pub fn of(sim: &Simulation, earlier: Option<&Picture>) -> Self {
         let view = sim.packed();
         let evaluated = sim.evaluated_state();
         let packed = &evaluated.packed;
@@ -145,7 +148,10 @@ impl Picture {
         Self {
             time: now,
             steps: sim.steps(),
-            log: log.to_vec(),
+            log: match earlier {
+                Some(e) if e.log.len() == log.len() && e.log.last() == log.last() => e.log.clone(),
+                _ => log.into(),
+            },
             events,
             pos: packed.pos.clone(),
             node_ids,
