@@ -517,3 +517,60 @@ fn a_modal_dialog_blocks_the_canvas() {
         "the click did not stamp"
     );
 }
+
+#[test]
+fn a_drag_while_running_holds_the_stepping_and_the_run_goes_on_after_it() {
+    let mut h = editor();
+    h.state_mut().follow = false;
+    h.state_mut().playing = true;
+    frames_until(&mut h, "step", |app| app.doc.picture().steps > 0);
+    let centroid = |app: &mut EditorApp, id| app.doc.sim().cell(id).unwrap().centroid;
+    let start = centroid(h.state_mut(), 0);
+    // Cell 0 ends the row: away from its neighbour it moves freely.
+    let away = (start - centroid(h.state_mut(), 1)).normalize();
+    let at = |h: &Harness<EditorApp>, p: DVec2| h.state().model_to_screen(p);
+    let from = at(&h, start);
+    let press = |h: &mut Harness<EditorApp>, pos: Pos2, pressed: bool| {
+        h.event(Event::PointerButton {
+            pos,
+            button: PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        })
+    };
+    h.hover_at(from);
+    h.step();
+    press(&mut h, from, true);
+    h.step();
+    // 0.3 away in five moves; the stepper holds meanwhile (after the frame
+    // that started the drag, whose step may still land).
+    let mut during = Vec::new();
+    for k in 1..=5 {
+        h.hover_at(at(&h, start + 0.06 * k as f64 * away));
+        h.step();
+        during.push(h.state().doc.sim().steps());
+    }
+    assert!(
+        during[1..].windows(2).all(|w| w[0] == w[1]),
+        "steps during the drag: {during:?}"
+    );
+    let to = at(&h, start + 0.3 * away);
+    press(&mut h, to, false);
+    h.step();
+    // The first move (past egui's click distance) starts the drag and the
+    // other four move the cell: 0.24 of the 0.3.
+    let moved = centroid(h.state_mut(), 0) - start;
+    let said = h.state().tools.message.clone();
+    assert!(
+        (moved.dot(away) - 0.24).abs() < 0.02 && moved.perp_dot(away).abs() < 0.02,
+        "moved {moved:?} for 0.3 x {away:?}: {said:?}"
+    );
+    let held = during[4];
+    frames_until(&mut h, "steps after the drag", |app| {
+        app.doc.picture().steps > held + 10
+    });
+    assert!(
+        h.state().doc.history.can_undo(),
+        "the drag is one undo step"
+    );
+}

@@ -864,7 +864,8 @@ impl EditorApp {
             self.follow = false;
         }
         self.dialogs(ui);
-        if self.playing || self.tools.message.is_some() {
+        // While playing, the stepper asks for a frame with each new picture.
+        if self.tools.message.is_some() {
             ctx.request_repaint();
         }
     }
