@@ -465,11 +465,11 @@ impl Canvas<'_> {
         let mut legend = Vec::new();
         if o.node_velocities {
             let k = arrow_scale(pic.velocity.iter().map(|v| v.length()), 0.5);
-            let stroke = Stroke::new(1.0, NODE_VELOCITY);
-            for (p, v) in pic.pos.iter().zip(&pic.velocity) {
-                let d = screen.pos(*p + k * *v) - screen.pos(*p);
-                painter.arrow(screen.pos(*p), d, stroke);
-            }
+            let arrows = pic.pos.iter().zip(&pic.velocity).map(|(&p, &v)| {
+                let from = screen.pos(p);
+                (from, screen.pos(p + k * v) - from)
+            });
+            paint_arrows(painter, arrows, Stroke::new(1.0, NODE_VELOCITY));
             legend.push(ArrowKey::Speed("node velocity", NODE_VELOCITY, k));
         }
         if o.cell_velocities {
@@ -671,14 +671,7 @@ fn paint_cells(painter: &egui::Painter, screen: &Screen, pic: &Picture) {
 /// thousand cells have twenty thousand segments, and egui tessellates each
 /// shape on its own).
 fn paint_segments(painter: &egui::Painter, screen: &Screen, pic: &Picture, width: f32) {
-    let ctx = painter.ctx();
-    let feather = ctx.tessellation_options(|o| {
-        if o.feathering {
-            o.feathering_size_in_pixels
-        } else {
-            0.0
-        }
-    }) / ctx.pixels_per_point();
+    let feather = feathering(painter.ctx());
     let mut mesh = Mesh::default();
     mesh.reserve_vertices(8 * pic.segments.len());
     mesh.reserve_triangles(10 * pic.segments.len());
@@ -691,12 +684,46 @@ fn paint_segments(painter: &egui::Painter, screen: &Screen, pic: &Picture, width
             screen.pos(pic.pos[a as usize]),
             screen.pos(pic.pos[b as usize]),
         ];
-        let colour = c32(colour::tension_colour(t));
-        if width <= feather {
-            // Thinner than the feathering: egui fades the line instead.
-            painter.line_segment(ends, Stroke::new(width, colour));
+        add_segment(
+            &mut mesh,
+            ends,
+            width,
+            c32(colour::tension_colour(t)),
+            feather,
+        );
+    }
+    painter.add(Shape::mesh(mesh));
+}
+
+/// How wide (in points) egui fades the edges of what it strokes: one
+/// physical pixel, or nothing with feathering off.
+fn feathering(ctx: &egui::Context) -> f32 {
+    ctx.tessellation_options(|o| {
+        if o.feathering {
+            o.feathering_size_in_pixels
         } else {
-            add_segment(&mut mesh, ends, width, colour, feather);
+            0.0
+        }
+    }) / ctx.pixels_per_point()
+}
+
+/// Arrows from each origin by each vector, drawn as `Painter::arrow` draws
+/// one (a shaft and two barbs a quarter of its length at 36 degrees), as one
+/// mesh: a thousand cells have a thousand arrows of three strokes each.
+fn paint_arrows(
+    painter: &egui::Painter,
+    arrows: impl Iterator<Item = (Pos2, egui::Vec2)>,
+    stroke: Stroke,
+) {
+    let feather = feathering(painter.ctx());
+    let rot = egui::emath::Rot2::from_angle(std::f32::consts::TAU / 10.0);
+    let mut mesh = Mesh::default();
+    for (origin, vec) in arrows {
+        let tip = origin + vec;
+        let (dir, barb) = (vec.normalized(), 0.25 * vec.length());
+        let barbs = [tip - barb * (rot * dir), tip - barb * (rot.inverse() * dir)];
+        for ends in [[origin, tip], [tip, barbs[0]], [tip, barbs[1]]] {
+            add_segment(&mut mesh, ends, stroke.width, stroke.color, feather);
         }
     }
     painter.add(Shape::mesh(mesh));
@@ -704,7 +731,9 @@ fn paint_segments(painter: &egui::Painter, screen: &Screen, pic: &Picture, width
 
 /// Adds the segment `a`-`b` to `mesh` as egui strokes a two-point line
 /// `width` wide: a band whose sides and ends fade to transparent over
-/// `feather` (one physical pixel; none if 0).
+/// `feather` (one physical pixel; none if 0); thinner than 0.9 feather, a
+/// ridge two feathers wide whose middle has the colour at `width / feather`
+/// of its opacity.
 fn add_segment(mesh: &mut Mesh, [a, b]: [Pos2; 2], width: f32, colour: Color32, feather: f32) {
     let along = b - a;
     let length = along.length();
@@ -713,6 +742,24 @@ fn add_segment(mesh: &mut Mesh, [a, b]: [Pos2; 2], width: f32, colour: Color32, 
     }
     let normal = along.rot90() / length;
     let first = mesh.vertices.len() as u32;
+    if width <= 0.9 * feather {
+        let middle = colour.gamma_multiply(width / feather);
+        for p in [a, b] {
+            mesh.colored_vertex(p + normal * feather, Color32::TRANSPARENT);
+            mesh.colored_vertex(p, middle);
+            mesh.colored_vertex(p - normal * feather, Color32::TRANSPARENT);
+        }
+        let (i0, i1) = (first, first + 3);
+        for [x, y, z] in [
+            [i0, i0 + 1, i1],
+            [i0 + 1, i1, i1 + 1],
+            [i0 + 1, i0 + 2, i1 + 1],
+            [i0 + 2, i1 + 1, i1 + 2],
+        ] {
+            mesh.add_triangle(x, y, z);
+        }
+        return;
+    }
     if feather == 0.0 {
         let half = 0.5 * width * normal;
         for p in [a + half, a - half, b + half, b - half] {
@@ -760,24 +807,23 @@ const LEGEND_ARROW: f32 = 60.0;
 /// Per cell, from its centroid, the polarity arrow: direction only, 0.6 of
 /// the cell's radius long.
 fn paint_polarity(painter: &egui::Painter, screen: &Screen, pic: &Picture) {
-    let stroke = Stroke::new(2.0, c32(colour::INK));
-    for cell in &pic.cells {
+    let arrows = pic.cells.iter().map(|cell| {
         let r = (cell.area.abs() / std::f64::consts::PI).sqrt();
         let from = screen.pos(cell.centroid);
         let tip = cell.centroid + 0.6 * r * DVec2::from_angle(cell.phi);
-        painter.arrow(from, screen.pos(tip) - from, stroke);
-    }
+        (from, screen.pos(tip) - from)
+    });
+    paint_arrows(painter, arrows, Stroke::new(2.0, c32(colour::INK)));
 }
 
 /// Per cell, from its centroid, the velocity arrow: `k` model units of
 /// length per unit of speed.
 fn paint_cell_velocities(painter: &egui::Painter, screen: &Screen, pic: &Picture, k: f64) {
-    let stroke = Stroke::new(2.0, CELL_VELOCITY);
-    for cell in &pic.cells {
+    let arrows = pic.cells.iter().map(|cell| {
         let from = screen.pos(cell.centroid);
-        let tip = cell.centroid + k * cell.velocity;
-        painter.arrow(from, screen.pos(tip) - from, stroke);
-    }
+        (from, screen.pos(cell.centroid + k * cell.velocity) - from)
+    });
+    paint_arrows(painter, arrows, Stroke::new(2.0, CELL_VELOCITY));
 }
 
 /// The mean radius of the cells (of their areas), 1 without cells.
@@ -1216,5 +1262,38 @@ mod tests {
             4,
             "a zero-length segment adds nothing"
         );
+    }
+
+    /// Our segment is egui's stroke of the same line, vertex for vertex, for a
+    /// thick line (a band) and one thinner than a pixel (a faded ridge).
+    #[test]
+    fn segments_are_what_egui_tessellates_for_a_line() {
+        let options = egui::epaint::TessellationOptions::default();
+        let mut egui = egui::epaint::Tessellator::new(1.0, options, [1, 1], Vec::new());
+        let (a, b) = (Pos2::new(3.0, 4.0), Pos2::new(17.5, 9.25));
+        for width in [2.0, 0.5] {
+            let mut theirs = Mesh::default();
+            egui.tessellate_line_segment([a, b], Stroke::new(width, Color32::RED), &mut theirs);
+            let mut ours = Mesh::default();
+            add_segment(&mut ours, [a, b], width, Color32::RED, 1.0);
+            let key = |m: &Mesh| {
+                let mut v: Vec<_> = m
+                    .vertices
+                    .iter()
+                    .map(|v| {
+                        (
+                            (v.pos.x * 1e3).round() as i64,
+                            (v.pos.y * 1e3).round() as i64,
+                            v.color,
+                        )
+                    })
+                    .collect();
+                v.sort_by_key(|&(x, y, c)| (x, y, c.to_array()));
+                v
+            };
+            assert_eq!(key(&ours), key(&theirs), "width {width}");
+            assert_eq!(ours.indices.len(), theirs.indices.len(), "width {width}");
+            assert!((mesh_area(&ours) - mesh_area(&theirs)).abs() < 1e-3);
+        }
     }
 }
