@@ -1,5 +1,5 @@
 //! The editor application: layout (menu, tools and run controls, inspector,
-//! plots, canvas), run control with a wall-time budget per frame, the view
+//! plots, canvas), run control (the stepping thread's speed and pause), the view
 //! following the cells, files (native dialogs or the in-app prompt), the
 //! unsaved-changes and recovery prompts, and the autosave. `EditorApp::show`
 //! is the whole UI, driven by eframe and by the kittest tests alike.
@@ -540,7 +540,7 @@ impl EditorApp {
                     .update_while_editing(false),
             )
             .labelled_by(name.id)
-            .on_hover_text("Simulated time per second of wall time (the stepping budget per frame may hold it back).");
+            .on_hover_text("Simulated time per second of wall time (a scene whose steps take longer runs as fast as they go).");
         });
         let pic = self.doc.picture();
         ui.label(format!("t = {:.4}   steps {}", pic.time, pic.steps));
