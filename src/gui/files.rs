@@ -51,7 +51,7 @@ const NO_DIALOG_WITHIN: Duration = Duration::from_millis(300);
 /// The platform's file dialogs (rfd). On Linux rfd asks the desktop portal
 /// and then zenity; with neither it returns at once without a path, which
 /// would look like a cancel. That case is told apart by the time it took
-/// (under [`NO_DIALOG_WITHIN`], with no zenity on the PATH) and reported as
+/// (under `NO_DIALOG_WITHIN`, with no zenity on the PATH) and reported as
 /// [`Answer::Unavailable`]; later requests then go straight to the in-app
 /// prompt.
 #[derive(Clone, Debug, Default)]

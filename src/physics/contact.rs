@@ -196,7 +196,7 @@ impl ContactPairs {
     /// Brings the list up to date for positions `pos` of `topo` and contact
     /// `range` (> 0): rebuilds it if the topology changed, the range did, or
     /// the nodes moved more than skin / 2 since the last build (after taking
-    /// out a common move, see [`Drift`]). With `moved`, the running bound on
+    /// out a common move, see `Drift`). With `moved`, the running bound on
     /// how far the nodes moved (`None`: not known), the nodes are compared
     /// with their positions at the build only when the bound no longer keeps
     /// them within skin / 2.

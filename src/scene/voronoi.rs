@@ -494,7 +494,7 @@ fn exact(seeds: &[DVec2], w: &[f64], radius: f64) -> Option<Tiling> {
 }
 
 /// The largest relative deviation of a cell's area from the target that
-/// [`even_areas`] leaves.
+/// `even_areas` leaves.
 pub const AREA_TOLERANCE: f64 = 1e-6;
 
 /// Newton steps [`even_areas`] takes at most (from a Lloyd-relaxed start it

@@ -122,7 +122,7 @@ impl ImplicitOperator {
     /// thousand cells a remesh event happens at nearly every implicit step,
     /// and the minimum-degree search would be a third of the analysis. The
     /// carried ordering is kept while its factor work per unknown stays
-    /// within [`CARRIED_WORK_GROWTH`] of the fresh ordering it descends from.
+    /// within `CARRIED_WORK_GROWTH` of the fresh ordering it descends from.
     pub fn reusing(packed: &Packed, terms: &ForceTerms, from: Option<Predecessor>) -> Self {
         let topo = &packed.topo;
         let nodes = topo.node_count;

@@ -249,12 +249,12 @@ impl Dissection {
 /// left; the subtrees below the path (and those hanging off it) are dealt
 /// into two balanced groups, which share no entry of L, and the path
 /// becomes their separator. Each group is split again the same way until
-/// parts have at most [`DISSECTION_LEAF`] unknowns. Every part lists its
+/// parts have at most `DISSECTION_LEAF` unknowns. Every part lists its
 /// unknowns children first, so the order is a topological order of the
 /// minimum-degree elimination tree: the factor has exactly the fill and
 /// work of minimum degree, and the parts of every split factorise in
 /// parallel. A function of the pattern only (the same pattern gives the
-/// same order); patterns of up to [`DISSECTION_LEAF`] unknowns get the
+/// same order); patterns of up to `DISSECTION_LEAF` unknowns get the
 /// minimum-degree order itself.
 pub fn amd_parts_order(col_ptr: &[u32], row_idx: &[u32]) -> Dissected {
     let n = col_ptr.len() - 1;

@@ -40,7 +40,7 @@ const RUNAWAY_MIN_NODES: usize = 64;
 
 /// The remesh system: a cheap scan of the packed lengths, and topology edits on
 /// the ECS only when some segment is out of bounds. After each pass of edits
-/// the packed state is patched ([`patch`]) and scanned again, since a collapse
+/// the packed state is patched (`patch`) and scanned again, since a collapse
 /// changes the lengths of its neighbours. A collapse at a node that an earlier edit of the
 /// same pass moved or re-linked waits for the next pass: the cells and
 /// segments around a collapse come from the packed topology of the pass, which
@@ -372,7 +372,7 @@ impl Incidence {
 
 /// What the last full out-of-bounds scan leaves for the steps after it: when
 /// it ran (by the engine's [`MoveBound`]) and the
-/// segments then within [`NEAR`] of a bound. A segment's length changes by at
+/// segments then within `NEAR` of a bound. A segment's length changes by at
 /// most twice the largest node displacement since, so until that reaches the
 /// margin only those segments can be out of bounds, and checking them gives
 /// what a full scan would.

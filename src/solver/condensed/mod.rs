@@ -11,7 +11,7 @@
 //! [`Ldl`]. A ring without junctions (a lone cell) gets one of its nodes as a
 //! junction and is a chain from that node back to it.
 //!
-//! Chains are swept in lockstep batches of [`LANES`] chains of similar length,
+//! Chains are swept in lockstep batches of `LANES` chains of similar length,
 //! padded at their start: the pivot recurrence of one chain (a division per
 //! node) then overlaps with the other lanes' instead of stalling the core, and
 //! the junction factorisation does not carry the chains' fill.
