@@ -542,11 +542,12 @@ fn a_drag_while_running_holds_the_stepping_and_the_run_goes_on_after_it() {
     h.step();
     press(&mut h, from, true);
     h.step();
-    // 0.3 away in five moves; the stepper holds meanwhile (after the frame
-    // that started the drag, whose step may still land).
+    // 0.3 away in five moves, the first past egui's click distance (so the
+    // drag starts with it); the stepper holds from the next frame on, after
+    // the step in progress.
     let mut during = Vec::new();
     for k in 1..=5 {
-        h.hover_at(at(&h, start + 0.06 * k as f64 * away));
+        h.hover_at(at(&h, start + (0.05 + 0.05 * k as f64) * away));
         h.step();
         during.push(h.state().doc.sim().steps());
     }
@@ -557,12 +558,12 @@ fn a_drag_while_running_holds_the_stepping_and_the_run_goes_on_after_it() {
     let to = at(&h, start + 0.3 * away);
     press(&mut h, to, false);
     h.step();
-    // The first move (past egui's click distance) starts the drag and the
-    // other four move the cell: 0.24 of the 0.3.
+    // The whole 0.3, less what the steps of the frame that started the drag
+    // relaxed of it.
     let moved = centroid(h.state_mut(), 0) - start;
     let said = h.state().tools.message.clone();
     assert!(
-        (moved.dot(away) - 0.24).abs() < 0.02 && moved.perp_dot(away).abs() < 0.02,
+        (moved.dot(away) - 0.3).abs() < 0.03 && moved.perp_dot(away).abs() < 0.02,
         "moved {moved:?} for 0.3 x {away:?}: {said:?}"
     );
     let held = during[4];
@@ -572,5 +573,42 @@ fn a_drag_while_running_holds_the_stepping_and_the_run_goes_on_after_it() {
     assert!(
         h.state().doc.history.can_undo(),
         "the drag is one undo step"
+    );
+}
+
+#[test]
+fn a_refused_move_while_running_leaves_the_document_as_it_was() {
+    let mut h = editor();
+    h.state_mut().playing = true;
+    frames_until(&mut h, "step", |app| app.doc.picture().steps > 0);
+    let app = h.state_mut();
+    let scene = app.doc.scene.clone();
+    let (node, into) = {
+        let sim = app.doc.sim();
+        let cell = sim.cell(0).unwrap();
+        let opposite = sim.node(cell.ring[cell.ring.len() / 2]).unwrap().position;
+        (
+            cell.ring[0],
+            cell.centroid + 1.5 * (opposite - cell.centroid),
+        )
+    };
+    // A node of cell 0 beyond the far side of its ring: the ring crosses itself.
+    let refused = app.doc.edit(|sim| sim.move_nodes(vec![(node, into)]));
+    assert!(refused.is_err(), "the move is refused");
+    assert_eq!(app.doc.scene, scene, "the last edited state is kept");
+    assert!(!app.doc.history.can_undo(), "nothing to undo");
+    let steps = app.doc.sim().steps();
+    frames_until(&mut h, "steps after the refusal", |app| {
+        app.doc.picture().steps > steps + 10
+    });
+    let app = h.state_mut();
+    assert!(app.step_error.is_none(), "{:?}", app.step_error);
+    let mut sim = app.doc.sim();
+    sim.check_topology().unwrap();
+    sim.to_scene().validate().unwrap();
+    let moved = sim.node(node).map(|n| n.position);
+    assert!(
+        moved.is_none_or(|p| p.distance(into) > 0.1),
+        "the node went back"
     );
 }

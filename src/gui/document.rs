@@ -257,41 +257,32 @@ impl Document {
         &mut self,
         edit: impl FnOnce(&mut Simulation) -> Result<(), EditError>,
     ) -> Result<(), EditRefused> {
-        let before = self.current_state();
-        let edited = edit(&mut self.sim()).map_err(EditRefused::from);
-        self.commit_checked(before, edited)
+        // One lock for the state before, the edit and its check: no step
+        // comes between them, nor sees a state that is refused.
+        let mut sim = self.live.lock();
+        let before = sim.to_scene();
+        let edited = edit(&mut sim).map_err(EditRefused::from);
+        let after = checked_or_restored(&mut sim, &before, edited);
+        drop(sim);
+        self.commit(before, after)
     }
 
-    /// Commits the simulation's state after a geometric edit when `edited` is Ok,
-    /// the topology is valid and the state validates as a scene (the state
-    /// `before` goes to the undo history); otherwise restores `before`.
-    fn commit_checked(
+    /// Makes `after`, the state after a geometric edit, the last edited state
+    /// (the state `before` goes to the undo history); a refusal is passed on.
+    fn commit(
         &mut self,
         before: Scene,
-        edited: Result<(), EditRefused>,
+        after: Result<Scene, EditRefused>,
     ) -> Result<(), EditRefused> {
-        let result = edited.and_then(|()| {
-            self.sim().check_topology()?;
-            let after = self.current_state();
-            after.validate()?;
-            Ok(after)
+        let after = after?;
+        self.history.push(Snapshot {
+            scene: before,
+            revision: self.revision,
         });
-        match result {
-            Ok(after) => {
-                self.history.push(Snapshot {
-                    scene: before,
-                    revision: self.revision,
-                });
-                self.new_revision();
-                self.last_param = None;
-                self.scene = after;
-                Ok(())
-            }
-            Err(e) => {
-                let _ = self.rebuild_from(before);
-                Err(e)
-            }
-        }
+        self.new_revision();
+        self.last_param = None;
+        self.scene = after;
+        Ok(())
     }
 
     /// Starts a drag: remembers the state to go back to.
@@ -319,7 +310,8 @@ impl Document {
         let Some(before) = self.drag_before.take() else {
             return Ok(());
         };
-        self.commit_checked(before, Ok(()))
+        let after = checked_or_restored(&mut self.live.lock(), &before, Ok(()));
+        self.commit(before, after)
     }
 
     fn restore(&mut self, target: Snapshot) {
@@ -358,6 +350,29 @@ impl Document {
             None => false,
         }
     }
+}
+
+/// The state of `sim` after a geometric edit (`edited`: the edit's own
+/// result) when the edit succeeded, the topology holds and the state
+/// validates as a scene; otherwise `sim` goes back to `before` and the
+/// refusal is returned.
+fn checked_or_restored(
+    sim: &mut Simulation,
+    before: &Scene,
+    edited: Result<(), EditRefused>,
+) -> Result<Scene, EditRefused> {
+    let after = edited.and_then(|()| {
+        sim.check_topology()?;
+        let after = sim.to_scene();
+        after.validate()?;
+        Ok(after)
+    });
+    if after.is_err()
+        && let Ok(restored) = Simulation::from_scene(before)
+    {
+        *sim = restored;
+    }
+    after
 }
 
 /// `scene` with the value at dotted `path` set to `value` (as in scene files
