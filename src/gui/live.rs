@@ -323,11 +323,13 @@ mod tests {
     use std::time::{Duration, Instant};
 
     /// The default scene (the 4-cell cluster, explicit dt 1e-4), with `dt`
-    /// if given.
+    /// and without remeshing if `dt` is given (a diverging mesh then fails
+    /// the step's checks, whatever the remeshing's own checks would say).
     fn live(dt: Option<f64>) -> Live {
         let mut scene = default_scene();
         if let Some(dt) = dt {
             scene.integrator.dt = dt;
+            scene.remesh = None;
         }
         Live::new(Simulation::from_scene(&scene).unwrap())
     }
